@@ -1,0 +1,1 @@
+//! Kinematics: poses, velocities, accelerations, Jacobians, mass centres.

@@ -1,0 +1,2 @@
+//! `msk-model`: inspect models and export their kinematics.
+fn main() {}
