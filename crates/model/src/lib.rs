@@ -19,13 +19,16 @@
 //! `shared/methods/opensim_notes.md`. What it does not do: muscle path
 //! geometry and dynamics arrive in later crates and modules.
 
+pub mod builder;
 pub mod formats;
 pub mod function;
 pub mod gcvspl;
 pub mod kinematics;
 pub mod model;
+pub mod muscle;
 pub mod osim;
 pub mod reference;
+pub mod wrap;
 pub mod xml;
 
 pub use function::Function;

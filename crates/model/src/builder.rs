@@ -1,0 +1,1 @@
+//! Building models in code (tests, fixture generators).

@@ -1,0 +1,1 @@
+//! Muscle models: curves, rigid-tendon fibre kinematics.
