@@ -41,6 +41,7 @@ pub fn reference_dir(test_name: &str) -> Option<PathBuf> {
                 "SKIPPED {test_name}: reference data not found (set {REFERENCE_ENV} \
                  or place it at ../shared/reference)"
             );
+            record_skip(test_name);
             None
         }
     }
@@ -51,4 +52,23 @@ pub fn reference_file(test_name: &str, relative: &str) -> Option<PathBuf> {
     let path = reference_dir(test_name)?.join(relative);
     assert!(path.exists(), "{test_name}: reference file missing: {}", path.display());
     Some(path)
+}
+
+/// File in which skipped reference tests are listed, so that `make test`
+/// can print them after cargo's captured output (and CI can fail on them).
+pub fn skip_log() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/reference-skipped.txt")
+}
+
+fn record_skip(test_name: &str) {
+    use std::io::Write as _;
+    let path = skip_log();
+    if let Ok(mut file) = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+    {
+        // Best effort: a failure to log must not fail the test itself.
+        let _ = writeln!(file, "{test_name}");
+    }
 }

@@ -1,0 +1,40 @@
+# The project's two commands (see README.md):
+#   make demo   builds in release mode and runs the demo pipeline into out/
+#   make test   runs formatting, lint and every test of the workspace
+#
+# CI runs `make test` through .ci/run with MSK_REQUIRE_REFERENCE=1, which turns
+# a missing ../shared/reference into a failure instead of a skip.
+
+CARGO ?= cargo
+OUT ?= out
+BIN := target/release
+
+.PHONY: demo test build fixtures bench clean
+
+build:
+	$(CARGO) build --release --workspace --bins
+
+fixtures: build
+	$(BIN)/msk-fixtures --out fixtures
+
+demo: build
+	$(MAKE) -C tools/demo OUT=$(abspath $(OUT)) BIN=$(abspath $(BIN)) FIXTURES=$(abspath fixtures)
+
+SKIPLOG := target/reference-skipped.txt
+
+test:
+	@mkdir -p target && rm -f $(SKIPLOG)
+	$(CARGO) fmt --all -- --check
+	$(CARGO) clippy --workspace --all-targets -- -D warnings
+	$(CARGO) test --workspace --all-targets
+	$(CARGO) test --workspace --doc
+	@if [ -s $(SKIPLOG) ]; then \
+	  echo "SKIPPED reference tests (../shared/reference not found):"; sort -u $(SKIPLOG) | sed 's/^/  /'; \
+	  if [ -n "$$MSK_REQUIRE_REFERENCE" ]; then exit 1; fi; \
+	else echo "reference tests: none skipped"; fi
+
+bench:
+	$(CARGO) bench --workspace
+
+clean:
+	rm -rf $(OUT)
