@@ -1,2 +1,0 @@
-//! `msk-model`: inspect models and export their kinematics.
-fn main() {}
