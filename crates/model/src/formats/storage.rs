@@ -533,7 +533,7 @@ mod tests {
         s.clear();
         // Exact decimal expansion, as glibc prints it (old MSVC runtimes
         // padded with zeros after 17 significant digits).
-        push_number(&mut s, 1.4197399806786599, Precision::Fixed(20));
+        push_number(&mut s, 1.41973998067866, Precision::Fixed(20));
         assert_eq!(s, "      1.41973998067865991857");
         s.clear();
         push_number(&mut s, 1e-300, Precision::RoundTrip);
