@@ -1,6 +1,7 @@
 //! File formats exchanged between stages.
 //!
 //! - [`storage`]: `.sto` / `.mot` time tables (every header variant OpenSim reads).
+//! - [`trc`]: `.trc` marker trajectories.
 //! - [`atomic`]: write-to-temporary-then-rename, shared by every writer.
 //!
 //! Every parser has a text entry point (`parse_*(text, path)`) beside its
@@ -12,8 +13,10 @@ use std::path::PathBuf;
 pub mod atomic;
 pub mod storage;
 mod table;
+pub mod trc;
 
 pub use storage::{parse_storage, read_storage, write_storage, Precision, Table, WriteOptions};
+pub use trc::{parse_trc, read_trc, write_trc, LengthUnit, MarkerTable};
 
 /// Something wrong with a data or setup file, or with a table built in memory.
 #[derive(Debug, thiserror::Error)]
