@@ -59,6 +59,10 @@ pub struct Model {
     pub tree_order: Vec<JointIndex>,
     /// Components read but not modelled (class, name, reason).
     pub ignored: Vec<IgnoredComponent>,
+    /// Model-level XML that is not modelled (contact geometry, controllers,
+    /// probes, generic components), kept verbatim so that writing the model
+    /// back preserves it.
+    pub extra: Vec<Element>,
 }
 
 /// A component that was read but is not modelled by this crate.

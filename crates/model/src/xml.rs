@@ -113,8 +113,32 @@ fn line_of(text: &str, byte: usize) -> usize {
     text.as_bytes()[..end].iter().filter(|&&b| b == b'\n').count() + 1
 }
 
+/// Counts lines incrementally: element start positions only move forward,
+/// so re-counting from the start of the text for every element would make
+/// parsing quadratic in the file size.
+struct LineCounter {
+    pos: usize,
+    line: usize,
+}
+
+impl LineCounter {
+    fn at(&mut self, text: &str, byte: usize) -> usize {
+        let end = byte.min(text.len());
+        if end < self.pos {
+            return line_of(text, end);
+        }
+        self.line += text.as_bytes()[self.pos..end]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count();
+        self.pos = end;
+        self.line
+    }
+}
+
 fn parse_tree(text: &str, path: &Path) -> Result<Element, XmlError> {
     let mut reader = Reader::from_str(text);
+    let mut lines = LineCounter { pos: 0, line: 1 };
     let syntax = |pos: usize, message: String| XmlError::Syntax {
         path: path.to_path_buf(),
         line: line_of(text, pos),
@@ -153,7 +177,7 @@ fn parse_tree(text: &str, path: &Path) -> Result<Element, XmlError> {
                     attributes,
                     text: String::new(),
                     children: Vec::new(),
-                    line: line_of(text, start + skip),
+                    line: lines.at(text, start + skip),
                 };
                 if is_empty {
                     attach(&mut stack, &mut root, element);

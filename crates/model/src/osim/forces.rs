@@ -1,0 +1,273 @@
+//! Forces: muscles of every class, actuators and passive elements.
+
+use super::frames::{vec3_or_zero, FrameTable};
+use super::functions::function_property;
+use super::paths::read_path;
+use super::read::Names;
+use crate::model::{BodyFrame, BodyIndex, Force, ForceKind, Muscle};
+use crate::xml::{parse_f64, Element, Reading, XmlError};
+
+/// What force reading needs from the model built so far.
+pub struct ForceContext<'a, 'e> {
+    /// Typed accessors.
+    pub r: &'a Reading<'a>,
+    /// Name lookups.
+    pub names: &'a Names,
+    /// Frames.
+    pub frames: &'a FrameTable<'e>,
+}
+
+impl ForceContext<'_, '_> {
+    /// `socket_frame1` and `socket_frame2` of a TwoFrameLinker.
+    pub fn two_frames(&self, e: &Element, owner: &str) -> Result<(BodyFrame, BodyFrame), XmlError> {
+        let f1 = self.frames.resolve(self.r, self.r.required(e, "socket_frame1")?, owner)?;
+        let f2 = self.frames.resolve(self.r, self.r.required(e, "socket_frame2")?, owner)?;
+        Ok((f1, f2))
+    }
+
+    fn body(&self, e: &Element, tag: &str, owner: &str) -> Result<BodyIndex, XmlError> {
+        let el = self.r.required(e, tag)?;
+        let name = el.text.trim();
+        let short = name.rsplit('/').next().unwrap_or(name);
+        self.names.bodies.get(short).copied().ok_or_else(|| {
+            self.r
+                .error(el, format!("body '{name}' named by {owner} does not exist"))
+        })
+    }
+
+    fn coordinate(&self, e: &Element, tag: &str, owner: &str) -> Result<usize, XmlError> {
+        let el = self.r.required(e, tag)?;
+        self.names.coordinate(&el.text).ok_or_else(|| {
+            self.r.error(
+                el,
+                format!("coordinate '{}' named by {owner} does not exist", el.text.trim()),
+            )
+        })
+    }
+}
+
+/// Properties every muscle class has, typed in [`Muscle`].
+const MUSCLE_TYPED: &[&str] = &[
+    "max_isometric_force",
+    "optimal_fiber_length",
+    "tendon_slack_length",
+    "pennation_angle_at_optimal",
+    "max_contraction_velocity",
+    "min_control",
+    "max_control",
+    "ignore_tendon_compliance",
+    "appliesForce",
+    "GeometryPath",
+];
+
+/// Whether a force class is a muscle.
+pub fn is_muscle(class: &str) -> bool {
+    class.contains("Muscle") || class == "ActivationFiberLengthMuscle"
+}
+
+fn control(r: &Reading<'_>, f: &Element) -> Result<[f64; 2], XmlError> {
+    Ok([
+        r.child_f64_or(f, "min_control", 0.0)?,
+        r.child_f64_or(f, "max_control", 1.0)?,
+    ])
+}
+
+/// Children of `f` other than `typed`, kept verbatim.
+fn untyped(f: &Element, typed: &[&str]) -> Vec<Element> {
+    f.children
+        .iter()
+        .filter(|c| !typed.contains(&c.tag.as_str()))
+        .cloned()
+        .collect()
+}
+
+/// Read one force element.
+pub fn read_force(ctx: &ForceContext<'_, '_>, f: &Element) -> Result<Force, XmlError> {
+    let r = ctx.r;
+    let name = f.name().to_string();
+    let owner = format!("<{}> {name}", f.tag);
+    let applies_force = r.child_bool_or(f, "appliesForce", true)?;
+    let mut extra = Vec::new();
+    let kind = if is_muscle(&f.tag) {
+        let path_el = f
+            .child("GeometryPath")
+            .ok_or_else(|| r.error(f, format!("missing <GeometryPath> in muscle {name}")))?;
+        let path = read_path(ctx, path_el, &format!("muscle {name}"))?;
+        let mut parameters = Vec::new();
+        for c in &f.children {
+            if MUSCLE_TYPED.contains(&c.tag.as_str()) {
+                continue;
+            }
+            match (c.children.is_empty(), parse_f64(&c.text)) {
+                (true, Some(v)) if !c.text.trim().is_empty() => parameters.push((c.tag.clone(), v)),
+                _ => extra.push(c.clone()),
+            }
+        }
+        let req = |tag: &str| r.f64(r.required(f, tag)?);
+        ForceKind::Muscle(Muscle {
+            max_isometric_force: req("max_isometric_force")?,
+            optimal_fiber_length: req("optimal_fiber_length")?,
+            tendon_slack_length: req("tendon_slack_length")?,
+            pennation_angle_at_optimal: r.child_f64_or(f, "pennation_angle_at_optimal", 0.0)?,
+            max_contraction_velocity: r.child_f64_or(f, "max_contraction_velocity", 10.0)?,
+            control: control(r, f)?,
+            ignore_tendon_compliance: r.child_bool_or(f, "ignore_tendon_compliance", false)?,
+            parameters,
+            path,
+        })
+    } else {
+        let typed: &[&str];
+        let kind = match f.tag.as_str() {
+            "CoordinateActuator" => {
+                typed = &["appliesForce", "coordinate", "optimal_force", "min_control", "max_control"];
+                ForceKind::CoordinateActuator {
+                    coordinate: ctx.coordinate(f, "coordinate", &owner)?,
+                    optimal_force: r.child_f64_or(f, "optimal_force", 1.0)?,
+                    control: actuator_control(r, f)?,
+                }
+            }
+            "PointActuator" => {
+                typed = &[
+                    "appliesForce", "body", "point", "point_is_global", "direction",
+                    "force_is_global", "optimal_force", "min_control", "max_control",
+                ];
+                ForceKind::PointActuator {
+                    body: ctx.body(f, "body", &owner)?,
+                    point: vec3_or_zero(r, f, "point")?,
+                    point_is_global: r.child_bool_or(f, "point_is_global", false)?,
+                    direction: match f.child("direction") {
+                        Some(d) => r.f64_n::<3>(d)?.into(),
+                        None => nalgebra::Vector3::x(),
+                    },
+                    force_is_global: r.child_bool_or(f, "force_is_global", false)?,
+                    optimal_force: r.child_f64_or(f, "optimal_force", 1.0)?,
+                    control: actuator_control(r, f)?,
+                }
+            }
+            "TorqueActuator" => {
+                typed = &[
+                    "appliesForce", "bodyA", "bodyB", "axis", "torque_is_global",
+                    "optimal_force", "min_control", "max_control",
+                ];
+                ForceKind::TorqueActuator {
+                    body_a: ctx.body(f, "bodyA", &owner)?,
+                    body_b: ctx.body(f, "bodyB", &owner)?,
+                    axis: match f.child("axis") {
+                        Some(d) => r.f64_n::<3>(d)?.into(),
+                        None => nalgebra::Vector3::z(),
+                    },
+                    torque_is_global: r.child_bool_or(f, "torque_is_global", true)?,
+                    optimal_force: r.child_f64_or(f, "optimal_force", 1.0)?,
+                    control: actuator_control(r, f)?,
+                }
+            }
+            "PointToPointActuator" => {
+                typed = &[
+                    "appliesForce", "bodyA", "bodyB", "pointA", "pointB", "points_are_global",
+                    "optimal_force", "min_control", "max_control",
+                ];
+                ForceKind::PointToPointActuator {
+                    body_a: ctx.body(f, "bodyA", &owner)?,
+                    point_a: vec3_or_zero(r, f, "pointA")?,
+                    body_b: ctx.body(f, "bodyB", &owner)?,
+                    point_b: vec3_or_zero(r, f, "pointB")?,
+                    points_are_global: r.child_bool_or(f, "points_are_global", false)?,
+                    optimal_force: r.child_f64_or(f, "optimal_force", 1.0)?,
+                    control: actuator_control(r, f)?,
+                }
+            }
+            "BushingForce" => {
+                typed = &[
+                    "appliesForce", "socket_frame1", "socket_frame2", "frames",
+                    "rotational_stiffness", "translational_stiffness", "rotational_damping",
+                    "translational_damping",
+                ];
+                let (frame1, frame2) = ctx.two_frames(f, &format!("/forceset/{name}"))?;
+                ForceKind::Bushing {
+                    frame1,
+                    frame2,
+                    rotational_stiffness: vec3_or_zero(r, f, "rotational_stiffness")?,
+                    translational_stiffness: vec3_or_zero(r, f, "translational_stiffness")?,
+                    rotational_damping: vec3_or_zero(r, f, "rotational_damping")?,
+                    translational_damping: vec3_or_zero(r, f, "translational_damping")?,
+                }
+            }
+            "CoordinateLimitForce" => {
+                typed = &[
+                    "appliesForce", "coordinate", "upper_stiffness", "upper_limit",
+                    "lower_stiffness", "lower_limit", "damping", "transition",
+                ];
+                ForceKind::CoordinateLimit {
+                    coordinate: ctx.coordinate(f, "coordinate", &owner)?,
+                    upper_stiffness: r.child_f64_or(f, "upper_stiffness", 1.0)?,
+                    upper_limit: r.child_f64_or(f, "upper_limit", 0.0)?,
+                    lower_stiffness: r.child_f64_or(f, "lower_stiffness", 1.0)?,
+                    lower_limit: r.child_f64_or(f, "lower_limit", 0.0)?,
+                    damping: r.child_f64_or(f, "damping", 0.001)?,
+                    transition: r.child_f64_or(f, "transition", 0.1)?,
+                }
+            }
+            "PointToPointSpring" => {
+                let (b1, b2) = if f.child("socket_body1").is_some() {
+                    ("socket_body1", "socket_body2")
+                } else {
+                    ("body1", "body2")
+                };
+                typed = &[
+                    "appliesForce", "socket_body1", "socket_body2", "body1", "body2", "point1",
+                    "point2", "stiffness", "rest_length",
+                ];
+                ForceKind::PointToPointSpring {
+                    body1: ctx.body(f, b1, &owner)?,
+                    point1: vec3_or_zero(r, f, "point1")?,
+                    body2: ctx.body(f, b2, &owner)?,
+                    point2: vec3_or_zero(r, f, "point2")?,
+                    stiffness: r.child_f64_or(f, "stiffness", 1.0)?,
+                    rest_length: r.child_f64_or(f, "rest_length", 0.0)?,
+                }
+            }
+            "Ligament" => {
+                typed = &["appliesForce", "GeometryPath", "resting_length", "pcsa_force"];
+                let path_el = f
+                    .child("GeometryPath")
+                    .ok_or_else(|| r.error(f, format!("missing <GeometryPath> in ligament {name}")))?;
+                let context = || format!("<force_length_curve> of ligament {name}");
+                let curve = function_property(r, f, "force_length_curve", &context)?
+                    .ok_or_else(|| r.error(f, "missing <force_length_curve>"))?;
+                extra = untyped(f, typed)
+                    .into_iter()
+                    .filter(|c| c.tag != "force_length_curve" && c.attr("name") != Some("force_length_curve"))
+                    .collect();
+                ForceKind::Ligament {
+                    path: read_path(ctx, path_el, &format!("ligament {name}"))?,
+                    resting_length: r.child_f64_or(f, "resting_length", 0.0)?,
+                    pcsa_force: r.child_f64_or(f, "pcsa_force", 0.0)?,
+                    force_length_curve: curve,
+                }
+            }
+            _ => {
+                typed = &[];
+                extra = vec![f.clone()];
+                ForceKind::Other
+            }
+        };
+        if !matches!(kind, ForceKind::Other | ForceKind::Ligament { .. }) {
+            extra = untyped(f, typed);
+        }
+        kind
+    };
+    Ok(Force {
+        name,
+        class: f.tag.clone(),
+        applies_force,
+        kind,
+        extra,
+    })
+}
+
+fn actuator_control(r: &Reading<'_>, f: &Element) -> Result<[f64; 2], XmlError> {
+    Ok([
+        r.child_f64_or(f, "min_control", f64::NEG_INFINITY)?,
+        r.child_f64_or(f, "max_control", f64::INFINITY)?,
+    ])
+}
