@@ -509,6 +509,10 @@ pub struct PathPoint {
 }
 
 /// The three kinds of path point.
+// A moving point carries three functions inline; path points live once in
+// the immutable model and are never moved in a hot loop, so boxing would
+// only add an indirection to every evaluation.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum PathPointKind {
     /// `PathPoint`: always present at `location`.
