@@ -1,1 +1,0 @@
-//! Muscle models: curves, rigid-tendon fibre kinematics.
