@@ -209,7 +209,7 @@ impl ForceVelocityShape {
     fn control_points(&self, name: &'static str) -> Result<[(Ctrl, Ctrl); 4], MuscleError> {
         let s = self;
         let fmax_e = s.max_eccentric_velocity_force_multiplier;
-        if !(fmax_e > 1.0) {
+        if fmax_e.is_nan() || fmax_e <= 1.0 {
             return Err(MuscleError::Curve {
                 curve: name,
                 message: "max_eccentric_velocity_force_multiplier must exceed 1".into(),

@@ -111,7 +111,7 @@ impl ThelenParams {
         let ecc = |f: f64| {
             (
                 (2.0 + 2.0 / af) * (afl * flen - f) / (flen - 1.0),
-                (2.0 + 2.0 / af) * -1.0 / (flen - 1.0),
+                -(2.0 + 2.0 / af) / (flen - 1.0),
             )
         };
         if fm > 0.0 && fm < asy_e * thresh {
