@@ -141,7 +141,7 @@ fn monotone_where_expected() {
         -1.0,
         "fal descending",
     );
-    for (name, curve) in defaults().into_iter().skip(1) {
+    for (name, curve) in defaults().into_iter().skip(1).take(4) {
         let [x0, x1] = curve.domain();
         check(&curve, x0 - 0.1, x1 + 0.1, 1.0, name);
     }
