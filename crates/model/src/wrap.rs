@@ -1,1 +1,0 @@
-//! Wrap surfaces: the geometry of a path segment over a cylinder, sphere, ellipsoid or torus.
