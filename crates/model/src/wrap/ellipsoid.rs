@@ -360,6 +360,13 @@ fn calc_distance_on_ellipsoid(
         return;
     }
     let n = ((len / DESIRED_SEG_LENGTH) as usize).min(MAX_SEGMENTS);
+    if n == 0 {
+        // Only for a NaN `len` (failed tangent points): OpenSim's
+        // `(int)(len / 0.001) <= 0` branch, NaN length and no points, which
+        // the path loop treats as no wrap.
+        out.length = len;
+        return;
+    }
     let mut imax = 0;
     for i in 1..3 {
         if vs[i].abs() > vs[imax].abs() {

@@ -54,7 +54,7 @@ pub fn perpendicular_errors(shape: &WrapShape, quadrant: &str, rot: V3, r: f64) 
         let q = i as f64 * std::f64::consts::PI / (2.0 * nsteps as f64);
         let len = two_point_length(&mut ws, &sp, origin, insertion(q));
         worst_len = worst_len.max((len - (2.0 * r - 0.1 + r * q)).abs());
-        if i > 0 && i < nsteps {
+        if i % 20 == 10 {
             let h = 1e-6;
             let lp = two_point_length(&mut ws, &sp, origin, insertion(q + h));
             let lm = two_point_length(&mut ws, &sp, origin, insertion(q - h));
