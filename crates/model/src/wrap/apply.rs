@@ -50,7 +50,7 @@ pub struct PathWrapSpec<'a> {
 }
 
 impl PathWrapSpec<'_> {
-    fn to_object(&self, p: &V3) -> V3 {
+    fn ground_to_object(&self, p: &V3) -> V3 {
         let pb = self.body_to_ground.inverse_transform_point(&(*p).into());
         self.object_in_body.inverse_transform_point(&pb).coords
     }
@@ -209,8 +209,8 @@ impl WrapWorkspace {
                     if o1.is_some() && o2.is_some() && o1 == o2 {
                         continue;
                     }
-                    let p1 = ws.to_object(&self.positions[pt1]);
-                    let p2 = ws.to_object(&self.positions[pt2]);
+                    let p1 = ws.ground_to_object(&self.positions[pt1]);
+                    let p2 = ws.ground_to_object(&self.positions[pt2]);
                     let code = wrap_segment(
                         ws.shape,
                         ws.quadrant,

@@ -133,9 +133,8 @@ impl Cylinder {
                 };
             } else if on(&r1a) && !on(&r1b) {
                 far_side_wrap = a_b(out, true);
-            } else if !on(&r1a) && on(&r1b) {
-                far_side_wrap = b_a(out, false);
-            } else if on(&r2a) {
+            } else if (!on(&r1a) && on(&r1b)) || on(&r2a) {
+                // OpenSim's third branch, and the fourth with r2a active.
                 far_side_wrap = b_a(out, false);
             } else if on(&r2b) {
                 far_side_wrap = a_b(out, true);

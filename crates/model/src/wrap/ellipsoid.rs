@@ -80,7 +80,7 @@ pub(crate) fn wrap_line(
     }
     let l1 = (-bb + disc.sqrt()) / (2.0 * aa);
     let l2 = (-bb - disc.sqrt()) / (2.0 * aa);
-    if !(0.0 < l1 && l1 < 1.0) || !(0.0 < l2 && l2 < 1.0) {
+    if !(0.0 < l1 && l1 < 1.0 && 0.0 < l2 && l2 < 1.0) {
         return early(out, WrapOutcome::NoWrap);
     }
     out.r1 = p2 + l1 * p1p2;
@@ -113,6 +113,7 @@ pub(crate) fn wrap_line(
             // leaves the chord r1-r2.
             let tb = t[best_mu];
             // Written as OpenSim's comparisons so that a NaN `tb` gives 1.
+            #[allow(clippy::manual_range_contains)]
             let s = if tb < 0.0 || tb > 1.0 {
                 0.0
             } else if tb < SV_BOUNDARY_BLEND {
@@ -529,13 +530,15 @@ mod tests {
 
     #[test]
     fn closest_point_lies_on_surface_along_normal() {
-        let dims = V3::new(0.3, 0.2, 0.1);
-        let p = V3::new(0.4, 0.3, 0.2);
+        // Coordinates of order 1, as the wrap's scaling makes them (the
+        // absolute tolerance on the sextic |f| < 1e-9 assumes that scale).
+        let dims = V3::new(1.5, 1.0, 0.5);
+        let p = V3::new(2.0, 1.5, 1.0);
         let c = find_closest_point(&dims, &dims, &p, None).unwrap();
-        let on = (c.x / 0.3).powi(2) + (c.y / 0.2).powi(2) + (c.z / 0.1).powi(2);
+        let on = (c.x / 1.5).powi(2) + (c.y / 1.0).powi(2) + (c.z / 0.5).powi(2);
         assert!((on - 1.0).abs() < 1e-9, "{on}");
         // p - c is parallel to the surface normal at c.
-        let n = V3::new(c.x / 0.09, c.y / 0.04, c.z / 0.01);
+        let n = V3::new(c.x / 2.25, c.y, c.z / 0.25);
         assert!((p - c).normalize().cross(&n.normalize()).norm() < 1e-7);
     }
 
