@@ -17,7 +17,7 @@ const EPS: f64 = 1e-15;
 const GOLDEN: f64 = 1.618033983;
 /// Upper bound of the smoothing parameter at which the expanding search
 /// stops: the double nearest the f2c literal `999999999999999.88`.
-const P_MAX: f64 = 999_999_999_999_999.875;
+const P_MAX: f64 = 1.0e15 - 0.125;
 
 /// How the smoothing parameter is chosen (GCVSPL's `MD` with its `VAL`).
 #[derive(Debug, Clone, Copy, PartialEq)]
