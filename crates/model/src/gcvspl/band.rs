@@ -160,3 +160,55 @@ pub(crate) fn trinv(b: &Band, e: &mut Band, m: isize, n: isize) -> f64 {
     }
     dd
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    /// A diagonally dominant band matrix of half width `m` and its dense copy.
+    fn system(m: usize, n: usize, seed: f64) -> (Band, DMatrix<f64>) {
+        let mut e = Band::new(m, n);
+        let mut dense = DMatrix::zeros(n, n);
+        let (mi, ni) = (m as isize, n as isize);
+        for i in 1..=ni {
+            for l in -mi..=mi {
+                let j = i + l;
+                if j < 1 || j > ni {
+                    continue;
+                }
+                let v = if l == 0 {
+                    4.0 * m as f64 + 1.0
+                } else {
+                    ((i * 7 + l * 3) as f64 * seed).sin()
+                };
+                *e.at_mut(l, i) = v;
+                dense[((i - 1) as usize, (j - 1) as usize)] = v;
+            }
+        }
+        (e, dense)
+    }
+
+    #[test]
+    fn band_solve_and_trace_match_dense_algebra() {
+        for m in 1..=4 {
+            let n = 11;
+            let (mut e, dense) = system(m, n, 0.37);
+            let (b, bdense) = system(m, n, 1.91);
+            let y: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).cos()).collect();
+            let inv = dense.clone().try_inverse().expect("invertible");
+            bandet(&mut e, m as isize, n as isize);
+            let mut c = vec![0.0; n];
+            bansol(&e, &y, &mut c, m as isize, n as isize);
+            let want = &inv * nalgebra::DVector::from_vec(y.clone());
+            for (a, b) in c.iter().zip(want.iter()) {
+                assert!((a - b).abs() < 1e-12, "m {m}: {a} vs {b}");
+            }
+            // TRINV only forms the central bands of E^-1; the trace of
+            // B E^-1 needs no more since B is banded alike.
+            let trace = trinv(&b, &mut e, m as isize, n as isize);
+            let want = (&bdense * &inv).trace();
+            assert!((trace - want).abs() < 1e-12 * want.abs().max(1.0), "m {m}");
+        }
+    }
+}
