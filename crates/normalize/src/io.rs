@@ -141,7 +141,7 @@ pub fn to_csv(table: &DataTable) -> String {
     let mut s = table.labels.join(",");
     s.push('\n');
     for r in 0..table.rows() {
-        let row: Vec<String> = table.columns.iter().map(|c| format!("{}", c[r])).collect();
+        let row: Vec<String> = table.columns.iter().map(|c| crate::report::num(c[r])).collect();
         s.push_str(&row.join(","));
         s.push('\n');
     }

@@ -39,6 +39,8 @@ pub mod error;
 pub mod fit;
 pub mod icc;
 pub mod io;
+pub mod plot;
+pub mod report;
 pub mod special;
 pub mod stats;
 pub mod storage;

@@ -1,1 +1,24 @@
-fn main() {}
+//! `msk-normalize`: time and body-weight normalization of spinal loads and
+//! the statistics used to compare curves (thesis chapters 4 to 6).
+//!
+//! Exit codes: 0 success, 2 bad input or usage, 1 failure during computation.
+
+mod cli;
+
+use clap::Parser;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let args = cli::Cli::parse();
+    match cli::run(args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            let bad_input = e
+                .chain()
+                .find_map(|c| c.downcast_ref::<msk_normalize::NormalizeError>())
+                .is_none_or(|n| n.is_bad_input());
+            ExitCode::from(if bad_input { 2 } else { 1 })
+        }
+    }
+}
