@@ -172,6 +172,10 @@ pub fn normalize_and_test(
 
 /// Pearson r between normalized forces and body weight (the success test).
 pub fn correlation_test(normalized: &[f64], x: &[f64]) -> Result<Pearson> {
-    same_len("correlation test: normalized forces and body weight", normalized, x)?;
+    same_len(
+        "correlation test: normalized forces and body weight",
+        normalized,
+        x,
+    )?;
     pearson(x, normalized)
 }

@@ -33,9 +33,21 @@ pub fn dtw(x: &[f64], y: &[f64]) -> Result<Warping> {
             let prev = if i == 0 && j == 0 {
                 0.0
             } else {
-                let diag = if i > 0 && j > 0 { d[(i - 1) * m + j - 1] } else { f64::INFINITY };
-                let up = if i > 0 { d[(i - 1) * m + j] } else { f64::INFINITY };
-                let left = if j > 0 { d[i * m + j - 1] } else { f64::INFINITY };
+                let diag = if i > 0 && j > 0 {
+                    d[(i - 1) * m + j - 1]
+                } else {
+                    f64::INFINITY
+                };
+                let up = if i > 0 {
+                    d[(i - 1) * m + j]
+                } else {
+                    f64::INFINITY
+                };
+                let left = if j > 0 {
+                    d[i * m + j - 1]
+                } else {
+                    f64::INFINITY
+                };
                 diag.min(up).min(left)
             };
             d[i * m + j] = c + prev;
@@ -79,7 +91,10 @@ fn merge(x: &[f64], wx: f64, y: &[f64], wy: f64, path: &[(usize, usize)]) -> Vec
         .iter()
         .map(|&(i, j)| (wx * i as f64 + wy * j as f64) / w)
         .collect();
-    let v: Vec<f64> = path.iter().map(|&(i, j)| (wx * x[i] + wy * y[j]) / w).collect();
+    let v: Vec<f64> = path
+        .iter()
+        .map(|&(i, j)| (wx * x[i] + wy * y[j]) / w)
+        .collect();
     // Every step moves i or j forward, so t increases strictly.
     let n = x.len();
     let mut out = Vec::with_capacity(n);
@@ -107,7 +122,10 @@ pub fn dtw_mean(curves: &[Vec<f64>]) -> Result<Vec<f64>> {
     for (c, v) in curves.iter().enumerate() {
         if v.len() != n {
             return Err(NormalizeError::LengthMismatch {
-                what: format!("DTW mean: curve 1 and curve {} (time-normalize them first)", c + 1),
+                what: format!(
+                    "DTW mean: curve 1 and curve {} (time-normalize them first)",
+                    c + 1
+                ),
                 left: n,
                 right: v.len(),
             });
@@ -116,16 +134,18 @@ pub fn dtw_mean(curves: &[Vec<f64>]) -> Result<Vec<f64>> {
     }
     let mut pool: Vec<(Vec<f64>, f64)> = curves.iter().map(|c| (c.clone(), 1.0)).collect();
     while pool.len() > 1 {
-        let mut best: Option<(f64, usize, usize, Vec<(usize, usize)>)> = None;
+        let mut best: Option<(usize, usize, Warping)> = None;
         for a in 0..pool.len() {
             for b in a + 1..pool.len() {
                 let w = dtw(&pool[a].0, &pool[b].0)?;
-                if best.as_ref().is_none_or(|(d, ..)| w.distance < *d) {
-                    best = Some((w.distance, a, b, w.path));
+                if best.as_ref().is_none_or(|(.., d)| w.distance < d.distance) {
+                    best = Some((a, b, w));
                 }
             }
         }
-        let Some((_, a, b, path)) = best else { break };
+        let Some((a, b, Warping { path, .. })) = best else {
+            break;
+        };
         let merged = merge(&pool[a].0, pool[a].1, &pool[b].0, pool[b].1, &path);
         let weight = pool[a].1 + pool[b].1;
         pool.swap_remove(b);

@@ -105,7 +105,8 @@ pub fn power_fit(x: &[f64], y: &[f64]) -> Result<PowerFit> {
         if trial <= sse {
             c += dc;
             b += db;
-            let tiny = dc.abs() <= 1e-15 * c.abs().max(1e-300) && db.abs() <= 1e-15 * b.abs().max(1.0);
+            let tiny =
+                dc.abs() <= 1e-15 * c.abs().max(1e-300) && db.abs() <= 1e-15 * b.abs().max(1.0);
             sse = trial;
             lambda = (lambda * 0.1).max(1e-12);
             if tiny {
@@ -179,7 +180,10 @@ pub fn power_fit_loglog(x: &[f64], y: &[f64]) -> Result<LogLogFit> {
     if let Some(i) = y.iter().position(|&v| v <= 0.0) {
         return Err(NormalizeError::invalid(
             WHAT,
-            format!("y must be positive to take its logarithm, found {} at index {i}", y[i]),
+            format!(
+                "y must be positive to take its logarithm, found {} at index {i}",
+                y[i]
+            ),
         ));
     }
     let lx: Vec<f64> = x.iter().map(|v| v.ln()).collect();

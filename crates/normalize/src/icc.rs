@@ -46,7 +46,10 @@ pub fn icc_a1(raters: &[Vec<f64>], alpha: f64) -> Result<Icc> {
         finite(&format!("ICC: rater {}", j + 1), r)?;
     }
     if !(alpha > 0.0 && alpha < 1.0) {
-        return Err(NormalizeError::invalid("ICC", format!("alpha must be in (0, 1), got {alpha}")));
+        return Err(NormalizeError::invalid(
+            "ICC",
+            format!("alpha must be in (0, 1), got {alpha}"),
+        ));
     }
     let k = raters.len();
     let (nf, kf) = (n as f64, k as f64);
@@ -65,13 +68,26 @@ pub fn icc_a1(raters: &[Vec<f64>], alpha: f64) -> Result<Icc> {
     let df2 = df1 * df_cols;
     let (msr, msc, mse) = (ss_rows / df1, ss_cols / df_cols, ss_err / df2);
     if msr + (kf - 1.0) * mse + kf * (msc - mse) / nf == 0.0 {
-        return Err(NormalizeError::invalid("ICC", "all ratings are equal, the ICC is undefined"));
+        return Err(NormalizeError::invalid(
+            "ICC",
+            "all ratings are equal, the ICC is undefined",
+        ));
     }
     let icc = (msr - mse) / (msr + (kf - 1.0) * mse + kf * (msc - mse) / nf);
     let f = msr / mse;
     if mse == 0.0 {
         // Raters agree exactly: the interval collapses onto the estimate.
-        return Ok(Icc { icc, ci_low: icc, ci_high: icc, f, df1, df2, p: 0.0, n, k });
+        return Ok(Icc {
+            icc,
+            ci_low: icc,
+            ci_high: icc,
+            f,
+            df1,
+            df2,
+            p: 0.0,
+            n,
+            k,
+        });
     }
     let p = f_sf(f, df1, df2);
     // McGraw and Wong (1996) case 2A interval, with Satterthwaite's df v.

@@ -69,7 +69,10 @@ impl DataTable {
 /// True for paths that name OpenSim storage files.
 pub fn is_storage(path: &Path) -> bool {
     matches!(
-        path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref(),
+        path.extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .as_deref(),
         Some("sto") | Some("mot")
     )
 }
@@ -98,9 +101,12 @@ pub fn parse_csv(path: &Path, text: &str) -> Result<DataTable> {
         .lines()
         .enumerate()
         .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let (_, header) = lines
-        .next()
-        .ok_or_else(|| parse_err(0, "empty file, expected a header row of column names".into()))?;
+    let (_, header) = lines.next().ok_or_else(|| {
+        parse_err(
+            0,
+            "empty file, expected a header row of column names".into(),
+        )
+    })?;
     let labels: Vec<String> = header
         .split(',')
         .map(|s| s.trim().trim_matches('"').to_string())
@@ -111,7 +117,11 @@ pub fn parse_csv(path: &Path, text: &str) -> Result<DataTable> {
         if cells.len() != labels.len() {
             return Err(parse_err(
                 i + 1,
-                format!("expected {} comma-separated values, found {}", labels.len(), cells.len()),
+                format!(
+                    "expected {} comma-separated values, found {}",
+                    labels.len(),
+                    cells.len()
+                ),
             ));
         }
         for (c, cell) in cells.iter().enumerate() {
@@ -141,7 +151,11 @@ pub fn to_csv(table: &DataTable) -> String {
     let mut s = table.labels.join(",");
     s.push('\n');
     for r in 0..table.rows() {
-        let row: Vec<String> = table.columns.iter().map(|c| crate::report::num(c[r])).collect();
+        let row: Vec<String> = table
+            .columns
+            .iter()
+            .map(|c| crate::report::num(c[r]))
+            .collect();
         s.push_str(&row.join(","));
         s.push('\n');
     }
@@ -189,6 +203,9 @@ mod tests {
     #[test]
     fn bad_cell_names_line_and_column() {
         let e = parse_csv(Path::new("f.csv"), "a,b\n1,2\n3,x\n").unwrap_err();
-        assert_eq!(e.to_string(), "f.csv:3: column 'b': expected a number, found 'x'");
+        assert_eq!(
+            e.to_string(),
+            "f.csv:3: column 'b': expected a number, found 'x'"
+        );
     }
 }

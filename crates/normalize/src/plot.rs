@@ -29,11 +29,17 @@ pub enum Style {
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
     if !lo.is_finite() {
         return (0.0, 1.0);
     }
-    let pad = if hi > lo { 0.05 * (hi - lo) } else { 0.5 * lo.abs().max(1.0) };
+    let pad = if hi > lo {
+        0.05 * (hi - lo)
+    } else {
+        0.5 * lo.abs().max(1.0)
+    };
     (lo - pad, hi + pad)
 }
 
@@ -92,7 +98,10 @@ fn draw(
         let pts: Vec<(f64, f64)> = s.x.iter().cloned().zip(s.y.iter().cloned()).collect();
         let drawn = match style {
             Style::Lines => chart
-                .draw_series(LineSeries::new(pts, c.stroke_width(if s.faint { 1 } else { 2 })))
+                .draw_series(LineSeries::new(
+                    pts,
+                    c.stroke_width(if s.faint { 1 } else { 2 }),
+                ))
                 .map_err(|e| err(&e))?,
             Style::Points => chart
                 .draw_series(pts.into_iter().map(|p| Circle::new(p, 4, c.filled())))

@@ -66,7 +66,13 @@ pub fn num(v: f64) -> String {
 }
 
 /// A Markdown report: title, thesis reference, inputs, notes and the table.
-pub fn markdown(title: &str, thesis: &str, inputs: &[String], notes: &[String], table: &TextTable) -> String {
+pub fn markdown(
+    title: &str,
+    thesis: &str,
+    inputs: &[String],
+    notes: &[String],
+    table: &TextTable,
+) -> String {
     let mut s = format!("# {title}\n\n{thesis}\n\n## Inputs\n\n");
     for i in inputs {
         s.push_str(&format!("- {i}\n"));

@@ -159,11 +159,7 @@ pub fn trend_through_origin(x: &[f64], y: &[f64]) -> Result<Trend> {
     let sxy: f64 = x.iter().zip(y).map(|(a, b)| a * b).sum();
     let syy: f64 = y.iter().map(|v| v * v).sum();
     let slope = sxy / sxx;
-    let sse: f64 = x
-        .iter()
-        .zip(y)
-        .map(|(a, b)| (b - slope * a).powi(2))
-        .sum();
+    let sse: f64 = x.iter().zip(y).map(|(a, b)| (b - slope * a).powi(2)).sum();
     let n = x.len();
     let df = (n - 1) as f64;
     let slope_stderr = (sse / df / sxx).sqrt();

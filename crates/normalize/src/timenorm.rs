@@ -22,10 +22,15 @@ pub fn resample(t: &[f64], y: &[f64], start: f64, end: f64, n: usize) -> Result<
     if let Some(i) = t.windows(2).position(|w| w[1] <= w[0]) {
         return Err(NormalizeError::invalid(
             "time normalization",
-            format!("time must increase strictly, but {} follows {} at row {}", t[i + 1], t[i], i + 2),
+            format!(
+                "time must increase strictly, but {} follows {} at row {}",
+                t[i + 1],
+                t[i],
+                i + 2
+            ),
         ));
     }
-    if !(start < end) || start < t[0] || end > t[t.len() - 1] {
+    if start >= end || start.is_nan() || end.is_nan() || start < t[0] || end > t[t.len() - 1] {
         return Err(NormalizeError::invalid(
             "time normalization",
             format!(
@@ -144,6 +149,9 @@ mod tests {
         let (a, b) = halves(&y);
         assert_eq!((a.len(), b.len(), a[49], b[0]), (50, 50, 49.0, 51.0));
         let p = cycle_peaks(&y).unwrap();
-        assert_eq!((p.lifting.index, p.lowering.index, p.whole.index), (49, 100, 100));
+        assert_eq!(
+            (p.lifting.index, p.lowering.index, p.whole.index),
+            (49, 100, 100)
+        );
     }
 }

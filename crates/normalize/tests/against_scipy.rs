@@ -19,7 +19,9 @@ const STAT: f64 = 1e-10;
 const PVAL: f64 = 1e-8;
 
 fn data(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
 }
 
 fn expected() -> Value {
@@ -32,14 +34,24 @@ fn table(name: &str) -> DataTable {
 }
 
 fn col(t: &DataTable, name: &str) -> Vec<f64> {
-    t.column(name).unwrap().iter().cloned().filter(|v| !v.is_nan()).collect()
+    t.column(name)
+        .unwrap()
+        .iter()
+        .cloned()
+        .filter(|v| !v.is_nan())
+        .collect()
 }
 
 /// Asserts closeness and returns the scaled deviation, for the summary line.
 fn close(what: &str, got: f64, want: &Value, tol: f64) -> f64 {
-    let want = want.as_f64().unwrap_or_else(|| panic!("{what}: expected value missing"));
+    let want = want
+        .as_f64()
+        .unwrap_or_else(|| panic!("{what}: expected value missing"));
     let dev = (got - want).abs() / want.abs().max(1.0);
-    assert!(dev <= tol, "{what}: got {got:e}, SciPy {want:e}, deviation {dev:e} > {tol:e}");
+    assert!(
+        dev <= tol,
+        "{what}: got {got:e}, SciPy {want:e}, deviation {dev:e} > {tol:e}"
+    );
     dev
 }
 
@@ -52,20 +64,55 @@ fn pearson_and_linregress_match_scipy() {
     for c in ["standing", "linear", "power", "weak"] {
         cases.push((c.into(), col(&bw, "bw"), col(&bw, c), &e["bodyweight"][c]));
     }
-    cases.push(("n3".into(), col(&pairs, "x3"), col(&pairs, "y3"), &e["pairs"]["n3"]));
-    cases.push(("neg".into(), col(&pairs, "x8"), col(&pairs, "yneg"), &e["pairs"]["neg"]));
-    cases.push(("null".into(), col(&pairs, "x8"), col(&pairs, "ynull"), &e["pairs"]["null"]));
+    cases.push((
+        "n3".into(),
+        col(&pairs, "x3"),
+        col(&pairs, "y3"),
+        &e["pairs"]["n3"],
+    ));
+    cases.push((
+        "neg".into(),
+        col(&pairs, "x8"),
+        col(&pairs, "yneg"),
+        &e["pairs"]["neg"],
+    ));
+    cases.push((
+        "null".into(),
+        col(&pairs, "x8"),
+        col(&pairs, "ynull"),
+        &e["pairs"]["null"],
+    ));
     let (mut ds, mut dp) = (0.0_f64, 0.0_f64);
     for (name, x, y, want) in &cases {
         let p = pearson(x, y).unwrap();
-        ds = ds.max(close(&format!("{name} r"), p.r, &want["pearson"]["r"], STAT));
-        dp = dp.max(close(&format!("{name} p"), p.p, &want["pearson"]["p"], PVAL));
+        ds = ds.max(close(
+            &format!("{name} r"),
+            p.r,
+            &want["pearson"]["r"],
+            STAT,
+        ));
+        dp = dp.max(close(
+            &format!("{name} p"),
+            p.p,
+            &want["pearson"]["p"],
+            PVAL,
+        ));
         let l = linregress(x, y).unwrap();
         let w = &want["linregress"];
         ds = ds.max(close(&format!("{name} slope"), l.slope, &w["slope"], STAT));
-        ds = ds.max(close(&format!("{name} intercept"), l.intercept, &w["intercept"], STAT));
+        ds = ds.max(close(
+            &format!("{name} intercept"),
+            l.intercept,
+            &w["intercept"],
+            STAT,
+        ));
         ds = ds.max(close(&format!("{name} r"), l.r, &w["r"], STAT));
-        ds = ds.max(close(&format!("{name} stderr"), l.slope_stderr, &w["slope_stderr"], STAT));
+        ds = ds.max(close(
+            &format!("{name} stderr"),
+            l.slope_stderr,
+            &w["slope_stderr"],
+            STAT,
+        ));
         ds = ds.max(close(
             &format!("{name} intercept stderr"),
             l.intercept_stderr,
@@ -90,19 +137,49 @@ fn power_fits_match_curve_fit_and_loglog() {
         ds = ds.max(close(&format!("{c} a"), f.a, &w["a"], STAT));
         ds = ds.max(close(&format!("{c} b"), f.b, &w["b"], STAT));
         // curve_fit's own stopping point, about 1e-9 from the optimum (README).
-        dse = dse.max(close(&format!("{c} curve_fit a"), f.a, &w["curve_fit_a"], 1e-7));
-        dse = dse.max(close(&format!("{c} curve_fit b"), f.b, &w["curve_fit_b"], 1e-7));
-        ds = ds.max(close(&format!("{c} R2"), f.r_squared, &w["r_squared"], STAT));
+        dse = dse.max(close(
+            &format!("{c} curve_fit a"),
+            f.a,
+            &w["curve_fit_a"],
+            1e-7,
+        ));
+        dse = dse.max(close(
+            &format!("{c} curve_fit b"),
+            f.b,
+            &w["curve_fit_b"],
+            1e-7,
+        ));
+        ds = ds.max(close(
+            &format!("{c} R2"),
+            f.r_squared,
+            &w["r_squared"],
+            STAT,
+        ));
         ds = ds.max(close(&format!("{c} F"), f.f, &w["f"], STAT));
         dp = dp.max(close(&format!("{c} p"), f.p, &w["p"], PVAL));
         // curve_fit's pcov comes from an SVD of the badly scaled (a, b)
         // Jacobian; agreement there is limited by SciPy's side.
-        dse = dse.max(close(&format!("{c} a stderr"), f.a_stderr, &w["a_stderr"], 1e-6));
-        dse = dse.max(close(&format!("{c} b stderr"), f.b_stderr, &w["b_stderr"], 1e-6));
+        dse = dse.max(close(
+            &format!("{c} a stderr"),
+            f.a_stderr,
+            &w["a_stderr"],
+            1e-6,
+        ));
+        dse = dse.max(close(
+            &format!("{c} b stderr"),
+            f.b_stderr,
+            &w["b_stderr"],
+            1e-6,
+        ));
         let l = power_fit_loglog(&x, &y).unwrap();
         ds = ds.max(close(&format!("{c} loglog a"), l.a, &w["loglog_a"], STAT));
         ds = ds.max(close(&format!("{c} loglog b"), l.b, &w["loglog_b"], STAT));
-        ds = ds.max(close(&format!("{c} loglog R2"), l.r_squared, &w["loglog_r_squared"], STAT));
+        ds = ds.max(close(
+            &format!("{c} loglog R2"),
+            l.r_squared,
+            &w["loglog_r_squared"],
+            STAT,
+        ));
         dp = dp.max(close(&format!("{c} loglog p"), l.p, &w["loglog_p"], PVAL));
     }
     eprintln!(
@@ -137,11 +214,29 @@ fn normalizations_and_their_correlation_tests_match() {
             }
             let o = got.unwrap();
             let what = format!("{c} {}", m.name());
-            ds = ds.max(close(&format!("{what} r"), o.correlation.r, &want["r"], STAT));
-            dp = dp.max(close(&format!("{what} p"), o.correlation.p, &want["p"], PVAL));
+            ds = ds.max(close(
+                &format!("{what} r"),
+                o.correlation.r,
+                &want["r"],
+                STAT,
+            ));
+            dp = dp.max(close(
+                &format!("{what} p"),
+                o.correlation.p,
+                &want["p"],
+                PVAL,
+            ));
             assert_eq!(o.success, want["p"].as_f64().unwrap() >= 0.05, "{what}");
         }
-        close(&format!("{c} BWON b"), normalize_and_test(Method::Bwon, &x, &y, None).unwrap().coefficient.unwrap(), &w["bwon_b"], STAT);
+        close(
+            &format!("{c} BWON b"),
+            normalize_and_test(Method::Bwon, &x, &y, None)
+                .unwrap()
+                .coefficient
+                .unwrap(),
+            &w["bwon_b"],
+            STAT,
+        );
     }
     eprintln!("normalization tests: max deviation {ds:.2e} (r), {dp:.2e} (p)");
 }
@@ -161,8 +256,18 @@ fn icc_matches_pingouin() {
     assert_eq!(i.df2, w["df2"].as_f64().unwrap());
     let dp = close("ICC p", i.p, &w["p"], PVAL);
     // pingouin's own (rounded) interval, to its two decimals.
-    close("pingouin CI low", (i.ci_low * 100.0).round() / 100.0, &w["pingouin_ci95"][0], 1e-12);
-    close("pingouin CI high", (i.ci_high * 100.0).round() / 100.0, &w["pingouin_ci95"][1], 1e-12);
+    close(
+        "pingouin CI low",
+        (i.ci_low * 100.0).round() / 100.0,
+        &w["pingouin_ci95"][0],
+        1e-12,
+    );
+    close(
+        "pingouin CI high",
+        (i.ci_high * 100.0).round() / 100.0,
+        &w["pingouin_ci95"][1],
+        1e-12,
+    );
     eprintln!("ICC(A,1): max deviation {ds:.2e} (ICC, F, CI), {dp:.2e} (p)");
 }
 
@@ -173,7 +278,12 @@ fn trend_matches_least_squares_through_origin() {
     let r = trend_through_origin(&col(&t, "approach2"), &col(&t, "approach4")).unwrap();
     let w = &e["trend"];
     let mut ds = close("slope", r.slope, &w["slope"], STAT);
-    ds = ds.max(close("slope stderr", r.slope_stderr, &w["slope_stderr"], STAT));
+    ds = ds.max(close(
+        "slope stderr",
+        r.slope_stderr,
+        &w["slope_stderr"],
+        STAT,
+    ));
     ds = ds.max(close("t", r.t_vs_one, &w["t_vs_one"], STAT));
     ds = ds.max(close("R2", r.r_squared, &w["r_squared"], STAT));
     let dp = close("p vs 1", r.p_vs_one, &w["p_vs_one"], PVAL);
@@ -193,12 +303,22 @@ fn xcorr_dtw_and_timenorm_match_numpy() {
         ds = ds.max(close(&format!("xcorr lag index {k}"), *g, w, STAT));
     }
     let p = xcorr_peak(&x, &y, None).unwrap();
-    ds = ds.max(close("xcorr peak", p.coefficient, &e["xcorr"]["peak"], STAT));
+    ds = ds.max(close(
+        "xcorr peak",
+        p.coefficient,
+        &e["xcorr"]["peak"],
+        STAT,
+    ));
     assert_eq!(p.lag as i64, e["xcorr"]["lag"].as_i64().unwrap());
 
     let xs: Vec<f64> = x.iter().step_by(3).cloned().collect();
     let ys: Vec<f64> = y.iter().step_by(2).cloned().collect();
-    ds = ds.max(close("DTW distance", dtw(&xs, &ys).unwrap().distance, &e["dtw"]["distance"], STAT));
+    ds = ds.max(close(
+        "DTW distance",
+        dtw(&xs, &ys).unwrap().distance,
+        &e["dtw"]["distance"],
+        STAT,
+    ));
 
     let tn = table("timenorm.csv");
     let w = &e["timenorm"];

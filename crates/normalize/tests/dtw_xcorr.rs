@@ -16,19 +16,27 @@ fn curve(shift: f64) -> Vec<f64> {
 }
 
 fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
 }
 
 #[test]
 fn dtw_mean_recovers_the_unshifted_curve() {
     let truth = curve(0.0);
-    let copies: Vec<Vec<f64>> = [-6.0, -3.0, 0.0, 3.0, 6.0].iter().map(|&s| curve(s)).collect();
+    let copies: Vec<Vec<f64>> = [-6.0, -3.0, 0.0, 3.0, 6.0]
+        .iter()
+        .map(|&s| curve(s))
+        .collect();
     let mean = dtw_mean(&copies).unwrap();
     let err = max_abs_diff(&mean, &truth);
     // Linear resampling of merged half-sample times costs about h²/8 f''.
     assert!(err < 0.005 * 1200.0, "max deviation {err} N");
     // The arithmetic mean smears the peak: DTW must do much better.
-    let plain: Vec<f64> = (0..101).map(|i| copies.iter().map(|c| c[i]).sum::<f64>() / 5.0).collect();
+    let plain: Vec<f64> = (0..101)
+        .map(|i| copies.iter().map(|c| c[i]).sum::<f64>() / 5.0)
+        .collect();
     assert!(max_abs_diff(&plain, &truth) > 10.0 * err);
 }
 

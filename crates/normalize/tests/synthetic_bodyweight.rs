@@ -47,7 +47,11 @@ fn linear_fit_recovers_slope_and_intercept() {
         let y = linear_forces(a, b, 3.0, seed);
         let f = linregress(&x, &y).unwrap();
         assert!((f.slope - a).abs() < 0.03, "a = {a}: fitted {}", f.slope);
-        assert!((f.intercept - b).abs() < 25.0, "b = {b}: fitted {}", f.intercept);
+        assert!(
+            (f.intercept - b).abs() < 25.0,
+            "b = {b}: fitted {}",
+            f.intercept
+        );
         assert!(f.r_squared > 0.99 && f.p < 0.05);
     }
 }
@@ -102,7 +106,11 @@ fn bwdn_passes_when_there_is_no_intercept() {
     // y = a x: division is the right model (the Flex 70-90 deg L4L5 case of C.4).
     let x = body_weights();
     let y = linear_forces(2.5, 0.0, 3.0, 31);
-    assert!(normalize_and_test(Method::Bwdn, &x, &y, None).unwrap().success);
+    assert!(
+        normalize_and_test(Method::Bwdn, &x, &y, None)
+            .unwrap()
+            .success
+    );
 }
 
 #[test]
@@ -113,7 +121,19 @@ fn bwpcn_passes_on_power_law_forces_where_bwdn_fails() {
         .zip(noise(41, 11))
         .map(|(x, e)| 0.31 * x.powf(1.21) + 3.0 * e)
         .collect();
-    assert!(!normalize_and_test(Method::Bwdn, &x, &y, None).unwrap().success);
-    assert!(normalize_and_test(Method::Bwpcn, &x, &y, None).unwrap().success);
-    assert!(normalize_and_test(Method::BwpcnLogLog, &x, &y, None).unwrap().success);
+    assert!(
+        !normalize_and_test(Method::Bwdn, &x, &y, None)
+            .unwrap()
+            .success
+    );
+    assert!(
+        normalize_and_test(Method::Bwpcn, &x, &y, None)
+            .unwrap()
+            .success
+    );
+    assert!(
+        normalize_and_test(Method::BwpcnLogLog, &x, &y, None)
+            .unwrap()
+            .success
+    );
 }

@@ -3,7 +3,9 @@
 use super::{column, emit_data, emit_text, load, pick_columns, OutputArgs};
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
-use msk_normalize::bodyweight::{bwdn, bwon, bwon_per_instant, bwpcn, normalize_and_test, sdn, Method};
+use msk_normalize::bodyweight::{
+    bwdn, bwon, bwon_per_instant, bwpcn, normalize_and_test, sdn, Method,
+};
 use msk_normalize::fit::{power_fit, power_fit_loglog};
 use msk_normalize::io::DataTable;
 use msk_normalize::plot::{plot_svg, Series, Style};
@@ -51,31 +53,83 @@ pub fn fit(a: FitArgs) -> Result<()> {
     let t = load(&a.input)?;
     let x = column(&t, &a.x)?;
     let ys = pick_columns(&t, &a.y, &[a.x.as_str()])?;
-    let mut tt = TextTable::new(&["column", "model", "a", "b", "r_squared", "p", "a_stderr", "b_stderr"]);
+    let mut tt = TextTable::new(&[
+        "column",
+        "model",
+        "a",
+        "b",
+        "r_squared",
+        "p",
+        "a_stderr",
+        "b_stderr",
+    ]);
     let want = |m: Model| a.model == m || a.model == Model::All;
     for c in &ys {
         let y = column(&t, c)?;
-        let ctx = || format!("{}: fitting column '{c}' against '{}'", a.input.display(), a.x);
+        let ctx = || {
+            format!(
+                "{}: fitting column '{c}' against '{}'",
+                a.input.display(),
+                a.x
+            )
+        };
         if want(Model::Origin) {
             let f = trend_through_origin(x, y).with_context(ctx)?;
-            tt.row(vec![c.clone(), "y=ax".into(), num(f.slope), String::new(), num(f.r_squared), String::new(), num(f.slope_stderr), String::new()]);
+            tt.row(vec![
+                c.clone(),
+                "y=ax".into(),
+                num(f.slope),
+                String::new(),
+                num(f.r_squared),
+                String::new(),
+                num(f.slope_stderr),
+                String::new(),
+            ]);
         }
         if want(Model::Linear) {
             let f = linregress(x, y).with_context(ctx)?;
-            tt.row(vec![c.clone(), "y=ax+b".into(), num(f.slope), num(f.intercept), num(f.r_squared), num(f.p), num(f.slope_stderr), num(f.intercept_stderr)]);
+            tt.row(vec![
+                c.clone(),
+                "y=ax+b".into(),
+                num(f.slope),
+                num(f.intercept),
+                num(f.r_squared),
+                num(f.p),
+                num(f.slope_stderr),
+                num(f.intercept_stderr),
+            ]);
         }
         if want(Model::Power) {
             let f = power_fit(x, y).with_context(ctx)?;
-            tt.row(vec![c.clone(), "y=ax^b".into(), num(f.a), num(f.b), num(f.r_squared), num(f.p), num(f.a_stderr), num(f.b_stderr)]);
+            tt.row(vec![
+                c.clone(),
+                "y=ax^b".into(),
+                num(f.a),
+                num(f.b),
+                num(f.r_squared),
+                num(f.p),
+                num(f.a_stderr),
+                num(f.b_stderr),
+            ]);
         }
         if want(Model::Loglog) {
             let f = power_fit_loglog(x, y).with_context(ctx)?;
-            tt.row(vec![c.clone(), "ln y=ln a+b ln x".into(), num(f.a), num(f.b), num(f.r_squared), num(f.p), String::new(), String::new()]);
+            tt.row(vec![
+                c.clone(),
+                "ln y=ln a+b ln x".into(),
+                num(f.a),
+                num(f.b),
+                num(f.r_squared),
+                num(f.p),
+                String::new(),
+                String::new(),
+            ]);
         }
     }
     let notes = vec![
         "y=ax: R² is uncentred (1 - SSE/Σy²), no p (no intercept to compare with)".to_string(),
-        "p: significance of the regression (t test of the slope; F test for the power curve)".to_string(),
+        "p: significance of the regression (t test of the slope; F test for the power curve)"
+            .to_string(),
         "log-log: R² and p are those of the regression of ln y on ln x".to_string(),
     ];
     emit_text(&a.out, &tt, "Normalization fits", "Fits of spinal force (y) against body weight (x) for the normalizations of chapter 5.3.2: y = ax (BWDN), y = ax + b (BWON), y = ax^b (BWPCN, nonlinear least squares, and the log-log method of C-SI.1).", &[a.input.display().to_string()], &notes)
@@ -144,7 +198,9 @@ fn load_offset_table(spec: &str) -> Result<OffsetTable> {
         return Ok(t);
     }
     let path = PathBuf::from(spec);
-    let t = load(&path).with_context(|| format!("'{spec}' is neither a built-in table (d1) nor a readable file"))?;
+    let t = load(&path).with_context(|| {
+        format!("'{spec}' is neither a built-in table (d1) nor a readable file")
+    })?;
     let angles = column(&t, "angle")?.to_vec();
     let b = column(&t, "b")?.to_vec();
     Ok(OffsetTable::new(spec, angles, b)?)
@@ -154,7 +210,10 @@ fn load_offset_table(spec: &str) -> Result<OffsetTable> {
 pub fn apply(a: ApplyArgs) -> Result<()> {
     let t = load(&a.input)?;
     let mut used: Vec<&str> = vec![];
-    for c in [&a.bw_column, &a.standing_column, &a.flexion_column].into_iter().flatten() {
+    for c in [&a.bw_column, &a.standing_column, &a.flexion_column]
+        .into_iter()
+        .flatten()
+    {
         used.push(c.as_str());
     }
     let cols = pick_columns(&t, &a.columns, &used)?;
@@ -163,12 +222,18 @@ pub fn apply(a: ApplyArgs) -> Result<()> {
         (Some(c), _) => column(&t, c)?.to_vec(),
         (None, Some(v)) => {
             if !(v.is_finite() && v > 0.0) {
-                bail!(NormalizeError::InvalidInput { what: "--bw".into(), message: format!("body weight must be a positive number of newtons, got {v}") });
+                bail!(NormalizeError::InvalidInput {
+                    what: "--bw".into(),
+                    message: format!("body weight must be a positive number of newtons, got {v}")
+                });
             }
             vec![v; rows]
         }
         (None, None) if a.method == Technique::Sdn => vec![1.0; rows],
-        (None, None) => bail!(NormalizeError::InvalidInput { what: "apply".into(), message: "give the body weight: --bw N or --bw-column NAME".into() }),
+        (None, None) => bail!(NormalizeError::InvalidInput {
+            what: "apply".into(),
+            message: "give the body weight: --bw N or --bw-column NAME".into()
+        }),
     };
     let offsets: Option<Vec<f64>> = match (&a.table, a.method) {
         (Some(spec), Technique::Bwon) => {
@@ -177,18 +242,44 @@ pub fn apply(a: ApplyArgs) -> Result<()> {
                 Some(p) => load(p)?,
                 None => t.clone(),
             };
-            let fc = a.flexion_column.as_deref().ok_or_else(|| NormalizeError::InvalidInput { what: "apply --table".into(), message: "needs --flexion-column (trunk flexion in degrees)".into() })?;
+            let fc = a
+                .flexion_column
+                .as_deref()
+                .ok_or_else(|| NormalizeError::InvalidInput {
+                    what: "apply --table".into(),
+                    message: "needs --flexion-column (trunk flexion in degrees)".into(),
+                })?;
             let angles = column(&ft, fc)?;
             if angles.len() != rows {
-                bail!(NormalizeError::LengthMismatch { what: format!("forces in {} and flexion '{fc}'", a.input.display()), left: rows, right: angles.len() });
+                bail!(NormalizeError::LengthMismatch {
+                    what: format!("forces in {} and flexion '{fc}'", a.input.display()),
+                    left: rows,
+                    right: angles.len()
+                });
             }
-            let policy = if a.clamp { OutOfRange::Clamp } else { OutOfRange::Error };
-            Some(table.offsets_at(angles, policy).with_context(|| format!("offsets for flexion column '{fc}'"))?)
+            let policy = if a.clamp {
+                OutOfRange::Clamp
+            } else {
+                OutOfRange::Error
+            };
+            Some(
+                table
+                    .offsets_at(angles, policy)
+                    .with_context(|| format!("offsets for flexion column '{fc}'"))?,
+            )
         }
-        (Some(_), _) => bail!(NormalizeError::InvalidInput { what: "apply --table".into(), message: "an offset table only applies to --method bwon".into() }),
+        (Some(_), _) => bail!(NormalizeError::InvalidInput {
+            what: "apply --table".into(),
+            message: "an offset table only applies to --method bwon".into()
+        }),
         (None, _) => None,
     };
-    let need_b = || a.b.ok_or_else(|| NormalizeError::InvalidInput { what: "apply".into(), message: "BWON and BWPCN need --b (or --table for BWON)".into() });
+    let need_b = || {
+        a.b.ok_or_else(|| NormalizeError::InvalidInput {
+            what: "apply".into(),
+            message: "BWON and BWPCN need --b (or --table for BWON)".into(),
+        })
+    };
     let mut out = DataTable::new(&a.input);
     if let Ok(time) = t.column("time") {
         out.push("time", time.to_vec());
@@ -202,13 +293,23 @@ pub fn apply(a: ApplyArgs) -> Result<()> {
                 let s: Vec<f64> = match (&a.standing_column, a.standing) {
                     (Some(sc), _) => column(&t, sc)?.to_vec(),
                     (None, Some(v)) => vec![v; rows],
-                    _ => bail!(NormalizeError::InvalidInput { what: "apply --method sdn".into(), message: "needs --standing-column or --standing".into() }),
+                    _ => bail!(NormalizeError::InvalidInput {
+                        what: "apply --method sdn".into(),
+                        message: "needs --standing-column or --standing".into()
+                    }),
                 };
                 sdn(y, &s).with_context(ctx)?
             }
             Technique::Bwon => match &offsets {
-                Some(b) if a.bw_column.is_none() => bwon_per_instant(y, bw[0], b).with_context(ctx)?,
-                Some(b) => y.iter().zip(b).zip(&bw).map(|((y, b), x)| (y - b) / x).collect(),
+                Some(b) if a.bw_column.is_none() => {
+                    bwon_per_instant(y, bw[0], b).with_context(ctx)?
+                }
+                Some(b) => y
+                    .iter()
+                    .zip(b)
+                    .zip(&bw)
+                    .map(|((y, b), x)| (y - b) / x)
+                    .collect(),
                 None => bwon(y, &bw, need_b()?).with_context(ctx)?,
             },
             Technique::Bwpcn => bwpcn(y, &bw, need_b()?).with_context(ctx)?,
@@ -223,9 +324,29 @@ pub fn apply(a: ApplyArgs) -> Result<()> {
         let mut series = Vec::new();
         let start = usize::from(out.labels.first().is_some_and(|l| l == "time"));
         for i in start..out.columns.len() {
-            series.push(Series { label: &out.labels[i], x: &x, y: &out.columns[i], faint: false });
+            series.push(Series {
+                label: &out.labels[i],
+                x: &x,
+                y: &out.columns[i],
+                faint: false,
+            });
         }
-        plot_svg(p, &format!("{:?} normalized", a.method).to_uppercase(), if start == 1 { "time" } else { "body weight (N)" }, "normalized force", &series, if start == 1 { Style::Lines } else { Style::Points })?;
+        plot_svg(
+            p,
+            &format!("{:?} normalized", a.method).to_uppercase(),
+            if start == 1 {
+                "time"
+            } else {
+                "body weight (N)"
+            },
+            "normalized force",
+            &series,
+            if start == 1 {
+                Style::Lines
+            } else {
+                Style::Points
+            },
+        )?;
     }
     let mut notes = vec![];
     if let Some(spec) = &a.table {
@@ -280,17 +401,32 @@ pub fn test(a: TestArgs) -> Result<()> {
     for (k, c) in ys.iter().enumerate() {
         let y = column(&t, c)?;
         for &m in &methods {
-            let o = normalize_and_test(m, x, y, standing).with_context(|| format!("{}: {} of column '{c}'", a.input.display(), m.name()));
+            let o = normalize_and_test(m, x, y, standing)
+                .with_context(|| format!("{}: {} of column '{c}'", a.input.display(), m.name()));
             match o {
                 Ok(o) => {
-                    tt.row(vec![c.clone(), m.name().into(), o.coefficient.map(num).unwrap_or_default(), num(o.correlation.r), num(o.correlation.p), if o.success { "yes" } else { "no" }.into()]);
+                    tt.row(vec![
+                        c.clone(),
+                        m.name().into(),
+                        o.coefficient.map(num).unwrap_or_default(),
+                        num(o.correlation.r),
+                        num(o.correlation.p),
+                        if o.success { "yes" } else { "no" }.into(),
+                    ]);
                     if k == 0 {
                         plotted.push((m.name().to_string(), o.normalized));
                     }
                 }
                 // SDN of the standing column itself is constant: N/A, as in table C.1.
                 Err(_) if m == Method::Sdn && a.standing.as_deref() == Some(c.as_str()) => {
-                    tt.row(vec![c.clone(), m.name().into(), String::new(), "N/A".into(), "N/A".into(), "N/A".into()]);
+                    tt.row(vec![
+                        c.clone(),
+                        m.name().into(),
+                        String::new(),
+                        "N/A".into(),
+                        "N/A".into(),
+                        "N/A".into(),
+                    ]);
                 }
                 Err(e) => return Err(e),
             }
@@ -305,8 +441,23 @@ pub fn test(a: TestArgs) -> Result<()> {
                 (n.clone(), v.iter().map(|x| x / m).collect())
             })
             .collect();
-        let series: Vec<Series> = scaled.iter().map(|(n, v)| Series { label: n, x, y: v, faint: false }).collect();
-        plot_svg(p, &format!("{}: normalized / mean against body weight", ys[0]), "body weight (N)", "value / mean", &series, Style::Points)?;
+        let series: Vec<Series> = scaled
+            .iter()
+            .map(|(n, v)| Series {
+                label: n,
+                x,
+                y: v,
+                faint: false,
+            })
+            .collect();
+        plot_svg(
+            p,
+            &format!("{}: normalized / mean against body weight", ys[0]),
+            "body weight (N)",
+            "value / mean",
+            &series,
+            Style::Points,
+        )?;
     }
     let notes = vec![
         "successful: no significant Pearson correlation with body weight (p >= 0.05)".to_string(),

@@ -56,11 +56,27 @@ pub fn timenorm(a: TimenormArgs) -> Result<()> {
     }
     if let Some(p) = &a.plot {
         let series: Vec<Series> = (1..out.columns.len())
-            .map(|i| Series { label: &out.labels[i], x: &out.columns[0], y: &out.columns[i], faint: false })
+            .map(|i| Series {
+                label: &out.labels[i],
+                x: &out.columns[0],
+                y: &out.columns[i],
+                faint: false,
+            })
             .collect();
-        plot_svg(p, "Time-normalized cycle", "cycle (%)", "value", &series, Style::Lines)?;
+        plot_svg(
+            p,
+            "Time-normalized cycle",
+            "cycle (%)",
+            "value",
+            &series,
+            Style::Lines,
+        )?;
     }
-    let inputs = vec![format!("{} from {start} to {end}, {} points", a.input.display(), a.points)];
+    let inputs = vec![format!(
+        "{} from {start} to {end}, {} points",
+        a.input.display(),
+        a.points
+    )];
     emit_data(&a.out, &out, "Time normalization", "Curves resampled linearly to N points over the cycle, 0 to 100 % (thesis 4.4.1 and 6.3.4.1); the time column holds percent of cycle.", &inputs, &[])
 }
 
@@ -90,8 +106,15 @@ pub fn peaks(a: PeaksArgs) -> Result<()> {
         None => None,
     };
     let mut tt = TextTable::new(&[
-        "column", "max", "max_at_percent", "lifting_max", "lifting_at_percent",
-        "lowering_max", "lowering_at_percent", "reldiff_lifting_percent", "reldiff_lowering_percent",
+        "column",
+        "max",
+        "max_at_percent",
+        "lifting_max",
+        "lifting_at_percent",
+        "lowering_max",
+        "lowering_at_percent",
+        "reldiff_lifting_percent",
+        "reldiff_lowering_percent",
     ]);
     for c in &cols {
         let p = cycle_peaks(column(&t, c)?).with_context(|| context(c))?;
@@ -103,13 +126,27 @@ pub fn peaks(a: PeaksArgs) -> Result<()> {
             None => (String::new(), String::new()),
         };
         tt.row(vec![
-            c.clone(), num(p.whole.value), num(pct[p.whole.index]), num(p.lifting.value),
-            num(pct[p.lifting.index]), num(p.lowering.value), num(pct[p.lowering.index]), rl, rw,
+            c.clone(),
+            num(p.whole.value),
+            num(pct[p.whole.index]),
+            num(p.lifting.value),
+            num(pct[p.lifting.index]),
+            num(p.lowering.value),
+            num(pct[p.lowering.index]),
+            rl,
+            rw,
         ]);
     }
-    let mut notes = vec![format!("{} points: lifting = first {}, lowering = last {}", t.rows(), t.rows() / 2, t.rows() / 2)];
+    let mut notes = vec![format!(
+        "{} points: lifting = first {}, lowering = last {}",
+        t.rows(),
+        t.rows() / 2,
+        t.rows() / 2
+    )];
     if let Some(r) = &a.reference {
-        notes.push(format!("relative difference = 100 (max - max of {r}) / max of {r}"));
+        notes.push(format!(
+            "relative difference = 100 (max - max of {r}) / max of {r}"
+        ));
     }
     emit_text(&a.out, &tt, "Peaks and relative differences", "Maxima of the lifting and lowering halves of a normalized cycle and their relative difference against a reference, Eq. 4.11 of the thesis (4.4.1).", &[a.input.display().to_string()], &notes)
 }
@@ -145,7 +182,13 @@ pub fn xcorr(a: XcorrArgs) -> Result<()> {
     let p = xcorr_peak(column(&tx, &a.x)?, column(&ty, &a.y)?, a.max_lag)
         .with_context(|| format!("cross-correlation of '{}' and '{}'", a.x, a.y))?;
     let mut tt = TextTable::new(&["x", "y", "coefficient", "lag", "at_zero_lag"]);
-    tt.row(vec![a.x.clone(), a.y.clone(), num(p.coefficient), p.lag.to_string(), num(p.at_zero_lag)]);
+    tt.row(vec![
+        a.x.clone(),
+        a.y.clone(),
+        num(p.coefficient),
+        p.lag.to_string(),
+        num(p.at_zero_lag),
+    ]);
     emit_text(&a.out, &tt, "Cross-correlation", "Normalized cross-correlation as MATLAB's xcorr(x, y, 'coeff'), the coefficient of largest magnitude over lags (thesis 6.3.4.2).", &[a.input.display().to_string()], &[])
 }
 
@@ -167,11 +210,18 @@ pub struct DtwMeanArgs {
 
 /// DTW average within subjects, then across subjects.
 pub fn dtw_mean(a: DtwMeanArgs) -> Result<()> {
-    let tables = a.subjects.iter().map(|p| load(p)).collect::<Result<Vec<_>>>()?;
+    let tables = a
+        .subjects
+        .iter()
+        .map(|p| load(p))
+        .collect::<Result<Vec<_>>>()?;
     let mut subjects = Vec::new();
     for t in &tables {
         let cols = pick_columns(t, &a.columns, &[])?;
-        let trials = cols.iter().map(|c| column(t, c).map(<[f64]>::to_vec)).collect::<Result<Vec<_>>>()?;
+        let trials = cols
+            .iter()
+            .map(|c| column(t, c).map(<[f64]>::to_vec))
+            .collect::<Result<Vec<_>>>()?;
         subjects.push(trials);
     }
     let mean = dtw_mean_of_subjects(&subjects).context("DTW mean of the subjects' trials")?;
@@ -180,14 +230,36 @@ pub fn dtw_mean(a: DtwMeanArgs) -> Result<()> {
         let mut series: Vec<Series> = subjects
             .iter()
             .flatten()
-            .map(|c| Series { label: "trial", x: &pct, y: c, faint: true })
+            .map(|c| Series {
+                label: "trial",
+                x: &pct,
+                y: c,
+                faint: true,
+            })
             .collect();
-        series.push(Series { label: "DTW mean", x: &pct, y: &mean, faint: false });
-        plot_svg(p, "DTW average curve", "cycle (%)", "value", &series, Style::Lines)?;
+        series.push(Series {
+            label: "DTW mean",
+            x: &pct,
+            y: &mean,
+            faint: false,
+        });
+        plot_svg(
+            p,
+            "DTW average curve",
+            "cycle (%)",
+            "value",
+            &series,
+            Style::Lines,
+        )?;
     }
     let mut out = DataTable::new("dtw-mean");
     out.push("time", pct);
     out.push("dtw_mean", mean);
-    let inputs: Vec<String> = a.subjects.iter().zip(&subjects).map(|(p, s)| format!("{} ({} trials)", p.display(), s.len())).collect();
+    let inputs: Vec<String> = a
+        .subjects
+        .iter()
+        .zip(&subjects)
+        .map(|(p, s)| format!("{} ({} trials)", p.display(), s.len()))
+        .collect();
     emit_data(&a.out, &out, "DTW average curve", "Average curve by dynamic time warping: first within each subject, then across subjects (thesis 6.3.4.2, after Bender and Bergmann 2012); closest pairs merged first, time and amplitude averaged along the warping path.", &inputs, &[])
 }

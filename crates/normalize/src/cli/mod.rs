@@ -1,8 +1,8 @@
 //! Command-line arguments and shared helpers of the binary.
 
+mod agreement;
 mod bodyweight;
 mod curves;
-mod agreement;
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
@@ -101,8 +101,18 @@ pub fn pick_columns(t: &DataTable, named: &[String], exclude: &[&str]) -> Result
 
 /// Writes a result table (CSV to a file or stdout) and the optional report.
 /// All outputs are computed before anything is written.
-pub fn emit_text(out: &OutputArgs, table: &TextTable, title: &str, thesis: &str, inputs: &[String], notes: &[String]) -> Result<()> {
-    let report = out.report.as_ref().map(|_| markdown(title, thesis, inputs, notes, table));
+pub fn emit_text(
+    out: &OutputArgs,
+    table: &TextTable,
+    title: &str,
+    thesis: &str,
+    inputs: &[String],
+    notes: &[String],
+) -> Result<()> {
+    let report = out
+        .report
+        .as_ref()
+        .map(|_| markdown(title, thesis, inputs, notes, table));
     match &out.output {
         Some(p) => write_atomic(p, table.to_csv().as_bytes())?,
         None => print!("{}", table.to_csv()),
@@ -114,13 +124,26 @@ pub fn emit_text(out: &OutputArgs, table: &TextTable, title: &str, thesis: &str,
 }
 
 /// Writes a data table (CSV or .sto by extension, CSV to stdout) and the optional report.
-pub fn emit_data(out: &OutputArgs, table: &DataTable, title: &str, thesis: &str, inputs: &[String], notes: &[String]) -> Result<()> {
+pub fn emit_data(
+    out: &OutputArgs,
+    table: &DataTable,
+    title: &str,
+    thesis: &str,
+    inputs: &[String],
+    notes: &[String],
+) -> Result<()> {
     match &out.output {
         Some(p) => write_table(p, table)?,
         None => print!("{}", msk_normalize::io::to_csv(table)),
     }
     if let Some(p) = &out.report {
-        let r = markdown(title, thesis, inputs, notes, &msk_normalize::report::from_data(table));
+        let r = markdown(
+            title,
+            thesis,
+            inputs,
+            notes,
+            &msk_normalize::report::from_data(table),
+        );
         write_atomic(p, r.as_bytes())?;
     }
     Ok(())
