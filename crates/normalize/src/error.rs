@@ -56,6 +56,10 @@ pub enum NormalizeError {
         /// What was expected.
         message: String,
     },
+    /// A `.sto`/`.mot` file could not be read or is malformed (the message
+    /// of the model crate's storage reader, which names file and line).
+    #[error("{0}")]
+    Storage(String),
     /// A file could not be read.
     #[error("reading {}: {source}", path.display())]
     Read {

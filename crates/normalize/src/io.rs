@@ -16,6 +16,8 @@ pub struct DataTable {
     pub labels: Vec<String>,
     /// Columns, each as long as the table.
     pub columns: Vec<Vec<f64>>,
+    /// Angles in degrees (the `inDegrees` header of a storage file).
+    pub in_degrees: bool,
 }
 
 impl DataTable {
@@ -25,6 +27,7 @@ impl DataTable {
             source: source.into(),
             labels: Vec::new(),
             columns: Vec::new(),
+            in_degrees: false,
         }
     }
 
@@ -143,6 +146,7 @@ pub fn parse_csv(path: &Path, text: &str) -> Result<DataTable> {
         source: path.to_path_buf(),
         labels,
         columns,
+        in_degrees: false,
     })
 }
 

@@ -18,7 +18,8 @@
 //! - [`icc`]: ICC(A,1) with its 95 % interval (McGraw and Wong 1996).
 //! - [`xcorr`]: normalized cross-correlation as MATLAB's `xcorr(.., 'coeff')`.
 //! - [`dtw`]: dynamic time warping and DTW averaging of curves (6.3.4.2).
-//! - [`io`]: tables from CSV and `.sto`/`.mot`, atomic writes.
+//! - [`io`]: tables from CSV and (via [`storage`], the model crate's reader)
+//!   `.sto`/`.mot`; atomic writes.
 //! - [`special`]: incomplete beta, t and F distributions.
 //!
 //! What it writes: CSV or `.sto` tables, a short Markdown report and SVG

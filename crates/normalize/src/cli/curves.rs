@@ -46,6 +46,7 @@ pub fn timenorm(a: TimenormArgs) -> Result<()> {
     let start = a.start.unwrap_or(time.first().copied().unwrap_or(0.0));
     let end = a.end.unwrap_or(time.last().copied().unwrap_or(0.0));
     let mut out = DataTable::new(&a.input);
+    out.in_degrees = t.in_degrees;
     // The percent axis takes the place of time, so a .sto output stays a
     // valid storage file with "time" running 0 to 100.
     out.push("time", percent_axis(a.points));
