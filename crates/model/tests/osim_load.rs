@@ -8,7 +8,9 @@ use msk_model::osim;
 use msk_model::reference::{reference_dir, reference_file};
 
 fn osim_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
     for entry in entries.flatten() {
         let p = entry.path();
         if p.is_dir() {
@@ -21,7 +23,9 @@ fn osim_files(dir: &Path, out: &mut Vec<PathBuf>) {
 
 #[test]
 fn every_reference_model_loads() {
-    let Some(dir) = reference_dir("every_reference_model_loads") else { return };
+    let Some(dir) = reference_dir("every_reference_model_loads") else {
+        return;
+    };
     let mut files = Vec::new();
     osim_files(&dir, &mut files);
     files.sort();
@@ -60,11 +64,21 @@ fn counts_of_known_models() {
         ("opensim-models/gait2354/gait2354_simbody.osim", 23, 54),
         ("opensim-models/arm26/arm26.osim", 2, 6),
         ("opensim-models/rajagopal/Rajagopal2016.osim", 39, 80),
-        ("spine-models/fatls_cyclist/cyclistFullBodyMuscle.osim", 171, 520),
-        ("spine-models/lfb_pose2sim/Model_Pose2Sim_muscles_flex.osim", 62, 318),
+        (
+            "spine-models/fatls_cyclist/cyclistFullBodyMuscle.osim",
+            171,
+            520,
+        ),
+        (
+            "spine-models/lfb_pose2sim/Model_Pose2Sim_muscles_flex.osim",
+            62,
+            318,
+        ),
     ];
     for (rel, coords, muscles) in cases {
-        let Some(m) = load("counts_of_known_models", rel) else { return };
+        let Some(m) = load("counts_of_known_models", rel) else {
+            return;
+        };
         assert_eq!(m.coordinates.len(), *coords, "{rel} coordinates");
         assert_eq!(m.muscles().count(), *muscles, "{rel} muscles");
     }
@@ -87,7 +101,10 @@ fn counts_of_known_models() {
 #[test]
 fn old_arm26_is_upgraded() {
     // Version 10901: joints nested in bodies, MusclePoint, MuscleWrap, pennation_angle.
-    let Some(m) = load("old_arm26_is_upgraded", "opensim-core/inversedynamics/arm26.osim") else {
+    let Some(m) = load(
+        "old_arm26_is_upgraded",
+        "opensim-core/inversedynamics/arm26.osim",
+    ) else {
         return;
     };
     assert_eq!(m.source_version, 10901);
@@ -101,13 +118,19 @@ fn old_arm26_is_upgraded() {
     let j = &m.joints[m.joint_index("r_shoulder").unwrap()];
     assert_eq!(j.parent_frame.body, 0);
     assert_eq!(j.parent_frame.name, "ground_offset");
-    assert!((j.parent_frame.translation - nalgebra::Vector3::new(-0.017545, -0.007, 0.17)).norm() < 1e-12);
+    assert!(
+        (j.parent_frame.translation - nalgebra::Vector3::new(-0.017545, -0.007, 0.17)).norm()
+            < 1e-12
+    );
 }
 
 #[test]
 fn single_pin_1x_layout() {
     // Version 10902: <function> before <coordinates>, explicit Constant axes.
-    let Some(m) = load("single_pin_1x_layout", "opensim-core/jointreaction/SinglePin.osim") else {
+    let Some(m) = load(
+        "single_pin_1x_layout",
+        "opensim-core/jointreaction/SinglePin.osim",
+    ) else {
         return;
     };
     assert_eq!(m.joints.len(), 1);
@@ -122,7 +145,10 @@ fn single_pin_1x_layout() {
 
 #[test]
 fn rajagopal_details() {
-    let Some(m) = load("rajagopal_details", "opensim-models/rajagopal/Rajagopal2016.osim") else {
+    let Some(m) = load(
+        "rajagopal_details",
+        "opensim-models/rajagopal/Rajagopal2016.osim",
+    ) else {
         return;
     };
     // knee_angle_r drives a rotation with slope 1 and translations through
@@ -134,8 +160,13 @@ fn rajagopal_details() {
         .iter()
         .find(|f| f.class == "Millard2012EquilibriumMuscle")
         .unwrap();
-    assert!(millard.extra.iter().any(|e| e.tag == "ActiveForceLengthCurve"));
-    let ForceKind::Muscle(mu) = &millard.kind else { panic!() };
+    assert!(millard
+        .extra
+        .iter()
+        .any(|e| e.tag == "ActiveForceLengthCurve"));
+    let ForceKind::Muscle(mu) = &millard.kind else {
+        panic!()
+    };
     assert!(mu.parameter("fiber_damping").is_some());
 }
 
@@ -158,7 +189,31 @@ fn gait2354_moving_and_conditional_points() {
     assert!(count(&|k| matches!(k, K::Conditional { .. })) > 0);
     // The moving points of the knee extensors follow knee_angle_r/l.
     let knee = m.coordinate_index("knee_angle_r").unwrap();
-    assert!(m.muscles().flat_map(|(_, mu)| mu.path.points.iter()).any(
-        |p| matches!(&p.kind, K::Moving { x: Some((q, _)), .. } if *q == knee)
-    ));
+    assert!(m
+        .muscles()
+        .flat_map(|(_, mu)| mu.path.points.iter())
+        .any(|p| matches!(&p.kind, K::Moving { x: Some((q, _)), .. } if *q == knee)));
+}
+
+#[test]
+fn cyclist_loads_quickly() {
+    // 3.2 MB, 520 muscles: name lookups go through hash maps and line
+    // numbers are counted incrementally, so loading is linear in the size.
+    let Some(path) = reference_file(
+        "cyclist_loads_quickly",
+        "spine-models/fatls_cyclist/cyclistFullBodyMuscle.osim",
+    ) else {
+        return;
+    };
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut best = f64::INFINITY;
+    for _ in 0..5 {
+        let t = std::time::Instant::now();
+        let loaded = osim::parse(&text, &path).unwrap();
+        best = best.min(t.elapsed().as_secs_f64());
+        assert_eq!(loaded.model.muscles().count(), 520);
+    }
+    eprintln!("cyclist parse + build: {:.1} ms (best of 5)", best * 1e3);
+    let limit = if cfg!(debug_assertions) { 5.0 } else { 0.5 };
+    assert!(best < limit, "{best} s");
 }

@@ -10,7 +10,9 @@ use msk_model::reference::reference_dir;
 use msk_model::xml::Element;
 
 fn osim_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
     for entry in entries.flatten() {
         let p = entry.path();
         if p.is_dir() {
@@ -55,7 +57,9 @@ fn normalized(mut m: Model) -> Model {
 
 #[test]
 fn every_reference_model_round_trips() {
-    let Some(dir) = reference_dir("every_reference_model_round_trips") else { return };
+    let Some(dir) = reference_dir("every_reference_model_round_trips") else {
+        return;
+    };
     let mut files = Vec::new();
     osim_files(&dir, &mut files);
     files.sort();
@@ -98,8 +102,12 @@ fn every_reference_model_round_trips() {
 
 #[test]
 fn writing_is_atomic_and_replaces_the_target() {
-    let Some(dir) = reference_dir("writing_is_atomic_and_replaces_the_target") else { return };
-    let model = osim::read(&dir.join("opensim-models/arm26/arm26.osim")).unwrap().model;
+    let Some(dir) = reference_dir("writing_is_atomic_and_replaces_the_target") else {
+        return;
+    };
+    let model = osim::read(&dir.join("opensim-models/arm26/arm26.osim"))
+        .unwrap()
+        .model;
     let out = tempfile::tempdir().unwrap();
     let target = out.path().join("arm.osim");
     std::fs::write(&target, "old contents").unwrap();
@@ -111,5 +119,8 @@ fn writing_is_atomic_and_replaces_the_target() {
     assert_eq!(std::fs::read_dir(out.path()).unwrap().count(), 1);
     let missing = out.path().join("no/such/dir/x.osim");
     let err = osim::write(&model, &missing).unwrap_err().to_string();
-    assert!(err.contains("x.osim") && err.contains("cannot write"), "{err}");
+    assert!(
+        err.contains("x.osim") && err.contains("cannot write"),
+        "{err}"
+    );
 }

@@ -20,8 +20,12 @@ pub struct ForceContext<'a, 'e> {
 impl ForceContext<'_, '_> {
     /// `socket_frame1` and `socket_frame2` of a TwoFrameLinker.
     pub fn two_frames(&self, e: &Element, owner: &str) -> Result<(BodyFrame, BodyFrame), XmlError> {
-        let f1 = self.frames.resolve(self.r, self.r.required(e, "socket_frame1")?, owner)?;
-        let f2 = self.frames.resolve(self.r, self.r.required(e, "socket_frame2")?, owner)?;
+        let f1 = self
+            .frames
+            .resolve(self.r, self.r.required(e, "socket_frame1")?, owner)?;
+        let f2 = self
+            .frames
+            .resolve(self.r, self.r.required(e, "socket_frame2")?, owner)?;
         Ok((f1, f2))
     }
 
@@ -40,7 +44,10 @@ impl ForceContext<'_, '_> {
         self.names.coordinate(&el.text).ok_or_else(|| {
             self.r.error(
                 el,
-                format!("coordinate '{}' named by {owner} does not exist", el.text.trim()),
+                format!(
+                    "coordinate '{}' named by {owner} does not exist",
+                    el.text.trim()
+                ),
             )
         })
     }
@@ -119,7 +126,13 @@ pub fn read_force(ctx: &ForceContext<'_, '_>, f: &Element) -> Result<Force, XmlE
         let typed: &[&str];
         let kind = match f.tag.as_str() {
             "CoordinateActuator" => {
-                typed = &["appliesForce", "coordinate", "optimal_force", "min_control", "max_control"];
+                typed = &[
+                    "appliesForce",
+                    "coordinate",
+                    "optimal_force",
+                    "min_control",
+                    "max_control",
+                ];
                 ForceKind::CoordinateActuator {
                     coordinate: ctx.coordinate(f, "coordinate", &owner)?,
                     optimal_force: r.child_f64_or(f, "optimal_force", 1.0)?,
@@ -128,8 +141,15 @@ pub fn read_force(ctx: &ForceContext<'_, '_>, f: &Element) -> Result<Force, XmlE
             }
             "PointActuator" => {
                 typed = &[
-                    "appliesForce", "body", "point", "point_is_global", "direction",
-                    "force_is_global", "optimal_force", "min_control", "max_control",
+                    "appliesForce",
+                    "body",
+                    "point",
+                    "point_is_global",
+                    "direction",
+                    "force_is_global",
+                    "optimal_force",
+                    "min_control",
+                    "max_control",
                 ];
                 ForceKind::PointActuator {
                     body: ctx.body(f, "body", &owner)?,
@@ -146,8 +166,14 @@ pub fn read_force(ctx: &ForceContext<'_, '_>, f: &Element) -> Result<Force, XmlE
             }
             "TorqueActuator" => {
                 typed = &[
-                    "appliesForce", "bodyA", "bodyB", "axis", "torque_is_global",
-                    "optimal_force", "min_control", "max_control",
+                    "appliesForce",
+                    "bodyA",
+                    "bodyB",
+                    "axis",
+                    "torque_is_global",
+                    "optimal_force",
+                    "min_control",
+                    "max_control",
                 ];
                 ForceKind::TorqueActuator {
                     body_a: ctx.body(f, "bodyA", &owner)?,
@@ -163,8 +189,15 @@ pub fn read_force(ctx: &ForceContext<'_, '_>, f: &Element) -> Result<Force, XmlE
             }
             "PointToPointActuator" => {
                 typed = &[
-                    "appliesForce", "bodyA", "bodyB", "pointA", "pointB", "points_are_global",
-                    "optimal_force", "min_control", "max_control",
+                    "appliesForce",
+                    "bodyA",
+                    "bodyB",
+                    "pointA",
+                    "pointB",
+                    "points_are_global",
+                    "optimal_force",
+                    "min_control",
+                    "max_control",
                 ];
                 ForceKind::PointToPointActuator {
                     body_a: ctx.body(f, "bodyA", &owner)?,
@@ -178,8 +211,13 @@ pub fn read_force(ctx: &ForceContext<'_, '_>, f: &Element) -> Result<Force, XmlE
             }
             "BushingForce" => {
                 typed = &[
-                    "appliesForce", "socket_frame1", "socket_frame2", "frames",
-                    "rotational_stiffness", "translational_stiffness", "rotational_damping",
+                    "appliesForce",
+                    "socket_frame1",
+                    "socket_frame2",
+                    "frames",
+                    "rotational_stiffness",
+                    "translational_stiffness",
+                    "rotational_damping",
                     "translational_damping",
                 ];
                 let (frame1, frame2) = ctx.two_frames(f, &format!("/forceset/{name}"))?;
@@ -194,8 +232,14 @@ pub fn read_force(ctx: &ForceContext<'_, '_>, f: &Element) -> Result<Force, XmlE
             }
             "CoordinateLimitForce" => {
                 typed = &[
-                    "appliesForce", "coordinate", "upper_stiffness", "upper_limit",
-                    "lower_stiffness", "lower_limit", "damping", "transition",
+                    "appliesForce",
+                    "coordinate",
+                    "upper_stiffness",
+                    "upper_limit",
+                    "lower_stiffness",
+                    "lower_limit",
+                    "damping",
+                    "transition",
                 ];
                 ForceKind::CoordinateLimit {
                     coordinate: ctx.coordinate(f, "coordinate", &owner)?,
@@ -214,8 +258,15 @@ pub fn read_force(ctx: &ForceContext<'_, '_>, f: &Element) -> Result<Force, XmlE
                     ("body1", "body2")
                 };
                 typed = &[
-                    "appliesForce", "socket_body1", "socket_body2", "body1", "body2", "point1",
-                    "point2", "stiffness", "rest_length",
+                    "appliesForce",
+                    "socket_body1",
+                    "socket_body2",
+                    "body1",
+                    "body2",
+                    "point1",
+                    "point2",
+                    "stiffness",
+                    "rest_length",
                 ];
                 ForceKind::PointToPointSpring {
                     body1: ctx.body(f, b1, &owner)?,
@@ -227,16 +278,24 @@ pub fn read_force(ctx: &ForceContext<'_, '_>, f: &Element) -> Result<Force, XmlE
                 }
             }
             "Ligament" => {
-                typed = &["appliesForce", "GeometryPath", "resting_length", "pcsa_force"];
-                let path_el = f
-                    .child("GeometryPath")
-                    .ok_or_else(|| r.error(f, format!("missing <GeometryPath> in ligament {name}")))?;
+                typed = &[
+                    "appliesForce",
+                    "GeometryPath",
+                    "resting_length",
+                    "pcsa_force",
+                ];
+                let path_el = f.child("GeometryPath").ok_or_else(|| {
+                    r.error(f, format!("missing <GeometryPath> in ligament {name}"))
+                })?;
                 let context = || format!("<force_length_curve> of ligament {name}");
                 let curve = function_property(r, f, "force_length_curve", &context)?
                     .ok_or_else(|| r.error(f, "missing <force_length_curve>"))?;
                 extra = untyped(f, typed)
                     .into_iter()
-                    .filter(|c| c.tag != "force_length_curve" && c.attr("name") != Some("force_length_curve"))
+                    .filter(|c| {
+                        c.tag != "force_length_curve"
+                            && c.attr("name") != Some("force_length_curve")
+                    })
                     .collect();
                 ForceKind::Ligament {
                     path: read_path(ctx, path_el, &format!("ligament {name}"))?,

@@ -142,9 +142,9 @@ impl<'e> FrameTable<'e> {
         if depth > 32 {
             return Err(r.error(at, format!("frame '{text}' is its own ancestor")));
         }
-        let target = self.lookup(text, owner).ok_or_else(|| {
-            r.error(at, format!("frame '{text}' does not exist in the model"))
-        })?;
+        let target = self
+            .lookup(text, owner)
+            .ok_or_else(|| r.error(at, format!("frame '{text}' does not exist in the model")))?;
         match target {
             Target::Body(b) => Ok(BodyFrame {
                 name: self.body_names[b].clone(),
@@ -160,7 +160,8 @@ impl<'e> FrameTable<'e> {
                 let o = &self.offsets[i];
                 let element = self.elements[o.element];
                 let owner_of_socket = parent_path(&o.owner);
-                let parent = self.resolve_text(r, element, &o.parent, owner_of_socket, depth + 1)?;
+                let parent =
+                    self.resolve_text(r, element, &o.parent, owner_of_socket, depth + 1)?;
                 Ok(compose(&parent, &o.name, &o.translation, &o.orientation))
             }
         }
@@ -245,7 +246,11 @@ fn normalize(path: &str) -> Option<String> {
 }
 
 /// An optional Vec3 child, zero when absent.
-pub fn vec3_or_zero(r: &Reading<'_>, parent: &Element, tag: &str) -> Result<Vector3<f64>, XmlError> {
+pub fn vec3_or_zero(
+    r: &Reading<'_>,
+    parent: &Element,
+    tag: &str,
+) -> Result<Vector3<f64>, XmlError> {
     match parent.child(tag) {
         Some(e) => Ok(Vector3::from(r.f64_n::<3>(e)?)),
         None => Ok(Vector3::zeros()),
@@ -268,7 +273,10 @@ mod tests {
 
     #[test]
     fn paths_normalize() {
-        assert_eq!(normalize("/jointset/knee/../hip/f").as_deref(), Some("/jointset/hip/f"));
+        assert_eq!(
+            normalize("/jointset/knee/../hip/f").as_deref(),
+            Some("/jointset/hip/f")
+        );
         assert_eq!(normalize("/../x"), None);
     }
 }

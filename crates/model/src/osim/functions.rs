@@ -203,7 +203,17 @@ mod tests {
 
     #[test]
     fn numbers_round_trip_exactly() {
-        for x in [0.0, -0.0, 1.0, -3.0, 0.1, 1.0 / 3.0, 1e-20, 6.02e23, -2.5e-7] {
+        for x in [
+            0.0,
+            -0.0,
+            1.0,
+            -3.0,
+            0.1,
+            1.0 / 3.0,
+            1e-20,
+            6.02e23,
+            -2.5e-7,
+        ] {
             let back = parse_f64(&num(x)).unwrap();
             assert_eq!(back.to_bits(), x.to_bits(), "{x} -> {}", num(x));
         }
@@ -214,13 +224,21 @@ mod tests {
     fn both_spellings_of_a_function_property() {
         let old = "<T><function><LinearFunction><coefficients>2 1</coefficients></LinearFunction></function></T>";
         let new = "<T><LinearFunction name=\"function\"><coefficients>2 1</coefficients></LinearFunction></T>";
-        let r = Reading { path: Path::new("f.osim") };
+        let r = Reading {
+            path: Path::new("f.osim"),
+        };
         for text in [old, new] {
             let doc = Document::parse(text, Path::new("f.osim")).unwrap();
             let f = function_property(&r, &doc.root, "function", &|| "test".into())
                 .unwrap()
                 .unwrap();
-            assert_eq!(f, Function::Linear { slope: 2.0, intercept: 1.0 });
+            assert_eq!(
+                f,
+                Function::Linear {
+                    slope: 2.0,
+                    intercept: 1.0
+                }
+            );
         }
     }
 }

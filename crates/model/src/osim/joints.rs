@@ -38,7 +38,14 @@ fn fixed_layout(kind: JointKind) -> &'static [(usize, [f64; 3], MotionType)] {
         JointKind::Pin => &[(0, Z, R)],
         JointKind::Slider => &[(3, X, T)],
         JointKind::Ball | JointKind::Gimbal => &[(0, X, R), (1, Y, R), (2, Z, R)],
-        JointKind::Free => &[(0, X, R), (1, Y, R), (2, Z, R), (3, X, T), (4, Y, T), (5, Z, T)],
+        JointKind::Free => &[
+            (0, X, R),
+            (1, Y, R),
+            (2, Z, R),
+            (3, X, T),
+            (4, Y, T),
+            (5, Z, T),
+        ],
         JointKind::Universal => &[(0, X, R), (1, Y, R)],
         JointKind::Planar => &[(0, Z, R), (3, X, T), (4, Y, T)],
     }
@@ -141,7 +148,9 @@ pub fn build_axes(
         }
         while coordinates.len() < layout.len() {
             let name = format!("{joint_name}_coord_{}", coordinates.len());
-            warnings.push(format!("joint {joint_name}: coordinate {name} created with defaults"));
+            warnings.push(format!(
+                "joint {joint_name}: coordinate {name} created with defaults"
+            ));
             coordinates.push(default_coordinate(name));
         }
         let mut axes: [TransformAxis; 6] = std::array::from_fn(|slot| TransformAxis {
@@ -216,7 +225,11 @@ pub fn build_axes(
                 _ => {
                     return Err(r.error(
                         ta.unwrap_or(st),
-                        format!("{} needs a function of its {} coordinates", context(), indices.len()),
+                        format!(
+                            "{} needs a function of its {} coordinates",
+                            context(),
+                            indices.len()
+                        ),
                     ))
                 }
             },

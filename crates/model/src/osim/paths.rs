@@ -78,7 +78,10 @@ fn read_point(ctx: &ForceContext<'_, '_>, p: &Element, owner: &str) -> Result<Pa
     let r = ctx.r;
     let name = p.name().to_string();
     let socket = p.child("socket_parent_frame").ok_or_else(|| {
-        r.error(p, format!("missing <socket_parent_frame> (or <body>) in point {name} of {owner}"))
+        r.error(
+            p,
+            format!("missing <socket_parent_frame> (or <body>) in point {name} of {owner}"),
+        )
     })?;
     let frame = ctx
         .frames
@@ -86,7 +89,9 @@ fn read_point(ctx: &ForceContext<'_, '_>, p: &Element, owner: &str) -> Result<Pa
         .map_err(|e| super::read::rename_error(e, &format!("<{}> {name} of {owner}", p.tag)))?;
     let location = vec3_or_zero(r, p, "location")?;
     let coordinate = |tag: &str| -> Result<Option<usize>, XmlError> {
-        let Some(c) = p.child(tag) else { return Ok(None) };
+        let Some(c) = p.child(tag) else {
+            return Ok(None);
+        };
         if c.text.trim().is_empty() {
             return Ok(None);
         }
@@ -105,7 +110,10 @@ fn read_point(ctx: &ForceContext<'_, '_>, p: &Element, owner: &str) -> Result<Pa
         "PathPoint" => PathPointKind::Fixed,
         "ConditionalPathPoint" => {
             let coordinate = coordinate("socket_coordinate")?.ok_or_else(|| {
-                r.error(p, format!("missing <socket_coordinate> in {name} of {owner}"))
+                r.error(
+                    p,
+                    format!("missing <socket_coordinate> in {name} of {owner}"),
+                )
             })?;
             let range = match p.child("range") {
                 Some(c) => r.f64_n::<2>(c)?,
@@ -130,7 +138,9 @@ fn read_point(ctx: &ForceContext<'_, '_>, p: &Element, owner: &str) -> Result<Pa
             if !(frame.translation == Vector3::zeros() && frame.orientation == Vector3::zeros()) {
                 return Err(r.error(
                     p,
-                    format!("MovingPathPoint {name} of {owner} on an offset frame is not supported"),
+                    format!(
+                        "MovingPathPoint {name} of {owner} on an offset frame is not supported"
+                    ),
                 ));
             }
             let [x, y, z] = axes;
@@ -190,7 +200,10 @@ pub fn read_wrap_object(
         shape,
         xyz_body_rotation: vec3_or_zero(r, w, "xyz_body_rotation")?,
         translation: vec3_or_zero(r, w, "translation")?,
-        quadrant: w.child_text("quadrant").map_or("all", str::trim).to_string(),
+        quadrant: w
+            .child_text("quadrant")
+            .map_or("all", str::trim)
+            .to_string(),
         active: r.child_bool_or(w, "active", true)?,
         visual: w
             .children

@@ -11,15 +11,19 @@ use super::functions::function_property;
 use super::joints::{build_axes, joint_kind, read_coordinate};
 use super::paths::read_wrap_object;
 use super::upgrade::Upgraded;
-use crate::model::{
-    Body, Constraint, IgnoredComponent, Joint, Marker, Model,
-};
+use crate::model::{Body, Constraint, IgnoredComponent, Joint, Marker, Model};
 use crate::xml::{Element, Reading, XmlError};
 
 /// Model-level sets whose objects do not affect kinematics or dynamics here.
 const IGNORED_SETS: &[(&str, &str)] = &[
-    ("ControllerSet", "controllers do not affect kinematics or inverse dynamics"),
-    ("ContactGeometrySet", "contact geometry is display/contact only"),
+    (
+        "ControllerSet",
+        "controllers do not affect kinematics or inverse dynamics",
+    ),
+    (
+        "ContactGeometrySet",
+        "contact geometry is display/contact only",
+    ),
     ("ProbeSet", "probes only report values"),
     ("ComponentSet", "generic components are not modelled"),
 ];
@@ -82,7 +86,10 @@ pub fn build(up: &Upgraded, path: &Path, warnings: &mut Vec<String>) -> Result<M
     let body_elements: Vec<&Element> = set_objects(m, "BodySet").collect();
     for b in &body_elements {
         if b.tag != "Body" {
-            return Err(r.error(b, format!("expected <Body> in <BodySet>, found <{}>", b.tag)));
+            return Err(r.error(
+                b,
+                format!("expected <Body> in <BodySet>, found <{}>", b.tag),
+            ));
         }
         let name = b.name().to_string();
         if names.bodies.insert(name.clone(), bodies.len()).is_some() {
@@ -128,7 +135,10 @@ pub fn build(up: &Upgraded, path: &Path, warnings: &mut Vec<String>) -> Result<M
     if let Some(list) = m.child("components") {
         frames.add_offsets(&r, list, "")?;
     }
-    for (set, prefix) in [("ConstraintSet", "/constraintset"), ("ForceSet", "/forceset")] {
+    for (set, prefix) in [
+        ("ConstraintSet", "/constraintset"),
+        ("ForceSet", "/forceset"),
+    ] {
         for c in set_objects(m, set) {
             if let Some(list) = c.child("frames") {
                 frames.add_offsets(&r, list, &format!("{prefix}/{}", c.name()))?;
@@ -170,7 +180,11 @@ pub fn build(up: &Upgraded, path: &Path, warnings: &mut Vec<String>) -> Result<M
         let mut owned = Vec::with_capacity(built.coordinates.len());
         for mut c in built.coordinates {
             c.joint = joint_index;
-            if names.coordinates.insert(c.name.clone(), coordinates.len()).is_some() {
+            if names
+                .coordinates
+                .insert(c.name.clone(), coordinates.len())
+                .is_some()
+            {
                 return Err(r.error(j, format!("duplicate coordinate name '{}'", c.name)));
             }
             owned.push(coordinates.len());
@@ -198,7 +212,10 @@ pub fn build(up: &Upgraded, path: &Path, warnings: &mut Vec<String>) -> Result<M
     // Wrap objects, from ground and every body.
     let mut wrap_objects = Vec::new();
     let owners = std::iter::once((0usize, ground_el)).chain(
-        body_elements.iter().enumerate().map(|(i, b)| (i + 1, Some(*b))),
+        body_elements
+            .iter()
+            .enumerate()
+            .map(|(i, b)| (i + 1, Some(*b))),
     );
     for (body, element) in owners {
         let Some(element) = element else { continue };
@@ -210,7 +227,10 @@ pub fn build(up: &Upgraded, path: &Path, warnings: &mut Vec<String>) -> Result<M
         for w in list {
             match read_wrap_object(&r, w, body)? {
                 Some(obj) => {
-                    names.wraps.entry(obj.name.clone()).or_insert(wrap_objects.len());
+                    names
+                        .wraps
+                        .entry(obj.name.clone())
+                        .or_insert(wrap_objects.len());
                     wrap_objects.push(obj);
                 }
                 None => warnings.push(format!(
@@ -229,7 +249,8 @@ pub fn build(up: &Upgraded, path: &Path, warnings: &mut Vec<String>) -> Result<M
     for mk in set_objects(m, "MarkerSet") {
         let name = mk.name().to_string();
         let socket = r.required(mk, "socket_parent_frame")?;
-        let frame = frames.resolve(&r, socket, &format!("/markerset/{name}"))
+        let frame = frames
+            .resolve(&r, socket, &format!("/markerset/{name}"))
             .map_err(|e| rename_error(e, &format!("marker {name}")))?;
         let location = vec3_or_zero(&r, mk, "location")?;
         markers.push(Marker {
@@ -293,7 +314,10 @@ pub fn build(up: &Upgraded, path: &Path, warnings: &mut Vec<String>) -> Result<M
     // Model-level XML that is kept but not modelled.
     let mut extra = Vec::new();
     for child in &m.children {
-        let reason = IGNORED_SETS.iter().find(|(t, _)| *t == child.tag).map(|(_, r)| *r);
+        let reason = IGNORED_SETS
+            .iter()
+            .find(|(t, _)| *t == child.tag)
+            .map(|(_, r)| *r);
         let objects: Vec<&Element> = match child.tag.as_str() {
             "components" => child
                 .children
@@ -338,7 +362,8 @@ pub fn build(up: &Upgraded, path: &Path, warnings: &mut Vec<String>) -> Result<M
         None => Vector3::new(0.0, -9.80665, 0.0),
     };
     let text = |tag: &str, default: &str| {
-        m.child_text(tag).map_or_else(|| default.to_string(), |t| t.trim().to_string())
+        m.child_text(tag)
+            .map_or_else(|| default.to_string(), |t| t.trim().to_string())
     };
     let mut model = Model {
         name: m.name().to_string(),
@@ -401,7 +426,10 @@ fn enforced(r: &Reading<'_>, c: &Element) -> Result<bool, XmlError> {
     r.child_bool_or(c, "isEnforced", true)
 }
 
-fn read_constraint(ctx: &ForceContext<'_, '_>, c: &Element) -> Result<Option<Constraint>, XmlError> {
+fn read_constraint(
+    ctx: &ForceContext<'_, '_>,
+    c: &Element,
+) -> Result<Option<Constraint>, XmlError> {
     let r = ctx.r;
     let name = c.name().to_string();
     Ok(Some(match c.tag.as_str() {
@@ -449,8 +477,12 @@ fn read_constraint(ctx: &ForceContext<'_, '_>, c: &Element) -> Result<Option<Con
         }
         "PointConstraint" => {
             let owner = format!("/constraintset/{name}");
-            let f1 = ctx.frames.resolve(r, r.required(c, "socket_body_1")?, &owner)?;
-            let f2 = ctx.frames.resolve(r, r.required(c, "socket_body_2")?, &owner)?;
+            let f1 = ctx
+                .frames
+                .resolve(r, r.required(c, "socket_body_1")?, &owner)?;
+            let f2 = ctx
+                .frames
+                .resolve(r, r.required(c, "socket_body_2")?, &owner)?;
             let p1 = vec3_or_zero(r, c, "location_body_1")?;
             let p2 = vec3_or_zero(r, c, "location_body_2")?;
             Constraint::Point {

@@ -18,15 +18,20 @@ pub fn multibody_tree_order(model: &Model, warnings: &mut Vec<String>) -> Vec<Jo
     let mut assigned = vec![false; model.joints.len()];
     let mut mob_level = vec![0usize; model.joints.len()];
     let mut order = Vec::with_capacity(model.joints.len());
-    let ends = |j: usize| (model.joints[j].parent_frame.body, model.joints[j].child_frame.body);
+    let ends = |j: usize| {
+        (
+            model.joints[j].parent_frame.body,
+            model.joints[j].child_frame.body,
+        )
+    };
     let mobile = |j: usize| !model.joints[j].coordinates.is_empty();
 
     // Add joint j: its outboard body is the one not yet in the tree.
     let add = |j: usize,
-                   level: &mut Vec<Option<usize>>,
-                   assigned: &mut Vec<bool>,
-                   mob_level: &mut Vec<usize>,
-                   order: &mut Vec<JointIndex>|
+               level: &mut Vec<Option<usize>>,
+               assigned: &mut Vec<bool>,
+               mob_level: &mut Vec<usize>,
+               order: &mut Vec<JointIndex>|
      -> usize {
         let (p, c) = ends(j);
         let (inb, outb) = if level[p].is_some() { (p, c) } else { (c, p) };
@@ -67,10 +72,10 @@ pub fn multibody_tree_order(model: &Model, warnings: &mut Vec<String>) -> Vec<Jo
             loop {
                 let heaviest = |forward: bool, level: &Vec<Option<usize>>, assigned: &Vec<bool>| {
                     let mut best: Option<(usize, f64)> = None;
-                    for k in 0..model.joints.len() {
+                    for (k, &done) in assigned.iter().enumerate() {
                         let (kp, kc) = ends(k);
                         let (from, to) = if forward { (kp, kc) } else { (kc, kp) };
-                        if assigned[k] || from != outb || level[to].is_some() {
+                        if done || from != outb || level[to].is_some() {
                             continue;
                         }
                         let m = model.bodies[to].mass;

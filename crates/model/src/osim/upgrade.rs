@@ -57,7 +57,11 @@ pub fn upgrade(
     } else {
         let version = match root.attr("Version") {
             Some(v) => v.trim().parse::<u32>().map_err(|_| {
-                element_error(path, &root, format!("Version must be an integer, found {v:?}"))
+                element_error(
+                    path,
+                    &root,
+                    format!("Version must be an integer, found {v:?}"),
+                )
             })?,
             None => 0,
         };
@@ -190,7 +194,13 @@ fn disabled_to(e: &mut Element, new: &str) {
 }
 
 /// A PhysicalOffsetFrame element.
-fn offset_frame(name: &str, parent: &str, translation: &str, orientation: &str, line: usize) -> Element {
+fn offset_frame(
+    name: &str,
+    parent: &str,
+    translation: &str,
+    orientation: &str,
+    line: usize,
+) -> Element {
     let mut f = Element::new("PhysicalOffsetFrame").with_attr("name", name);
     f.line = line;
     f.children.push(text_el("socket_parent", parent, line));
@@ -213,15 +223,31 @@ fn two_frames_from_bodies(e: &mut Element) {
     frames.line = line;
     for (i, body_tag) in ["body_1", "body_2"].iter().enumerate() {
         let n = i + 1;
-        let body = take_text(e, body_tag).unwrap_or_default().trim().to_string();
-        let location = take_text(e, &format!("location_body_{n}")).unwrap_or_else(|| "0 0 0".into());
+        let body = take_text(e, body_tag)
+            .unwrap_or_default()
+            .trim()
+            .to_string();
+        let location =
+            take_text(e, &format!("location_body_{n}")).unwrap_or_else(|| "0 0 0".into());
         let orientation =
             take_text(e, &format!("orientation_body_{n}")).unwrap_or_else(|| "0 0 0".into());
-        let name = format!("{body}_offset{}", if i == 1 && body_is_first(&frames, &body) { "_2" } else { "" });
-        frames
-            .children
-            .push(offset_frame(&name, &body_path(&body), &location, &orientation, line));
-        e.children.push(text_el(&format!("socket_frame{n}"), name, line));
+        let name = format!(
+            "{body}_offset{}",
+            if i == 1 && body_is_first(&frames, &body) {
+                "_2"
+            } else {
+                ""
+            }
+        );
+        frames.children.push(offset_frame(
+            &name,
+            &body_path(&body),
+            &location,
+            &orientation,
+            line,
+        ));
+        e.children
+            .push(text_el(&format!("socket_frame{n}"), name, line));
     }
     e.children.push(frames);
 }
@@ -261,15 +287,21 @@ fn upgrade_force(force: &mut Element) {
 }
 
 fn upgrade_path(path: &mut Element) {
-    path.children.retain(|c| !OLD_VISUALS.contains(&c.tag.as_str()));
+    path.children
+        .retain(|c| !OLD_VISUALS.contains(&c.tag.as_str()));
     if let Some(points) = child_mut(path, "PathPointSet").and_then(|s| child_mut(s, "objects")) {
         for p in &mut points.children {
             body_to_socket(p, "body", "socket_parent_frame");
             rename_child(p, "coordinate", "socket_coordinate");
             for axis in ["x", "y", "z"] {
-                rename_child(p, &format!("{axis}_coordinate"), &format!("socket_{axis}_coordinate"));
+                rename_child(
+                    p,
+                    &format!("{axis}_coordinate"),
+                    &format!("socket_{axis}_coordinate"),
+                );
             }
-            p.children.retain(|c| !OLD_VISUALS.contains(&c.tag.as_str()));
+            p.children
+                .retain(|c| !OLD_VISUALS.contains(&c.tag.as_str()));
         }
     }
 }
@@ -288,7 +320,8 @@ fn upgrade_bodies_and_joints(
         for mut body in std::mem::take(&mut bodies.children) {
             inertia_to_vec6(&mut body);
             let nested = take_child(&mut body, "Joint");
-            body.children.retain(|c| !OLD_VISUALS.contains(&c.tag.as_str()));
+            body.children
+                .retain(|c| !OLD_VISUALS.contains(&c.tag.as_str()));
             if body.tag == "Body" && body.name() == "ground" && !has_joint_set {
                 ground = Some(body);
                 continue;
@@ -302,8 +335,13 @@ fn upgrade_bodies_and_joints(
     }
     if let Some(mut g) = ground {
         g.tag = "Ground".into();
-        let position = model.children.iter().position(|c| c.tag == "BodySet").unwrap_or(0);
-        g.children.retain(|c| c.tag == "WrapObjectSet" || c.tag == "attached_geometry");
+        let position = model
+            .children
+            .iter()
+            .position(|c| c.tag == "BodySet")
+            .unwrap_or(0);
+        g.children
+            .retain(|c| c.tag == "WrapObjectSet" || c.tag == "attached_geometry");
         model.children.insert(position, g);
     }
     if !has_joint_set && !joints.is_empty() {
@@ -333,7 +371,8 @@ fn inertia_to_vec6(body: &mut Element) {
         .iter()
         .map(|s| take_text(body, &format!("inertia_{s}")).unwrap_or_else(|| "0".into()))
         .collect();
-    body.children.push(text_el("inertia", parts.join(" "), line));
+    body.children
+        .push(text_el("inertia", parts.join(" "), line));
 }
 
 /// A joint nested in its child body (before 30505) in the 4.x layout.
@@ -384,12 +423,20 @@ fn nested_joint(
     }
     let mut frames = Element::new("frames");
     frames.line = line;
-    frames
-        .children
-        .push(offset_frame(&parent_frame, &body_path(&parent), &loc_p, &ori_p, line));
-    frames
-        .children
-        .push(offset_frame(&child_frame, &body_path(child), &loc_c, &ori_c, line));
+    frames.children.push(offset_frame(
+        &parent_frame,
+        &body_path(&parent),
+        &loc_p,
+        &ori_p,
+        line,
+    ));
+    frames.children.push(offset_frame(
+        &child_frame,
+        &body_path(child),
+        &loc_c,
+        &ori_c,
+        line,
+    ));
     let mut head = vec![
         text_el("socket_parent_frame", socket_parent, line),
         text_el("socket_child_frame", socket_child, line),
@@ -426,7 +473,10 @@ fn transform_axis_set(set: Element, line: usize) -> Element {
     st.line = line;
     for (group, names) in [
         (rotations, ["rotation1", "rotation2", "rotation3"]),
-        (translations, ["translation1", "translation2", "translation3"]),
+        (
+            translations,
+            ["translation1", "translation2", "translation3"],
+        ),
     ] {
         let mut vectors: Vec<[f64; 3]> = group
             .iter()
@@ -441,16 +491,16 @@ fn transform_axis_set(set: Element, line: usize) -> Element {
         let mut group = group.into_iter();
         for (i, name) in names.iter().enumerate() {
             let mut axis = group.next().unwrap_or_else(|| {
-                Element::new("TransformAxis").with_child(
-                    Element::new("function")
-                        .with_child(Element::new("Constant").with_child(Element::new("value").with_text("0"))),
-                )
+                Element::new("TransformAxis").with_child(Element::new("function").with_child(
+                    Element::new("Constant").with_child(Element::new("value").with_text("0")),
+                ))
             });
             axis.attributes.retain(|(k, _)| k != "name");
             axis.attributes.push(("name".into(), (*name).into()));
             axis.children.retain(|c| c.tag != "axis");
             let v = vectors.get(i).copied().unwrap_or([0.0; 3]);
-            axis.children.push(text_el("axis", format!("{} {} {}", v[0], v[1], v[2]), line));
+            axis.children
+                .push(text_el("axis", format!("{} {} {}", v[0], v[1], v[2]), line));
             st.children.push(axis);
         }
     }

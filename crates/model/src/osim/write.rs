@@ -65,7 +65,10 @@ fn body_path(model: &Model, body: usize) -> String {
 
 fn coordinate_path(model: &Model, c: usize) -> String {
     let coord = &model.coordinates[c];
-    format!("/jointset/{}/{}", model.joints[coord.joint].name, coord.name)
+    format!(
+        "/jointset/{}/{}",
+        model.joints[coord.joint].name, coord.name
+    )
 }
 
 fn document(model: &Model) -> Element {
@@ -77,9 +80,12 @@ fn document(model: &Model) -> Element {
     m.children.push(g);
     m.children.push(vec3("gravity", &model.gravity));
     m.children.push(text("credits", model.credits.clone()));
-    m.children.push(text("publications", model.publications.clone()));
-    m.children.push(text("length_units", model.length_units.clone()));
-    m.children.push(text("force_units", model.force_units.clone()));
+    m.children
+        .push(text("publications", model.publications.clone()));
+    m.children
+        .push(text("length_units", model.length_units.clone()));
+    m.children
+        .push(text("force_units", model.force_units.clone()));
     let bodies = (1..model.bodies.len())
         .map(|i| {
             let b = &model.bodies[i];
@@ -95,8 +101,13 @@ fn document(model: &Model) -> Element {
     m.children.push(set("BodySet", "bodyset", bodies));
     let joints = model.joints.iter().map(|j| joint(model, j)).collect();
     m.children.push(set("JointSet", "jointset", joints));
-    let constraints = model.constraints.iter().map(|c| constraint(model, c)).collect();
-    m.children.push(set("ConstraintSet", "constraintset", constraints));
+    let constraints = model
+        .constraints
+        .iter()
+        .map(|c| constraint(model, c))
+        .collect();
+    m.children
+        .push(set("ConstraintSet", "constraintset", constraints));
     let forces = model.forces.iter().map(|f| force(model, f)).collect();
     m.children.push(set("ForceSet", "forceset", forces));
     let markers = model
@@ -137,7 +148,8 @@ fn wrap_object(w: &WrapObject) -> Element {
     let mut e = Element::new(class).with_attr("name", w.name.clone());
     e.children.extend(w.visual.iter().cloned());
     e.children.push(boolean("active", w.active));
-    e.children.push(vec3("xyz_body_rotation", &w.xyz_body_rotation));
+    e.children
+        .push(vec3("xyz_body_rotation", &w.xyz_body_rotation));
     e.children.push(vec3("translation", &w.translation));
     e.children.push(text("quadrant", w.quadrant.clone()));
     match &w.shape {
@@ -314,8 +326,10 @@ fn path(model: &Model, p: &GeometryPath) -> Element {
                 PathPointKind::Fixed => {}
                 PathPointKind::Conditional { coordinate, range } => {
                     e.children.push(nums_el("range", range));
-                    e.children
-                        .push(text("socket_coordinate", coordinate_path(model, *coordinate)));
+                    e.children.push(text(
+                        "socket_coordinate",
+                        coordinate_path(model, *coordinate),
+                    ));
                 }
                 PathPointKind::Moving { x, y, z, constant } => {
                     for (i, f) in [x, y, z].into_iter().enumerate() {
@@ -341,7 +355,10 @@ fn path(model: &Model, p: &GeometryPath) -> Element {
         .iter()
         .map(|w| {
             Element::new("PathWrap")
-                .with_child(text("wrap_object", model.wrap_objects[w.wrap_object].name.clone()))
+                .with_child(text(
+                    "wrap_object",
+                    model.wrap_objects[w.wrap_object].name.clone(),
+                ))
                 .with_child(text("method", w.method.clone()))
                 .with_child(text("range", format!("{} {}", w.range[0], w.range[1])))
         })
@@ -377,9 +394,18 @@ fn force(model: &Model, f: &Force) -> Element {
             c.push(num_el("max_isometric_force", m.max_isometric_force));
             c.push(num_el("optimal_fiber_length", m.optimal_fiber_length));
             c.push(num_el("tendon_slack_length", m.tendon_slack_length));
-            c.push(num_el("pennation_angle_at_optimal", m.pennation_angle_at_optimal));
-            c.push(num_el("max_contraction_velocity", m.max_contraction_velocity));
-            c.push(boolean("ignore_tendon_compliance", m.ignore_tendon_compliance));
+            c.push(num_el(
+                "pennation_angle_at_optimal",
+                m.pennation_angle_at_optimal,
+            ));
+            c.push(num_el(
+                "max_contraction_velocity",
+                m.max_contraction_velocity,
+            ));
+            c.push(boolean(
+                "ignore_tendon_compliance",
+                m.ignore_tendon_compliance,
+            ));
             for (name, v) in &m.parameters {
                 c.push(num_el(name, *v));
             }
@@ -392,7 +418,10 @@ fn force(model: &Model, f: &Force) -> Element {
             optimal_force,
             control: ctl,
         } => {
-            c.push(text("coordinate", model.coordinates[*coordinate].name.clone()));
+            c.push(text(
+                "coordinate",
+                model.coordinates[*coordinate].name.clone(),
+            ));
             c.push(num_el("optimal_force", *optimal_force));
             control(&mut e, ctl);
         }
@@ -473,7 +502,10 @@ fn force(model: &Model, f: &Force) -> Element {
             damping,
             transition,
         } => {
-            c.push(text("coordinate", model.coordinates[*coordinate].name.clone()));
+            c.push(text(
+                "coordinate",
+                model.coordinates[*coordinate].name.clone(),
+            ));
             c.push(num_el("upper_stiffness", *upper_stiffness));
             c.push(num_el("upper_limit", *upper_limit));
             c.push(num_el("lower_stiffness", *lower_stiffness));
