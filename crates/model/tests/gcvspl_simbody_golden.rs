@@ -9,6 +9,10 @@
 //! this keeps a subset. Modes: 0 = p 1e-3, 1 = GCV, 2 = variance 0,
 //! 3 = variance 0.01, 4 = 13 degrees of freedom.
 
+// The golden numbers keep all 17 digits the C harness printed, so that a
+// bitwise match stays checkable.
+#![allow(clippy::excessive_precision)]
+
 use msk_model::gcvspl::{FitMode, Spline};
 
 struct Golden {
