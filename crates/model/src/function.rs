@@ -250,7 +250,11 @@ impl CubicSpline {
             return [y[0] + (t - x[0]) * self.b[0], self.b[0], 0.0];
         }
         if t > x[n - 1] {
-            return [y[n - 1] + (t - x[n - 1]) * self.b[n - 1], self.b[n - 1], 0.0];
+            return [
+                y[n - 1] + (t - x[n - 1]) * self.b[n - 1],
+                self.b[n - 1],
+                0.0,
+            ];
         }
         if (t - x[0]).abs() < ROUNDOFF_ERROR {
             return [y[0], self.b[0], 2.0 * self.c[0]];

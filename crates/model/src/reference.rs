@@ -49,6 +49,10 @@ pub fn reference_dir(test_name: &str) -> Option<PathBuf> {
 /// A file inside the reference folder, e.g. `opensim-models/arm26/arm26.osim`.
 pub fn reference_file(test_name: &str, relative: &str) -> Option<PathBuf> {
     let path = reference_dir(test_name)?.join(relative);
-    assert!(path.exists(), "{test_name}: reference file missing: {}", path.display());
+    assert!(
+        path.exists(),
+        "{test_name}: reference file missing: {}",
+        path.display()
+    );
     Some(path)
 }

@@ -110,7 +110,11 @@ pub fn element_error(path: &Path, element: &Element, message: impl Into<String>)
 
 fn line_of(text: &str, byte: usize) -> usize {
     let end = byte.min(text.len());
-    text.as_bytes()[..end].iter().filter(|&&b| b == b'\n').count() + 1
+    text.as_bytes()[..end]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+        + 1
 }
 
 fn parse_tree(text: &str, path: &Path) -> Result<Element, XmlError> {
@@ -418,7 +422,11 @@ impl Reading<'_> {
         values.try_into().map_err(|v: Vec<f64>| {
             self.error(
                 element,
-                format!("expected {N} numbers, found {} in {:?}", v.len(), element.text),
+                format!(
+                    "expected {N} numbers, found {} in {:?}",
+                    v.len(),
+                    element.text
+                ),
             )
         })
     }
@@ -491,7 +499,10 @@ mod tests {
         };
         assert_eq!(r.f64_n::<3>(b).unwrap(), [3.0, 4.0, 5.0]);
         let err = r.f64_n::<2>(b).unwrap_err().to_string();
-        assert!(err.contains("t.xml:3") && err.contains("expected 2 numbers"), "{err}");
+        assert!(
+            err.contains("t.xml:3") && err.contains("expected 2 numbers"),
+            "{err}"
+        );
     }
 
     #[test]
