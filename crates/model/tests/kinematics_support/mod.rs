@@ -1,0 +1,261 @@
+//! Hand-built models and smooth motions shared by the kinematics tests.
+#![allow(dead_code)]
+
+use msk_model::builder::{AxisSpec, ModelBuilder, Offset};
+use msk_model::{Function, Model};
+use nalgebra::Vector3;
+
+/// Link lengths of the pendulums.
+pub const L1: f64 = 0.7;
+/// Second link length.
+pub const L2: f64 = 0.45;
+/// Height of the second joint's M frame above body 2's origin.
+pub const M_OFFSET: f64 = 0.3;
+
+fn inertia(m: f64) -> [f64; 6] {
+    [0.1 * m, 0.05 * m, 0.08 * m, 0.01 * m, -0.005 * m, 0.002 * m]
+}
+
+/// Planar double pendulum about ground Z. Body 1 hangs from the ground
+/// origin; the second pin is at (0, -L1, 0) on body 1; body 2's origin is
+/// M_OFFSET *below* the second joint (the child frame sits at +M_OFFSET y in
+/// body 2), so the tip (L2 below the joint) is at (0, M_OFFSET - L2, 0) in body 2.
+pub fn planar_pendulum() -> Model {
+    let mut b = ModelBuilder::new("planar");
+    b.add_body("link1", 2.0, Vector3::new(0.0, -L1 / 2.0, 0.0), inertia(2.0));
+    b.add_body("link2", 1.5, Vector3::new(0.01, M_OFFSET - L2 / 2.0, 0.02), inertia(1.5));
+    b.add_pin_joint("j1", "ground", Offset::identity(), "link1", Offset::identity(), "q1");
+    b.add_pin_joint(
+        "j2",
+        "link1",
+        Offset::at(Vector3::new(0.0, -L1, 0.0)),
+        "link2",
+        Offset::at(Vector3::new(0.0, M_OFFSET, 0.0)),
+        "q2",
+    );
+    b.add_marker("tip", "link2", Vector3::new(0.0, M_OFFSET - L2, 0.0));
+    b.build().expect("planar pendulum builds")
+}
+
+/// 3-D double pendulum: pin about ground Z, then a pin whose F and M frames
+/// are turned by +90 deg about y, so it rotates about body 1's x axis.
+pub fn spatial_pendulum() -> Model {
+    let turn = Vector3::new(0.0, std::f64::consts::FRAC_PI_2, 0.0);
+    let mut b = ModelBuilder::new("spatial");
+    b.add_body("link1", 2.0, Vector3::new(0.0, -L1 / 2.0, 0.0), inertia(2.0));
+    b.add_body("link2", 1.5, Vector3::new(0.0, -L2 / 2.0, 0.03), inertia(1.5));
+    b.add_pin_joint("j1", "ground", Offset::identity(), "link1", Offset::identity(), "q1");
+    b.add_pin_joint(
+        "j2",
+        "link1",
+        Offset::new(Vector3::new(0.0, -L1, 0.0), turn),
+        "link2",
+        Offset::new(Vector3::zeros(), turn),
+        "q2",
+    );
+    b.add_marker("tip", "link2", Vector3::new(0.0, -L2, 0.0));
+    b.build().expect("spatial pendulum builds")
+}
+
+/// Knee translation splines (x and y of the tibia origin in F) over the knee angle.
+pub fn knee_splines() -> (Function, Function) {
+    let angles = vec![-2.0944, -1.74533, -1.39626, -1.0472, -0.698132, -0.349066, -0.174533, 0.197344, 0.337395, 0.490178, 1.52146, 2.0944];
+    let tx = vec![-0.0032, 0.00179, 0.00411, 0.0041, 0.00212, -0.001, -0.0031, -0.005227, -0.005435, -0.005574, -0.005435, -0.00525];
+    let ty = vec![-0.4226, -0.4082, -0.399, -0.3976, -0.3966, -0.3971, -0.3982, -0.40004, -0.4006, -0.4012, -0.4102, -0.4226];
+    (
+        Function::simm_spline(angles.clone(), tx).expect("knee x spline"),
+        Function::simm_spline(angles, ty).expect("knee y spline"),
+    )
+}
+
+/// Slope of the coupled knee ab-adduction (rotation about the new x) per knee radian.
+pub const KNEE_COUPLING: f64 = 0.3;
+
+/// A femur welded to ground at FEMUR_AT, and a tibia on a CustomJoint: rotation
+/// about Z by the knee angle, then about the carried X by KNEE_COUPLING * angle,
+/// and a translation (x, y splines of the angle) in F.
+pub fn knee() -> Model {
+    let (tx, ty) = knee_splines();
+    let mut b = ModelBuilder::new("knee");
+    b.add_body("femur", 8.0, Vector3::new(0.0, 0.17, 0.0), inertia(8.0));
+    b.add_body("tibia", 3.5, Vector3::new(0.0, -0.18, 0.0), inertia(3.5));
+    b.add_weld_joint("hip", "ground", Offset::at(FEMUR_AT), "femur", Offset::identity());
+    b.add_custom_joint(
+        "knee",
+        "femur",
+        Offset::identity(),
+        "tibia",
+        Offset::identity(),
+        [
+            AxisSpec::identity("knee_angle", Vector3::z()),
+            AxisSpec::new(
+                "knee_angle",
+                Vector3::x(),
+                Function::Linear { slope: KNEE_COUPLING, intercept: 0.0 },
+            ),
+            AxisSpec::zero(Vector3::y()),
+            AxisSpec::new("knee_angle", Vector3::x(), tx),
+            AxisSpec::new("knee_angle", Vector3::y(), ty),
+            AxisSpec::zero(Vector3::z()),
+        ],
+    );
+    b.set_coordinate_range("knee_angle", [-2.0944, 0.17]);
+    b.add_marker("ankle", "tibia", Vector3::new(0.01, -0.38, 0.02));
+    b.build().expect("knee builds")
+}
+
+/// Where the femur is welded in ground.
+pub const FEMUR_AT: Vector3<f64> = Vector3::new(0.1, 0.9, -0.05);
+
+/// A branching 3-D tree of every joint kind: a free-floating pelvis, two
+/// legs (a coupled custom hip whose second coordinate drives the *first*
+/// rotation axis, a pin knee with tilted frames, a slider), and a welded
+/// trunk with a ball-like gimbal neck. Nine bodies, sixteen coordinates.
+pub fn tree() -> Model {
+    let mut b = ModelBuilder::new("tree");
+    let i = |m: f64| inertia(m);
+    b.add_body("pelvis", 10.0, Vector3::new(-0.05, 0.0, 0.0), i(10.0));
+    b.add_body("thigh_r", 7.0, Vector3::new(0.0, -0.2, 0.01), i(7.0));
+    b.add_body("shank_r", 3.0, Vector3::new(0.0, -0.18, 0.0), i(3.0));
+    b.add_body("thigh_l", 7.0, Vector3::new(0.0, -0.2, -0.01), i(7.0));
+    b.add_body("foot_l", 1.0, Vector3::new(0.05, -0.02, 0.0), i(1.0));
+    b.add_body("trunk", 25.0, Vector3::new(0.0, 0.3, 0.0), i(25.0));
+    b.add_body("head", 5.0, Vector3::new(0.0, 0.1, 0.0), i(5.0));
+    b.add_body("sled", 0.5, Vector3::new(0.02, 0.0, 0.0), i(0.5));
+    b.add_free_joint(
+        "ground_pelvis",
+        "ground",
+        Offset::new(Vector3::new(0.0, 0.05, 0.0), Vector3::new(0.1, -0.2, 0.3)),
+        "pelvis",
+        Offset::new(Vector3::new(0.01, -0.02, 0.03), Vector3::new(-0.2, 0.1, 0.05)),
+        ["tilt", "list", "rotation", "tx", "ty", "tz"],
+    );
+    let (tx, ty) = knee_splines();
+    b.add_custom_joint(
+        "hip_r",
+        "pelvis",
+        Offset::new(Vector3::new(-0.07, -0.07, 0.08), Vector3::new(0.0, 0.3, 0.0)),
+        "thigh_r",
+        Offset::identity(),
+        [
+            // The second coordinate drives the first axis (and the first
+            // coordinate the second and, coupled, the third).
+            AxisSpec::new("hip_add_r", Vector3::new(1.0, 0.2, 0.0), Function::Linear { slope: -1.0, intercept: 0.1 }),
+            AxisSpec::identity("hip_flex_r", Vector3::new(0.1, 0.0, 1.0)),
+            AxisSpec::new("hip_flex_r", Vector3::y(), Function::Polynomial(vec![0.2, -0.1, 0.05])),
+            AxisSpec::new("hip_flex_r", Vector3::x(), tx),
+            AxisSpec::new("hip_add_r", Vector3::new(0.0, 1.0, 0.3), Function::Sine { amplitude: 0.02, omega: 2.0, phase: 0.3, offset: 0.0 }),
+            AxisSpec::constant(Vector3::z(), 0.01),
+        ],
+    );
+    b.add_pin_joint(
+        "knee_r",
+        "thigh_r",
+        Offset::new(Vector3::new(0.0, -0.4, 0.0), Vector3::new(0.2, -0.1, 0.0)),
+        "shank_r",
+        Offset::new(Vector3::new(0.0, 0.02, 0.0), Vector3::new(0.1, 0.0, -0.3)),
+        "knee_r",
+    );
+    b.add_custom_joint(
+        "hip_l",
+        "pelvis",
+        Offset::at(Vector3::new(-0.07, -0.07, -0.08)),
+        "thigh_l",
+        Offset::identity(),
+        [
+            AxisSpec::identity("hip_flex_l", Vector3::z()),
+            AxisSpec::identity("hip_add_l", Vector3::x()),
+            AxisSpec::identity("hip_rot_l", Vector3::y()),
+            AxisSpec::new("hip_flex_l", Vector3::x(), ty),
+            AxisSpec::zero(Vector3::y()),
+            AxisSpec::zero(Vector3::z()),
+        ],
+    );
+    b.add_custom_joint(
+        "ankle_l",
+        "thigh_l",
+        Offset::at(Vector3::new(0.0, -0.8, 0.0)),
+        "foot_l",
+        Offset::at(Vector3::new(-0.03, 0.04, 0.0)),
+        [
+            AxisSpec::identity("ankle_l", Vector3::new(-0.1, -0.17, 0.98)),
+            AxisSpec::zero(Vector3::x()),
+            AxisSpec::zero(Vector3::y()),
+            AxisSpec::zero(Vector3::x()),
+            AxisSpec::zero(Vector3::y()),
+            AxisSpec::zero(Vector3::z()),
+        ],
+    );
+    b.add_weld_joint(
+        "back",
+        "pelvis",
+        Offset::new(Vector3::new(-0.1, 0.08, 0.0), Vector3::new(0.0, 0.0, -0.1)),
+        "trunk",
+        Offset::identity(),
+    );
+    b.add_custom_joint(
+        "neck",
+        "trunk",
+        Offset::at(Vector3::new(0.0, 0.5, 0.0)),
+        "head",
+        Offset::identity(),
+        [
+            AxisSpec::identity("neck_x", Vector3::x()),
+            AxisSpec::identity("neck_y", Vector3::y()),
+            AxisSpec::identity("neck_z", Vector3::z()),
+            AxisSpec::zero(Vector3::x()),
+            AxisSpec::zero(Vector3::y()),
+            AxisSpec::zero(Vector3::z()),
+        ],
+    );
+    b.add_slider_joint(
+        "rail",
+        "trunk",
+        Offset::new(Vector3::new(0.2, 0.1, 0.0), Vector3::new(0.0, 0.4, 0.2)),
+        "sled",
+        Offset::identity(),
+        "slide",
+    );
+    b.add_marker("toe", "foot_l", Vector3::new(0.15, -0.05, 0.01));
+    b.add_marker("heel_r", "shank_r", Vector3::new(-0.03, -0.42, 0.0));
+    b.add_marker("nose", "head", Vector3::new(0.1, 0.1, 0.0));
+    b.build().expect("tree builds")
+}
+
+/// A smooth motion: q_k(t) = mid_k + amp_k sin(w_k t + phi_k), with
+/// analytic rates and accelerations. Each coordinate stays inside its range.
+pub struct Motion {
+    mid: Vec<f64>,
+    amp: Vec<f64>,
+    omega: Vec<f64>,
+    phase: Vec<f64>,
+}
+
+impl Motion {
+    /// Sinusoids inside each coordinate's range (40% of the half range).
+    pub fn within_ranges(model: &Model) -> Self {
+        let n = model.coordinates.len();
+        let mut m = Self { mid: vec![0.0; n], amp: vec![0.0; n], omega: vec![0.0; n], phase: vec![0.0; n] };
+        for (k, c) in model.coordinates.iter().enumerate() {
+            let [lo, hi] = c.range;
+            let (lo, hi) = if lo.is_finite() && hi.is_finite() && hi > lo { (lo, hi) } else { (-1.0, 1.0) };
+            let kf = k as f64;
+            m.mid[k] = 0.5 * (lo + hi);
+            m.amp[k] = 0.4 * (hi - lo) * 0.5;
+            m.omega[k] = 1.3 + 0.37 * kf;
+            m.phase[k] = 0.7 * kf + 0.2;
+        }
+        m
+    }
+
+    /// q, qdot, qddot at time t, written into the slices.
+    pub fn at(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
+        for k in 0..self.mid.len() {
+            let (a, w, p) = (self.amp[k], self.omega[k], self.phase[k]);
+            let arg = w * t + p;
+            q[k] = self.mid[k] + a * arg.sin();
+            qd[k] = a * w * arg.cos();
+            qdd[k] = -a * w * w * arg.sin();
+        }
+    }
+}
