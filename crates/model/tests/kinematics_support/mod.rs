@@ -110,7 +110,7 @@ pub const FEMUR_AT: Vector3<f64> = Vector3::new(0.1, 0.9, -0.05);
 /// A branching 3-D tree of every joint kind: a free-floating pelvis, two
 /// legs (a coupled custom hip whose second coordinate drives the *first*
 /// rotation axis, a pin knee with tilted frames, a slider), and a welded
-/// trunk with a ball-like gimbal neck. Nine bodies, sixteen coordinates.
+/// trunk with a ball-like gimbal neck. Nine bodies (with ground), seventeen coordinates.
 pub fn tree() -> Model {
     let mut b = ModelBuilder::new("tree");
     let i = |m: f64| inertia(m);
@@ -242,7 +242,7 @@ impl Motion {
             let kf = k as f64;
             m.mid[k] = 0.5 * (lo + hi);
             m.amp[k] = 0.4 * (hi - lo) * 0.5;
-            m.omega[k] = 1.3 + 0.37 * kf;
+            m.omega[k] = 0.8 + 0.15 * (k % 8) as f64;
             m.phase[k] = 0.7 * kf + 0.2;
         }
         m
@@ -258,4 +258,175 @@ impl Motion {
             qdd[k] = -a * w * w * arg.sin();
         }
     }
+}
+
+use msk_model::kinematics::{self, Data};
+use nalgebra::{Matrix3, Vector3 as V3};
+
+/// Largest relative errors seen by [`check_finite_differences`].
+#[derive(Debug, Default, Clone, Copy)]
+pub struct Worst {
+    /// Velocities vs central differences of positions.
+    pub velocity: f64,
+    /// Accelerations vs central differences.
+    pub acceleration: f64,
+    /// Jacobians vs central differences in q.
+    pub jacobian: f64,
+    /// Mass centre derivatives.
+    pub mass_center: f64,
+    /// Generalized gravity vs -dV/dq.
+    pub gravity: f64,
+}
+
+/// Relative error with a floor of 1 on the scale (units of m, rad, s).
+fn rel(got: f64, want: f64) -> f64 {
+    (got - want).abs() / want.abs().max(1.0)
+}
+
+fn rel3(got: &V3<f64>, want: &V3<f64>) -> f64 {
+    (got - want).norm() / want.norm().max(1.0)
+}
+
+fn vee(m: &Matrix3<f64>) -> V3<f64> {
+    V3::new(m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)]) * 0.5
+}
+
+/// Points checked on each body: origin, mass centre, and the markers.
+fn points(model: &Model) -> Vec<(usize, V3<f64>)> {
+    let mut p = Vec::new();
+    for (b, body) in model.bodies.iter().enumerate().skip(1) {
+        p.push((b, V3::zeros()));
+        p.push((b, body.mass_center));
+    }
+    p.extend(model.markers.iter().map(|m| (m.body, m.location)));
+    p
+}
+
+/// Positions of the points and body rotations at q.
+fn snapshot(model: &Model, data: &mut Data, q: &[f64], pts: &[(usize, V3<f64>)]) -> (Vec<V3<f64>>, Vec<Matrix3<f64>>) {
+    kinematics::update_positions(model, data, q);
+    let p = pts.iter().map(|(b, x)| kinematics::station_position(model, data, *b, x)).collect();
+    let r = data.body_pose.iter().map(|x| *x.rotation.matrix()).collect();
+    (p, r)
+}
+
+/// Check velocities, accelerations, Jacobians, the mass centre and the
+/// generalized gravity of `model` against central differences along the
+/// motion of [`Motion::within_ranges`], at `times`; fail above `tol`.
+pub fn check_finite_differences(model: &Model, times: &[f64], tol: f64) -> Worst {
+    let n = model.coordinates.len();
+    let motion = Motion::within_ranges(model);
+    let mut data = Data::new(model);
+    let pts = points(model);
+    let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut qa, mut qb) = (vec![0.0; n], vec![0.0; n]);
+    let mut scratch = (vec![0.0; n], vec![0.0; n]);
+    let mut worst = Worst::default();
+    let h = 1e-4;
+    let mut jac = vec![0.0; 3 * n];
+    let mut frame = vec![0.0; 6 * n];
+    let mut gravity = vec![0.0; n];
+    for &t in times {
+        // Positions at t - h, t + h, and velocities there for angular acceleration.
+        motion.at(t - h, &mut qa, &mut scratch.0, &mut scratch.1);
+        kinematics::update_positions(model, &mut data, &qa);
+        kinematics::update_velocities(model, &mut data, &scratch.0);
+        let omega_a = data.body_angular_velocity.clone();
+        let com_a = kinematics::mass_center_position(model, &data);
+        let (pa, ra) = snapshot(model, &mut data, &qa, &pts);
+        motion.at(t + h, &mut qb, &mut scratch.0, &mut scratch.1);
+        kinematics::update_positions(model, &mut data, &qb);
+        kinematics::update_velocities(model, &mut data, &scratch.0);
+        let omega_b = data.body_angular_velocity.clone();
+        let com_b = kinematics::mass_center_position(model, &data);
+        let (pb, rb) = snapshot(model, &mut data, &qb, &pts);
+        motion.at(t, &mut q, &mut qd, &mut qdd);
+        let (p0, r0) = snapshot(model, &mut data, &q, &pts);
+        kinematics::update(model, &mut data, &q, &qd, &qdd);
+
+        for (i, (b, x)) in pts.iter().enumerate() {
+            let v_fd = (pb[i] - pa[i]) / (2.0 * h);
+            let a_fd = (pb[i] - 2.0 * p0[i] + pa[i]) / (h * h);
+            let v = kinematics::station_velocity(model, &data, *b, x);
+            let a = kinematics::station_acceleration(model, &data, *b, x);
+            worst.velocity = worst.velocity.max(rel3(&v, &v_fd));
+            worst.acceleration = worst.acceleration.max(rel3(&a, &a_fd));
+            // dp/dq times qdot is the velocity (u = qdot).
+            kinematics::station_jacobian(model, &data, *b, x, &mut jac);
+            let jv = (0..3).map(|r| (0..n).map(|k| jac[3 * k + r] * qd[k]).sum::<f64>());
+            let jv = V3::from_iterator(jv);
+            worst.jacobian = worst.jacobian.max(rel3(&jv, &v));
+        }
+        for b in 1..model.bodies.len() {
+            let w_fd = vee(&((rb[b] - ra[b]) / (2.0 * h) * r0[b].transpose()));
+            worst.velocity = worst.velocity.max(rel3(&data.body_angular_velocity[b], &w_fd));
+            let al_fd = (omega_b[b] - omega_a[b]) / (2.0 * h);
+            worst.acceleration = worst.acceleration.max(rel3(&data.body_angular_acceleration[b], &al_fd));
+        }
+        let com = kinematics::mass_center(model, &data);
+        let com0 = kinematics::mass_center_position(model, &data);
+        worst.mass_center = worst.mass_center.max(rel3(&com.velocity, &((com_b - com_a) / (2.0 * h))));
+        worst.mass_center = worst.mass_center.max(rel3(&com.position, &com0));
+
+        // Jacobians against differences in each coordinate.
+        let hq = 1e-6;
+        kinematics::generalized_gravity(model, &data, &mut gravity);
+        let saved_jac: Vec<Vec<f64>> = pts
+            .iter()
+            .map(|(b, x)| {
+                kinematics::station_jacobian(model, &data, *b, x, &mut jac);
+                jac.clone()
+            })
+            .collect();
+        let saved_frame: Vec<Vec<f64>> = (1..model.bodies.len())
+            .map(|b| {
+                kinematics::frame_jacobian(model, &data, b, &V3::zeros(), &mut frame);
+                frame.clone()
+            })
+            .collect();
+        let weight = model.total_mass() * model.gravity;
+        for k in 0..n {
+            qa.copy_from_slice(&q);
+            qb.copy_from_slice(&q);
+            qa[k] -= hq;
+            qb[k] += hq;
+            let (pa, ra) = snapshot(model, &mut data, &qa, &pts);
+            let va = -weight.dot(&kinematics::mass_center_position(model, &data));
+            let (pb, rb) = snapshot(model, &mut data, &qb, &pts);
+            let vb = -weight.dot(&kinematics::mass_center_position(model, &data));
+            for i in 0..pts.len() {
+                let d = (pb[i] - pa[i]) / (2.0 * hq);
+                let col = V3::new(saved_jac[i][3 * k], saved_jac[i][3 * k + 1], saved_jac[i][3 * k + 2]);
+                worst.jacobian = worst.jacobian.max(rel3(&col, &d));
+            }
+            for b in 1..model.bodies.len() {
+                let w = vee(&((rb[b] - ra[b]) / (2.0 * hq) * r0[b].transpose()));
+                let f = &saved_frame[b - 1];
+                let col_w = V3::new(f[6 * k], f[6 * k + 1], f[6 * k + 2]);
+                let col_v = V3::new(f[6 * k + 3], f[6 * k + 4], f[6 * k + 5]);
+                worst.jacobian = worst.jacobian.max(rel3(&col_w, &w));
+                // The origin is the first point listed for each body.
+                let origin = 2 * (b - 1);
+                let d = (pb[origin] - pa[origin]) / (2.0 * hq);
+                worst.jacobian = worst.jacobian.max(rel3(&col_v, &d));
+            }
+            // Generalized gravity is -dV/dq with V = -M g . com.
+            worst.gravity = worst.gravity.max(rel(gravity[k], -(vb - va) / (2.0 * hq)));
+        }
+        // Mass-centre acceleration by a second difference in time.
+        motion.at(t - h, &mut qa, &mut scratch.0, &mut scratch.1);
+        kinematics::update_positions(model, &mut data, &qa);
+        let ca = kinematics::mass_center_position(model, &data);
+        motion.at(t + h, &mut qb, &mut scratch.0, &mut scratch.1);
+        kinematics::update_positions(model, &mut data, &qb);
+        let cb = kinematics::mass_center_position(model, &data);
+        worst.mass_center = worst.mass_center.max(rel3(&com.acceleration, &((cb - 2.0 * com0 + ca) / (h * h))));
+    }
+    eprintln!("{}: worst relative errors {worst:?}", model.name);
+    assert!(worst.velocity < tol, "velocity error {:e}", worst.velocity);
+    assert!(worst.acceleration < tol, "acceleration error {:e}", worst.acceleration);
+    assert!(worst.jacobian < tol, "Jacobian error {:e}", worst.jacobian);
+    assert!(worst.mass_center < tol, "mass centre error {:e}", worst.mass_center);
+    assert!(worst.gravity < tol, "gravity error {:e}", worst.gravity);
+    worst
 }
