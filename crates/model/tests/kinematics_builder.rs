@@ -16,7 +16,20 @@ fn tree_model_is_resolved() {
     let model = kinematics_support::tree();
     let names: Vec<&str> = model.coordinates.iter().map(|c| c.name.as_str()).collect();
     // Joint order, then first appearance in each joint's axes.
-    assert_eq!(&names[..9], ["tilt", "list", "rotation", "tx", "ty", "tz", "hip_add_r", "hip_flex_r", "knee_r"]);
+    assert_eq!(
+        &names[..9],
+        [
+            "tilt",
+            "list",
+            "rotation",
+            "tx",
+            "ty",
+            "tz",
+            "hip_add_r",
+            "hip_flex_r",
+            "knee_r"
+        ]
+    );
     let hip = model.joint_index("hip_r").unwrap();
     assert_eq!(model.joints[hip].coordinates, vec![6, 7]);
     assert_eq!(model.joints[hip].kind, JointKind::Custom);
@@ -56,7 +69,14 @@ fn spline_only_coordinate_is_coupled() {
         Offset::identity(),
         [
             AxisSpec::new("c", Vector3::z(), spline),
-            AxisSpec::new("c", Vector3::x(), Function::Linear { slope: 2.0, intercept: 0.0 }),
+            AxisSpec::new(
+                "c",
+                Vector3::x(),
+                Function::Linear {
+                    slope: 2.0,
+                    intercept: 0.0,
+                },
+            ),
             AxisSpec::zero(Vector3::y()),
             AxisSpec::zero(Vector3::x()),
             AxisSpec::zero(Vector3::y()),
@@ -73,7 +93,14 @@ fn children_may_be_added_before_parents() {
     b.add_body("a", 1.0, Vector3::zeros(), unit());
     b.add_body("b", 1.0, Vector3::zeros(), unit());
     b.add_pin_joint("jb", "a", Offset::identity(), "b", Offset::identity(), "qb");
-    b.add_slider_joint("ja", "ground", Offset::identity(), "a", Offset::identity(), "qa");
+    b.add_slider_joint(
+        "ja",
+        "ground",
+        Offset::identity(),
+        "a",
+        Offset::identity(),
+        "qa",
+    );
     let model = b.build().unwrap();
     assert_eq!(model.tree_order, vec![1, 0]);
     assert_eq!(model.coordinates[0].name, "qb");
@@ -83,15 +110,35 @@ fn children_may_be_added_before_parents() {
 fn errors_name_the_problem() {
     let mut b = ModelBuilder::new("bad");
     b.add_body("a", 1.0, Vector3::zeros(), unit());
-    b.add_pin_joint("j", "ground", Offset::identity(), "nowhere", Offset::identity(), "q");
+    b.add_pin_joint(
+        "j",
+        "ground",
+        Offset::identity(),
+        "nowhere",
+        Offset::identity(),
+        "q",
+    );
     let e = b.build().unwrap_err();
-    assert_eq!(e, BuildError::UnknownBody { owner: "j".into(), body: "nowhere".into() });
+    assert_eq!(
+        e,
+        BuildError::UnknownBody {
+            owner: "j".into(),
+            body: "nowhere".into()
+        }
+    );
     assert_eq!(e.to_string(), "j: unknown body `nowhere`");
 
     let mut b = ModelBuilder::new("bad");
     b.add_body("a", 1.0, Vector3::zeros(), unit());
     b.add_body("b", 1.0, Vector3::zeros(), unit());
-    b.add_pin_joint("ja", "ground", Offset::identity(), "a", Offset::identity(), "q1");
+    b.add_pin_joint(
+        "ja",
+        "ground",
+        Offset::identity(),
+        "a",
+        Offset::identity(),
+        "q1",
+    );
     assert!(matches!(b.build(), Err(BuildError::Unattached { body }) if body == "b"));
 
     let mut b = ModelBuilder::new("loop");
@@ -103,7 +150,14 @@ fn errors_name_the_problem() {
 
     let mut b = ModelBuilder::new("two parents");
     b.add_body("a", 1.0, Vector3::zeros(), unit());
-    b.add_pin_joint("j1", "ground", Offset::identity(), "a", Offset::identity(), "q1");
+    b.add_pin_joint(
+        "j1",
+        "ground",
+        Offset::identity(),
+        "a",
+        Offset::identity(),
+        "q1",
+    );
     b.add_weld_joint("j2", "ground", Offset::identity(), "a", Offset::identity());
     assert!(matches!(b.build(), Err(BuildError::TwoParents { .. })));
 
@@ -124,16 +178,36 @@ fn errors_name_the_problem() {
             AxisSpec::zero(Vector3::z()),
         ],
     );
-    assert!(matches!(b.build(), Err(BuildError::CollinearAxes { first: 0, second: 1, .. })));
+    assert!(matches!(
+        b.build(),
+        Err(BuildError::CollinearAxes {
+            first: 0,
+            second: 1,
+            ..
+        })
+    ));
 
     let mut b = ModelBuilder::new("range");
     b.add_body("a", 1.0, Vector3::zeros(), unit());
-    b.add_pin_joint("j", "ground", Offset::identity(), "a", Offset::identity(), "q");
+    b.add_pin_joint(
+        "j",
+        "ground",
+        Offset::identity(),
+        "a",
+        Offset::identity(),
+        "q",
+    );
     b.set_coordinate_range("typo", [0.0, 1.0]);
-    assert_eq!(b.build().unwrap_err(), BuildError::UnknownCoordinate("typo".into()));
+    assert_eq!(
+        b.build().unwrap_err(),
+        BuildError::UnknownCoordinate("typo".into())
+    );
 
     let mut b = ModelBuilder::new("dup");
     b.add_body("a", 1.0, Vector3::zeros(), unit());
     b.add_body("a", 1.0, Vector3::zeros(), unit());
-    assert!(matches!(b.build(), Err(BuildError::DuplicateName { kind: "body", .. })));
+    assert!(matches!(
+        b.build(),
+        Err(BuildError::DuplicateName { kind: "body", .. })
+    ));
 }

@@ -22,9 +22,26 @@ fn inertia(m: f64) -> [f64; 6] {
 /// body 2), so the tip (L2 below the joint) is at (0, M_OFFSET - L2, 0) in body 2.
 pub fn planar_pendulum() -> Model {
     let mut b = ModelBuilder::new("planar");
-    b.add_body("link1", 2.0, Vector3::new(0.0, -L1 / 2.0, 0.0), inertia(2.0));
-    b.add_body("link2", 1.5, Vector3::new(0.01, M_OFFSET - L2 / 2.0, 0.02), inertia(1.5));
-    b.add_pin_joint("j1", "ground", Offset::identity(), "link1", Offset::identity(), "q1");
+    b.add_body(
+        "link1",
+        2.0,
+        Vector3::new(0.0, -L1 / 2.0, 0.0),
+        inertia(2.0),
+    );
+    b.add_body(
+        "link2",
+        1.5,
+        Vector3::new(0.01, M_OFFSET - L2 / 2.0, 0.02),
+        inertia(1.5),
+    );
+    b.add_pin_joint(
+        "j1",
+        "ground",
+        Offset::identity(),
+        "link1",
+        Offset::identity(),
+        "q1",
+    );
     b.add_pin_joint(
         "j2",
         "link1",
@@ -42,9 +59,26 @@ pub fn planar_pendulum() -> Model {
 pub fn spatial_pendulum() -> Model {
     let turn = Vector3::new(0.0, std::f64::consts::FRAC_PI_2, 0.0);
     let mut b = ModelBuilder::new("spatial");
-    b.add_body("link1", 2.0, Vector3::new(0.0, -L1 / 2.0, 0.0), inertia(2.0));
-    b.add_body("link2", 1.5, Vector3::new(0.0, -L2 / 2.0, 0.03), inertia(1.5));
-    b.add_pin_joint("j1", "ground", Offset::identity(), "link1", Offset::identity(), "q1");
+    b.add_body(
+        "link1",
+        2.0,
+        Vector3::new(0.0, -L1 / 2.0, 0.0),
+        inertia(2.0),
+    );
+    b.add_body(
+        "link2",
+        1.5,
+        Vector3::new(0.0, -L2 / 2.0, 0.03),
+        inertia(1.5),
+    );
+    b.add_pin_joint(
+        "j1",
+        "ground",
+        Offset::identity(),
+        "link1",
+        Offset::identity(),
+        "q1",
+    );
     b.add_pin_joint(
         "j2",
         "link1",
@@ -59,9 +93,28 @@ pub fn spatial_pendulum() -> Model {
 
 /// Knee translation splines (x and y of the tibia origin in F) over the knee angle.
 pub fn knee_splines() -> (Function, Function) {
-    let angles = vec![-2.0944, -1.74533, -1.39626, -1.0472, -0.698132, -0.349066, -0.174533, 0.197344, 0.337395, 0.490178, 1.52146, 2.0944];
-    let tx = vec![-0.0032, 0.00179, 0.00411, 0.0041, 0.00212, -0.001, -0.0031, -0.005227, -0.005435, -0.005574, -0.005435, -0.00525];
-    let ty = vec![-0.4226, -0.4082, -0.399, -0.3976, -0.3966, -0.3971, -0.3982, -0.40004, -0.4006, -0.4012, -0.4102, -0.4226];
+    let angles = vec![
+        -2.0944,
+        -1.74533,
+        -1.39626,
+        -std::f64::consts::FRAC_PI_3,
+        -0.698132,
+        -0.349066,
+        -0.174533,
+        0.197344,
+        0.337395,
+        0.490178,
+        1.52146,
+        2.0944,
+    ];
+    let tx = vec![
+        -0.0032, 0.00179, 0.00411, 0.0041, 0.00212, -0.001, -0.0031, -0.005227, -0.005435,
+        -0.005574, -0.005435, -0.00525,
+    ];
+    let ty = vec![
+        -0.4226, -0.4082, -0.399, -0.3976, -0.3966, -0.3971, -0.3982, -0.40004, -0.4006, -0.4012,
+        -0.4102, -0.4226,
+    ];
     (
         Function::simm_spline(angles.clone(), tx).expect("knee x spline"),
         Function::simm_spline(angles, ty).expect("knee y spline"),
@@ -79,7 +132,13 @@ pub fn knee() -> Model {
     let mut b = ModelBuilder::new("knee");
     b.add_body("femur", 8.0, Vector3::new(0.0, 0.17, 0.0), inertia(8.0));
     b.add_body("tibia", 3.5, Vector3::new(0.0, -0.18, 0.0), inertia(3.5));
-    b.add_weld_joint("hip", "ground", Offset::at(FEMUR_AT), "femur", Offset::identity());
+    b.add_weld_joint(
+        "hip",
+        "ground",
+        Offset::at(FEMUR_AT),
+        "femur",
+        Offset::identity(),
+    );
     b.add_custom_joint(
         "knee",
         "femur",
@@ -91,7 +150,10 @@ pub fn knee() -> Model {
             AxisSpec::new(
                 "knee_angle",
                 Vector3::x(),
-                Function::Linear { slope: KNEE_COUPLING, intercept: 0.0 },
+                Function::Linear {
+                    slope: KNEE_COUPLING,
+                    intercept: 0.0,
+                },
             ),
             AxisSpec::zero(Vector3::y()),
             AxisSpec::new("knee_angle", Vector3::x(), tx),
@@ -127,24 +189,50 @@ pub fn tree() -> Model {
         "ground",
         Offset::new(Vector3::new(0.0, 0.05, 0.0), Vector3::new(0.1, -0.2, 0.3)),
         "pelvis",
-        Offset::new(Vector3::new(0.01, -0.02, 0.03), Vector3::new(-0.2, 0.1, 0.05)),
+        Offset::new(
+            Vector3::new(0.01, -0.02, 0.03),
+            Vector3::new(-0.2, 0.1, 0.05),
+        ),
         ["tilt", "list", "rotation", "tx", "ty", "tz"],
     );
     let (tx, ty) = knee_splines();
     b.add_custom_joint(
         "hip_r",
         "pelvis",
-        Offset::new(Vector3::new(-0.07, -0.07, 0.08), Vector3::new(0.0, 0.3, 0.0)),
+        Offset::new(
+            Vector3::new(-0.07, -0.07, 0.08),
+            Vector3::new(0.0, 0.3, 0.0),
+        ),
         "thigh_r",
         Offset::identity(),
         [
             // The second coordinate drives the first axis (and the first
             // coordinate the second and, coupled, the third).
-            AxisSpec::new("hip_add_r", Vector3::new(1.0, 0.2, 0.0), Function::Linear { slope: -1.0, intercept: 0.1 }),
+            AxisSpec::new(
+                "hip_add_r",
+                Vector3::new(1.0, 0.2, 0.0),
+                Function::Linear {
+                    slope: -1.0,
+                    intercept: 0.1,
+                },
+            ),
             AxisSpec::identity("hip_flex_r", Vector3::new(0.1, 0.0, 1.0)),
-            AxisSpec::new("hip_flex_r", Vector3::y(), Function::Polynomial(vec![0.2, -0.1, 0.05])),
+            AxisSpec::new(
+                "hip_flex_r",
+                Vector3::y(),
+                Function::Polynomial(vec![0.2, -0.1, 0.05]),
+            ),
             AxisSpec::new("hip_flex_r", Vector3::x(), tx),
-            AxisSpec::new("hip_add_r", Vector3::new(0.0, 1.0, 0.3), Function::Sine { amplitude: 0.02, omega: 2.0, phase: 0.3, offset: 0.0 }),
+            AxisSpec::new(
+                "hip_add_r",
+                Vector3::new(0.0, 1.0, 0.3),
+                Function::Sine {
+                    amplitude: 0.02,
+                    omega: 2.0,
+                    phase: 0.3,
+                    offset: 0.0,
+                },
+            ),
             AxisSpec::constant(Vector3::z(), 0.01),
         ],
     );
@@ -235,10 +323,19 @@ impl Motion {
     /// Sinusoids inside each coordinate's range (40% of the half range).
     pub fn within_ranges(model: &Model) -> Self {
         let n = model.coordinates.len();
-        let mut m = Self { mid: vec![0.0; n], amp: vec![0.0; n], omega: vec![0.0; n], phase: vec![0.0; n] };
+        let mut m = Self {
+            mid: vec![0.0; n],
+            amp: vec![0.0; n],
+            omega: vec![0.0; n],
+            phase: vec![0.0; n],
+        };
         for (k, c) in model.coordinates.iter().enumerate() {
             let [lo, hi] = c.range;
-            let (lo, hi) = if lo.is_finite() && hi.is_finite() && hi > lo { (lo, hi) } else { (-1.0, 1.0) };
+            let (lo, hi) = if lo.is_finite() && hi.is_finite() && hi > lo {
+                (lo, hi)
+            } else {
+                (-1.0, 1.0)
+            };
             let kf = k as f64;
             m.mid[k] = 0.5 * (lo + hi);
             m.amp[k] = 0.4 * (hi - lo) * 0.5;
@@ -288,7 +385,11 @@ fn rel3(got: &V3<f64>, want: &V3<f64>) -> f64 {
 }
 
 fn vee(m: &Matrix3<f64>) -> V3<f64> {
-    V3::new(m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)]) * 0.5
+    V3::new(
+        m[(2, 1)] - m[(1, 2)],
+        m[(0, 2)] - m[(2, 0)],
+        m[(1, 0)] - m[(0, 1)],
+    ) * 0.5
 }
 
 /// Points checked on each body: origin, mass centre, and the markers.
@@ -303,10 +404,22 @@ fn points(model: &Model) -> Vec<(usize, V3<f64>)> {
 }
 
 /// Positions of the points and body rotations at q.
-fn snapshot(model: &Model, data: &mut Data, q: &[f64], pts: &[(usize, V3<f64>)]) -> (Vec<V3<f64>>, Vec<Matrix3<f64>>) {
+fn snapshot(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    pts: &[(usize, V3<f64>)],
+) -> (Vec<V3<f64>>, Vec<Matrix3<f64>>) {
     kinematics::update_positions(model, data, q);
-    let p = pts.iter().map(|(b, x)| kinematics::station_position(model, data, *b, x)).collect();
-    let r = data.body_pose.iter().map(|x| *x.rotation.matrix()).collect();
+    let p = pts
+        .iter()
+        .map(|(b, x)| kinematics::station_position(model, data, *b, x))
+        .collect();
+    let r = data
+        .body_pose
+        .iter()
+        .map(|x| *x.rotation.matrix())
+        .collect();
     (p, r)
 }
 
@@ -359,13 +472,19 @@ pub fn check_finite_differences(model: &Model, times: &[f64], tol: f64) -> Worst
         }
         for b in 1..model.bodies.len() {
             let w_fd = vee(&((rb[b] - ra[b]) / (2.0 * h) * r0[b].transpose()));
-            worst.velocity = worst.velocity.max(rel3(&data.body_angular_velocity[b], &w_fd));
+            worst.velocity = worst
+                .velocity
+                .max(rel3(&data.body_angular_velocity[b], &w_fd));
             let al_fd = (omega_b[b] - omega_a[b]) / (2.0 * h);
-            worst.acceleration = worst.acceleration.max(rel3(&data.body_angular_acceleration[b], &al_fd));
+            worst.acceleration = worst
+                .acceleration
+                .max(rel3(&data.body_angular_acceleration[b], &al_fd));
         }
         let com = kinematics::mass_center(model, &data);
         let com0 = kinematics::mass_center_position(model, &data);
-        worst.mass_center = worst.mass_center.max(rel3(&com.velocity, &((com_b - com_a) / (2.0 * h))));
+        worst.mass_center = worst
+            .mass_center
+            .max(rel3(&com.velocity, &((com_b - com_a) / (2.0 * h))));
         worst.mass_center = worst.mass_center.max(rel3(&com.position, &com0));
 
         // Jacobians against differences in each coordinate.
@@ -396,7 +515,11 @@ pub fn check_finite_differences(model: &Model, times: &[f64], tol: f64) -> Worst
             let vb = -weight.dot(&kinematics::mass_center_position(model, &data));
             for i in 0..pts.len() {
                 let d = (pb[i] - pa[i]) / (2.0 * hq);
-                let col = V3::new(saved_jac[i][3 * k], saved_jac[i][3 * k + 1], saved_jac[i][3 * k + 2]);
+                let col = V3::new(
+                    saved_jac[i][3 * k],
+                    saved_jac[i][3 * k + 1],
+                    saved_jac[i][3 * k + 2],
+                );
                 worst.jacobian = worst.jacobian.max(rel3(&col, &d));
             }
             for b in 1..model.bodies.len() {
@@ -420,13 +543,23 @@ pub fn check_finite_differences(model: &Model, times: &[f64], tol: f64) -> Worst
         motion.at(t + h, &mut qb, &mut scratch.0, &mut scratch.1);
         kinematics::update_positions(model, &mut data, &qb);
         let cb = kinematics::mass_center_position(model, &data);
-        worst.mass_center = worst.mass_center.max(rel3(&com.acceleration, &((cb - 2.0 * com0 + ca) / (h * h))));
+        worst.mass_center = worst
+            .mass_center
+            .max(rel3(&com.acceleration, &((cb - 2.0 * com0 + ca) / (h * h))));
     }
     eprintln!("{}: worst relative errors {worst:?}", model.name);
     assert!(worst.velocity < tol, "velocity error {:e}", worst.velocity);
-    assert!(worst.acceleration < tol, "acceleration error {:e}", worst.acceleration);
+    assert!(
+        worst.acceleration < tol,
+        "acceleration error {:e}",
+        worst.acceleration
+    );
     assert!(worst.jacobian < tol, "Jacobian error {:e}", worst.jacobian);
-    assert!(worst.mass_center < tol, "mass centre error {:e}", worst.mass_center);
+    assert!(
+        worst.mass_center < tol,
+        "mass centre error {:e}",
+        worst.mass_center
+    );
     assert!(worst.gravity < tol, "gravity error {:e}", worst.gravity);
     worst
 }
