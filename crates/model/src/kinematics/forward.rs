@@ -39,6 +39,16 @@ fn motion(angular: Vector3<f64>, linear: Vector3<f64>) -> Vector6<f64> {
     )
 }
 
+/// Rotation by `angle` about the unit `axis`; most joints leave some
+/// rotation axes at a constant zero, which needs no trigonometry.
+fn axis_rotation(axis: &Vector3<f64>, angle: f64) -> Rotation3<f64> {
+    if angle == 0.0 {
+        Rotation3::identity()
+    } else {
+        Rotation3::from_axis_angle(&Unit::new_unchecked(*axis), angle)
+    }
+}
+
 fn check_len(what: &str, len: usize, model: &Model) {
     assert_eq!(
         len,
@@ -65,9 +75,9 @@ pub fn update_positions(model: &Model, data: &mut Data, q: &[f64]) {
         }
         data.axis_eval[j] = eval;
 
-        let r0 = Rotation3::from_axis_angle(&Unit::new_unchecked(axes[0]), eval[0][0]);
-        let r1 = Rotation3::from_axis_angle(&Unit::new_unchecked(axes[1]), eval[1][0]);
-        let r2 = Rotation3::from_axis_angle(&Unit::new_unchecked(axes[2]), eval[2][0]);
+        let r0 = axis_rotation(&axes[0], eval[0][0]);
+        let r1 = axis_rotation(&axes[1], eval[1][0]);
+        let r2 = axis_rotation(&axes[2], eval[2][0]);
         let r01 = r0 * r1;
         let w = [axes[0], r0 * axes[1], r01 * axes[2]];
         data.axis_w[j] = w;
