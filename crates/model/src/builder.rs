@@ -524,6 +524,7 @@ impl ModelBuilder {
             wrap_objects: Vec::new(),
             tree_order,
             ignored: Vec::new(),
+            extra: Vec::new(),
         })
     }
 }

@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 use msk_model::builder::{AxisSpec, ModelBuilder, Offset};
+use msk_model::model::MotionType;
 use msk_model::{Function, Model};
 use nalgebra::Vector3;
 
@@ -330,12 +331,21 @@ impl Motion {
             phase: vec![0.0; n],
         };
         for (k, c) in model.coordinates.iter().enumerate() {
+            // Some models write "unbounded" as +-99999: keep angles within
+            // one turn and distances within a metre of the range's centre.
+            let cap = match c.motion_type {
+                MotionType::Translational => 1.0,
+                _ => std::f64::consts::PI,
+            };
             let [lo, hi] = c.range;
             let (lo, hi) = if lo.is_finite() && hi.is_finite() && hi > lo {
                 (lo, hi)
             } else {
-                (-1.0, 1.0)
+                (-cap, cap)
             };
+            let centre = 0.5 * (lo + hi);
+            let half = (0.5 * (hi - lo)).min(cap);
+            let (lo, hi) = (centre - half, centre + half);
             let kf = k as f64;
             m.mid[k] = 0.5 * (lo + hi);
             m.amp[k] = 0.4 * (hi - lo) * 0.5;
@@ -377,11 +387,20 @@ pub struct Worst {
 
 /// Relative error with a floor of 1 on the scale (units of m, rad, s).
 fn rel(got: f64, want: f64) -> f64 {
-    (got - want).abs() / want.abs().max(1.0)
+    nan_is_infinite((got - want).abs() / want.abs().max(1.0))
 }
 
 fn rel3(got: &V3<f64>, want: &V3<f64>) -> f64 {
-    (got - want).norm() / want.norm().max(1.0)
+    nan_is_infinite((got - want).norm() / want.norm().max(1.0))
+}
+
+/// `f64::max` drops NaN, so a NaN error must become infinite to fail.
+fn nan_is_infinite(e: f64) -> f64 {
+    if e.is_nan() {
+        f64::INFINITY
+    } else {
+        e
+    }
 }
 
 fn vee(m: &Matrix3<f64>) -> V3<f64> {
