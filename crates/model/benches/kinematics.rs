@@ -3,6 +3,8 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use msk_model::builder::{AxisSpec, ModelBuilder, Offset};
 use msk_model::kinematics::{self, Data};
+use msk_model::osim;
+use msk_model::reference::reference_file;
 use msk_model::{Function, Model};
 use nalgebra::Vector3;
 use std::hint::black_box;
@@ -165,8 +167,28 @@ fn bench_model(c: &mut Criterion, label: &str, model: &Model) {
     });
 }
 
+const GAIT2354: &str = "opensim-models/gait2354/gait2354_simbody.osim";
+const CYCLIST: &str = "spine-models/fatls_cyclist/cyclistFullBodyMuscle.osim";
+
 fn kinematics_benches(c: &mut Criterion) {
     bench_model(c, "gait-like (built in code)", &gait_like());
+    for (label, relative) in [("gait2354", GAIT2354), ("cyclist", CYCLIST)] {
+        let Some(path) = reference_file("kinematics bench", relative) else {
+            continue;
+        };
+        match osim::read(&path) {
+            Ok(loaded) => bench_model(c, label, &loaded.model),
+            Err(e) => panic!("{}: {e}", path.display()),
+        }
+    }
+    if let Some(path) = reference_file("kinematics bench", CYCLIST) {
+        let mut group = c.benchmark_group("load");
+        group.sample_size(10);
+        group.bench_function("cyclist: osim::read", |bench| {
+            bench.iter(|| black_box(osim::read(&path).map(|l| l.model.bodies.len()).ok()))
+        });
+        group.finish();
+    }
 }
 
 criterion_group!(benches, kinematics_benches);
