@@ -161,7 +161,7 @@ fn bench_model(c: &mut Criterion, label: &str, model: &Model) {
     let mut gravity = vec![0.0; n];
     c.bench_function(&format!("{label}: generalized gravity"), |bench| {
         bench.iter(|| {
-            kinematics::generalized_gravity(model, &data, &mut gravity);
+            kinematics::generalized_gravity(model, &mut data, &mut gravity);
             black_box(&gravity);
         })
     });

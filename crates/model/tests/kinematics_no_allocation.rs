@@ -47,7 +47,7 @@ fn frame_updates_and_queries_do_not_allocate() {
             kinematics::station_jacobian(&model, &data, b, &point, &mut jac);
             kinematics::frame_jacobian(&model, &data, b, &point, &mut frame);
         }
-        kinematics::generalized_gravity(&model, &data, &mut gravity);
+        kinematics::generalized_gravity(&model, &mut data, &mut gravity);
         sink += kinematics::mass_center(&model, &data).acceleration.y;
     }
     let after = ALLOCATIONS.load(Ordering::Relaxed);

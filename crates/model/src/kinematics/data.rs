@@ -86,6 +86,10 @@ pub struct Data {
     /// Per body: acceleration of the body origin in ground.
     pub body_linear_acceleration: Vec<Vector3<f64>>,
 
+    /// Per body: mass of the body and everything outboard of it.
+    pub(crate) subtree_mass: Vec<f64>,
+    /// Per body: first moment of mass (sum m x, in ground) of that subtree.
+    pub(crate) subtree_moment: Vec<Vector3<f64>>,
     /// Per joint and axis: value, first and second derivative of the axis
     /// function at the current q.
     pub(crate) axis_eval: Vec<[[f64; 3]; 6]>,
@@ -179,6 +183,8 @@ impl Data {
             body_linear_velocity: vec![Vector3::zeros(); n_bodies],
             body_angular_acceleration: vec![Vector3::zeros(); n_bodies],
             body_linear_acceleration: vec![Vector3::zeros(); n_bodies],
+            subtree_mass: vec![0.0; n_bodies],
+            subtree_moment: vec![Vector3::zeros(); n_bodies],
             axis_eval: vec![[[0.0; 3]; 6]; n_joints],
             axis_w: vec![[Vector3::zeros(); 3]; n_joints],
             unit_axes,

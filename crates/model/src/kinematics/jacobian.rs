@@ -5,7 +5,7 @@
 //! or a reused buffer can wrap them), as `u = qdot` here they are both
 //! `dp/dq` and the velocity Jacobian.
 
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 
 use super::data::{Data, Stage};
 use crate::model::{BodyIndex, Model};
@@ -80,7 +80,12 @@ pub fn frame_jacobian(
 /// coordinate, N or N m) written into `out`. This is the force gravity
 /// applies, `-dV/dq`; Pinocchio's `computeGeneralizedGravity` returns the
 /// opposite (the torque that holds the model still).
-pub fn generalized_gravity(model: &Model, data: &Data, out: &mut [f64]) {
+///
+/// One backward pass gathers each subtree's mass and first moment, so a
+/// coordinate's entry is `w . ((S - M o) x g) + M g . v` for its column
+/// `(w, v)` at the joint origin `o`: linear in the number of bodies rather
+/// than bodies times depth.
+pub fn generalized_gravity(model: &Model, data: &mut Data, out: &mut [f64]) {
     data.require(Stage::Positions, "generalized_gravity");
     let n = model.coordinates.len();
     assert_eq!(
@@ -88,13 +93,28 @@ pub fn generalized_gravity(model: &Model, data: &Data, out: &mut [f64]) {
         n,
         "generalized_gravity: out must hold {n} values"
     );
+    for (b, body) in model.bodies.iter().enumerate() {
+        data.subtree_mass[b] = body.mass;
+        data.subtree_moment[b] =
+            body.mass * (data.body_pose[b] * Point3::from(body.mass_center)).coords;
+    }
+    for &j in model.tree_order.iter().rev() {
+        let joint = &model.joints[j];
+        let (parent, child) = (joint.parent_frame.body, joint.child_frame.body);
+        data.subtree_mass[parent] += data.subtree_mass[child];
+        let moment = data.subtree_moment[child];
+        data.subtree_moment[parent] += moment;
+    }
     out.fill(0.0);
-    for (b, body) in model.bodies.iter().enumerate().skip(1) {
-        if body.mass == 0.0 {
-            continue;
+    let g = model.gravity;
+    for (j, joint) in model.joints.iter().enumerate() {
+        let child = joint.child_frame.body;
+        let mass = data.subtree_mass[child];
+        let arm = data.subtree_moment[child] - mass * data.joint_origin[j];
+        let torque = arm.cross(&g);
+        for c in data.joint_columns[j].clone() {
+            let k = data.column_coordinate[c];
+            out[k] += data.column_angular[c].dot(&torque) + mass * g.dot(&data.column_linear[c]);
         }
-        let weight = model.gravity * body.mass;
-        let com = super::station_position(model, data, b, &body.mass_center);
-        for_each_column(model, data, b, &com, |k, _, v| out[k] += v.dot(&weight));
     }
 }

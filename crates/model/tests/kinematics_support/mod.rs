@@ -508,7 +508,7 @@ pub fn check_finite_differences(model: &Model, times: &[f64], tol: f64) -> Worst
 
         // Jacobians against differences in each coordinate.
         let hq = 1e-6;
-        kinematics::generalized_gravity(model, &data, &mut gravity);
+        kinematics::generalized_gravity(model, &mut data, &mut gravity);
         let saved_jac: Vec<Vec<f64>> = pts
             .iter()
             .map(|(b, x)| {
