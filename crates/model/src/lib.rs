@@ -20,6 +20,7 @@
 //! geometry and dynamics arrive in later crates and modules.
 
 pub mod builder;
+pub mod dynamics;
 pub mod formats;
 pub mod function;
 pub mod gcvspl;
@@ -27,6 +28,7 @@ pub mod kinematics;
 pub mod model;
 pub mod muscle;
 pub mod osim;
+pub mod path;
 pub mod reference;
 pub mod wrap;
 pub mod xml;

@@ -1,0 +1,1 @@
+//! Rigid-body dynamics primitives: inverse dynamics (RNEA), mass matrix, applied forces.

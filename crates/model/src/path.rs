@@ -1,0 +1,1 @@
+//! Muscle path geometry: point sequences, lengths, lengthening speeds, moment arms.
