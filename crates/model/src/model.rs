@@ -59,6 +59,10 @@ pub struct Model {
     pub tree_order: Vec<JointIndex>,
     /// Components read but not modelled (class, name, reason).
     pub ignored: Vec<IgnoredComponent>,
+    /// Model-level XML that is not modelled (contact geometry, controllers,
+    /// probes, generic components), kept verbatim so that writing the model
+    /// back preserves it.
+    pub extra: Vec<Element>,
 }
 
 /// A component that was read but is not modelled by this crate.
@@ -505,6 +509,10 @@ pub struct PathPoint {
 }
 
 /// The three kinds of path point.
+// A moving point carries three functions inline; path points live once in
+// the immutable model and are never moved in a hot loop, so boxing would
+// only add an indirection to every evaluation.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum PathPointKind {
     /// `PathPoint`: always present at `location`.
