@@ -26,6 +26,7 @@ pub mod function;
 pub mod gcvspl;
 pub mod kinematics;
 pub mod model;
+pub mod motion;
 pub mod muscle;
 pub mod osim;
 pub mod path;

@@ -1,0 +1,242 @@
+//! A coordinate motion turned into per-frame `(q, qdot, qddot)` as
+//! OpenSim's AnalyzeTool does it (`AnalyzeTool::setStatesFromMotion`,
+//! `SimbodyEngine::formCompleteStorages`, `convertDegreesToRadians`).
+//!
+//! Columns are matched to coordinates by name or by state path
+//! (`/jointset/knee_r/knee_angle_r/value`); rotational coordinates are
+//! converted from degrees when the table says `inDegrees=yes`; coordinates
+//! absent from the table take their default value; every dependent
+//! coordinate of an enforced coupler is recomputed from its coupler (what
+//! the per-frame assembly does); then one interpolating quintic GCV spline
+//! per coordinate (`GCVSplineSet(5, q, 0)`) gives the speeds and
+//! accelerations as its first and second derivatives. The coordinate
+//! values themselves are the table's, not the spline's.
+//!
+//! Not done: `lowpass_cutoff_frequency_for_coordinates` filtering, speeds
+//! read from a speeds or states file.
+
+use std::path::{Path, PathBuf};
+
+use crate::formats::storage::{read_storage, Table};
+use crate::formats::FormatError;
+use crate::gcvspl::{GcvError, GcvSplineSet};
+use crate::model::{CoordIndex, Model, MotionType};
+use crate::path::{Coupling, CouplingError};
+
+/// Options of [`Motion::from_table`].
+#[derive(Debug, Clone, Default)]
+pub struct MotionOptions {
+    /// The file the table came from, for error messages.
+    pub file: Option<PathBuf>,
+    /// Fail when a coordinate has no column (instead of using its default).
+    pub require_all_coordinates: bool,
+    /// Keep only rows with `start <= t <= end` (AnalyzeTool's
+    /// `initial_time`/`final_time`); the splines use every row.
+    pub time_range: Option<[f64; 2]>,
+}
+
+/// Why a motion could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum MotionError {
+    /// The file could not be read.
+    #[error(transparent)]
+    Read(#[from] FormatError),
+    /// A coordinate has no column and the options require one.
+    #[error("{file}: no column for coordinate {coordinate:?}")]
+    MissingColumn {
+        /// File (or table name).
+        file: String,
+        /// The coordinate.
+        coordinate: String,
+    },
+    /// A coordinate column holds NaN or infinity.
+    #[error("{file}: column {column:?} is not finite at time {time}")]
+    NotFinite {
+        /// File (or table name).
+        file: String,
+        /// Column label.
+        column: String,
+        /// Time of the bad row.
+        time: f64,
+    },
+    /// The table has no rows (in the time range).
+    #[error("{file}: no rows{range}")]
+    Empty {
+        /// File (or table name).
+        file: String,
+        /// The time range, if one was asked for.
+        range: String,
+    },
+    /// The coordinate splines could not be fitted.
+    #[error("{file}: fitting the coordinate splines: {source}")]
+    Spline {
+        /// File (or table name).
+        file: String,
+        /// The spline error.
+        #[source]
+        source: GcvError,
+    },
+    /// The model's couplers are not supported.
+    #[error("{file}: {source}")]
+    Coupling {
+        /// File (or table name).
+        file: String,
+        /// The coupling error.
+        #[source]
+        source: CouplingError,
+    },
+}
+
+/// Coordinates, speeds and accelerations per frame (row-major, one row of
+/// `n` values per frame, `n` = number of model coordinates).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Motion {
+    /// Frame times.
+    pub time: Vec<f64>,
+    /// Number of coordinates per frame.
+    pub n: usize,
+    /// Coordinates (rad or m).
+    pub q: Vec<f64>,
+    /// Coordinate rates.
+    pub qdot: Vec<f64>,
+    /// Coordinate accelerations.
+    pub qddot: Vec<f64>,
+    /// For each coordinate, the table column it came from (None: default
+    /// value or coupler).
+    pub columns: Vec<Option<usize>>,
+}
+
+impl Motion {
+    /// Read a `.mot`/`.sto` file and build the motion.
+    pub fn read(model: &Model, path: &Path, options: &MotionOptions) -> Result<Self, MotionError> {
+        let table = read_storage(path)?;
+        let mut options = options.clone();
+        options.file.get_or_insert_with(|| path.to_path_buf());
+        Self::from_table(model, &table, &options)
+    }
+
+    /// Build the motion of `model` from `table`.
+    pub fn from_table(
+        model: &Model,
+        table: &Table,
+        options: &MotionOptions,
+    ) -> Result<Self, MotionError> {
+        let file = options
+            .file
+            .as_ref()
+            .map_or_else(|| table.name.clone(), |p| p.display().to_string());
+        let n = model.coordinates.len();
+        let mut columns: Vec<Option<usize>> = vec![None; n];
+        for (j, label) in table.labels.iter().enumerate() {
+            if let Some(k) = model.coordinate_index(label) {
+                columns[k].get_or_insert(j);
+            }
+        }
+        if options.require_all_coordinates {
+            if let Some(k) = columns.iter().position(Option::is_none) {
+                return Err(MotionError::MissingColumn {
+                    file,
+                    coordinate: model.coordinates[k].name.clone(),
+                });
+            }
+        }
+        let coupling = Coupling::new(model).map_err(|source| MotionError::Coupling {
+            file: file.clone(),
+            source,
+        })?;
+        let rows = table.nrows();
+        let mut q_all = vec![0.0; rows * n];
+        for i in 0..rows {
+            let row = table.row(i);
+            let q = &mut q_all[i * n..(i + 1) * n];
+            for (k, c) in model.coordinates.iter().enumerate() {
+                q[k] = match columns[k] {
+                    Some(j) => {
+                        let v = row[j];
+                        if !v.is_finite() {
+                            return Err(MotionError::NotFinite {
+                                file,
+                                column: table.labels[j].clone(),
+                                time: table.time[i],
+                            });
+                        }
+                        if table.in_degrees && c.motion_type == MotionType::Rotational {
+                            v.to_radians()
+                        } else {
+                            v
+                        }
+                    }
+                    None => c.default_value,
+                };
+            }
+            coupling.apply_positions(q);
+        }
+        let column_of = |k: CoordIndex| -> Vec<f64> { (0..rows).map(|i| q_all[i * n + k]).collect() };
+        let per_coordinate: Vec<Vec<f64>> = (0..n).map(column_of).collect();
+        let splines = GcvSplineSet::interpolate(
+            5,
+            &table.time,
+            per_coordinate.iter().map(Vec::as_slice),
+        )
+        .map_err(|source| MotionError::Spline {
+            file: file.clone(),
+            source,
+        })?;
+        let keep: Vec<usize> = (0..rows)
+            .filter(|&i| {
+                options
+                    .time_range
+                    .is_none_or(|[a, b]| table.time[i] >= a && table.time[i] <= b)
+            })
+            .collect();
+        if keep.is_empty() {
+            return Err(MotionError::Empty {
+                file,
+                range: options
+                    .time_range
+                    .map_or_else(String::new, |[a, b]| format!(" in [{a}, {b}]")),
+            });
+        }
+        let mut motion = Self {
+            time: Vec::with_capacity(keep.len()),
+            n,
+            q: Vec::with_capacity(keep.len() * n),
+            qdot: vec![0.0; keep.len() * n],
+            qddot: vec![0.0; keep.len() * n],
+            columns,
+        };
+        for (f, &i) in keep.iter().enumerate() {
+            let t = table.time[i];
+            motion.time.push(t);
+            motion.q.extend_from_slice(&q_all[i * n..(i + 1) * n]);
+            splines.eval_into(t, 1, &mut motion.qdot[f * n..(f + 1) * n]);
+            splines.eval_into(t, 2, &mut motion.qddot[f * n..(f + 1) * n]);
+        }
+        Ok(motion)
+    }
+
+    /// Number of frames.
+    pub fn len(&self) -> usize {
+        self.time.len()
+    }
+
+    /// Whether there are no frames.
+    pub fn is_empty(&self) -> bool {
+        self.time.is_empty()
+    }
+
+    /// Coordinates of frame `i`.
+    pub fn q(&self, i: usize) -> &[f64] {
+        &self.q[i * self.n..(i + 1) * self.n]
+    }
+
+    /// Speeds of frame `i`.
+    pub fn qdot(&self, i: usize) -> &[f64] {
+        &self.qdot[i * self.n..(i + 1) * self.n]
+    }
+
+    /// Accelerations of frame `i`.
+    pub fn qddot(&self, i: usize) -> &[f64] {
+        &self.qddot[i * self.n..(i + 1) * self.n]
+    }
+}

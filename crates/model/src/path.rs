@@ -1,1 +1,0 @@
-//! Muscle path geometry: point sequences, lengths, lengthening speeds, moment arms.

@@ -1,0 +1,100 @@
+//! Muscle path geometry: point sequences, lengths, lengthening speeds and
+//! moment arms, as OpenSim's `GeometryPath` computes them.
+//!
+//! Sources (opensim-core @ 0435b081): `OpenSim/Simulation/Model/GeometryPath.cpp`
+//! (`computePath`, `computeLengtheningSpeed`, `produceForces`),
+//! `ConditionalPathPoint.cpp` (`isActive`), `MovingPathPoint.cpp`
+//! (`getLocation`, `getVelocity`, `getdPointdQ`), `Point.cpp`
+//! (`calcSpeedBetween`) and `OpenSim/Simulation/MomentArmSolver.cpp`.
+//!
+//! - [`MusclePath`]: a model path checked and prepared once (load-time
+//!   validation: every body, coordinate and wrap object it names exists,
+//!   every quadrant and method parses; errors name the owner).
+//! - [`PathSet`]: the prepared paths of every muscle of a model.
+//! - [`evaluate_path`]: length, lengthening speed and the current path
+//!   (active points and wrap tangent points, in ground) from a
+//!   [`kinematics::Data`](crate::kinematics::Data) brought to positions
+//!   (speed needs velocities). Wrapping goes through
+//!   [`WrapWorkspace::apply`](crate::wrap::WrapWorkspace::apply).
+//! - [`moment_arms`]: `r = -dL/dq` for every coordinate at once, from a
+//!   unit tension (`f = J^T F` plus MovingPathPoint terms) and the
+//!   coupler-constraint coupling vectors of [`Coupling`].
+//!
+//! Everything per frame works in a [`PathWorkspace`] sized once per model
+//! (one per thread); evaluation does not allocate once the workspace has
+//! seen the model's largest wrapped path.
+//!
+//! What it assumes: a MovingPathPoint's three location functions depend on
+//! one coordinate each (OpenSim requires the same one for all three; here
+//! each axis's derivative goes to its own coordinate, which is the same
+//! when OpenSim accepts the point). Coupler constraints have one
+//! independent coordinate; other constraint classes do not couple speeds
+//! here (see [`Coupling`]).
+
+mod coupling;
+mod evaluate;
+mod moment_arm;
+mod prepare;
+
+pub use coupling::{Coupling, CouplingError};
+pub use evaluate::{evaluate_path, PathState};
+pub use moment_arm::moment_arms;
+pub use prepare::{MovingAxis, MusclePath, PathError, PathSet, PreparedKind, PreparedPoint, PreparedWrap};
+
+use nalgebra::Vector3;
+
+use crate::model::{BodyIndex, Model};
+use crate::wrap::WrapWorkspace;
+
+/// Per-thread workspace for path evaluation and moment arms, sized once per
+/// model by [`PathWorkspace::new`].
+#[derive(Debug, Clone)]
+pub struct PathWorkspace {
+    /// Ground positions of every point of the path being evaluated
+    /// (active or not), in PathPointSet order.
+    pub(crate) ground: Vec<Vector3<f64>>,
+    /// Whether each point is active.
+    pub(crate) active: Vec<bool>,
+    /// The wrapping loop's workspace (its `elements` are the current path).
+    pub(crate) wrap: WrapWorkspace,
+    /// The current path in ground (active points and tangent points).
+    pub(crate) current: Vec<Vector3<f64>>,
+    /// The body each current-path point is fixed on.
+    pub(crate) current_body: Vec<BodyIndex>,
+    /// Generalized force of a unit tension, one per coordinate.
+    pub(crate) generalized: Vec<f64>,
+}
+
+impl PathWorkspace {
+    /// A workspace for paths of `model` (sized for its longest path).
+    pub fn new(model: &Model) -> Self {
+        let max_points = model
+            .forces
+            .iter()
+            .filter_map(|f| match &f.kind {
+                crate::model::ForceKind::Muscle(m) => Some(&m.path),
+                crate::model::ForceKind::Ligament { path, .. } => Some(path),
+                _ => None,
+            })
+            .map(|p| p.points.len() + 2 * p.wraps.len())
+            .max()
+            .unwrap_or(0);
+        let mut wrap = WrapWorkspace::new();
+        wrap.elements.reserve(max_points);
+        wrap.positions.reserve(max_points);
+        Self {
+            ground: Vec::with_capacity(max_points),
+            active: Vec::with_capacity(max_points),
+            wrap,
+            current: Vec::with_capacity(max_points),
+            current_body: Vec::with_capacity(max_points),
+            generalized: vec![0.0; model.coordinates.len()],
+        }
+    }
+
+    /// The wrapping loop's workspace of the last evaluation (wrap results
+    /// per PathWrap, the current path as [`crate::wrap::PathElement`]s).
+    pub fn wrap_workspace(&self) -> &WrapWorkspace {
+        &self.wrap
+    }
+}

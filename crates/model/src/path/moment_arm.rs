@@ -1,0 +1,111 @@
+//! Moment arms from a unit tension (`MomentArmSolver::solve` with
+//! `GeometryPath::produceForces`).
+
+use nalgebra::Vector3;
+
+use super::coupling::Coupling;
+use super::evaluate::local_location;
+use super::prepare::{MusclePath, PreparedKind};
+use super::PathWorkspace;
+use crate::kinematics::Data;
+use crate::model::{BodyIndex, Model};
+use crate::wrap::PathElement;
+
+type V3 = Vector3<f64>;
+
+/// Simbody's `SignificantReal`: coincident points give NaN directions, as
+/// in `GeometryPath::directionBetweenPointsInGroundOrNaNIfCoincident`.
+const SIGNIFICANT_REAL: f64 = 1.9323902697e-14;
+
+/// Moment arms `r_k = -dL/dq_k` of `path` about every coordinate, written
+/// into `out` (one per model coordinate).
+///
+/// Uses the current path of the last [`evaluate_path`](super::evaluate_path)
+/// call on `ws`, which must have been for this `path` at the state in
+/// `data`; `coupling` must have been [`Coupling::update`]d at that state.
+///
+/// A unit tension pulls each point towards its neighbours on other bodies
+/// (segments between points on one body exert nothing, as in OpenSim);
+/// the point forces map to generalized forces through the station
+/// Jacobian transposed, a MovingPathPoint adds `(R dp/dq) . F` to its
+/// coordinates, and the result is projected with the coupling vector.
+pub fn moment_arms(
+    model: &Model,
+    data: &Data,
+    path: &MusclePath,
+    coupling: &Coupling,
+    ws: &mut PathWorkspace,
+    out: &mut [f64],
+) {
+    let n = model.coordinates.len();
+    assert_eq!(out.len(), n, "moment_arms: out must hold {n} values");
+    let gen = &mut ws.generalized;
+    gen.fill(0.0);
+    let points = &ws.current;
+    let bodies = &ws.current_body;
+    let elements = &ws.wrap.elements;
+    for i in 1..points.len() {
+        if bodies[i - 1] == bodies[i] {
+            continue;
+        }
+        let r = points[i] - points[i - 1];
+        let d = r.norm();
+        let dir = if d < SIGNIFICANT_REAL {
+            V3::repeat(f64::NAN)
+        } else {
+            r / d
+        };
+        add_point_force(model, data, bodies[i - 1], &points[i - 1], &dir, gen);
+        add_point_force(model, data, bodies[i], &points[i], &-dir, gen);
+        add_moving_terms(data, path, elements[i - 1], bodies[i - 1], &dir, gen);
+        add_moving_terms(data, path, elements[i], bodies[i], &-dir, gen);
+    }
+    for (k, o) in out.iter_mut().enumerate() {
+        *o = coupling.project(k, gen);
+    }
+}
+
+/// `J^T F` of a force `force` at the ground point `p` fixed on `body`.
+fn add_point_force(
+    model: &Model,
+    data: &Data,
+    body: BodyIndex,
+    p: &V3,
+    force: &V3,
+    gen: &mut [f64],
+) {
+    let mut b = body;
+    while let Some(j) = model.bodies[b].joint {
+        let arm = p - data.joint_origin[j];
+        for c in data.joint_columns[j].clone() {
+            let v = data.column_linear[c] + data.column_angular[c].cross(&arm);
+            gen[data.column_coordinate[c]] += v.dot(force);
+        }
+        b = model.joints[j].parent_frame.body;
+    }
+}
+
+/// The generalized force of a MovingPathPoint moving in its body.
+fn add_moving_terms(
+    data: &Data,
+    path: &MusclePath,
+    element: PathElement,
+    body: BodyIndex,
+    force: &V3,
+    gen: &mut [f64],
+) {
+    let PathElement::Point(k) = element else {
+        return;
+    };
+    let point = &path.points[k];
+    let PreparedKind::Moving(axes) = &point.kind else {
+        return;
+    };
+    let (_, d) = local_location(point, &data.q);
+    let rotation = data.body_pose[body].rotation.matrix();
+    for (a, axis) in axes.iter().enumerate() {
+        if let Some(c) = axis.coordinate() {
+            gen[c] += d[a] * rotation.column(a).dot(force);
+        }
+    }
+}
