@@ -3,6 +3,7 @@
 //! - [`storage`]: `.sto` / `.mot` time tables (every header variant OpenSim reads).
 //! - [`trc`]: `.trc` marker trajectories.
 //! - [`external_loads`]: ExternalLoads XML and its column matching.
+//! - [`setup`]: tool setup XML (IK, ID, Analyze, Scale) with `file=` includes.
 //! - [`atomic`]: write-to-temporary-then-rename, shared by every writer.
 //!
 //! Every parser has a text entry point (`parse_*(text, path)`) beside its
@@ -13,11 +14,13 @@ use std::path::PathBuf;
 
 pub mod atomic;
 pub mod external_loads;
+pub mod setup;
 pub mod storage;
 mod table;
 pub mod trc;
 
 pub use external_loads::{read_external_loads, write_external_loads, ExternalForce, ExternalLoads};
+pub use setup::SetupFile;
 pub use storage::{parse_storage, read_storage, write_storage, Precision, Table, WriteOptions};
 pub use trc::{parse_trc, read_trc, write_trc, LengthUnit, MarkerTable};
 
