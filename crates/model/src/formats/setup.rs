@@ -353,33 +353,36 @@ pub fn ik_tasks(r: &Reading<'_>, el: &Element) -> Result<Vec<IkTask>, FormatErro
     };
     let mut tasks = Vec::new();
     for t in &objects.children {
-        let kind =
-            match t.tag.as_str() {
-                "IKMarkerTask" => IkTaskKind::Marker,
-                "IKCoordinateTask" => IkTaskKind::Coordinate,
-                other => return Err(r
+        let kind = match t.tag.as_str() {
+            "IKMarkerTask" => IkTaskKind::Marker,
+            "IKCoordinateTask" => IkTaskKind::Coordinate,
+            other => {
+                return Err(r
                     .error(
                         t,
                         format!(
                             "unknown IK task <{other}>; expected IKMarkerTask or IKCoordinateTask"
                         ),
                     )
-                    .into()),
-            };
+                    .into())
+            }
+        };
         let value_type = match t.child("value_type") {
             None => CoordinateValueType::DefaultValue,
             Some(v) => match v.text.trim().to_ascii_lowercase().as_str() {
                 "" | "default_value" => CoordinateValueType::DefaultValue,
                 "manual_value" => CoordinateValueType::ManualValue,
                 "from_file" => CoordinateValueType::FromFile,
-                other => return Err(r
-                    .error(
-                        v,
-                        format!(
+                other => {
+                    return Err(r
+                        .error(
+                            v,
+                            format!(
                             "expected default_value, manual_value or from_file, found {other:?}"
                         ),
-                    )
-                    .into()),
+                        )
+                        .into())
+                }
             },
         };
         tasks.push(IkTask {

@@ -1,0 +1,12 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<OpenSimDocument Version="40000">
+	<ExternalLoads name="loads">
+		<objects>
+			<ExternalForce name="RightForce">
+				<applied_to_body>calcn_r</applied_to_body>
+				<force_identifier>ground_force_v</force_identifier>
+			</ExternalForce>
+		</objects>
+		<datafile>Unassigned</datafile>
+	</ExternalLoads>
+</OpenSimDocument>
