@@ -118,6 +118,9 @@ fn line_of(text: &str, byte: usize) -> usize {
 }
 
 fn parse_tree(text: &str, path: &Path) -> Result<Element, XmlError> {
+    // quick-xml skips a BOM and counts positions after it; strip it so
+    // positions index `text`.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut reader = Reader::from_str(text);
     let syntax = |pos: usize, message: String| XmlError::Syntax {
         path: path.to_path_buf(),
@@ -148,8 +151,10 @@ fn parse_tree(text: &str, path: &Path) -> Result<Element, XmlError> {
                         .map_err(|err| syntax(start, err.to_string()))?;
                     attributes.push((attr.key.0.to_string(), value.into_owned()));
                 }
-                let skip = text[start..]
-                    .bytes()
+                // Byte slice, so a position off a char boundary cannot panic
+                // (a leading BOM used to cause one; found by fuzzing).
+                let skip = text.as_bytes()[start.min(text.len())..]
+                    .iter()
                     .take_while(|b| b.is_ascii_whitespace())
                     .count();
                 let element = Element {
@@ -516,6 +521,13 @@ mod tests {
     fn mismatched_close_names_both_tags() {
         let err = Document::parse("<A>\n<B></C>\n</A>", Path::new("m.xml")).unwrap_err();
         assert!(err.to_string().contains("m.xml:2"), "{err}");
+    }
+
+    #[test]
+    fn leading_bom_and_odd_bytes_do_not_panic() {
+        let _ = Document::parse("\u{feff}1<\u{6}\u{4}|>", Path::new("f.xml"));
+        let doc = Document::parse("\u{feff}<A>\n<B/></A>", Path::new("f.xml")).unwrap();
+        assert_eq!(doc.root.child("B").unwrap().line, 2);
     }
 
     #[test]
