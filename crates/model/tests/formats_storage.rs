@@ -280,9 +280,9 @@ fn interpolation_on_reference_rows() {
     let mut out = vec![0.0; ik.ncols()];
     let t = 0.5 * (ik.time[3] + ik.time[4]);
     ik.interpolate_row(t, &mut out);
-    for j in 0..ik.ncols() {
+    for (j, value) in out.iter().enumerate() {
         let mid = 0.5 * (ik.row(3)[j] + ik.row(4)[j]);
-        assert!((out[j] - mid).abs() < 1e-12, "column {j}");
+        assert!((value - mid).abs() < 1e-12, "column {j}");
         assert!((ik.value_at(t, j) - mid).abs() < 1e-12);
     }
 }
