@@ -4,6 +4,7 @@
 
 mod failure;
 mod inspect;
+mod muscle_analysis;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -31,6 +32,9 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// OpenSim's MuscleAnalysis files (lengths, fibre kinematics, moment
+    /// arms) along a coordinates motion.
+    MuscleAnalysis(muscle_analysis::MuscleAnalysisArgs),
 }
 
 fn main() -> ExitCode {
@@ -50,6 +54,7 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
+        Command::MuscleAnalysis(args) => muscle_analysis::run(args),
         Command::Inspect { model, json } => {
             let loaded = msk_model::osim::read(&model).input("reading the model")?;
             let summary = inspect::Summary::new(&loaded.model, &loaded.warnings);

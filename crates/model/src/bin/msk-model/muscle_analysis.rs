@@ -1,0 +1,319 @@
+//! `msk-model muscle-analysis`: OpenSim's MuscleAnalysis files from a model
+//! and a coordinates motion.
+//!
+//! Writes `<prefix>_MuscleAnalysis_<Length|FiberLength|TendonLength|
+//! NormalizedFiberLength|PennationAngle|FiberVelocity|NormFiberVelocity>.sto`
+//! and `<prefix>_MuscleAnalysis_MomentArm_<coordinate>.sto`, one column per
+//! muscle (OpenSim's names), one row per motion frame. The prefix is the
+//! AnalyzeTool's name from `--setup`, else the model's name. Fibre
+//! quantities come from each class's rigid-tendon kinematics; a class
+//! without it (the `_Deprecated` classes) gets NaN fibre columns and a
+//! warning. Frames are computed in parallel, one workspace per thread, and
+//! written in time order.
+
+use std::path::PathBuf;
+
+use anyhow::anyhow;
+use clap::Args;
+use rayon::prelude::*;
+
+use msk_model::formats::setup::AnalysisKind;
+use msk_model::formats::{write_storage, Precision, SetupFile, Table, WriteOptions};
+use msk_model::kinematics::{update_positions, update_velocities, Data};
+use msk_model::motion::{Motion, MotionOptions};
+use msk_model::muscle::MuscleModel;
+use msk_model::path::{evaluate_path, moment_arms, Coupling, PathSet, PathWorkspace};
+use msk_model::Model;
+
+use crate::failure::{Failure, InputContext};
+
+/// Arguments of `muscle-analysis`.
+#[derive(Args, Debug)]
+pub struct MuscleAnalysisArgs {
+    /// The .osim model (default: the setup's model_file).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Coordinates motion (.mot/.sto; default: the setup's coordinates_file).
+    #[arg(long)]
+    pub coordinates: Option<PathBuf>,
+    /// Output directory (default: the setup's results_directory).
+    #[arg(long)]
+    pub out_dir: Option<PathBuf>,
+    /// `all` or a comma/space separated list of muscle names (default: the
+    /// setup's muscle_list, else all).
+    #[arg(long)]
+    pub muscles: Option<String>,
+    /// `all` or a comma/space separated list of coordinates for moment arms
+    /// (default: the setup's moment_arm_coordinate_list, else all).
+    #[arg(long)]
+    pub coordinates_for_moment_arms: Option<String>,
+    /// An AnalyzeTool setup with a MuscleAnalysis.
+    #[arg(long)]
+    pub setup: Option<PathBuf>,
+}
+
+fn bad(message: String) -> Failure {
+    Failure::Input(anyhow!(message))
+}
+
+fn split_list(s: &str) -> Vec<String> {
+    s.split(|c: char| c == ',' || c.is_whitespace())
+        .filter(|w| !w.is_empty())
+        .map(str::to_string)
+        .collect()
+}
+
+fn is_all(list: &[String]) -> bool {
+    list.is_empty() || (list.len() == 1 && list[0].eq_ignore_ascii_case("all"))
+}
+
+/// What the frames loop needs per selected muscle.
+struct Selected {
+    path: usize,
+    fiber: Option<MuscleModel>,
+}
+
+/// Quantities per muscle per frame, before the moment arms.
+const PER_MUSCLE: usize = 7;
+const FILES: [&str; PER_MUSCLE] = [
+    "Length",
+    "FiberLength",
+    "TendonLength",
+    "NormalizedFiberLength",
+    "PennationAngle",
+    "FiberVelocity",
+    "NormFiberVelocity",
+];
+
+/// Run the subcommand.
+pub fn run(args: MuscleAnalysisArgs) -> Result<(), Failure> {
+    let setup = match &args.setup {
+        Some(p) => Some(
+            SetupFile::read(p)
+                .and_then(|s| s.analyze())
+                .input("reading the setup")?,
+        ),
+        None => None,
+    };
+    let ma = setup.as_ref().and_then(|s| {
+        s.analyses.iter().find_map(|a| match &a.kind {
+            AnalysisKind::MuscleAnalysis {
+                muscle_list,
+                moment_arm_coordinate_list,
+                ..
+            } => Some((muscle_list.clone(), moment_arm_coordinate_list.clone())),
+            _ => None,
+        })
+    });
+    if let Some(s) = &setup {
+        if s.lowpass_cutoff_frequency_for_coordinates > 0.0 {
+            eprintln!(
+                "warning: lowpass_cutoff_frequency_for_coordinates = {} is not applied: coordinates are used unfiltered",
+                s.lowpass_cutoff_frequency_for_coordinates
+            );
+        }
+    }
+    let model_path = args
+        .model
+        .clone()
+        .or_else(|| setup.as_ref().and_then(|s| s.model_file.clone()))
+        .ok_or_else(|| bad("no model: give --model or a setup with <model_file>".into()))?;
+    let motion_path = args
+        .coordinates
+        .clone()
+        .or_else(|| setup.as_ref().and_then(|s| s.coordinates_file.clone()))
+        .ok_or_else(|| {
+            bad("no coordinates: give --coordinates or a setup with <coordinates_file>".into())
+        })?;
+    let out_dir = args
+        .out_dir
+        .clone()
+        .or_else(|| setup.as_ref().map(|s| s.results_directory.clone()))
+        .ok_or_else(|| bad("no output directory: give --out-dir or --setup".into()))?;
+
+    let loaded = msk_model::osim::read(&model_path).input("reading the model")?;
+    for w in &loaded.warnings {
+        eprintln!("warning: {w}");
+    }
+    let model = loaded.model;
+    let paths = PathSet::new(&model).input("checking the muscle paths")?;
+    let coupling = Coupling::new(&model).input("reading the coupler constraints")?;
+
+    let muscle_list = match &args.muscles {
+        Some(s) => split_list(s),
+        None => ma.as_ref().map(|m| m.0.clone()).unwrap_or_default(),
+    };
+    let coord_list = match &args.coordinates_for_moment_arms {
+        Some(s) => split_list(s),
+        None => ma.as_ref().map(|m| m.1.clone()).unwrap_or_default(),
+    };
+    let selected = select_muscles(&model, &paths, &muscle_list)?;
+    let coords = select_coordinates(&model, &coord_list)?;
+
+    let options = MotionOptions {
+        time_range: setup.as_ref().and_then(|s| match (s.initial_time, s.final_time) {
+            (Some(a), Some(b)) => Some([a, b]),
+            _ => None,
+        }),
+        ..MotionOptions::default()
+    };
+    let motion = Motion::read(&model, &motion_path, &options).input("reading the coordinates")?;
+
+    let records = compute(&model, &paths, &coupling, &selected, &coords, &motion);
+
+    std::fs::create_dir_all(&out_dir)
+        .map_err(|e| Failure::Input(anyhow!("{}: cannot create: {e}", out_dir.display())))?;
+    let prefix = setup
+        .as_ref()
+        .map_or_else(|| model.name.clone(), |s| s.name.clone());
+    let precision = setup.as_ref().map_or(8, |s| s.output_precision);
+    let labels: Vec<String> = selected
+        .iter()
+        .map(|s| paths.paths[s.path].name.clone())
+        .collect();
+    let nm = selected.len();
+    let stride = nm * (PER_MUSCLE + coords.len());
+    let write = |name: &str, offset: usize| -> Result<(), Failure> {
+        let mut table = Table::new(name, labels.clone());
+        let mut row = vec![0.0; nm];
+        for (f, &t) in motion.time.iter().enumerate() {
+            row.copy_from_slice(&records[f * stride + offset..f * stride + offset + nm]);
+            table
+                .push_row(t, &row)
+                .map_err(|e| Failure::compute(anyhow!(e)))?;
+        }
+        let file = out_dir.join(format!("{prefix}_MuscleAnalysis_{name}.sto"));
+        write_storage(
+            &file,
+            &table,
+            &WriteOptions {
+                precision: Precision::Fixed(precision),
+            },
+        )
+        .map_err(|e| Failure::compute(anyhow!(e)))
+    };
+    for (q, name) in FILES.iter().enumerate() {
+        write(name, q * nm)?;
+    }
+    for (c, &k) in coords.iter().enumerate() {
+        write(
+            &format!("MomentArm_{}", model.coordinates[k].name),
+            (PER_MUSCLE + c) * nm,
+        )?;
+    }
+    eprintln!(
+        "muscle-analysis: {} muscles, {} moment-arm coordinates, {} frames -> {}",
+        nm,
+        coords.len(),
+        motion.len(),
+        out_dir.display()
+    );
+    Ok(())
+}
+
+fn select_muscles(
+    model: &Model,
+    paths: &PathSet,
+    list: &[String],
+) -> Result<Vec<Selected>, Failure> {
+    let indices: Vec<usize> = if is_all(list) {
+        (0..paths.paths.len()).collect()
+    } else {
+        list.iter()
+            .map(|n| {
+                paths
+                    .index(n)
+                    .ok_or_else(|| bad(format!("muscle {n:?} is not a muscle of the model")))
+            })
+            .collect::<Result<_, _>>()?
+    };
+    let mut warned = std::collections::BTreeSet::new();
+    Ok(indices
+        .into_iter()
+        .map(|i| {
+            let force = &model.forces[paths.forces[i]];
+            let fiber = match MuscleModel::from_force(force) {
+                Ok(m) => Some(m),
+                Err(e) => {
+                    if warned.insert(force.class.clone()) {
+                        eprintln!("warning: fibre columns are NaN for class {}: {e}", force.class);
+                    }
+                    None
+                }
+            };
+            Selected { path: i, fiber }
+        })
+        .collect())
+}
+
+fn select_coordinates(model: &Model, list: &[String]) -> Result<Vec<usize>, Failure> {
+    if is_all(list) {
+        return Ok((0..model.coordinates.len()).collect());
+    }
+    list.iter()
+        .map(|n| {
+            model
+                .coordinate_index(n)
+                .ok_or_else(|| bad(format!("coordinate {n:?} is not a coordinate of the model")))
+        })
+        .collect()
+}
+
+/// Every frame's record: the per-muscle quantities, then the moment arms
+/// (coordinate-major), in parallel over frames.
+fn compute(
+    model: &Model,
+    paths: &PathSet,
+    coupling: &Coupling,
+    selected: &[Selected],
+    coords: &[usize],
+    motion: &Motion,
+) -> Vec<f64> {
+    let nm = selected.len();
+    let stride = nm * (PER_MUSCLE + coords.len());
+    let mut records = vec![0.0; stride * motion.len()];
+    records
+        .par_chunks_mut(stride.max(1))
+        .enumerate()
+        .for_each_init(
+            || {
+                (
+                    Data::new(model),
+                    PathWorkspace::new(model),
+                    coupling.clone(),
+                    vec![0.0; model.coordinates.len()],
+                )
+            },
+            |(data, ws, coupling, arms), (f, record)| {
+                update_positions(model, data, motion.q(f));
+                update_velocities(model, data, motion.qdot(f));
+                coupling.update(motion.q(f));
+                for (m, s) in selected.iter().enumerate() {
+                    let path = &paths.paths[s.path];
+                    let state = evaluate_path(model, data, path, ws);
+                    let (length, speed) = (state.length, state.lengthening_speed);
+                    let fiber = s.fiber.as_ref().map(|mm| mm.rigid_tendon_fiber(length, speed));
+                    let values = [
+                        length,
+                        fiber.map_or(f64::NAN, |x| x.fiber_length),
+                        fiber.map_or(f64::NAN, |x| x.tendon_length),
+                        fiber.map_or(f64::NAN, |x| x.normalized_fiber_length),
+                        fiber.map_or(f64::NAN, |x| x.pennation_angle),
+                        fiber.map_or(f64::NAN, |x| x.fiber_velocity),
+                        fiber.map_or(f64::NAN, |x| x.normalized_fiber_velocity),
+                    ];
+                    for (q, v) in values.into_iter().enumerate() {
+                        record[q * nm + m] = v;
+                    }
+                    if !coords.is_empty() {
+                        moment_arms(model, data, path, coupling, ws, arms);
+                        for (c, &k) in coords.iter().enumerate() {
+                            record[(PER_MUSCLE + c) * nm + m] = arms[k];
+                        }
+                    }
+                }
+            },
+        );
+    records
+}
+

@@ -1,0 +1,173 @@
+//! Acceptance 4: analytic moment arms (unit tension, J^T F, MovingPathPoint
+//! terms, coupler coupling) agree with central differences of the path
+//! length, r = -dL/dq, for every muscle and coordinate of arm26, gait2354,
+//! the cyclist model (2 couplers) and lfb_pose2sim (20 couplers) along a
+//! smooth synthetic motion. A coordinate driven by a coupler is perturbed
+//! through its root coordinate (the couplers move the whole group, as the
+//! constraint does); its moment arm then equals the root's divided by
+//! dq_k/dq_root. Differences whose perturbation changes the path's point
+//! sequence (a conditional point or a wrap switching) are not comparable
+//! and are counted, not compared.
+//!
+//! Wrapped paths are held to OpenSim's own testMomentArms tolerance (1e-3)
+//! instead: OpenSim's wrap lengths are not exactly stationary in the
+//! tangent points (the cylinder places its tangent points in the plane
+//! normal to the axis and joins them by a helix, so the path is not a
+//! geodesic), so the unit-tension moment arm that OpenSim defines differs
+//! from -dL/dq there. On arm26's TRIlong over the 3 mm TRIlongglen
+//! cylinder the difference is 1.2 %, with central differences converged
+//! to 1e-9 for steps 1e-3..1e-7 (the length is smooth).
+
+mod path_support;
+
+use msk_model::kinematics::{update_positions, Data};
+use msk_model::motion::{Motion, MotionOptions};
+use msk_model::osim;
+use msk_model::path::{evaluate_path, moment_arms, Coupling, PathSet, PathWorkspace};
+use msk_model::reference::reference_file;
+use msk_model::wrap::PathElement;
+use msk_model::Model;
+
+const H: f64 = 1e-6;
+const TOL: f64 = 1e-7;
+/// OpenSim's testMomentArms tolerance, for paths that wrap.
+const WRAPPED_TOL: f64 = 1e-3;
+
+fn lengths(
+    model: &Model,
+    data: &mut Data,
+    paths: &PathSet,
+    ws: &mut PathWorkspace,
+    q: &[f64],
+    out: &mut Vec<(f64, Vec<PathElement>)>,
+) {
+    update_positions(model, data, q);
+    out.clear();
+    for p in &paths.paths {
+        let l = evaluate_path(model, data, p, ws).length;
+        out.push((l, ws.wrap_workspace().elements.clone()));
+    }
+}
+
+fn check(test: &str, relative: &str, frames: usize) {
+    let Some(path) = reference_file(test, relative) else {
+        return;
+    };
+    let model = osim::read(&path).expect("model").model;
+    let paths = PathSet::new(&model).expect("paths");
+    // The quintic speed splines need more rows than are checked.
+    let table = path_support::synthetic_table(&model, 10, 1.0);
+    let motion = Motion::from_table(&model, &table, &MotionOptions::default()).expect("motion");
+    let mut coupling = Coupling::new(&model).expect("coupling");
+    let n = model.coordinates.len();
+    let mut data = Data::new(&model);
+    let mut ws = PathWorkspace::new(&model);
+    let nm = paths.paths.len();
+    let mut analytic = vec![0.0; nm * n];
+    let mut wrapped = vec![false; nm];
+    let (mut worst_wrapped, mut compared_wrapped) = (0.0f64, 0usize);
+    let mut worst_wrapped_at = String::new();
+    let mut row = vec![0.0; n];
+    let (mut plus, mut minus) = (Vec::new(), Vec::new());
+    let (mut worst, mut compared, mut skipped, mut coupled) = (0.0f64, 0usize, 0usize, 0usize);
+    let mut worst_at = String::new();
+    for i in (0..motion.len()).step_by(motion.len() / frames) {
+        let q = motion.q(i).to_vec();
+        update_positions(&model, &mut data, &q);
+        coupling.update(&q);
+        for (m, p) in paths.paths.iter().enumerate() {
+            evaluate_path(&model, &data, p, &mut ws);
+            wrapped[m] = ws
+                .wrap_workspace()
+                .elements
+                .iter()
+                .any(|e| matches!(e, PathElement::WrapStart(_)));
+            moment_arms(&model, &data, p, &coupling, &mut ws, &mut row);
+            analytic[m * n..(m + 1) * n].copy_from_slice(&row);
+        }
+        for k in 0..n {
+            // Perturb k's root and move the group through the couplers.
+            let group: Vec<(usize, f64)> = coupling.coupled(k).collect();
+            let (root, root_per_k) = group[0];
+            let mut qp = q.clone();
+            let mut qm = q.clone();
+            qp[root] += H;
+            qm[root] -= H;
+            coupling.apply_positions(&mut qp);
+            coupling.apply_positions(&mut qm);
+            lengths(&model, &mut data, &paths, &mut ws, &qp, &mut plus);
+            lengths(&model, &mut data, &paths, &mut ws, &qm, &mut minus);
+            if group.len() > 1 {
+                coupled += 1;
+            }
+            for m in 0..nm {
+                if plus[m].1 != minus[m].1 {
+                    skipped += 1;
+                    continue;
+                }
+                // dL/dq_k = dL/dq_root * dq_root/dq_k.
+                let fd = -(plus[m].0 - minus[m].0) / (2.0 * H) * root_per_k;
+                let d = (analytic[m * n + k] - fd).abs();
+                let (worst, worst_at, compared) = if wrapped[m] {
+                    (&mut worst_wrapped, &mut worst_wrapped_at, &mut compared_wrapped)
+                } else {
+                    (&mut worst, &mut worst_at, &mut compared)
+                };
+                *compared += 1;
+                if d > *worst {
+                    *worst = d;
+                    *worst_at = format!(
+                        "{} about {} at frame {i}: analytic {:.9} fd {:.9}",
+                        paths.paths[m].name, model.coordinates[k].name, analytic[m * n + k], fd
+                    );
+                }
+            }
+        }
+    }
+    eprintln!(
+        "{}: {nm} muscles x {n} coordinates x {frames} frames: {compared} compared ({coupled} coordinate-frames in coupler groups), {skipped} skipped (point sequence changed), unwrapped worst |r - r_fd| = {worst:.3e} m ({worst_at}); {compared_wrapped} wrapped, worst {worst_wrapped:.3e} m ({worst_wrapped_at})",
+        model.name
+    );
+    assert!(compared + compared_wrapped > 0);
+    assert!(worst < TOL, "worst {worst:e}: {worst_at}");
+    assert!(
+        worst_wrapped < WRAPPED_TOL,
+        "worst wrapped {worst_wrapped:e}: {worst_wrapped_at}"
+    );
+}
+
+#[test]
+fn arm26_moment_arms_match_finite_differences() {
+    check(
+        "arm26_moment_arms_match_finite_differences",
+        "opensim-core/staticopt_arm26/arm26.osim",
+        5,
+    );
+}
+
+#[test]
+fn gait2354_moment_arms_match_finite_differences() {
+    check(
+        "gait2354_moment_arms_match_finite_differences",
+        "opensim-models/gait2354/gait2354_simbody.osim",
+        4,
+    );
+}
+
+#[test]
+fn cyclist_moment_arms_match_finite_differences() {
+    check(
+        "cyclist_moment_arms_match_finite_differences",
+        "spine-models/fatls_cyclist/cyclistFullBodyMuscle.osim",
+        2,
+    );
+}
+
+#[test]
+fn lfb_pose2sim_moment_arms_match_finite_differences() {
+    check(
+        "lfb_pose2sim_moment_arms_match_finite_differences",
+        "spine-models/lfb_pose2sim/Model_Pose2Sim_muscles_flex.osim",
+        2,
+    );
+}
