@@ -99,7 +99,11 @@ fn bench_model(c: &mut Criterion, label: &str, relative: &str) {
 }
 
 fn paths(c: &mut Criterion) {
-    bench_model(c, "gait2354", "opensim-models/gait2354/gait2354_simbody.osim");
+    bench_model(
+        c,
+        "gait2354",
+        "opensim-models/gait2354/gait2354_simbody.osim",
+    );
     bench_model(
         c,
         "lfb_pose2sim",

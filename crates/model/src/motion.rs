@@ -171,17 +171,15 @@ impl Motion {
             }
             coupling.apply_positions(q);
         }
-        let column_of = |k: CoordIndex| -> Vec<f64> { (0..rows).map(|i| q_all[i * n + k]).collect() };
+        let column_of =
+            |k: CoordIndex| -> Vec<f64> { (0..rows).map(|i| q_all[i * n + k]).collect() };
         let per_coordinate: Vec<Vec<f64>> = (0..n).map(column_of).collect();
-        let splines = GcvSplineSet::interpolate(
-            5,
-            &table.time,
-            per_coordinate.iter().map(Vec::as_slice),
-        )
-        .map_err(|source| MotionError::Spline {
-            file: file.clone(),
-            source,
-        })?;
+        let splines =
+            GcvSplineSet::interpolate(5, &table.time, per_coordinate.iter().map(Vec::as_slice))
+                .map_err(|source| MotionError::Spline {
+                    file: file.clone(),
+                    source,
+                })?;
         let keep: Vec<usize> = (0..rows)
             .filter(|&i| {
                 options

@@ -36,7 +36,11 @@ fn reader_rejects_missing_wrap_object_naming_the_muscle() {
     let Some((text, _)) = arm26("reader_rejects_missing_wrap_object_naming_the_muscle") else {
         return;
     };
-    let bad = text.replacen("<wrap_object>TRI</wrap_object>", "<wrap_object>NOPE</wrap_object>", 1);
+    let bad = text.replacen(
+        "<wrap_object>TRI</wrap_object>",
+        "<wrap_object>NOPE</wrap_object>",
+        1,
+    );
     assert_ne!(bad, text, "arm26 has a PathWrap on TRI");
     let e = osim::parse(&bad, "bad.osim".as_ref()).expect_err("must fail");
     let msg = e.to_string();
@@ -55,21 +59,32 @@ fn reader_rejects_conditional_point_on_missing_coordinate_naming_the_muscle() {
     };
     let text = std::fs::read_to_string(&path).expect("read");
     // The first ConditionalPathPoint's coordinate.
-    let start = text.find("<ConditionalPathPoint").expect("a conditional point");
+    let start = text
+        .find("<ConditionalPathPoint")
+        .expect("a conditional point");
     let rest = &text[start..];
     let (open, close) = ["<socket_coordinate>", "<coordinate>"]
         .iter()
         .find_map(|t| rest.find(t).map(|i| (i + t.len(), t.replace('<', "</"))))
         .expect("coordinate tag");
     let end = rest[open..].find(&close).expect("closing tag") + open;
-    let bad = format!("{}no_such_coordinate{}", &text[..start + open], &text[start + end..]);
+    let bad = format!(
+        "{}no_such_coordinate{}",
+        &text[..start + open],
+        &text[start + end..]
+    );
     let e = osim::parse(&bad, "bad.osim".as_ref()).expect_err("must fail");
     let msg = e.to_string();
     eprintln!("{msg}");
     // The owner of the first conditional point in that file.
-    let owner_start = text[..start].rfind("<Millard2012EquilibriumMuscle name=\"").expect("owner");
+    let owner_start = text[..start]
+        .rfind("<Millard2012EquilibriumMuscle name=\"")
+        .expect("owner");
     let owner = text[owner_start..].split('"').nth(1).expect("name");
-    assert!(msg.contains("no_such_coordinate") && msg.contains(owner), "{msg}");
+    assert!(
+        msg.contains("no_such_coordinate") && msg.contains(owner),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -82,7 +97,10 @@ fn path_set_rejects_wrap_object_on_missing_body() {
     model.wrap_objects[w].body = model.bodies.len() + 3;
     let e = PathSet::new(&model).expect_err("must fail");
     eprintln!("{e}");
-    assert!(matches!(&e, PathError::WrapBody { owner, .. } if owner == "TRIlong"), "{e}");
+    assert!(
+        matches!(&e, PathError::WrapBody { owner, .. } if owner == "TRIlong"),
+        "{e}"
+    );
     assert!(e.to_string().contains("TRIlong"));
 }
 
@@ -100,7 +118,10 @@ fn path_set_rejects_conditional_point_on_missing_coordinate() {
     };
     let e = PathSet::new(&model).expect_err("must fail");
     eprintln!("{e}");
-    assert!(matches!(&e, PathError::PointCoordinate { owner, .. } if owner == "BIClong"), "{e}");
+    assert!(
+        matches!(&e, PathError::PointCoordinate { owner, .. } if owner == "BIClong"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -113,10 +134,16 @@ fn path_set_rejects_missing_wrap_object_and_bad_quadrant() {
     let mut bad = model.clone();
     muscle_mut(&mut bad, "TRIlat").path.wraps[0].wrap_object = count;
     let e = PathSet::new(&bad).expect_err("must fail");
-    assert!(matches!(&e, PathError::WrapObject { owner, .. } if owner == "TRIlat"), "{e}");
+    assert!(
+        matches!(&e, PathError::WrapObject { owner, .. } if owner == "TRIlat"),
+        "{e}"
+    );
     let w = muscle_mut(&mut model, "TRIlat").path.wraps[0].wrap_object;
     model.wrap_objects[w].quadrant = "+w".into();
     let e = PathSet::new(&model).expect_err("must fail");
     eprintln!("{e}");
-    assert!(e.to_string().contains("TRI") && e.to_string().contains("+w"), "{e}");
+    assert!(
+        e.to_string().contains("TRI") && e.to_string().contains("+w"),
+        "{e}"
+    );
 }

@@ -109,7 +109,11 @@ fn check(test: &str, relative: &str, frames: usize) {
                 let fd = -(plus[m].0 - minus[m].0) / (2.0 * H) * root_per_k;
                 let d = (analytic[m * n + k] - fd).abs();
                 let (worst, worst_at, compared) = if wrapped[m] {
-                    (&mut worst_wrapped, &mut worst_wrapped_at, &mut compared_wrapped)
+                    (
+                        &mut worst_wrapped,
+                        &mut worst_wrapped_at,
+                        &mut compared_wrapped,
+                    )
                 } else {
                     (&mut worst, &mut worst_at, &mut compared)
                 };
@@ -118,7 +122,10 @@ fn check(test: &str, relative: &str, frames: usize) {
                     *worst = d;
                     *worst_at = format!(
                         "{} about {} at frame {i}: analytic {:.9} fd {:.9}",
-                        paths.paths[m].name, model.coordinates[k].name, analytic[m * n + k], fd
+                        paths.paths[m].name,
+                        model.coordinates[k].name,
+                        analytic[m * n + k],
+                        fd
                     );
                 }
             }

@@ -39,7 +39,9 @@ mod prepare;
 pub use coupling::{Coupling, CouplingError};
 pub use evaluate::{evaluate_path, PathState};
 pub use moment_arm::moment_arms;
-pub use prepare::{MovingAxis, MusclePath, PathError, PathSet, PreparedKind, PreparedPoint, PreparedWrap};
+pub use prepare::{
+    MovingAxis, MusclePath, PathError, PathSet, PreparedKind, PreparedPoint, PreparedWrap,
+};
 
 use nalgebra::Vector3;
 

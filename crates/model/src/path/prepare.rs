@@ -3,7 +3,9 @@
 use nalgebra::{Isometry3, Vector3};
 
 use crate::function::Function;
-use crate::model::{BodyIndex, CoordIndex, ForceKind, GeometryPath, Model, PathPointKind, WrapIndex};
+use crate::model::{
+    BodyIndex, CoordIndex, ForceKind, GeometryPath, Model, PathPointKind, WrapIndex,
+};
 use crate::wrap::{body_fixed_xyz_pose, Quadrant, WrapError, WrapMethod};
 
 /// Why a path cannot be evaluated; every variant names the path's owner
@@ -11,7 +13,9 @@ use crate::wrap::{body_fixed_xyz_pose, Quadrant, WrapError, WrapMethod};
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PathError {
     /// A point is on a body the model does not have.
-    #[error("path of {owner:?}: point {point:?} is on body index {body}, the model has {bodies} bodies")]
+    #[error(
+        "path of {owner:?}: point {point:?} is on body index {body}, the model has {bodies} bodies"
+    )]
     PointBody {
         /// Owner of the path.
         owner: String,
@@ -97,7 +101,7 @@ pub enum PreparedKind {
     },
     /// Location `(f_x(q_x), f_y(q_y), f_z(q_z))`; an axis with no coordinate
     /// is its function at 0, a constant.
-    Moving([MovingAxis; 3]),
+    Moving(Box<[MovingAxis; 3]>),
 }
 
 /// One axis of a MovingPathPoint.
@@ -214,7 +218,7 @@ impl MusclePath {
                             ),
                         };
                     }
-                    PreparedKind::Moving(axes)
+                    PreparedKind::Moving(Box::new(axes))
                 }
             };
             points.push(PreparedPoint { body: p.body, kind });

@@ -151,10 +151,12 @@ pub fn run(args: MuscleAnalysisArgs) -> Result<(), Failure> {
     let coords = select_coordinates(&model, &coord_list)?;
 
     let options = MotionOptions {
-        time_range: setup.as_ref().and_then(|s| match (s.initial_time, s.final_time) {
-            (Some(a), Some(b)) => Some([a, b]),
-            _ => None,
-        }),
+        time_range: setup
+            .as_ref()
+            .and_then(|s| match (s.initial_time, s.final_time) {
+                (Some(a), Some(b)) => Some([a, b]),
+                _ => None,
+            }),
         ..MotionOptions::default()
     };
     let motion = Motion::read(&model, &motion_path, &options).input("reading the coordinates")?;
@@ -236,7 +238,10 @@ fn select_muscles(
                 Ok(m) => Some(m),
                 Err(e) => {
                     if warned.insert(force.class.clone()) {
-                        eprintln!("warning: fibre columns are NaN for class {}: {e}", force.class);
+                        eprintln!(
+                            "warning: fibre columns are NaN for class {}: {e}",
+                            force.class
+                        );
                     }
                     None
                 }
@@ -292,7 +297,10 @@ fn compute(
                     let path = &paths.paths[s.path];
                     let state = evaluate_path(model, data, path, ws);
                     let (length, speed) = (state.length, state.lengthening_speed);
-                    let fiber = s.fiber.as_ref().map(|mm| mm.rigid_tendon_fiber(length, speed));
+                    let fiber = s
+                        .fiber
+                        .as_ref()
+                        .map(|mm| mm.rigid_tendon_fiber(length, speed));
                     let values = [
                         length,
                         fiber.map_or(f64::NAN, |x| x.fiber_length),
@@ -316,4 +324,3 @@ fn compute(
         );
     records
 }
-
