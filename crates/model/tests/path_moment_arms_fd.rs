@@ -7,7 +7,8 @@
 //! constraint does); its moment arm then equals the root's divided by
 //! dq_k/dq_root. Differences whose perturbation changes the path's point
 //! sequence (a conditional point or a wrap switching) are not comparable
-//! and are counted, not compared.
+//! and are counted, not compared; so are differences where steps h and
+//! 2h disagree by more than 1e-8 (the length is not smooth there).
 //!
 //! Wrapped paths are held to OpenSim's own testMomentArms tolerance (1e-3)
 //! instead: OpenSim's wrap lengths are not exactly stationary in the
@@ -69,6 +70,8 @@ fn check(test: &str, relative: &str, frames: usize) {
     let mut worst_wrapped_at = String::new();
     let mut row = vec![0.0; n];
     let (mut plus, mut minus) = (Vec::new(), Vec::new());
+    let (mut plus2, mut minus2) = (Vec::new(), Vec::new());
+    let mut rough = 0usize;
     let (mut worst, mut compared, mut skipped, mut coupled) = (0.0f64, 0usize, 0usize, 0usize);
     let mut worst_at = String::new();
     for i in (0..motion.len()).step_by(motion.len() / frames) {
@@ -89,14 +92,16 @@ fn check(test: &str, relative: &str, frames: usize) {
             // Perturb k's root and move the group through the couplers.
             let group: Vec<(usize, f64)> = coupling.coupled(k).collect();
             let (root, root_per_k) = group[0];
-            let mut qp = q.clone();
-            let mut qm = q.clone();
-            qp[root] += H;
-            qm[root] -= H;
-            coupling.apply_positions(&mut qp);
-            coupling.apply_positions(&mut qm);
-            lengths(&model, &mut data, &paths, &mut ws, &qp, &mut plus);
-            lengths(&model, &mut data, &paths, &mut ws, &qm, &mut minus);
+            let mut at = |step: f64, out: &mut Vec<(f64, Vec<PathElement>)>| {
+                let mut qs = q.clone();
+                qs[root] += step;
+                coupling.apply_positions(&mut qs);
+                lengths(&model, &mut data, &paths, &mut ws, &qs, out);
+            };
+            at(H, &mut plus);
+            at(-H, &mut minus);
+            at(2.0 * H, &mut plus2);
+            at(-2.0 * H, &mut minus2);
             if group.len() > 1 {
                 coupled += 1;
             }
@@ -107,6 +112,13 @@ fn check(test: &str, relative: &str, frames: usize) {
                 }
                 // dL/dq_k = dL/dq_root * dq_root/dq_k.
                 let fd = -(plus[m].0 - minus[m].0) / (2.0 * H) * root_per_k;
+                let fd2 = -(plus2[m].0 - minus2[m].0) / (4.0 * H) * root_per_k;
+                // Steps h and 2h disagree: the length is not smooth here
+                // (a wrap iteration count or an inside/outside switch).
+                if (fd - fd2).abs() > 1e-8 {
+                    rough += 1;
+                    continue;
+                }
                 let d = (analytic[m * n + k] - fd).abs();
                 let (worst, worst_at, compared) = if wrapped[m] {
                     (
@@ -132,7 +144,7 @@ fn check(test: &str, relative: &str, frames: usize) {
         }
     }
     eprintln!(
-        "{}: {nm} muscles x {n} coordinates x {frames} frames: {compared} compared ({coupled} coordinate-frames in coupler groups), {skipped} skipped (point sequence changed), unwrapped worst |r - r_fd| = {worst:.3e} m ({worst_at}); {compared_wrapped} wrapped, worst {worst_wrapped:.3e} m ({worst_wrapped_at})",
+        "{}: {nm} muscles x {n} coordinates x {frames} frames: {compared} compared ({coupled} coordinate-frames in coupler groups), {skipped} skipped (point sequence changed), {rough} skipped (length not smooth at 1e-6), unwrapped worst |r - r_fd| = {worst:.3e} m ({worst_at}); {compared_wrapped} wrapped, worst {worst_wrapped:.3e} m ({worst_wrapped_at})",
         model.name
     );
     assert!(compared + compared_wrapped > 0);

@@ -26,6 +26,7 @@ const SIGNIFICANT_REAL: f64 = 1.9323902697e-14;
 ///
 /// A unit tension pulls each point towards its neighbours on other bodies
 /// (segments between points on one body exert nothing, as in OpenSim);
+/// one deviation from OpenSim: see the MovingPathPoint note in the body;
 /// the point forces map to generalized forces through the station
 /// Jacobian transposed, a MovingPathPoint adds `(R dp/dq) . F` to its
 /// coordinates, and the result is projected with the coupling vector.
@@ -45,7 +46,9 @@ pub fn moment_arms(
     let bodies = &ws.current_body;
     let elements = &ws.wrap.elements;
     for i in 1..points.len() {
-        if bodies[i - 1] == bodies[i] {
+        let same_body = bodies[i - 1] == bodies[i];
+        let moving = is_moving(path, elements[i - 1]) || is_moving(path, elements[i]);
+        if same_body && !moving {
             continue;
         }
         let r = points[i] - points[i - 1];
@@ -55,14 +58,25 @@ pub fn moment_arms(
         } else {
             r / d
         };
-        add_point_force(model, data, bodies[i - 1], &points[i - 1], &dir, gen);
-        add_point_force(model, data, bodies[i], &points[i], &-dir, gen);
+        if !same_body {
+            add_point_force(model, data, bodies[i - 1], &points[i - 1], &dir, gen);
+            add_point_force(model, data, bodies[i], &points[i], &-dir, gen);
+        }
+        // OpenSim's produceForces skips a segment between points on one
+        // body altogether, so it drops the term of a MovingPathPoint whose
+        // neighbour is on its own body, although that segment's length
+        // changes with the point's coordinate; it is kept here so that
+        // r = -dL/dq holds (cyclist BICshort about pro_sup: 1.9e-3 m).
         add_moving_terms(data, path, elements[i - 1], bodies[i - 1], &dir, gen);
         add_moving_terms(data, path, elements[i], bodies[i], &-dir, gen);
     }
     for (k, o) in out.iter_mut().enumerate() {
         *o = coupling.project(k, gen);
     }
+}
+
+fn is_moving(path: &MusclePath, element: PathElement) -> bool {
+    matches!(element, PathElement::Point(k) if matches!(path.points[k].kind, PreparedKind::Moving(_)))
 }
 
 /// `J^T F` of a force `force` at the ground point `p` fixed on `body`.
