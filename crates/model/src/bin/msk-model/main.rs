@@ -4,6 +4,7 @@
 
 mod failure;
 mod inspect;
+mod kinematics_export;
 mod muscle_analysis;
 
 use std::path::PathBuf;
@@ -14,7 +15,11 @@ use clap::{Parser, Subcommand};
 use failure::{Failure, InputContext};
 
 #[derive(Parser)]
-#[command(name = "msk-model", version, about = "Inspect OpenSim models and export their kinematics")]
+#[command(
+    name = "msk-model",
+    version,
+    about = "Inspect OpenSim models and export their kinematics"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -32,6 +37,16 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Model marker positions in ground for every frame of a motion
+    /// (`.trc` in metres, or `.sto` with `<marker>_tx/_ty/_tz` columns).
+    Markers(kinematics_export::MarkersArgs),
+    /// OpenSim's PointKinematics: position, velocity and acceleration of a
+    /// point fixed on a body (`<prefix>_PointKinematics_<name>_pos|vel|acc.sto`).
+    PointKinematics(kinematics_export::PointArgs),
+    /// OpenSim's BodyKinematics: mass-centre positions and body-fixed XYZ
+    /// angles, velocities and accelerations of bodies and of the whole body
+    /// (`<prefix>_BodyKinematics_pos_global|vel_global|acc_global.sto`).
+    BodyKinematics(kinematics_export::BodyArgs),
     /// OpenSim's MuscleAnalysis files (lengths, fibre kinematics, moment
     /// arms) along a coordinates motion.
     MuscleAnalysis(muscle_analysis::MuscleAnalysisArgs),
@@ -70,5 +85,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
             }
             Ok(())
         }
+        Command::Markers(args) => kinematics_export::markers(&args),
+        Command::PointKinematics(args) => kinematics_export::point(&args),
+        Command::BodyKinematics(args) => kinematics_export::body(&args),
     }
 }
