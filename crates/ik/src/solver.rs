@@ -1,0 +1,591 @@
+//! The per-frame solver: constrained Levenberg-Marquardt on OpenSim's
+//! objective.
+//!
+//! Unknowns `z` are the free coordinates ([`CoordinateMap`]); couplers are
+//! eliminated. The objective is `G = |r(z)|^2 / 2` with residuals
+//! `sqrt(w_i / W) (p_i(q) - o_i)` for the markers observed in the frame
+//! (`W` the sum of their weights) and `sqrt(w_j) (q_j - ref_j)` for the
+//! coordinate goals, so `G` is exactly Simbody's
+//! `sum w_i |p_i - o_i|^2 / (2 W) + sum w_j (q_j - ref_j)^2 / 2`.
+//!
+//! Each iteration solves the damped Gauss-Newton step with the loop
+//! constraints linearised (the KKT system, by its Schur complement):
+//!
+//! ```text
+//! (J^T J + lambda D) dz + C^T nu = -J^T r,     C dz = -c
+//! ```
+//!
+//! Clamped coordinates at a bound whose gradient points out are held
+//! (active set) and the step is clipped to the bounds; the trial point is
+//! then projected back onto `c = 0` by Gauss-Newton on the constraints
+//! (minimum-norm corrections), so every accepted iterate is feasible and
+//! costs compare fairly. A step is accepted when it lowers `G`; `lambda`
+//! shrinks on success and grows on failure. Convergence: an accepted step
+//! smaller than `accuracy / 100` in every unknown (radians or metres).
+
+use nalgebra::Vector3;
+
+use msk_model::kinematics::{self, Data};
+use msk_model::model::Model;
+
+use crate::constraints::{max_abs, CoordinateMap, LoopConstraints, Role};
+use crate::dense::{cholesky, cholesky_solve};
+use crate::error::IkError;
+use crate::tasks::{Target, Tasks};
+
+/// Solver settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    /// OpenSim's `accuracy` (default 1e-5); steps stop below `accuracy / 100`.
+    pub accuracy: f64,
+    /// Largest loop-constraint error (infinity norm, rad or m) accepted.
+    pub constraint_tolerance: f64,
+    /// Iteration limit per frame.
+    pub max_iterations: usize,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            accuracy: 1e-5,
+            constraint_tolerance: 1e-10,
+            max_iterations: 200,
+        }
+    }
+}
+
+/// How a frame ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FrameStatus {
+    /// Converged.
+    Converged,
+    /// Hit the iteration limit (the pose is the best found).
+    IterationLimit,
+    /// The loop constraints could not be satisfied.
+    CannotAssemble,
+    /// No tracked marker is observed in the frame; nothing was solved.
+    NoMarkers,
+}
+
+/// Summary of one solved frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrameReport {
+    /// Outcome.
+    pub status: FrameStatus,
+    /// Iterations used.
+    pub iterations: usize,
+    /// Objective `G` at the solution.
+    pub cost: f64,
+    /// Largest loop-constraint error (rad or m).
+    pub constraint_error: f64,
+    /// Markers observed in the frame.
+    pub markers_observed: usize,
+}
+
+/// IK workspace for one model and task set; everything is sized once, so
+/// solving a frame allocates nothing.
+pub struct Solver<'m> {
+    model: &'m Model,
+    data: Data,
+    /// The coordinate map (public for callers that need the roles).
+    pub map: CoordinateMap,
+    loops: LoopConstraints,
+    tasks: Tasks,
+    settings: Settings,
+    m: usize,
+    nres: usize,
+    ncon: usize,
+    z: Vec<f64>,
+    z_trial: Vec<f64>,
+    z_good: Vec<f64>,
+    dz: Vec<f64>,
+    q: Vec<f64>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    active: Vec<bool>,
+    observed: Vec<Vector3<f64>>,
+    weight: Vec<f64>,
+    present: Vec<bool>,
+    target: Vec<f64>,
+    spline_values: Vec<f64>,
+    r: Vec<f64>,
+    jr: Vec<f64>,
+    jq: Vec<f64>,
+    h: Vec<f64>,
+    a: Vec<f64>,
+    g: Vec<f64>,
+    c: Vec<f64>,
+    cz: Vec<f64>,
+    y: Vec<f64>,
+    s: Vec<f64>,
+    nu: Vec<f64>,
+    lambda: f64,
+    has_solution: bool,
+}
+
+impl<'m> Solver<'m> {
+    /// A solver for `model` tracking `tasks`.
+    pub fn new(model: &'m Model, tasks: Tasks, settings: Settings) -> Result<Self, IkError> {
+        let map = CoordinateMap::new(model)?;
+        let loops = LoopConstraints::new(model);
+        let m = map.nfree();
+        let n = model.coordinates.len();
+        let nres = 3 * tasks.markers.len() + tasks.coordinates.len();
+        let ncon = loops.rows();
+        let mut lower = vec![f64::NEG_INFINITY; m];
+        let mut upper = vec![f64::INFINITY; m];
+        for (i, &k) in map.free.iter().enumerate() {
+            let c = &model.coordinates[k];
+            if c.clamped {
+                lower[i] = c.range[0].min(c.range[1]);
+                upper[i] = c.range[1].max(c.range[0]);
+            }
+        }
+        let nm = tasks.markers.len();
+        let nsp = tasks.splines.as_ref().map_or(0, |s| s.len());
+        let ntask = tasks.coordinates.len();
+        let mut solver = Self {
+            model,
+            data: Data::new(model),
+            map,
+            loops,
+            tasks,
+            settings,
+            m,
+            nres,
+            ncon,
+            z: vec![0.0; m],
+            z_trial: vec![0.0; m],
+            z_good: vec![0.0; m],
+            dz: vec![0.0; m],
+            q: vec![0.0; n],
+            lower,
+            upper,
+            active: vec![false; m],
+            observed: vec![Vector3::zeros(); nm],
+            weight: vec![0.0; nm],
+            present: vec![false; nm],
+            target: vec![0.0; ntask],
+            spline_values: vec![0.0; nsp],
+            r: vec![0.0; nres],
+            jr: vec![0.0; nres * m],
+            jq: vec![0.0; 3 * n],
+            h: vec![0.0; m * m],
+            a: vec![0.0; m * m],
+            g: vec![0.0; m],
+            c: vec![0.0; ncon],
+            cz: vec![0.0; ncon * m],
+            y: vec![0.0; ncon * m],
+            s: vec![0.0; ncon * ncon],
+            nu: vec![0.0; ncon],
+            lambda: 1e-3,
+            has_solution: false,
+        };
+        solver.reset_to_defaults();
+        Ok(solver)
+    }
+
+    /// The tasks being tracked.
+    pub fn tasks(&self) -> &Tasks {
+        &self.tasks
+    }
+
+    /// Start the next frame from the model's default pose.
+    pub fn reset_to_defaults(&mut self) {
+        for (i, &k) in self.map.free.iter().enumerate() {
+            let c = &self.model.coordinates[k];
+            self.z[i] = c.default_value.clamp(self.lower[i], self.upper[i]);
+        }
+        self.has_solution = false;
+    }
+
+    /// Move the start of the next frame by up to `amplitude` (rad or m) in
+    /// every unknown, pseudo-randomly from `seed` (a restart).
+    pub fn perturb(&mut self, amplitude: f64, seed: &mut u64) {
+        for i in 0..self.m {
+            *seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let u = (*seed >> 11) as f64 / (1u64 << 53) as f64;
+            self.z[i] =
+                (self.z[i] + amplitude * (2.0 * u - 1.0)).clamp(self.lower[i], self.upper[i]);
+        }
+    }
+
+    /// Start the next frame from `q` (one value per coordinate).
+    pub fn set_q(&mut self, q: &[f64]) {
+        self.map.restrict(q, &mut self.z);
+        self.has_solution = true;
+    }
+
+    /// Set the goals for time `t`: marker observations `frame` (the marker
+    /// file's row, metres, NaN = missing) and the coordinate targets.
+    pub fn set_frame(&mut self, t: f64, frame: &[Vector3<f64>]) {
+        for (i, task) in self.tasks.markers.iter().enumerate() {
+            let o = frame[task.column];
+            let finite = o.iter().all(|v| v.is_finite());
+            self.observed[i] = if finite { o } else { Vector3::zeros() };
+            self.weight[i] = if finite { task.weight } else { 0.0 };
+            self.present[i] = finite;
+        }
+        if let Some(s) = &self.tasks.splines {
+            s.eval_into(t, 0, &mut self.spline_values);
+        }
+        for (j, task) in self.tasks.coordinates.iter().enumerate() {
+            self.target[j] = match task.target {
+                Target::Constant(v) => v,
+                Target::Spline(i) => self.spline_values[i],
+            };
+        }
+        self.map.set_time(self.model, t);
+    }
+
+    /// Number of tracked markers observed in the current frame.
+    pub fn markers_observed(&self) -> usize {
+        self.present.iter().filter(|&&p| p).count()
+    }
+
+    /// Expand `z` into `q`, update the pose, and fill the residuals (and,
+    /// if `jacobian`, their Jacobian). Returns the objective.
+    fn evaluate(&mut self, use_trial: bool, jacobian: bool) -> f64 {
+        let z = if use_trial { &self.z_trial } else { &self.z };
+        self.map.expand(z, &mut self.q);
+        kinematics::update_positions(self.model, &mut self.data, &self.q);
+        let m = self.m;
+        if jacobian {
+            self.jr.fill(0.0);
+        }
+        let total: f64 = self.weight.iter().sum();
+        let n = self.model.coordinates.len();
+        for (i, task) in self.tasks.markers.iter().enumerate() {
+            let rows = 3 * i..3 * i + 3;
+            if self.weight[i] <= 0.0 || total <= 0.0 {
+                self.r[rows].fill(0.0);
+                continue;
+            }
+            let scale = (self.weight[i] / total).sqrt();
+            let marker = &self.model.markers[task.marker];
+            let p =
+                kinematics::station_position(self.model, &self.data, marker.body, &marker.location);
+            let e = (p - self.observed[i]) * scale;
+            self.r[3 * i..3 * i + 3].copy_from_slice(e.as_slice());
+            if jacobian {
+                kinematics::station_jacobian(
+                    self.model,
+                    &self.data,
+                    marker.body,
+                    &marker.location,
+                    &mut self.jq,
+                );
+                for k in 0..n {
+                    if let Some(col) = self.map.column[k] {
+                        let f = scale * self.map.factor[k];
+                        if f != 0.0 {
+                            for row in 0..3 {
+                                self.jr[(3 * i + row) * m + col] += f * self.jq[3 * k + row];
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let base = 3 * self.tasks.markers.len();
+        for (j, task) in self.tasks.coordinates.iter().enumerate() {
+            let sw = task.weight.max(0.0).sqrt();
+            let k = task.coordinate;
+            self.r[base + j] = sw * (self.q[k] - self.target[j]);
+            if jacobian {
+                if let Some(col) = self.map.column[k] {
+                    self.jr[(base + j) * m + col] = sw * self.map.factor[k];
+                }
+            }
+        }
+        0.5 * self.r.iter().map(|v| v * v).sum::<f64>()
+    }
+
+    /// Project `z_trial` onto the loop constraints. Returns the final error.
+    fn project(&mut self) -> f64 {
+        let (m, nc) = (self.m, self.ncon);
+        let mut err = f64::INFINITY;
+        for _ in 0..50 {
+            self.map.expand(&self.z_trial, &mut self.q);
+            kinematics::update_positions(self.model, &mut self.data, &self.q);
+            self.loops
+                .evaluate(self.model, &self.data, &self.map, &mut self.c, &mut self.cz);
+            let e = max_abs(&self.c);
+            if e <= self.settings.constraint_tolerance * 1e-2
+                || (e >= err * 0.9 && e <= self.settings.constraint_tolerance)
+            {
+                return e;
+            }
+            err = e;
+            // S = C C^T, nu = S^-1 c, z -= C^T nu.
+            let mut trace = 0.0;
+            for i in 0..nc {
+                for j in 0..=i {
+                    let v: f64 = (0..m)
+                        .map(|k| self.cz[i * m + k] * self.cz[j * m + k])
+                        .sum();
+                    self.s[i * nc + j] = v;
+                    self.s[j * nc + i] = v;
+                }
+                trace += self.s[i * nc + i];
+            }
+            let reg = 1e-14 * trace.max(1e-300);
+            for i in 0..nc {
+                self.s[i * nc + i] += reg;
+            }
+            if !cholesky(&mut self.s, nc) {
+                return e;
+            }
+            self.nu.copy_from_slice(&self.c);
+            cholesky_solve(&self.s, nc, &mut self.nu);
+            for k in 0..m {
+                let d: f64 = (0..nc).map(|i| self.cz[i * m + k] * self.nu[i]).sum();
+                self.z_trial[k] -= d;
+            }
+        }
+        self.map.expand(&self.z_trial, &mut self.q);
+        kinematics::update_positions(self.model, &mut self.data, &self.q);
+        self.loops.residual(&self.data, &mut self.c);
+        max_abs(&self.c)
+    }
+
+    /// Solve the current frame starting from the current pose.
+    pub fn solve(&mut self) -> FrameReport {
+        let observed = self.markers_observed();
+        if observed == 0 {
+            return FrameReport {
+                status: FrameStatus::NoMarkers,
+                iterations: 0,
+                cost: f64::NAN,
+                constraint_error: f64::NAN,
+                markers_observed: 0,
+            };
+        }
+        let m = self.m;
+        self.z_good.copy_from_slice(&self.z);
+        let mut constraint_error = 0.0;
+        if self.ncon > 0 {
+            self.z_trial.copy_from_slice(&self.z);
+            constraint_error = self.project();
+            self.z.copy_from_slice(&self.z_trial);
+        }
+        let mut cost = self.evaluate(false, true);
+        let mut status = FrameStatus::IterationLimit;
+        let step_tol = self.settings.accuracy * 1e-2;
+        self.lambda = if self.has_solution { 1e-6 } else { 1e-3 };
+        let mut iterations = 0;
+        while iterations < self.settings.max_iterations {
+            iterations += 1;
+            self.normal_equations();
+            if !self.step() {
+                self.lambda *= 10.0;
+                if self.lambda > 1e12 {
+                    break;
+                }
+                continue;
+            }
+            for i in 0..m {
+                self.z_trial[i] = (self.z[i] + self.dz[i]).clamp(self.lower[i], self.upper[i]);
+            }
+            let trial_error = if self.ncon > 0 { self.project() } else { 0.0 };
+            let trial_cost = self.evaluate(true, false);
+            let step = self
+                .z_trial
+                .iter()
+                .zip(&self.z)
+                .fold(0.0f64, |a, (t, z)| a.max((t - z).abs()));
+            let feasible = trial_error <= self.settings.constraint_tolerance
+                || trial_error <= constraint_error;
+            if trial_cost.is_finite() && trial_cost <= cost && feasible {
+                std::mem::swap(&mut self.z, &mut self.z_trial);
+                cost = trial_cost;
+                constraint_error = trial_error;
+                self.lambda = (self.lambda * 0.2).max(1e-12);
+                if step < step_tol {
+                    status = FrameStatus::Converged;
+                    break;
+                }
+                self.evaluate(false, true);
+            } else {
+                if step < step_tol {
+                    // No descent left at the resolution asked for.
+                    status = FrameStatus::Converged;
+                    break;
+                }
+                self.lambda *= 10.0;
+                if self.lambda > 1e12 {
+                    break;
+                }
+            }
+        }
+        // Leave q, the pose and the residuals at the accepted point.
+        cost = self.evaluate(false, false);
+        if self.ncon > 0 {
+            self.loops.residual(&self.data, &mut self.c);
+            constraint_error = max_abs(&self.c);
+            if constraint_error > self.settings.constraint_tolerance {
+                status = FrameStatus::CannotAssemble;
+                // Keep the last good pose as the next frame's start.
+                self.z.copy_from_slice(&self.z_good);
+            }
+        }
+        if status != FrameStatus::CannotAssemble {
+            self.has_solution = true;
+        }
+        FrameReport {
+            status,
+            iterations,
+            cost,
+            constraint_error,
+            markers_observed: observed,
+        }
+    }
+
+    /// `H = J^T J`, `g = J^T r`, and the active bound set.
+    fn normal_equations(&mut self) {
+        let m = self.m;
+        self.h.fill(0.0);
+        self.g.fill(0.0);
+        for row in 0..self.nres {
+            let jrow = &self.jr[row * m..(row + 1) * m];
+            let rv = self.r[row];
+            if rv == 0.0 && jrow.iter().all(|&v| v == 0.0) {
+                continue;
+            }
+            for i in 0..m {
+                let ji = jrow[i];
+                if ji == 0.0 {
+                    continue;
+                }
+                self.g[i] += ji * rv;
+                for j in 0..=i {
+                    self.h[i * m + j] += ji * jrow[j];
+                }
+            }
+        }
+        for i in 0..m {
+            for j in 0..i {
+                self.h[j * m + i] = self.h[i * m + j];
+            }
+            self.active[i] = (self.z[i] <= self.lower[i] && self.g[i] > 0.0)
+                || (self.z[i] >= self.upper[i] && self.g[i] < 0.0);
+        }
+        if self.ncon > 0 {
+            self.loops
+                .evaluate(self.model, &self.data, &self.map, &mut self.c, &mut self.cz);
+        }
+    }
+
+    /// Damped (and constrained) Gauss-Newton step into `dz`; false if the
+    /// system could not be factored at this damping.
+    fn step(&mut self) -> bool {
+        let (m, nc) = (self.m, self.ncon);
+        let max_diag = (0..m)
+            .map(|i| self.h[i * m + i])
+            .fold(0.0f64, f64::max)
+            .max(1e-12);
+        self.a.copy_from_slice(&self.h);
+        for i in 0..m {
+            let d = self.h[i * m + i].max(1e-6 * max_diag);
+            self.a[i * m + i] += self.lambda * d + 1e-12 * max_diag;
+        }
+        for i in 0..m {
+            if self.active[i] {
+                for j in 0..m {
+                    self.a[i * m + j] = 0.0;
+                    self.a[j * m + i] = 0.0;
+                }
+                self.a[i * m + i] = 1.0;
+            }
+        }
+        if !cholesky(&mut self.a, m) {
+            return false;
+        }
+        for i in 0..m {
+            self.dz[i] = if self.active[i] { 0.0 } else { -self.g[i] };
+        }
+        cholesky_solve(&self.a, m, &mut self.dz);
+        if nc == 0 {
+            return true;
+        }
+        // Y = A^-1 C^T (stored row per constraint), S = C Y, nu = S^-1 (C dz0 + c).
+        for i in 0..nc {
+            let yrow = &mut self.y[i * m..(i + 1) * m];
+            for k in 0..m {
+                yrow[k] = if self.active[k] {
+                    0.0
+                } else {
+                    self.cz[i * m + k]
+                };
+            }
+            cholesky_solve(&self.a, m, yrow);
+        }
+        let mut trace = 0.0;
+        for i in 0..nc {
+            for j in 0..nc {
+                let v: f64 = (0..m)
+                    .filter(|&k| !self.active[k])
+                    .map(|k| self.cz[i * m + k] * self.y[j * m + k])
+                    .sum();
+                self.s[i * nc + j] = v;
+            }
+            trace += self.s[i * nc + i];
+        }
+        for i in 0..nc {
+            self.s[i * nc + i] += 1e-14 * trace.max(1e-300);
+            let cd: f64 = (0..m).map(|k| self.cz[i * m + k] * self.dz[k]).sum();
+            self.nu[i] = cd + self.c[i];
+        }
+        if !cholesky(&mut self.s, nc) {
+            return false;
+        }
+        cholesky_solve(&self.s, nc, &mut self.nu);
+        for k in 0..m {
+            let d: f64 = (0..nc).map(|i| self.y[i * m + k] * self.nu[i]).sum();
+            self.dz[k] -= d;
+        }
+        true
+    }
+
+    /// Coordinates at the current solution (radians or metres).
+    pub fn q(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// Per marker in use: squared distance model to observation at the
+    /// current solution (0 for a marker missing in the frame, as Simbody
+    /// reports it).
+    pub fn squared_marker_errors(&self, out: &mut [f64]) {
+        for (i, task) in self.tasks.markers.iter().enumerate() {
+            let marker = &self.model.markers[task.marker];
+            let p =
+                kinematics::station_position(self.model, &self.data, marker.body, &marker.location);
+            out[i] = if self.present[i] {
+                (p - self.observed[i]).norm_squared()
+            } else {
+                0.0
+            };
+        }
+    }
+
+    /// Per marker in use: its model location in ground at the current solution.
+    pub fn marker_locations(&self, out: &mut [Vector3<f64>]) {
+        for (i, task) in self.tasks.markers.iter().enumerate() {
+            let marker = &self.model.markers[task.marker];
+            out[i] =
+                kinematics::station_position(self.model, &self.data, marker.body, &marker.location);
+        }
+    }
+
+    /// Largest coupler error at the current solution.
+    pub fn coupler_error(&self) -> f64 {
+        self.map.coupler_error(&self.q)
+    }
+
+    /// Whether coordinate `k` is an unknown of the solver.
+    pub fn is_free(&self, k: usize) -> bool {
+        matches!(self.map.roles[k], Role::Free(_))
+    }
+}
