@@ -120,16 +120,22 @@ fn stoop_is_recovered_with_couplers_holding() {
     }
     worst_free.sort_by(|a, b| b.1.total_cmp(&a.1));
     eprintln!("other free coordinates, worst first: {:?}", &worst_free[..6]);
-    // The error of the other free coordinates is set by the noise and the
-    // marker spread (2 mm at 10 cm is 1.1 degrees per marker): distal
-    // small bodies (hands, feet, head) and the humerus long-axis rotation
-    // get a noise-floor bound, the rest
-    // the same 1 degree as the coupler drivers.
-    for (name, e) in &worst_free {
-        let small = ["wrist", "subtalar", "mtp", "pro_sup", "neck", "arm_rot"]
+    // The other free coordinates' error is set by the noise and the
+    // marker spread (2 mm at 10 cm is 1.1 degrees per marker, and a
+    // long-axis rotation sees few markers): their RMS over the trial is
+    // held to 1 degree and their worst frame to 3.
+    for (k, c) in model.coordinates.iter().enumerate() {
+        let Some((_, worst)) = worst_free.iter().find(|(n, _)| n == &c.name) else {
+            continue;
+        };
+        let rms = (truth
             .iter()
-            .any(|s| name.contains(s));
-        assert!(*e < if small { 5.0 } else { 1.0 }, "{name}: {e} deg");
+            .enumerate()
+            .map(|(i, t)| (result.q[i * n + k] - t[k]).to_degrees().powi(2))
+            .sum::<f64>()
+            / frames as f64)
+            .sqrt();
+        assert!(rms < 1.0 && *worst < 3.0, "{}: RMS {rms} deg, worst {worst} deg", c.name);
     }
     assert!(worst_coupler < 1e-10, "coupler error {worst_coupler}");
     assert!(result
