@@ -13,7 +13,7 @@
 //!
 //! **Welds and point constraints** close loops. [`LoopConstraints`]
 //! evaluates their residual `c(q)` (point: `p2 - p1`; weld: origin
-//! difference and the rotation vector of `R_G2 R_G1^T`, both in ground)
+//! difference and `sin(angle) axis` of `R_G2 R_G1^T`, both in ground)
 //! and the Jacobian with respect to `z` (the rows are `J2 - J1` of the
 //! frame Jacobians; the rotation rows are exact at `c = 0`, which is where
 //! Newton's projection converges). The solver enforces `c = 0` as an
@@ -338,7 +338,7 @@ impl LoopConstraints {
                     let g1 = data.body_pose[*body1] * frame1;
                     let g2 = data.body_pose[*body2] * frame2;
                     let dp = g2.translation.vector - g1.translation.vector;
-                    let dr = (g2.rotation * g1.rotation.inverse()).scaled_axis();
+                    let dr = rotation_error(&(g2.rotation * g1.rotation.inverse()));
                     c[r..r + 3].copy_from_slice(dr.as_slice());
                     c[r + 3..r + 6].copy_from_slice(dp.as_slice());
                     r += 6;
@@ -409,7 +409,27 @@ impl LoopConstraints {
     }
 }
 
-/// Largest absolute entry (0 for an empty slice).
+/// `sin(angle) * axis` of a rotation, from its skew part: zero exactly at
+/// the identity and accurate to rounding near it (the angle from the trace
+/// is not: `acos` loses half the digits and can return NaN), with
+/// derivative `omega` there.
+fn rotation_error(r: &nalgebra::Rotation3<f64>) -> Vector3<f64> {
+    let m = r.matrix();
+    0.5 * Vector3::new(
+        m[(2, 1)] - m[(1, 2)],
+        m[(0, 2)] - m[(2, 0)],
+        m[(1, 0)] - m[(0, 1)],
+    )
+}
+
+/// Largest absolute entry (0 for an empty slice, NaN if any entry is NaN,
+/// so that a NaN residual never passes a tolerance test).
 pub fn max_abs(v: &[f64]) -> f64 {
-    v.iter().fold(0.0, |a, x| a.max(x.abs()))
+    v.iter().fold(0.0, |a: f64, x| {
+        if a.is_nan() || x.is_nan() {
+            f64::NAN
+        } else {
+            a.max(x.abs())
+        }
+    })
 }

@@ -396,6 +396,9 @@ impl<'m> Solver<'m> {
                 .iter()
                 .zip(&self.z)
                 .fold(0.0f64, |a, (t, z)| a.max((t - z).abs()));
+            if std::env::var("IK_DEBUG").is_ok() {
+                eprintln!("it {iterations} cost {cost:.3e} trial {trial_cost:.3e} step {step:.2e} cerr {trial_error:.2e} lambda {:.1e}", self.lambda);
+            }
             let feasible = trial_error <= self.settings.constraint_tolerance
                 || trial_error <= constraint_error;
             if trial_cost.is_finite() && trial_cost <= cost && feasible {

@@ -78,7 +78,8 @@ fn stoop_is_recovered_with_couplers_holding() {
 
     let tasks =
         Tasks::resolve(&model, &markers.marker_names, &[], None, "stoop.trc", "-").expect("tasks");
-    let result = run(&model, &markers, tasks, &RunOptions::default(), "stoop.trc").expect("IK runs");
+    let result =
+        run(&model, &markers, tasks, &RunOptions::default(), "stoop.trc").expect("IK runs");
     assert_eq!(result.times.len(), frames);
     let n = model.coordinates.len();
 
@@ -114,12 +115,18 @@ fn stoop_is_recovered_with_couplers_holding() {
     );
     for &k in &independents {
         let name = &model.coordinates[k].name;
-        let e = worst_free.iter().find(|(n, _)| n == name).map_or(f64::NAN, |w| w.1);
+        let e = worst_free
+            .iter()
+            .find(|(n, _)| n == name)
+            .map_or(f64::NAN, |w| w.1);
         eprintln!("coupler independent {name:>22}: worst error {e:.4} deg");
         assert!(e < 1.0, "{name}: {e} deg");
     }
     worst_free.sort_by(|a, b| b.1.total_cmp(&a.1));
-    eprintln!("other free coordinates, worst first: {:?}", &worst_free[..6]);
+    eprintln!(
+        "other free coordinates, worst first: {:?}",
+        &worst_free[..6]
+    );
     // The other free coordinates' error is set by the noise and the
     // marker spread (2 mm at 10 cm is 1.1 degrees per marker, and a
     // long-axis rotation sees few markers): their RMS over the trial is
@@ -135,7 +142,11 @@ fn stoop_is_recovered_with_couplers_holding() {
             .sum::<f64>()
             / frames as f64)
             .sqrt();
-        assert!(rms < 1.0 && *worst < 3.0, "{}: RMS {rms} deg, worst {worst} deg", c.name);
+        assert!(
+            rms < 1.0 && *worst < 3.0,
+            "{}: RMS {rms} deg, worst {worst} deg",
+            c.name
+        );
     }
     assert!(worst_coupler < 1e-10, "coupler error {worst_coupler}");
     assert!(result

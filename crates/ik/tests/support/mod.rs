@@ -1,6 +1,8 @@
 //! Shared helpers of the IK integration tests: synthetic markers and noise.
 #![allow(dead_code)]
 
+pub mod lift;
+
 use msk_model::formats::trc::{LengthUnit, MarkerTable};
 use msk_model::kinematics::{self, Data};
 use msk_model::model::{Marker, Model};
