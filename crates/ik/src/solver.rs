@@ -396,9 +396,6 @@ impl<'m> Solver<'m> {
                 .iter()
                 .zip(&self.z)
                 .fold(0.0f64, |a, (t, z)| a.max((t - z).abs()));
-            if std::env::var("IK_DEBUG").is_ok() {
-                eprintln!("it {iterations} cost {cost:.3e} trial {trial_cost:.3e} step {step:.2e} cerr {trial_error:.2e} lambda {:.1e}", self.lambda);
-            }
             let feasible = trial_error <= self.settings.constraint_tolerance
                 || trial_error <= constraint_error;
             if trial_cost.is_finite() && trial_cost <= cost && feasible {
@@ -463,8 +460,8 @@ impl<'m> Solver<'m> {
                     continue;
                 }
                 self.g[i] += ji * rv;
-                for j in 0..=i {
-                    self.h[i * m + j] += ji * jrow[j];
+                for (h, &jj) in self.h[i * m..=i * m + i].iter_mut().zip(jrow) {
+                    *h += ji * jj;
                 }
             }
         }
@@ -516,12 +513,9 @@ impl<'m> Solver<'m> {
         // Y = A^-1 C^T (stored row per constraint), S = C Y, nu = S^-1 (C dz0 + c).
         for i in 0..nc {
             let yrow = &mut self.y[i * m..(i + 1) * m];
-            for k in 0..m {
-                yrow[k] = if self.active[k] {
-                    0.0
-                } else {
-                    self.cz[i * m + k]
-                };
+            let crow = &self.cz[i * m..(i + 1) * m];
+            for ((y, &c), &active) in yrow.iter_mut().zip(crow).zip(&self.active) {
+                *y = if active { 0.0 } else { c };
             }
             cholesky_solve(&self.a, m, yrow);
         }

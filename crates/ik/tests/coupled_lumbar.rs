@@ -86,7 +86,7 @@ fn stoop_is_recovered_with_couplers_holding() {
     // Worst error per free rotational coordinate over the trial.
     let mut worst_free: Vec<(String, f64)> = Vec::new();
     let mut worst_coupler = 0.0f64;
-    for (i, q_true) in truth.iter().enumerate() {
+    for i in 0..truth.len() {
         worst_coupler = worst_coupler.max(map.coupler_error(&result.q[i * n..(i + 1) * n]));
     }
     for (k, c) in model.coordinates.iter().enumerate() {
