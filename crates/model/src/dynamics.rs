@@ -1,1 +1,0 @@
-//! Rigid-body dynamics primitives: inverse dynamics (RNEA), mass matrix, applied forces.
