@@ -1,0 +1,74 @@
+//! # msk-id: inverse dynamics as OpenSim's InverseDynamicsTool computes it
+//!
+//! Reads a model, a coordinates file and optionally ExternalLoads,
+//! processes the coordinates exactly as OpenSim does ([`coordinates`],
+//! [`filter`]), and solves `tau = M(q) qddot + C(q, qdot) - G(q) -
+//! f_applied` per frame with the recursive Newton-Euler algorithm of
+//! [`msk_model::dynamics`], constraints ignored (as OpenSim). Results are
+//! the generalized forces `<coordinate>_moment` / `<coordinate>_force` in
+//! multibody tree order ([`tool::output_labels`]); for a model with a free
+//! base, [`residuals`] also reports the base forces in ground at the whole-
+//! body mass centre.
+//!
+//! - [`tool::InverseDynamics`]: the per-frame solver (allocation-free).
+//! - [`tool::run`]: a whole trial, as the tool runs it.
+//! - [`setup::IdSetup`]: the `InverseDynamicsTool` setup file.
+//! - [`loads::LoadSet`]: external loads resolved against the model.
+
+pub mod compare;
+pub mod coordinates;
+pub mod filter;
+pub mod loads;
+pub mod residuals;
+pub mod setup;
+pub mod tool;
+
+use std::path::PathBuf;
+
+/// Why inverse dynamics could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum IdError {
+    /// A data or setup file could not be read or is malformed.
+    #[error(transparent)]
+    Format(Box<msk_model::formats::FormatError>),
+    /// The model file could not be read.
+    #[error(transparent)]
+    Model(Box<msk_model::osim::OsimError>),
+    /// An input file does not hold what inverse dynamics needs.
+    #[error("{}: {message}", path.display())]
+    Input {
+        /// The file at fault.
+        path: PathBuf,
+        /// What was found and what was expected.
+        message: String,
+    },
+    /// The command line or settings are inconsistent.
+    #[error("{0}")]
+    Usage(String),
+    /// The computation failed (non-finite results, output not writable).
+    #[error("{0}")]
+    Computation(String),
+}
+
+impl IdError {
+    /// Process exit code: 2 for bad input or usage, 1 for a failed computation.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Self::Format(e) if matches!(**e, msk_model::formats::FormatError::Write { .. }) => 1,
+            Self::Computation(_) => 1,
+            _ => 2,
+        }
+    }
+}
+
+impl From<msk_model::formats::FormatError> for IdError {
+    fn from(e: msk_model::formats::FormatError) -> Self {
+        Self::Format(Box::new(e))
+    }
+}
+
+impl From<msk_model::osim::OsimError> for IdError {
+    fn from(e: msk_model::osim::OsimError) -> Self {
+        Self::Model(Box::new(e))
+    }
+}
