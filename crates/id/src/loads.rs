@@ -25,7 +25,7 @@ enum Signal {
         time: Vec<f64>,
         values: Vec<[f64; 3]>,
     },
-    Spline([Spline; 3]),
+    Spline(Box<[Spline; 3]>),
 }
 
 impl Signal {
@@ -44,7 +44,7 @@ impl Signal {
                 let set = GcvSplineSet::interpolate(3, time, data.iter().map(Vec::as_slice))
                     .map_err(|e| e.to_string())?;
                 let s = set.splines();
-                Self::Spline([s[0].clone(), s[1].clone(), s[2].clone()])
+                Self::Spline(Box::new([s[0].clone(), s[1].clone(), s[2].clone()]))
             }
         })
     }

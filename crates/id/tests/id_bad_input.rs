@@ -41,7 +41,11 @@ fn missing_coordinate_column() {
             mot.as_os_str(),
         ],
         &out,
-        &["broken.mot", "r_elbow_flex", "expected one column per coordinate"],
+        &[
+            "broken.mot",
+            "r_elbow_flex",
+            "expected one column per coordinate",
+        ],
     );
 }
 
@@ -86,7 +90,11 @@ fn external_force_on_unknown_body() {
     let loads = loads_file(&dir, tmp.path(), "calcaneus_r", "ground_force_v");
     let args = subject01_args(&dir, &loads);
     let args: Vec<&std::ffi::OsStr> = args.iter().map(|a| a.as_os_str()).collect();
-    run_fails(&args, &tmp.path().join("out.sto"), &["loads.xml", "calcaneus_r", "is not a body"]);
+    run_fails(
+        &args,
+        &tmp.path().join("out.sto"),
+        &["loads.xml", "calcaneus_r", "is not a body"],
+    );
 }
 
 #[test]
@@ -101,7 +109,11 @@ fn external_force_with_missing_data_column() {
     run_fails(
         &args,
         &tmp.path().join("out.sto"),
-        &["subject01_walk1_grf.mot", "ground_force_w", "expected exactly 3 columns"],
+        &[
+            "subject01_walk1_grf.mot",
+            "ground_force_w",
+            "expected exactly 3 columns",
+        ],
     );
 }
 
@@ -138,7 +150,12 @@ fn usage_errors_exit_2() {
     let tmp = tempfile::tempdir().expect("temp");
     let out = tmp.path().join("out.sto");
     run_fails(
-        &["--model".as_ref(), tmp.path().join("absent.osim").as_os_str(), "--coordinates".as_ref(), "q.mot".as_ref()],
+        &[
+            "--model".as_ref(),
+            tmp.path().join("absent.osim").as_os_str(),
+            "--coordinates".as_ref(),
+            "q.mot".as_ref(),
+        ],
         &out,
         &["absent.osim"],
     );

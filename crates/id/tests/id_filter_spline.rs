@@ -25,7 +25,10 @@ fn butterworth_gain_matches_its_definition() {
     assert!((filter.gain(fc, dt) - 0.5f64.sqrt()).abs() < 1e-12);
     for f in [0.5, 3.0, 6.0, 9.0, 20.0, 50.0] {
         let g = filter.gain(f, dt);
-        assert!((g * g - squared_gain(f, fc, dt)).abs() < 1e-12, "{f} Hz: {g}");
+        assert!(
+            (g * g - squared_gain(f, fc, dt)).abs() < 1e-12,
+            "{f} Hz: {g}"
+        );
     }
 }
 
@@ -33,16 +36,18 @@ fn butterworth_gain_matches_its_definition() {
 /// sinusoid over whole periods in the middle of a long record.
 fn filtered_amplitude(f: f64, fc: f64, dt: f64) -> (f64, f64) {
     let n = 24_000;
-    let x: Vec<f64> = (0..n).map(|i| (2.0 * PI * f * i as f64 * dt).sin()).collect();
+    let x: Vec<f64> = (0..n)
+        .map(|i| (2.0 * PI * f * i as f64 * dt).sin())
+        .collect();
     let y = Butterworth3::new(dt, fc).filtfilt(&x);
     let period = (1.0 / (f * dt)).round() as usize;
     let start = n / 2 - (n / 4 / period) * period;
     let len = 2 * (n / 4 / period) * period;
     let (mut s, mut c) = (0.0, 0.0);
-    for i in start..start + len {
+    for (i, v) in y.iter().enumerate().skip(start).take(len) {
         let w = 2.0 * PI * f * i as f64 * dt;
-        s += y[i] * w.sin();
-        c += y[i] * w.cos();
+        s += v * w.sin();
+        c += v * w.cos();
     }
     (2.0 * s / len as f64, 2.0 * c / len as f64)
 }
@@ -54,7 +59,10 @@ fn forward_backward_filter_halves_the_cutoff_and_keeps_phase() {
         let (in_phase, quadrature) = filtered_amplitude(f, fc, dt);
         let want = squared_gain(f, fc, dt);
         eprintln!("filtfilt at {f} Hz: gain {in_phase:.6} (definition {want:.6}), quadrature {quadrature:.1e}");
-        assert!((in_phase - want).abs() < 1e-3, "{f} Hz: {in_phase} vs {want}");
+        assert!(
+            (in_phase - want).abs() < 1e-3,
+            "{f} Hz: {in_phase} vs {want}"
+        );
         assert!(quadrature.abs() < 1e-3, "{f} Hz: phase shift {quadrature}");
     }
     let (at_cutoff, _) = filtered_amplitude(fc, fc, dt);
@@ -63,8 +71,20 @@ fn forward_backward_filter_halves_the_cutoff_and_keeps_phase() {
 
 fn slider() -> msk_model::Model {
     let mut b = ModelBuilder::new("slider");
-    b.add_body("block", 1.0, Vector3::zeros(), [0.1, 0.1, 0.1, 0.0, 0.0, 0.0]);
-    b.add_slider_joint("rail", "ground", Offset::identity(), "block", Offset::identity(), "x");
+    b.add_body(
+        "block",
+        1.0,
+        Vector3::zeros(),
+        [0.1, 0.1, 0.1, 0.0, 0.0, 0.0],
+    );
+    b.add_slider_joint(
+        "rail",
+        "ground",
+        Offset::identity(),
+        "block",
+        Offset::identity(),
+        "x",
+    );
     b.build().expect("slider builds")
 }
 
@@ -95,8 +115,9 @@ fn quintic_spline_derivatives_match_a_sum_of_sines() {
         time_range: None,
         allow_missing: false,
     };
-    let traj = CoordinateTrajectories::new(&model, &table, std::path::Path::new("mem.sto"), &options)
-        .expect("trajectories");
+    let traj =
+        CoordinateTrajectories::new(&model, &table, std::path::Path::new("mem.sto"), &options)
+            .expect("trajectories");
     assert_eq!(traj.times.len(), 201);
     let (mut q, mut qd, mut qdd) = ([0.0], [0.0], [0.0]);
     let mut worst = [0.0f64; 3];
@@ -110,7 +131,10 @@ fn quintic_spline_derivatives_match_a_sum_of_sines() {
             *w = w.max((got - want).abs());
         }
     }
-    eprintln!("spline errors: q {:.1e} m, qdot {:.1e} m/s, qddot {:.1e} m/s^2", worst[0], worst[1], worst[2]);
+    eprintln!(
+        "spline errors: q {:.1e} m, qdot {:.1e} m/s, qddot {:.1e} m/s^2",
+        worst[0], worst[1], worst[2]
+    );
     assert!(worst[0] < 1e-7, "{worst:?}");
     assert!(worst[1] < 1e-5, "{worst:?}");
     assert!(worst[2] < 1e-3, "{worst:?}");

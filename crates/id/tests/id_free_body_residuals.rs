@@ -57,7 +57,10 @@ fn translating_free_body_needs_m_times_a_minus_g() {
         let a = Vector3::new(qdd[3], qdd[4], qdd[5]);
         let want = MASS * (a - g);
         for k in 0..3 {
-            assert!((tau[3 + k] - want[k]).abs() < 1e-12, "{t}: {tau:?} vs {want:?}");
+            assert!(
+                (tau[3 + k] - want[k]).abs() < 1e-12,
+                "{t}: {tau:?} vs {want:?}"
+            );
             assert!(tau[k].abs() < 1e-12, "rotational residual {tau:?}");
         }
         let row = residuals.table.row(i);
@@ -88,7 +91,10 @@ fn spinning_free_body_satisfies_newton_euler_at_its_mass_centre() {
         let a = body_mass_center(&model, kin, 1).acceleration;
         let r = kin.body_pose[1].rotation;
         let inertia = r * model.bodies[1].inertia_matrix() * r.transpose();
-        let (w, alpha) = (kin.body_angular_velocity[1], kin.body_angular_acceleration[1]);
+        let (w, alpha) = (
+            kin.body_angular_velocity[1],
+            kin.body_angular_acceleration[1],
+        );
         let force = MASS * (a - model.gravity);
         let moment = inertia * alpha + w.cross(&(inertia * w));
         let row = residuals.table.row(i);

@@ -11,10 +11,16 @@ use msk_model::reference::reference_file;
 #[test]
 fn subject01_setup_reproduces_opensim() {
     let test = "subject01_setup_reproduces_opensim";
-    let Some(setup) = reference_file(test, "opensim-core/inversedynamics/subject01_Setup_InverseDynamics.xml") else {
+    let Some(setup) = reference_file(
+        test,
+        "opensim-core/inversedynamics/subject01_Setup_InverseDynamics.xml",
+    ) else {
         return;
     };
-    let Some(std_path) = reference_file(test, "opensim-core/inversedynamics/std_subject01_InverseDynamics.sto") else {
+    let Some(std_path) = reference_file(
+        test,
+        "opensim-core/inversedynamics/std_subject01_InverseDynamics.sto",
+    ) else {
         return;
     };
     let dir = tempfile::tempdir().expect("temp dir");
