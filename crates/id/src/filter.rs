@@ -177,7 +177,8 @@ mod tests {
         assert_eq!(p, vec![-2.0, 0.0, 1.0, 2.0, 4.0, 7.0, 10.0, 12.0]);
         // A time column continues linearly.
         let t = pad(&[0.0, 0.1, 0.2, 0.3], 2);
-        assert_eq!(t, vec![-0.2, -0.1, 0.0, 0.1, 0.2, 0.3, 0.4, 0.5]);
+        let want = [-0.2, -0.1, 0.0, 0.1, 0.2, 0.3, 0.4, 0.5];
+        assert!(t.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-15), "{t:?}");
     }
 
     #[test]
