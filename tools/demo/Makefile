@@ -1,41 +1,63 @@
-# The demo: what the toolkit does today, on the project's own fixtures.
-# Called by the top-level `make demo` with BIN (release binaries), FIXTURES
-# and OUT set to absolute paths. Every target is a file with its inputs as
-# prerequisites, so rerunning redoes only what changed and `make -j` runs
-# independent stages in parallel.
+# The demo: the stages that exist today, run on the project's own fixtures
+# (a 75 kg lifting model and a natural-speed stoop lift of a 10 kg box).
+# The top-level `make demo` calls this with BIN (release binaries), FIXTURES
+# and OUT set to absolute paths. Every target is a file whose inputs are its
+# prerequisites: rerunning redoes only what changed, and `make -j` runs
+# independent stages in parallel. Swap a stage by overriding its variable,
+# e.g. `make demo IK=/path/to/other-ik`.
 
 BIN ?= ../../target/release
 FIXTURES ?= ../../fixtures
 OUT ?= ../../out
 
-MODEL := $(FIXTURES)/models/lifter_75kg.osim
-TRIAL := $(FIXTURES)/trials/stoop_10kg_natural
-COORDS := $(TRIAL)_coordinates.mot
+MSK_MODEL ?= $(BIN)/msk-model
+IK ?= $(BIN)/msk-ik
+ID ?= $(BIN)/msk-id
+
+MODEL := $(FIXTURES)/models/lifting_75kg.osim
+TRIAL ?= stoop_natural
+TRUTH := $(FIXTURES)/trials/$(TRIAL)_coordinates.mot
+MARKERS := $(FIXTURES)/trials/$(TRIAL)_markers.trc
+PLATES := $(FIXTURES)/trials/$(TRIAL)_grf.xml
+PLATE_DATA := $(FIXTURES)/trials/$(TRIAL)_grf.mot
+
+R := $(OUT)/$(TRIAL)
 
 .PHONY: all
 all: $(OUT)/model_summary.txt $(OUT)/model_summary.json \
-     $(OUT)/stoop_model_markers.trc $(OUT)/kinematics/demo_BodyKinematics_pos_global.sto \
-     $(OUT)/kinematics/demo_PointKinematics_hand_r_pos.sto
+     $(R)_ik.mot $(R)_ik_marker_errors.sto $(R)_id.sto \
+     $(R)_kinematics/demo_BodyKinematics_pos_global.sto \
+     $(R)_kinematics/demo_PointKinematics_hand_r_pos.sto
 	@echo "demo outputs in $(OUT):"
 	@cd $(OUT) && find . -type f | sort | sed 's/^/  /'
 
 $(OUT):
 	mkdir -p $@
 
+# What the model contains.
 $(OUT)/model_summary.txt: $(MODEL) | $(OUT)
-	$(BIN)/msk-model inspect $(MODEL) > $@.tmp && mv $@.tmp $@
+	$(MSK_MODEL) inspect $(MODEL) > $@.tmp && mv $@.tmp $@
 	@head -2 $@
 
 $(OUT)/model_summary.json: $(MODEL) | $(OUT)
-	$(BIN)/msk-model inspect --json $(MODEL) > $@.tmp && mv $@.tmp $@
+	$(MSK_MODEL) inspect --json $(MODEL) > $@.tmp && mv $@.tmp $@
 
-$(OUT)/stoop_model_markers.trc: $(MODEL) $(COORDS) | $(OUT)
-	$(BIN)/msk-model markers --model $(MODEL) --coordinates $(COORDS) --out $@
+# Inverse kinematics: the noisy markers back to joint angles.
+$(R)_ik.mot $(R)_ik_marker_errors.sto &: $(MODEL) $(MARKERS) | $(OUT)
+	$(IK) --model $(MODEL) --markers $(MARKERS) --out $(R)_ik.mot \
+	  --marker-errors $(R)_ik_marker_errors.sto
 
-$(OUT)/kinematics/demo_BodyKinematics_pos_global.sto: $(MODEL) $(COORDS) | $(OUT)
-	$(BIN)/msk-model body-kinematics --model $(MODEL) --coordinates $(COORDS) \
-	  --prefix demo --out-dir $(OUT)/kinematics
+# Inverse dynamics with the force plates (the box is not modelled here, so
+# the pelvis residuals carry its weight while it is held).
+$(R)_id.sto: $(MODEL) $(R)_ik.mot $(PLATES) $(PLATE_DATA)
+	$(ID) --model $(MODEL) --coordinates $(R)_ik.mot --external-loads $(PLATES) \
+	  --exclude Muscles --lowpass 6 --out $@ --residuals $(R)_residuals.sto
 
-$(OUT)/kinematics/demo_PointKinematics_hand_r_pos.sto: $(MODEL) $(COORDS) | $(OUT)
-	$(BIN)/msk-model point-kinematics --model $(MODEL) --coordinates $(COORDS) \
-	  --body hand_r --point-name hand_r --prefix demo --out-dir $(OUT)/kinematics
+# Kinematics of the recovered motion, as OpenSim's analyses write them.
+$(R)_kinematics/demo_BodyKinematics_pos_global.sto: $(MODEL) $(R)_ik.mot
+	$(MSK_MODEL) body-kinematics --model $(MODEL) --coordinates $(R)_ik.mot \
+	  --prefix demo --out-dir $(R)_kinematics
+
+$(R)_kinematics/demo_PointKinematics_hand_r_pos.sto: $(MODEL) $(R)_ik.mot
+	$(MSK_MODEL) point-kinematics --model $(MODEL) --coordinates $(R)_ik.mot \
+	  --body hand_r --point-name hand_r --prefix demo --out-dir $(R)_kinematics
