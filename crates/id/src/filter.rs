@@ -178,7 +178,10 @@ mod tests {
         // A time column continues linearly.
         let t = pad(&[0.0, 0.1, 0.2, 0.3], 2);
         let want = [-0.2, -0.1, 0.0, 0.1, 0.2, 0.3, 0.4, 0.5];
-        assert!(t.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-15), "{t:?}");
+        assert!(
+            t.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-15),
+            "{t:?}"
+        );
     }
 
     #[test]
