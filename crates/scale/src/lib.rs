@@ -1,0 +1,44 @@
+//! # msk-scale: scaling a generic model to a subject
+//!
+//! OpenSim's ScaleTool (`shared/methods/opensim_notes.md` sections 1.5.4,
+//! 2.8, 3.7): the GenericModelMaker (model and marker set), the
+//! ModelScaler (scaling order of measurements and manual scales,
+//! marker-pair measurements on the static trial, target mass with or
+//! without the mass distribution preserved) and the MarkerPlacer (IK on
+//! the averaged static pose, unfixed markers moved to the observations),
+//! plus mass-only scaling for population studies.
+//!
+//! - [`scale_set`]: the per-frame scale factors and their XML.
+//! - [`measure`]: measurement scale factors from marker pairs.
+//! - [`apply`]: `Model::scale` (geometry, inertia, mass, muscle lengths).
+//! - [`markers`]: marker-set files.
+//! - [`placer`]: marker placement.
+//! - [`tool`]: the whole run and its outputs; [`cli`]: `msk-scale`.
+//!
+//! ```no_run
+//! use msk_scale::tool::{run_setup_file, ToolOptions};
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let options = ToolOptions { out_dir: Some("out".into()), ..Default::default() };
+//! let run = run_setup_file("subject01_Setup_Scale.xml".as_ref(), &options)?;
+//! run.write()?;
+//! # Ok(()) }
+//! ```
+//!
+//! Differences from OpenSim: a measurement naming a marker missing from
+//! the model or the trial is an error (OpenSim skips the measurement);
+//! marker pairs average the frames where both markers are present; the
+//! default pose satisfies coupler constraints by setting dependents from
+//! independents (OpenSim assembles); the static-pose motion holds the
+//! coordinates only (OpenSim writes every state).
+
+pub mod apply;
+pub mod cli;
+pub mod error;
+pub mod markers;
+pub mod measure;
+pub mod placer;
+pub mod scale_set;
+pub mod tool;
+
+pub use error::ScaleError;
+pub use scale_set::{ScaleSet, SegmentScale};

@@ -1,0 +1,202 @@
+//! Marker placement (`MarkerPlacer::processModel`).
+//!
+//! The static trial is averaged over the time range (clipped to the data)
+//! twice, as OpenSim does: IK tracks the plain row average of the frames
+//! whose time lies in the range (`TimeSeriesTable::averageRow`: a marker
+//! missing in any of those frames is missing from the pose), and the
+//! markers are moved to the average that skips missing samples
+//! (`MarkerData::averageFrames` over `findFrameRange`). Model markers the
+//! trial does not have are deleted; one IK solve from the default pose
+//! (msk-ik, with the MarkerPlacer's IKTaskSet and coordinate file) gives
+//! the static pose; then every marker that is not `fixed` is moved to its
+//! observed position expressed in its body.
+
+use nalgebra::{Point3, Vector3};
+
+use msk_ik::{run, RunOptions, Settings, Tasks};
+use msk_model::formats::setup::MarkerPlacerSetup;
+use msk_model::formats::trc::MarkerTable;
+use msk_model::formats::Table;
+use msk_model::kinematics::{self, Data};
+use msk_model::model::Model;
+
+use crate::error::ScaleError;
+use crate::markers::delete_unused_markers;
+use crate::measure::find_frame_range;
+
+/// Settings of marker placement beyond the setup file.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlacerOptions {
+    /// Move unfixed markers to the observed positions (OpenSim's
+    /// `_moveModelMarkers`, always true there).
+    pub move_model_markers: bool,
+    /// IK accuracy (OpenSim's assembler default is 1e-4; solving tighter
+    /// reaches the same optimum more exactly).
+    pub accuracy: f64,
+}
+
+impl Default for PlacerOptions {
+    fn default() -> Self {
+        Self {
+            move_model_markers: true,
+            accuracy: 1e-9,
+        }
+    }
+}
+
+/// What marker placement produced.
+#[derive(Debug, Clone)]
+pub struct Placement {
+    /// Time of the static pose (start of the clipped range).
+    pub time: f64,
+    /// The static pose, one value per coordinate.
+    pub q: Vec<f64>,
+    /// Total squared, RMS and maximum marker error of the pose (m^2, m, m).
+    pub errors: [f64; 3],
+    /// Markers deleted because the trial does not have them.
+    pub deleted_markers: usize,
+    /// Markers moved.
+    pub moved_markers: usize,
+    /// The static pose as a motion (degrees), for `output_motion_file`.
+    pub motion: Table,
+    /// Non-fatal remarks.
+    pub warnings: Vec<String>,
+}
+
+/// Place the markers of `model` (already scaled) on the static trial
+/// `trial` (metres). `coordinates` is the setup's coordinate file.
+pub fn place_markers(
+    model: &mut Model,
+    setup: &MarkerPlacerSetup,
+    trial: &MarkerTable,
+    coordinates: Option<&Table>,
+    options: &PlacerOptions,
+    source: &str,
+) -> Result<Placement, ScaleError> {
+    let Some([mut t0, mut t1]) = setup.time_range else {
+        return Err(ScaleError::input(
+            "MarkerPlacer",
+            "time_range is unspecified; expected two times",
+        ));
+    };
+    if trial.nframes() == 0 {
+        return Err(ScaleError::input(source, "the static trial has no frames"));
+    }
+    let (first, last) = (trial.time[0], trial.time[trial.nframes() - 1]);
+    t0 = t0.max(first);
+    t1 = t1.min(last);
+    let in_range: Vec<usize> = (0..trial.nframes())
+        .filter(|&i| trial.time[i] >= t0 && trial.time[i] <= t1)
+        .collect();
+    if in_range.is_empty() || t1 < t0 {
+        return Err(ScaleError::input(
+            source,
+            format!(
+                "MarkerPlacer time range {:?} holds no frame of the static trial (data from {first} to {last} s)",
+                setup.time_range
+            ),
+        ));
+    }
+    let nm = trial.nmarkers();
+    // TimeSeriesTable::averageRow: NaN propagates.
+    let mut ik_frame = vec![Vector3::zeros(); nm];
+    for &row in &in_range {
+        for (a, p) in ik_frame.iter_mut().zip(trial.frame(row)) {
+            *a += p;
+        }
+    }
+    for a in &mut ik_frame {
+        *a /= in_range.len() as f64;
+    }
+    if ik_frame.iter().all(|p| !p.iter().all(|v| v.is_finite())) {
+        return Err(ScaleError::input(
+            source,
+            format!(
+                "no marker is present in every frame from {t0} to {t1} s; the static pose has no usable marker"
+            ),
+        ));
+    }
+    // MarkerData::averageFrames: NaN samples skipped.
+    let (start, end) = find_frame_range(&trial.time, [t0, t1], source)?;
+    let mut move_frame = vec![Vector3::zeros(); nm];
+    for (k, out) in move_frame.iter_mut().enumerate() {
+        let (mut sum, mut n) = (Vector3::zeros(), 0usize);
+        for row in start..=end {
+            let p = trial.frame(row)[k];
+            if p.iter().all(|v| v.is_finite()) {
+                sum += p;
+                n += 1;
+            }
+        }
+        *out = if n > 0 {
+            sum / n as f64
+        } else {
+            Vector3::repeat(f64::NAN)
+        };
+    }
+
+    let deleted_markers = delete_unused_markers(model, &trial.marker_names);
+    let tasks = Tasks::resolve(
+        model,
+        &trial.marker_names,
+        &setup.tasks,
+        coordinates,
+        source,
+        "MarkerPlacer IKTaskSet",
+    )?;
+    let pose = MarkerTable {
+        marker_names: trial.marker_names.clone(),
+        time: vec![t0],
+        frame_numbers: vec![1],
+        positions: ik_frame,
+        data_rate: trial.data_rate,
+        camera_rate: trial.camera_rate,
+        units: trial.units,
+        orig_data_rate: trial.orig_data_rate,
+        orig_data_start_frame: trial.orig_data_start_frame,
+        orig_num_frames: 1,
+    };
+    let run_options = RunOptions {
+        time_range: None,
+        settings: Settings {
+            accuracy: options.accuracy,
+            ..Settings::default()
+        },
+        restarts: 3,
+    };
+    let solved = run(model, &pose, tasks, &run_options, source)?;
+    let q = solved.q.clone();
+    let errors = solved.errors[0];
+    let motion = solved.motion_table(model);
+    let mut warnings = solved.warnings;
+
+    let mut moved_markers = 0;
+    if options.move_model_markers {
+        let mut data = Data::new(model);
+        kinematics::update_positions(model, &mut data, &q);
+        for m in model.markers.iter_mut().filter(|m| !m.fixed) {
+            let Some(k) = trial.marker_index(&m.name) else {
+                continue;
+            };
+            let g = move_frame[k];
+            if !g.iter().all(|v| v.is_finite()) {
+                warnings.push(format!(
+                    "marker {:?} has no valid coordinates in {source} between {t0} and {t1} s; not moved",
+                    m.name
+                ));
+                continue;
+            }
+            m.location = (data.body_pose[m.body].inverse() * Point3::from(g)).coords;
+            moved_markers += 1;
+        }
+    }
+    Ok(Placement {
+        time: t0,
+        q,
+        errors,
+        deleted_markers,
+        moved_markers,
+        motion,
+        warnings,
+    })
+}
