@@ -132,7 +132,9 @@ pub fn scale_model(
 }
 
 /// Multiply every body mass and inertia by `target / total` (`Body::scaleMass`),
-/// checking the result as `Model::scale` does.
+/// checking the result as `Model::scale` does. Unlike OpenSim, the last
+/// few ulps of rounding are moved onto the heaviest body so that the total
+/// equals `target` exactly.
 pub fn set_total_mass(model: &mut Model, target: f64) -> Result<(), ScaleError> {
     let total = model.total_mass();
     if total.is_nan() || total <= 0.0 {
@@ -146,6 +148,20 @@ pub fn set_total_mass(model: &mut Model, target: f64) -> Result<(), ScaleError> 
         b.mass *= factor;
         for v in &mut b.inertia {
             *v *= factor;
+        }
+    }
+    // The products leave the sum a few ulps off the target; give the
+    // residual to the heaviest body (a relative change of ~1e-16 in its
+    // mass) so that the total is the subject mass exactly.
+    if let Some(heaviest) = (1..model.bodies.len()).max_by(|&a, &b| {
+        model.bodies[a].mass.total_cmp(&model.bodies[b].mass)
+    }) {
+        for _ in 0..4 {
+            let residual = target - model.total_mass();
+            if residual == 0.0 {
+                break;
+            }
+            model.bodies[heaviest].mass += residual;
         }
     }
     let new = model.total_mass();
