@@ -39,9 +39,8 @@ pub const SIGNIFICANT_REAL: f64 = 1.9323349832288915e-14;
 /// state `Model::initSystem` assembles for these models.
 pub fn default_pose(model: &Model) -> Result<Vec<f64>, ScaleError> {
     let mut q: Vec<f64> = model.coordinates.iter().map(|c| c.default_value).collect();
-    let coupling = Coupling::new(model).map_err(|e| {
-        ScaleError::input(format!("model {:?}", model.name), e.to_string())
-    })?;
+    let coupling = Coupling::new(model)
+        .map_err(|e| ScaleError::input(format!("model {:?}", model.name), e.to_string()))?;
     coupling.apply_positions(&mut q);
     Ok(q)
 }
@@ -153,9 +152,9 @@ pub fn set_total_mass(model: &mut Model, target: f64) -> Result<(), ScaleError> 
     // The products leave the sum a few ulps off the target; give the
     // residual to the heaviest body (a relative change of ~1e-16 in its
     // mass) so that the total is the subject mass exactly.
-    if let Some(heaviest) = (1..model.bodies.len()).max_by(|&a, &b| {
-        model.bodies[a].mass.total_cmp(&model.bodies[b].mass)
-    }) {
+    if let Some(heaviest) = (1..model.bodies.len())
+        .max_by(|&a, &b| model.bodies[a].mass.total_cmp(&model.bodies[b].mass))
+    {
         for _ in 0..4 {
             let residual = target - model.total_mass();
             if residual == 0.0 {
@@ -407,7 +406,11 @@ pub fn scale_inertial_properties(
         let rad_sqr = radius * s[a] * radius * s[b];
         let side = mass * ((length * length / 12.0) + 0.25 * rad_sqr);
         for k in 0..3 {
-            i[(k, k)] = if k == axis { 0.5 * mass * rad_sqr } else { side };
+            i[(k, k)] = if k == axis {
+                0.5 * mass * rad_sqr
+            } else {
+                side
+            };
         }
         for (r, c) in [(0, 1), (0, 2), (1, 0), (1, 2), (2, 0), (2, 1)] {
             i[(r, c)] *= s[r] * s[c];

@@ -22,7 +22,10 @@ use crate::tool::{run_setup_file, scale_to_mass, Output, ScaleRun, ToolOptions};
 
 /// Command-line arguments.
 #[derive(Debug, Parser)]
-#[command(name = "msk-scale", about = "Scale a model to a subject as OpenSim's ScaleTool")]
+#[command(
+    name = "msk-scale",
+    about = "Scale a model to a subject as OpenSim's ScaleTool"
+)]
 pub struct Cli {
     /// ScaleTool setup XML.
     #[arg(long, conflicts_with_all = ["model", "mass"])]
@@ -96,7 +99,10 @@ pub fn run_cli(cli: &Cli) -> Result<Summary, ScaleError> {
         ));
     };
     let Some(out) = &cli.out else {
-        return Err(ScaleError::input("msk-scale", "--mass needs --out MODEL.osim"));
+        return Err(ScaleError::input(
+            "msk-scale",
+            "--mass needs --out MODEL.osim",
+        ));
     };
     let loaded = msk_model::osim::read(model_path).map_err(|e| ScaleError::Model {
         path: model_path.clone(),

@@ -34,7 +34,11 @@ pub fn read_marker_set(path: &Path, model: &Model) -> Result<Vec<Marker>, ScaleE
             .or_else(|| mk.child_text("body"))
             .map(str::trim)
             .ok_or_else(|| {
-                xml_error(&r, mk, format!("marker {name:?}: expected <socket_parent_frame> or <body>"))
+                xml_error(
+                    &r,
+                    mk,
+                    format!("marker {name:?}: expected <socket_parent_frame> or <body>"),
+                )
             })?;
         let body_name = frame.rsplit('/').next().unwrap_or(frame);
         let body = model.body_index(body_name).ok_or_else(|| {
@@ -55,7 +59,9 @@ pub fn read_marker_set(path: &Path, model: &Model) -> Result<Vec<Marker>, ScaleE
             name,
             body,
             location,
-            fixed: r.child_bool_or(mk, "fixed", false).map_err(FormatError::from)?,
+            fixed: r
+                .child_bool_or(mk, "fixed", false)
+                .map_err(FormatError::from)?,
         });
     }
     Ok(out)
@@ -99,9 +105,11 @@ pub fn marker_set_xml(model: &Model) -> String {
                     "{} {} {}",
                     m.location.x, m.location.y, m.location.z
                 )))
-                .with_child(
-                    Element::new("fixed").with_text(if m.fixed { "true" } else { "false" }),
-                ),
+                .with_child(Element::new("fixed").with_text(if m.fixed {
+                    "true"
+                } else {
+                    "false"
+                })),
         );
     }
     Element::new("OpenSimDocument")

@@ -221,3 +221,22 @@ pub fn apply_measurement(set: &mut ScaleSet, m: &Measurement, factor: f64) -> Ve
     }
     warnings
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frame_range_follows_marker_data() {
+        let t = [0.0, 0.5, 1.0, 1.5, 2.0];
+        // Last frame at or before the start, first at or after the end.
+        assert_eq!(find_frame_range(&t, [0.7, 1.2], "x").unwrap(), (1, 3));
+        assert_eq!(find_frame_range(&t, [1.0, 1.5], "x").unwrap(), (2, 3));
+        // A window wholly before the data is refused (OpenSim would use frame 0).
+        assert!(find_frame_range(&t, [-1.0, -1.0], "x").is_err());
+        assert_eq!(find_frame_range(&t, [-1.0, 0.0], "x").unwrap(), (0, 0));
+        assert!(find_frame_range(&t, [3.0, 4.0], "x").is_err());
+        assert!(find_frame_range(&t, [1.0, 0.5], "x").is_err());
+        assert!(find_frame_range(&[], [0.0, 1.0], "x").is_err());
+    }
+}

@@ -33,11 +33,8 @@ impl ScaleSet {
     /// Factors 1 for every physical frame of `model`, in the order of
     /// OpenSim's `getComponentList<PhysicalFrame>()`.
     pub fn unit(model: &Model) -> Self {
-        let mut entries: Vec<SegmentScale> = model
-            .bodies
-            .iter()
-            .map(|b| unit_entry(&b.name))
-            .collect();
+        let mut entries: Vec<SegmentScale> =
+            model.bodies.iter().map(|b| unit_entry(&b.name)).collect();
         for j in &model.joints {
             for f in [&j.parent_frame, &j.child_frame] {
                 if f.name != model.bodies[f.body].name {
@@ -95,14 +92,16 @@ impl ScaleSet {
         for e in &self.entries {
             objects.children.push(
                 Element::new("Scale")
-                    .with_child(Element::new("scales").with_text(format!(
-                        " {} {} {}",
-                        e.scales.x, e.scales.y, e.scales.z
-                    )))
-                    .with_child(Element::new("segment").with_text(e.segment.clone()))
                     .with_child(
-                        Element::new("apply").with_text(if e.apply { "true" } else { "false" }),
-                    ),
+                        Element::new("scales")
+                            .with_text(format!(" {} {} {}", e.scales.x, e.scales.y, e.scales.z)),
+                    )
+                    .with_child(Element::new("segment").with_text(e.segment.clone()))
+                    .with_child(Element::new("apply").with_text(if e.apply {
+                        "true"
+                    } else {
+                        "false"
+                    })),
             );
         }
         let set = Element::new("ScaleSet")
@@ -120,10 +119,7 @@ impl ScaleSet {
         let doc = Document::read(path).map_err(msk_model::formats::FormatError::from)?;
         let r = Reading { path };
         let set = doc.root.find("ScaleSet").ok_or_else(|| {
-            ScaleError::input(
-                path.display().to_string(),
-                "expected a <ScaleSet> element",
-            )
+            ScaleError::input(path.display().to_string(), "expected a <ScaleSet> element")
         })?;
         let mut entries = Vec::new();
         if let Some(objects) = set.child("objects") {

@@ -104,7 +104,12 @@ pub fn run_setup_file(path: &Path, options: &ToolOptions) -> Result<ScaleRun, Sc
 }
 
 /// Where an output named by the setup goes under the options.
-fn redirect(file: &SetupFile, named: Option<&PathBuf>, over: Option<&PathBuf>, options: &ToolOptions) -> Option<PathBuf> {
+fn redirect(
+    file: &SetupFile,
+    named: Option<&PathBuf>,
+    over: Option<&PathBuf>,
+    options: &ToolOptions,
+) -> Option<PathBuf> {
     if let Some(p) = over {
         return Some(p.clone());
     }
@@ -140,14 +145,21 @@ pub fn run_setup(
     options: &ToolOptions,
 ) -> Result<ScaleRun, ScaleError> {
     let mut warnings = Vec::new();
-    let model_file = setup.generic_model_maker.model_file.as_ref().ok_or_else(|| {
-        ScaleError::input(
-            file.path.display().to_string(),
-            "GenericModelMaker: model_file is unspecified; expected the generic model (.osim)",
-        )
-    })?;
+    let model_file = setup
+        .generic_model_maker
+        .model_file
+        .as_ref()
+        .ok_or_else(|| {
+            ScaleError::input(
+                file.path.display().to_string(),
+                "GenericModelMaker: model_file is unspecified; expected the generic model (.osim)",
+            )
+        })?;
     let (mut model, w) = read_model(model_file)?;
-    warnings.extend(w.into_iter().map(|w| format!("{}: {w}", model_file.display())));
+    warnings.extend(
+        w.into_iter()
+            .map(|w| format!("{}: {w}", model_file.display())),
+    );
     if let Some(ms) = &setup.generic_model_maker.marker_set_file {
         let markers = read_marker_set(ms, &model)?;
         update_marker_set(&mut model, markers);
@@ -262,7 +274,10 @@ pub fn run_setup(
     if placer_runs {
         let mp = &setup.marker_placer;
         let trc = mp.marker_file.as_ref().ok_or_else(|| {
-            ScaleError::input("MarkerPlacer", "marker_file is unspecified; expected the static trial (.trc)")
+            ScaleError::input(
+                "MarkerPlacer",
+                "marker_file is unspecified; expected the static trial (.trc)",
+            )
         })?;
         let source = trc.display().to_string();
         let trial = read_trial(trc)?;
@@ -305,12 +320,12 @@ pub fn run_setup(
             options,
         ) {
             let mut buf = Vec::new();
-            write_storage_to(&mut buf, &placed.motion, &WriteOptions::default()).map_err(|source| {
-                msk_model::formats::FormatError::Write {
+            write_storage_to(&mut buf, &placed.motion, &WriteOptions::default()).map_err(
+                |source| msk_model::formats::FormatError::Write {
                     path: p.clone(),
                     source,
-                }
-            })?;
+                },
+            )?;
             outputs.push(Output {
                 path: p,
                 what: "static pose",

@@ -41,14 +41,26 @@ fn cyclist_scales_with_its_setup_and_loads() {
             worst = worst.max((a.mass / b.mass / ratio - 1.0).abs());
         }
     }
-    eprintln!("cyclist: total {} kg, mass-ratio spread {worst:.2e}", model.total_mass());
+    eprintln!(
+        "cyclist: total {} kg, mass-ratio spread {worst:.2e}",
+        model.total_mass()
+    );
     assert!(worst <= 1e-12);
     assert_eq!(model.forces.len(), generic.forces.len());
 
     // Every measurement's factor landed on its bodies (pelvis: x, y, z apart).
     let pelvis = run.scale_set.get("pelvis").unwrap();
-    let factor = |n: &str| run.measurements.iter().find(|m| m.name == n).unwrap().factor;
-    assert_eq!(pelvis, Vector3::new(factor("pelvis_x"), factor("pelvis_y"), factor("pelvis_z")));
+    let factor = |n: &str| {
+        run.measurements
+            .iter()
+            .find(|m| m.name == n)
+            .unwrap()
+            .factor
+    };
+    assert_eq!(
+        pelvis,
+        Vector3::new(factor("pelvis_x"), factor("pelvis_y"), factor("pelvis_z"))
+    );
 
     // Marker placement: at the static pose, each moved marker sits on its
     // averaged observation.
@@ -61,7 +73,12 @@ fn cyclist_scales_with_its_setup_and_loads() {
     let rows: Vec<usize> = (0..trial.nframes())
         .filter(|&i| trial.time[i] >= 0.01 - 1e-12 || i + 1 == trial.nframes())
         .collect();
-    let (start, end) = msk_scale::measure::find_frame_range(&trial.time, [placement.time, trial.time[trial.nframes() - 1].min(2.0)], "trc").unwrap();
+    let (start, end) = msk_scale::measure::find_frame_range(
+        &trial.time,
+        [placement.time, trial.time[trial.nframes() - 1].min(2.0)],
+        "trc",
+    )
+    .unwrap();
     assert!(!rows.is_empty());
     let mut worst = 0.0f64;
     let mut checked = 0;

@@ -10,9 +10,9 @@ use msk_ik::{RunOptions, Settings, Tasks};
 use msk_model::formats::setup::SetupFile;
 use msk_model::formats::trc::{read_trc, MarkerTable};
 use msk_model::reference::reference_file;
-use nalgebra::Vector3;
 use msk_scale::tool::{run_setup_file, ToolOptions};
 use msk_scale::ScaleSet;
+use nalgebra::Vector3;
 
 const DIR: &str = "opensim-core/scale_gait2354";
 
@@ -38,7 +38,11 @@ fn gait2354_scale_factors_and_model_match_opensim() {
     let run = run_setup_file(&setup, &options).unwrap();
     let written = run.write().unwrap();
     for p in &written {
-        assert!(p.starts_with(tmp.path()), "{} written outside the temp dir", p.display());
+        assert!(
+            p.starts_with(tmp.path()),
+            "{} written outside the temp dir",
+            p.display()
+        );
     }
 
     // Scale factors.
@@ -51,7 +55,10 @@ fn gait2354_scale_factors_and_model_match_opensim() {
         assert_eq!(a.apply, b.apply);
         worst = worst.max((a.scales - b.scales).amax());
     }
-    eprintln!("scale factors: max |ours - std| = {worst:.3e} over {} entries", ours.entries.len());
+    eprintln!(
+        "scale factors: max |ours - std| = {worst:.3e} over {} entries",
+        ours.entries.len()
+    );
     assert!(worst <= 1e-9, "scale factors differ by {worst:e}");
 
     // The final model, read back from the file written.
@@ -62,8 +69,16 @@ fn gait2354_scale_factors_and_model_match_opensim() {
     let d = common::compare(&ours, &std);
     eprintln!("{d:#?}");
     assert!(d.missing.is_empty(), "{:?}", d.missing);
-    assert!(d.mass_centers.0 <= 1e-6, "mass centres {:?}", d.mass_centers);
-    assert!(d.joint_frames.0 <= 1e-6, "joint frames {:?}", d.joint_frames);
+    assert!(
+        d.mass_centers.0 <= 1e-6,
+        "mass centres {:?}",
+        d.mass_centers
+    );
+    assert!(
+        d.joint_frames.0 <= 1e-6,
+        "joint frames {:?}",
+        d.joint_frames
+    );
     assert!(d.path_points.0 <= 1e-6, "path points {:?}", d.path_points);
 
     // Markers: OpenSim's placement stops at the assembler's accuracy
@@ -72,7 +87,9 @@ fn gait2354_scale_factors_and_model_match_opensim() {
     // the averaged observations there), then show that our pose is at
     // least as good on the MarkerPlacer's objective.
     let setup_view = SetupFile::read(&setup).unwrap().scale().unwrap();
-    let trial = read_trc(&dir.join("subject01_static.trc")).unwrap().to_meters();
+    let trial = read_trc(&dir.join("subject01_static.trc"))
+        .unwrap()
+        .to_meters();
     let rows: Vec<usize> = (0..trial.nframes())
         .filter(|&i| trial.time[i] >= 1.0 && trial.time[i] <= 2.0)
         .collect();
@@ -87,7 +104,12 @@ fn gait2354_scale_factors_and_model_match_opensim() {
     }
     let mut with_std = ours.clone();
     for m in &mut with_std.markers {
-        m.location = std.markers.iter().find(|s| s.name == m.name).unwrap().location;
+        m.location = std
+            .markers
+            .iter()
+            .find(|s| s.name == m.name)
+            .unwrap()
+            .location;
     }
     let pose = MarkerTable {
         time: vec![1.0],
@@ -105,12 +127,30 @@ fn gait2354_scale_factors_and_model_match_opensim() {
         ..Default::default()
     };
     let recovered = msk_ik::run(&with_std, &pose, all, &opts, "trc").unwrap();
-    eprintln!("OpenSim pose recovered: marker RMS {:.3e} m", recovered.errors[0][1]);
+    eprintln!(
+        "OpenSim pose recovered: marker RMS {:.3e} m",
+        recovered.errors[0][1]
+    );
     assert!(recovered.errors[0][1] < 1e-6);
-    let scaled_text = &run.outputs.iter().find(|o| o.what == "scaled model").unwrap().text;
-    let mut scaled = msk_model::osim::parse(scaled_text, "scaled.osim".as_ref()).unwrap().model;
+    let scaled_text = &run
+        .outputs
+        .iter()
+        .find(|o| o.what == "scaled model")
+        .unwrap()
+        .text;
+    let mut scaled = msk_model::osim::parse(scaled_text, "scaled.osim".as_ref())
+        .unwrap()
+        .model;
     msk_scale::markers::delete_unused_markers(&mut scaled, &trial.marker_names);
-    let tasks = Tasks::resolve(&scaled, &trial.marker_names, &setup_view.marker_placer.tasks, None, "trc", "-").unwrap();
+    let tasks = Tasks::resolve(
+        &scaled,
+        &trial.marker_names,
+        &setup_view.marker_placer.tasks,
+        None,
+        "trc",
+        "-",
+    )
+    .unwrap();
     let q_ours = &run.placement.as_ref().unwrap().q;
     let g_ours = common::ik_objective(&scaled, &tasks, &frame, q_ours);
     let g_osim = common::ik_objective(&scaled, &tasks, &frame, &recovered.q);
@@ -123,5 +163,8 @@ fn gait2354_scale_factors_and_model_match_opensim() {
         "marker placement: max marker difference {:.3e} m ({}); objective ours {g_ours:.9e}, OpenSim's pose {g_osim:.9e}; max |dq| {dq:.3e}",
         d.markers.0, d.markers.1
     );
-    assert!(g_ours <= g_osim * (1.0 + 1e-12), "our static pose is worse than OpenSim's");
+    assert!(
+        g_ours <= g_osim * (1.0 + 1e-12),
+        "our static pose is worse than OpenSim's"
+    );
 }

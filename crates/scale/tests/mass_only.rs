@@ -16,7 +16,13 @@ fn check(name: &str, rel: &str) {
         let out = tmp.path().join(format!("m{target}.osim"));
         Command::cargo_bin("msk-scale")
             .unwrap()
-            .args(["--model", path.to_str().unwrap(), "--mass", &target.to_string(), "--out"])
+            .args([
+                "--model",
+                path.to_str().unwrap(),
+                "--mass",
+                &target.to_string(),
+                "--out",
+            ])
             .arg(&out)
             .assert()
             .success();

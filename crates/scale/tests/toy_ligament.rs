@@ -11,10 +11,12 @@ use msk_scale::tool::{run_setup_file, ToolOptions};
 fn toy_ligament_model_matches_opensim() {
     let name = "toy_ligament_model_matches_opensim";
     let dir = "opensim-core/scale_gait2354";
-    let Some(setup) = reference_file(name, &format!("{dir}/toyLigamentModel_Setup_Scale.xml")) else {
+    let Some(setup) = reference_file(name, &format!("{dir}/toyLigamentModel_Setup_Scale.xml"))
+    else {
         return;
     };
-    let Some(std_path) = reference_file(name, &format!("{dir}/std_toyLigamentModelScaled.osim")) else {
+    let Some(std_path) = reference_file(name, &format!("{dir}/std_toyLigamentModelScaled.osim"))
+    else {
         return;
     };
     let tmp = tempfile::tempdir().unwrap();
@@ -24,7 +26,10 @@ fn toy_ligament_model_matches_opensim() {
         ..Default::default()
     };
     let run = run_setup_file(&setup, &options).unwrap();
-    assert!(run.placement.is_none(), "the MarkerPlacer is off in this setup");
+    assert!(
+        run.placement.is_none(),
+        "the MarkerPlacer is off in this setup"
+    );
     let written = run.write().unwrap();
     assert_eq!(written, vec![out.clone()]);
 
@@ -34,13 +39,24 @@ fn toy_ligament_model_matches_opensim() {
     eprintln!("{d:#?}");
     assert!(d.missing.is_empty(), "{:?}", d.missing);
     assert!(d.markers.0 <= 1e-6 && d.path_points.0 <= 1e-6 && d.joint_frames.0 <= 1e-6);
-    assert!(d.mass_centers.0 <= 1e-12 && d.masses.0 <= 1e-12, "{:?} {:?}", d.mass_centers, d.masses);
+    assert!(
+        d.mass_centers.0 <= 1e-12 && d.masses.0 <= 1e-12,
+        "{:?} {:?}",
+        d.mass_centers,
+        d.masses
+    );
     assert!(d.lengths.0 <= 1e-9, "resting lengths {:?}", d.lengths);
     // Inertias, every body.
     for b in &std.bodies[1..] {
         let o = &ours.bodies[ours.body_index(&b.name).unwrap()];
         for (x, y) in o.inertia.iter().zip(&b.inertia) {
-            assert!((x - y).abs() <= 1e-12, "{}: inertia {:?} vs {:?}", b.name, o.inertia, b.inertia);
+            assert!(
+                (x - y).abs() <= 1e-12,
+                "{}: inertia {:?} vs {:?}",
+                b.name,
+                o.inertia,
+                b.inertia
+            );
         }
     }
     // The ligaments' resting lengths did change (the test can fail).

@@ -64,9 +64,11 @@ pub fn compare(ours: &Model, std: &Model) -> Diff {
         match ours.bodies.iter().find(|o| o.name == b.name) {
             Some(o) => {
                 d.compared[1] += 1;
-                worst(&mut d.mass_centers, (o.mass_center - b.mass_center).amax(), || {
-                    b.name.clone()
-                });
+                worst(
+                    &mut d.mass_centers,
+                    (o.mass_center - b.mass_center).amax(),
+                    || b.name.clone(),
+                );
                 worst(&mut d.masses, (o.mass - b.mass).abs(), || b.name.clone());
             }
             None => d.missing.push(format!("body {}", b.name)),
@@ -76,7 +78,10 @@ pub fn compare(ours: &Model, std: &Model) -> Diff {
         match ours.joints.iter().find(|o| o.name == j.name) {
             Some(o) => {
                 d.compared[2] += 1;
-                for (a, b) in [(&o.parent_frame, &j.parent_frame), (&o.child_frame, &j.child_frame)] {
+                for (a, b) in [
+                    (&o.parent_frame, &j.parent_frame),
+                    (&o.child_frame, &j.child_frame),
+                ] {
                     let e = (a.translation - b.translation)
                         .amax()
                         .max((a.orientation - b.orientation).amax());
@@ -105,16 +110,34 @@ pub fn compare(ours: &Model, std: &Model) -> Diff {
             continue;
         };
         if o.points.len() != p.points.len() {
-            d.missing.push(format!("path {name}: {} vs {} points", o.points.len(), p.points.len()));
+            d.missing.push(format!(
+                "path {name}: {} vs {} points",
+                o.points.len(),
+                p.points.len()
+            ));
             continue;
         }
         for (a, b) in o.points.iter().zip(&p.points) {
             d.compared[3] += 1;
             let e = match (&a.kind, &b.kind) {
-                (PathPointKind::Moving { x: ax, y: ay, z: az, .. }, PathPointKind::Moving { x: bx, y: by, z: bz, .. }) => {
+                (
+                    PathPointKind::Moving {
+                        x: ax,
+                        y: ay,
+                        z: az,
+                        ..
+                    },
+                    PathPointKind::Moving {
+                        x: bx,
+                        y: by,
+                        z: bz,
+                        ..
+                    },
+                ) => {
                     // OpenSim's test compares getLocation in the default pose.
                     let at = |m: &Model, f: &Option<(usize, msk_model::function::Function)>| {
-                        f.as_ref().map(|(c, f)| f.value(m.coordinates[*c].default_value))
+                        f.as_ref()
+                            .map(|(c, f)| f.value(m.coordinates[*c].default_value))
                     };
                     let mut e = 0.0f64;
                     for (fa, fb) in [(ax, bx), (ay, by), (az, bz)] {
@@ -130,27 +153,59 @@ pub fn compare(ours: &Model, std: &Model) -> Diff {
         }
     }
     for w in &std.wrap_objects {
-        if let Some(o) = ours.wrap_objects.iter().find(|o| o.name == w.name && ours.bodies[o.body].name == std.bodies[w.body].name) {
+        if let Some(o) = ours
+            .wrap_objects
+            .iter()
+            .find(|o| o.name == w.name && ours.bodies[o.body].name == std.bodies[w.body].name)
+        {
             d.compared[4] += 1;
             let mut e = (o.translation - w.translation).amax();
             use msk_model::model::WrapShape::*;
             e = e.max(match (&o.shape, &w.shape) {
-                (Cylinder { radius: r1, length: l1 }, Cylinder { radius: r2, length: l2 }) => (r1 - r2).abs().max((l1 - l2).abs()),
+                (
+                    Cylinder {
+                        radius: r1,
+                        length: l1,
+                    },
+                    Cylinder {
+                        radius: r2,
+                        length: l2,
+                    },
+                ) => (r1 - r2).abs().max((l1 - l2).abs()),
                 (Sphere { radius: r1 }, Sphere { radius: r2 }) => (r1 - r2).abs(),
                 (Ellipsoid { dimensions: a }, Ellipsoid { dimensions: b }) => (a - b).amax(),
-                (Torus { inner_radius: a1, outer_radius: b1 }, Torus { inner_radius: a2, outer_radius: b2 }) => (a1 - a2).abs().max((b1 - b2).abs()),
+                (
+                    Torus {
+                        inner_radius: a1,
+                        outer_radius: b1,
+                    },
+                    Torus {
+                        inner_radius: a2,
+                        outer_radius: b2,
+                    },
+                ) => (a1 - a2).abs().max((b1 - b2).abs()),
                 _ => f64::NAN,
             });
             worst(&mut d.wraps, e, || w.name.clone());
         }
     }
     for f in &std.forces {
-        let Some(o) = ours.forces.iter().find(|o| o.name == f.name) else { continue };
+        let Some(o) = ours.forces.iter().find(|o| o.name == f.name) else {
+            continue;
+        };
         let e = match (&o.kind, &f.kind) {
-            (ForceKind::Muscle(a), ForceKind::Muscle(b)) => (a.optimal_fiber_length - b.optimal_fiber_length)
+            (ForceKind::Muscle(a), ForceKind::Muscle(b)) => (a.optimal_fiber_length
+                - b.optimal_fiber_length)
                 .abs()
                 .max((a.tendon_slack_length - b.tendon_slack_length).abs()),
-            (ForceKind::Ligament { resting_length: a, .. }, ForceKind::Ligament { resting_length: b, .. }) => (a - b).abs(),
+            (
+                ForceKind::Ligament {
+                    resting_length: a, ..
+                },
+                ForceKind::Ligament {
+                    resting_length: b, ..
+                },
+            ) => (a - b).abs(),
             _ => continue,
         };
         worst(&mut d.lengths, e, || f.name.clone());
