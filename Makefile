@@ -26,8 +26,7 @@ test:
 	@mkdir -p target && rm -f $(SKIPLOG)
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
-	$(CARGO) test --workspace --all-targets
-	$(CARGO) test --workspace --doc
+	$(CARGO) test --workspace
 	@if [ -s $(SKIPLOG) ]; then \
 	  echo "SKIPPED reference tests (../shared/reference not found):"; sort -u $(SKIPLOG) | sed 's/^/  /'; \
 	  if [ -n "$$MSK_REQUIRE_REFERENCE" ]; then exit 1; fi; \
