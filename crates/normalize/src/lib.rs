@@ -20,7 +20,7 @@
 //! - [`dtw`]: dynamic time warping and DTW averaging of curves (6.3.4.2).
 //! - [`io`]: tables from CSV and (via [`storage`], the model crate's reader)
 //!   `.sto`/`.mot`; atomic writes.
-//! - [`special`]: incomplete beta, t and F distributions.
+//! - [`special`]: t and F p-values and the F quantile (thin `statrs` wrappers).
 //!
 //! What it writes: CSV or `.sto` tables, a short Markdown report and SVG
 //! plots (via the binary `msk-normalize`).
