@@ -115,7 +115,7 @@ pub enum MovingAxis {
 
 impl MovingAxis {
     /// Value and derivative at the current coordinates.
-    pub(crate) fn eval(&self, q: &[f64]) -> (f64, f64) {
+    pub fn eval(&self, q: &[f64]) -> (f64, f64) {
         match self {
             Self::Driven(c, f) => {
                 let [v, d, _] = f.eval(q[*c]);
@@ -126,7 +126,7 @@ impl MovingAxis {
     }
 
     /// The driving coordinate.
-    pub(crate) fn coordinate(&self) -> Option<CoordIndex> {
+    pub fn coordinate(&self) -> Option<CoordIndex> {
         match self {
             Self::Driven(c, _) => Some(*c),
             Self::Constant(_) => None,

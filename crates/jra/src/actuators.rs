@@ -1,0 +1,311 @@
+//! The model's actuators (OpenSim's `Model::getActuators()`: every
+//! actuator of the ForceSet, muscles included, in ForceSet order), a force
+//! file mapped onto them (`JointReaction::loadForcesFromFile`,
+//! `Storage::getDataAtTime`: linear interpolation in time), and the forces
+//! each actuator applies for a given actuation (`overrideActuation`):
+//!
+//! - a muscle: its tension along the current path, at both ends of every
+//!   segment that joins two bodies (`GeometryPath::produceForces`), and
+//!   `(R dp/dq) . F` on a MovingPathPoint's coordinate;
+//! - `CoordinateActuator`: a generalized force on its coordinate;
+//! - `PointActuator`: `F * unit(direction)` at its point;
+//! - `TorqueActuator`: `F * unit(axis)` on body A and the opposite on B;
+//! - `PointToPointActuator`: `F * unit(pA - pB)` on A at pA, the opposite
+//!   on B at pB.
+
+use std::path::{Path, PathBuf};
+
+use msk_model::dynamics::AppliedForces;
+use msk_model::formats::Table;
+use msk_model::kinematics::Data;
+use msk_model::model::ForceKind;
+use msk_model::path::{evaluate_path, PathSet, PathWorkspace, PreparedKind};
+use msk_model::wrap::PathElement;
+use msk_model::Model;
+use nalgebra::{Point3, Vector3};
+
+use crate::JraError;
+
+/// The model's actuators and the prepared paths of its muscles.
+#[derive(Debug, Clone)]
+pub struct ActuatorSet {
+    /// Index in [`Model::forces`] of each actuator, ForceSet order.
+    pub forces: Vec<usize>,
+    /// Each actuator's index in [`ActuatorSet::paths`] (muscles only).
+    path_of: Vec<Option<usize>>,
+    /// The muscles' paths.
+    pub paths: PathSet,
+}
+
+/// Whether a force element is an OpenSim actuator.
+pub fn is_actuator(kind: &ForceKind) -> bool {
+    matches!(
+        kind,
+        ForceKind::Muscle(_)
+            | ForceKind::CoordinateActuator { .. }
+            | ForceKind::PointActuator { .. }
+            | ForceKind::TorqueActuator { .. }
+            | ForceKind::PointToPointActuator { .. }
+    )
+}
+
+impl ActuatorSet {
+    /// The actuators of `model` (disabled ones included, as OpenSim lists them).
+    pub fn new(model: &Model) -> Result<Self, JraError> {
+        let paths = PathSet::new(model)?;
+        let forces: Vec<usize> = model
+            .forces
+            .iter()
+            .enumerate()
+            .filter(|(_, f)| is_actuator(&f.kind))
+            .map(|(i, _)| i)
+            .collect();
+        let path_of = forces
+            .iter()
+            .map(|&i| paths.forces.iter().position(|&p| p == i))
+            .collect();
+        Ok(Self {
+            forces,
+            path_of,
+            paths,
+        })
+    }
+
+    /// Number of actuators.
+    pub fn len(&self) -> usize {
+        self.forces.len()
+    }
+
+    /// Whether the model has no actuator.
+    pub fn is_empty(&self) -> bool {
+        self.forces.is_empty()
+    }
+
+    /// Actuator names, ForceSet order.
+    pub fn names<'a>(&'a self, model: &'a Model) -> impl Iterator<Item = &'a str> + 'a {
+        self.forces.iter().map(move |&i| model.forces[i].name.as_str())
+    }
+
+    /// Add the forces of actuator `a` producing actuation `value` to `out`.
+    /// `kin` must be at positions; `ws` is the path workspace.
+    pub fn apply(
+        &self,
+        model: &Model,
+        kin: &Data,
+        a: usize,
+        value: f64,
+        ws: &mut PathWorkspace,
+        out: &mut AppliedForces,
+    ) {
+        let force = &model.forces[self.forces[a]];
+        if !force.applies_force || value == 0.0 {
+            return;
+        }
+        let at = |b: usize, p: &Vector3<f64>| (kin.body_pose[b] * Point3::from(*p)).coords;
+        match &force.kind {
+            ForceKind::Muscle(_) => {
+                if let Some(p) = self.path_of[a] {
+                    apply_tension(model, kin, &self.paths.paths[p], value, ws, out);
+                }
+            }
+            ForceKind::CoordinateActuator { coordinate, .. } => out.add_mobility(*coordinate, value),
+            ForceKind::PointActuator {
+                body,
+                point,
+                point_is_global,
+                direction,
+                force_is_global,
+                ..
+            } => {
+                let mut f = direction.normalize() * value;
+                if !force_is_global {
+                    f = kin.body_pose[*body].rotation * f;
+                }
+                let p = if *point_is_global { *point } else { at(*body, point) };
+                out.add_force_at(*body, &p, &f);
+            }
+            ForceKind::TorqueActuator {
+                body_a,
+                body_b,
+                axis,
+                torque_is_global,
+                ..
+            } => {
+                let mut t = axis.normalize() * value;
+                if !torque_is_global {
+                    t = kin.body_pose[*body_a].rotation * t;
+                }
+                out.add_torque(*body_a, &t);
+                out.add_torque(*body_b, &(-t));
+            }
+            ForceKind::PointToPointActuator {
+                body_a,
+                point_a,
+                body_b,
+                point_b,
+                points_are_global,
+                ..
+            } => {
+                let (pa, pb) = if *points_are_global {
+                    (*point_a, *point_b)
+                } else {
+                    (at(*body_a, point_a), at(*body_b, point_b))
+                };
+                let f = (pa - pb).normalize() * value;
+                out.add_force_at(*body_a, &pa, &f);
+                out.add_force_at(*body_b, &pb, &(-f));
+            }
+            _ => {}
+        }
+    }
+}
+
+/// A muscle tension along its current path (`GeometryPath::produceForces`).
+fn apply_tension(
+    model: &Model,
+    kin: &Data,
+    path: &msk_model::path::MusclePath,
+    tension: f64,
+    ws: &mut PathWorkspace,
+    out: &mut AppliedForces,
+) {
+    evaluate_path(model, kin, path, ws);
+    let wrap = ws.wrap_workspace();
+    let body = |e: PathElement| match e {
+        PathElement::Point(k) => path.points[k].body,
+        PathElement::WrapStart(w) | PathElement::WrapEnd(w) => path.wraps[w].body,
+    };
+    for i in 1..wrap.positions.len() {
+        let (e0, e1) = (wrap.elements[i - 1], wrap.elements[i]);
+        let (b0, b1) = (body(e0), body(e1));
+        if b0 == b1 {
+            continue;
+        }
+        let (p0, p1) = (wrap.positions[i - 1], wrap.positions[i]);
+        let r = p1 - p0;
+        let f = r * (tension / r.norm());
+        out.add_force_at(b0, &p0, &f);
+        out.add_force_at(b1, &p1, &(-f));
+        moving_term(kin, path, e0, b0, &f, out);
+        moving_term(kin, path, e1, b1, &(-f), out);
+    }
+}
+
+/// The generalized force `(R dp/dq) . F` of a MovingPathPoint.
+fn moving_term(
+    kin: &Data,
+    path: &msk_model::path::MusclePath,
+    element: PathElement,
+    body: usize,
+    force: &Vector3<f64>,
+    out: &mut AppliedForces,
+) {
+    let PathElement::Point(k) = element else {
+        return;
+    };
+    let PreparedKind::Moving(axes) = &path.points[k].kind else {
+        return;
+    };
+    let rotation = kin.body_pose[body].rotation;
+    for (a, axis) in axes.iter().enumerate() {
+        if let Some(c) = axis.coordinate() {
+            let (_, d) = axis.eval(&kin.q);
+            out.add_mobility(c, d * rotation.matrix().column(a).dot(force));
+        }
+    }
+}
+
+/// A force file mapped onto the model's actuators.
+#[derive(Debug, Clone)]
+pub struct ActuatorForces {
+    table: Table,
+    /// For each actuator, its column in the table.
+    columns: Vec<usize>,
+    /// Interpolated row (workspace).
+    row: Vec<f64>,
+    /// Notes (extra columns ignored).
+    pub warnings: Vec<String>,
+}
+
+impl ActuatorForces {
+    /// Map `table` (read from `path`) onto `set`: every actuator must have
+    /// a column of its name; extra columns are ignored with a warning
+    /// (OpenSim does the same). Values must be finite.
+    pub fn new(
+        model: &Model,
+        set: &ActuatorSet,
+        table: Table,
+        path: &Path,
+    ) -> Result<Self, JraError> {
+        let input = |message: String| JraError::Input {
+            path: PathBuf::from(path),
+            message,
+        };
+        if table.nrows() == 0 {
+            return Err(input("no rows; expected actuator forces".into()));
+        }
+        let mut columns = Vec::with_capacity(set.len());
+        let mut missing = Vec::new();
+        for name in set.names(model) {
+            match table.column_index(name) {
+                Some(c) => columns.push(c),
+                None => missing.push(name.to_string()),
+            }
+        }
+        if !missing.is_empty() {
+            return Err(input(format!(
+                "the force file's columns do not match the model's actuators: {} of {} actuators \
+                 have no column ({:?}{}); expected one column per actuator, named after it",
+                missing.len(),
+                set.len(),
+                &missing[..missing.len().min(8)],
+                if missing.len() > 8 { ", ..." } else { "" }
+            )));
+        }
+        for &c in &columns {
+            if let Some((i, v)) = table.column(c).enumerate().find(|(_, v)| !v.is_finite()) {
+                return Err(input(format!(
+                    "column {:?} at time {} is {v}; expected a finite force",
+                    table.labels[c], table.time[i]
+                )));
+            }
+        }
+        let mut warnings = Vec::new();
+        let extra: Vec<&str> = table
+            .labels
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| !columns.contains(j))
+            .map(|(_, l)| l.as_str())
+            .collect();
+        if !extra.is_empty() {
+            warnings.push(format!(
+                "{}: {} columns are not actuators of the model and are ignored: {:?}",
+                path.display(),
+                extra.len(),
+                &extra[..extra.len().min(8)]
+            ));
+        }
+        let row = vec![0.0; table.ncols()];
+        Ok(Self {
+            table,
+            columns,
+            row,
+            warnings,
+        })
+    }
+
+    /// Time span of the file.
+    pub fn span(&self) -> [f64; 2] {
+        [self.table.time[0], self.table.time[self.table.nrows() - 1]]
+    }
+
+    /// The actuator forces at `t` (linear interpolation, clamped), one per
+    /// actuator, into `out`. Does not allocate.
+    pub fn at(&mut self, t: f64, out: &mut [f64]) {
+        self.table.interpolate_row(t, &mut self.row);
+        for (o, &c) in out.iter_mut().zip(&self.columns) {
+            *o = self.row[c];
+        }
+    }
+}

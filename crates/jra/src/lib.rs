@@ -1,0 +1,127 @@
+//! # msk-jra: joint reaction analysis
+//!
+//! The force and moment each selected joint transmits, as OpenSim's
+//! `JointReaction` analysis reports it (`OpenSim/Analyses/JointReaction.cpp`,
+//! Simbody's `findMobilizerReactionOnBodyAtMInGround` /
+//! `findMobilizerReactionOnParentAtFInGround`):
+//!
+//! - on the child body at the joint's child-frame origin M, or on the
+//!   parent body at the parent-frame origin F (the opposite force, its
+//!   moment shifted from M to F);
+//! - including the generalized (mobility) forces that act on the joint
+//!   (coordinate actuators, coordinate limit forces, MovingPathPoint
+//!   terms), as Simbody's mobilizer reaction does;
+//! - re-expressed (not shifted) in ground, a body, a joint offset frame, or
+//!   the keyword `child`/`parent`, which mean the joint frame's **base
+//!   body** (opensim-core#3426); the point of application is the frame
+//!   origin as a station of the expressed-in frame.
+//!
+//! The reactions are the per-joint spatial forces of the recursive
+//! Newton-Euler pass of [`msk_model::dynamics::inverse_dynamics`], under
+//! gravity, the model's passive forces, external loads and the actuator
+//! forces of a force file (muscle tensions along their paths). The
+//! accelerations are the coordinates' spline derivatives
+//! ([`Accelerations::Kinematics`]) or, as OpenSim does, the forward
+//! dynamics of the applied forces, `M qddot = tau_applied - bias`
+//! ([`Accelerations::ForwardDynamics`]).
+//!
+//! - [`selection`]: joints, bodies and frames resolved from names.
+//! - [`actuators`]: the model's actuators, the force file, and the body
+//!   and generalized forces each actuator applies.
+//! - [`solver::JointReaction`]: the per-frame solver (allocation-free).
+//! - [`output`]: OpenSim's column labels and the spine helpers
+//!   (resultant, compression and shear).
+//! - [`tool`]: a whole trial from files (`msk-jra`), and the AnalyzeTool
+//!   setup.
+
+pub mod actuators;
+pub mod output;
+pub mod selection;
+pub mod solver;
+pub mod tool;
+
+pub use actuators::{ActuatorForces, ActuatorSet};
+pub use output::{Decompose, OutputOptions};
+pub use selection::{ExpressFrame, ReactionKey};
+pub use solver::{Accelerations, JointReaction, Reaction};
+
+use std::path::PathBuf;
+
+/// Why a joint reaction analysis could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum JraError {
+    /// A data or setup file could not be read or is malformed.
+    #[error(transparent)]
+    Format(Box<msk_model::formats::FormatError>),
+    /// The model file could not be read.
+    #[error(transparent)]
+    Model(Box<msk_model::osim::OsimError>),
+    /// The coordinates could not be turned into a motion.
+    #[error(transparent)]
+    Motion(Box<msk_model::motion::MotionError>),
+    /// The external loads could not be resolved.
+    #[error(transparent)]
+    Loads(Box<msk_id::IdError>),
+    /// A muscle path of the model is invalid.
+    #[error(transparent)]
+    Path(Box<msk_model::path::PathError>),
+    /// An input file does not hold what the analysis needs.
+    #[error("{}: {message}", path.display())]
+    Input {
+        /// The file at fault.
+        path: PathBuf,
+        /// What was found and what was expected.
+        message: String,
+    },
+    /// A joint, body or frame name does not exist in the model.
+    #[error("{0}")]
+    Selection(String),
+    /// The command line or settings are inconsistent.
+    #[error("{0}")]
+    Usage(String),
+    /// The computation failed (singular mass matrix, non-finite results).
+    #[error("{0}")]
+    Computation(String),
+}
+
+impl JraError {
+    /// Process exit code: 2 for bad input or usage, 1 for a failed
+    /// computation or an output that could not be written.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Self::Format(e) if matches!(**e, msk_model::formats::FormatError::Write { .. }) => 1,
+            Self::Computation(_) => 1,
+            _ => 2,
+        }
+    }
+}
+
+impl From<msk_model::formats::FormatError> for JraError {
+    fn from(e: msk_model::formats::FormatError) -> Self {
+        Self::Format(Box::new(e))
+    }
+}
+
+impl From<msk_model::osim::OsimError> for JraError {
+    fn from(e: msk_model::osim::OsimError) -> Self {
+        Self::Model(Box::new(e))
+    }
+}
+
+impl From<msk_model::motion::MotionError> for JraError {
+    fn from(e: msk_model::motion::MotionError) -> Self {
+        Self::Motion(Box::new(e))
+    }
+}
+
+impl From<msk_id::IdError> for JraError {
+    fn from(e: msk_id::IdError) -> Self {
+        Self::Loads(Box::new(e))
+    }
+}
+
+impl From<msk_model::path::PathError> for JraError {
+    fn from(e: msk_model::path::PathError) -> Self {
+        Self::Path(Box::new(e))
+    }
+}

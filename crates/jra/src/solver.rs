@@ -1,0 +1,254 @@
+//! The per-frame joint reaction solver.
+
+use msk_id::loads::LoadSet;
+use msk_model::dynamics::{
+    add_passive_forces, inverse_dynamics, mass_matrix, treatment, AppliedForces, DynamicsData,
+    PassiveForceSupport,
+};
+use msk_model::kinematics::{self, Data};
+use msk_model::model::JointIndex;
+use msk_model::path::PathWorkspace;
+use msk_model::Model;
+use nalgebra::Vector3;
+
+use crate::actuators::ActuatorSet;
+use crate::selection::{ExpressFrame, ReactionKey};
+use crate::JraError;
+
+/// Where the accelerations come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Accelerations {
+    /// The coordinates' spline second derivatives (inverse dynamics): the
+    /// reactions then carry whatever the applied forces do not explain.
+    #[default]
+    Kinematics,
+    /// OpenSim's choice: the accelerations the applied forces produce,
+    /// `M(q) qddot = tau_applied - C(q, qdot) + G(q)`. Constraints are
+    /// ignored and locked coordinates are not held.
+    ForwardDynamics,
+}
+
+/// A reaction as reported: force, moment about the point, and the point of
+/// application, all expressed in the key's frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reaction {
+    /// Force (N).
+    pub force: Vector3<f64>,
+    /// Moment about the point (N m).
+    pub moment: Vector3<f64>,
+    /// The joint frame origin on the body, as a station of the frame (m).
+    pub point: Vector3<f64>,
+}
+
+/// The per-frame solver of one model: workspaces sized once, nothing
+/// allocated per frame (beyond the first evaluation of the longest path).
+#[derive(Debug, Clone)]
+pub struct JointReaction<'m> {
+    model: &'m Model,
+    /// Kinematics (at accelerations after [`JointReaction::solve`]).
+    pub kin: Data,
+    /// Dynamics; `joint_force` holds the reactions on the children.
+    pub dynamics: DynamicsData,
+    /// Forces applied in the last solve (actuators, loads, passive
+    /// elements), gravity excluded.
+    pub applied: AppliedForces,
+    actuators: ActuatorSet,
+    path_ws: PathWorkspace,
+    passive: Vec<bool>,
+    loads: LoadSet,
+    mode: Accelerations,
+    tau: Vec<f64>,
+    mass: Vec<f64>,
+    qddot: Vec<f64>,
+}
+
+impl<'m> JointReaction<'m> {
+    /// A solver for `model` with its `actuators` and external `loads`;
+    /// notes about forces that are not computed go to `warnings`.
+    pub fn new(
+        model: &'m Model,
+        actuators: ActuatorSet,
+        loads: LoadSet,
+        mode: Accelerations,
+        warnings: &mut Vec<String>,
+    ) -> Self {
+        let passive: Vec<bool> = model.forces.iter().map(|f| f.applies_force).collect();
+        for f in model.forces.iter().filter(|f| f.applies_force) {
+            if let PassiveForceSupport::Unsupported(why) = treatment(f) {
+                if !crate::actuators::is_actuator(&f.kind) {
+                    warnings.push(format!(
+                        "force {:?} ({}): {why}; it is taken as zero",
+                        f.name, f.class
+                    ));
+                }
+            }
+        }
+        let kin = Data::new(model);
+        let n = model.coordinates.len();
+        Self {
+            model,
+            dynamics: DynamicsData::new(model, &kin),
+            applied: AppliedForces::new(model),
+            path_ws: PathWorkspace::new(model),
+            kin,
+            actuators,
+            passive,
+            loads,
+            mode,
+            tau: vec![0.0; n],
+            mass: vec![0.0; n * n],
+            qddot: vec![0.0; n],
+        }
+    }
+
+    /// The model.
+    pub fn model(&self) -> &'m Model {
+        self.model
+    }
+
+    /// The actuators.
+    pub fn actuators(&self) -> &ActuatorSet {
+        &self.actuators
+    }
+
+    /// The accelerations used by the last solve.
+    pub fn accelerations(&self) -> &[f64] {
+        &self.qddot
+    }
+
+    /// Solve one frame at time `t`: `q`, `qdot`, the kinematic `qddot`
+    /// (ignored under forward dynamics) and one actuation per actuator
+    /// (`None`: actuators apply nothing).
+    pub fn solve(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        qdot: &[f64],
+        qddot: &[f64],
+        actuation: Option<&[f64]>,
+    ) -> Result<(), JraError> {
+        let model = self.model;
+        kinematics::update_positions(model, &mut self.kin, q);
+        kinematics::update_velocities(model, &mut self.kin, qdot);
+        self.applied.clear();
+        add_passive_forces(model, &self.kin, &self.passive, &mut self.applied);
+        self.loads.apply(t, &self.kin, &mut self.applied);
+        if let Some(values) = actuation {
+            for (a, &v) in values.iter().enumerate() {
+                self.actuators.apply(
+                    model,
+                    &self.kin,
+                    a,
+                    v,
+                    &mut self.path_ws,
+                    &mut self.applied,
+                );
+            }
+        }
+        match self.mode {
+            Accelerations::Kinematics => self.qddot.copy_from_slice(qddot),
+            Accelerations::ForwardDynamics => self.forward_dynamics(t)?,
+        }
+        kinematics::update_accelerations(model, &mut self.kin, &self.qddot);
+        inverse_dynamics(
+            model,
+            &self.kin,
+            &mut self.dynamics,
+            &self.applied,
+            &mut self.tau,
+        );
+        Ok(())
+    }
+
+    /// `qddot = M^-1 (-tau(qddot = 0))`, by an in-place Cholesky factor.
+    fn forward_dynamics(&mut self, t: f64) -> Result<(), JraError> {
+        let model = self.model;
+        let n = model.coordinates.len();
+        self.qddot.fill(0.0);
+        kinematics::update_accelerations(model, &mut self.kin, &self.qddot);
+        inverse_dynamics(
+            model,
+            &self.kin,
+            &mut self.dynamics,
+            &self.applied,
+            &mut self.tau,
+        );
+        mass_matrix(model, &self.kin, &mut self.dynamics, &mut self.mass);
+        let m = &mut self.mass;
+        // Lower factor L (M = L L^T) in place, column-major `m[c * n + r]`.
+        for j in 0..n {
+            let mut d = m[j * n + j];
+            for k in 0..j {
+                d -= m[k * n + j] * m[k * n + j];
+            }
+            if d <= 0.0 || !d.is_finite() {
+                return Err(JraError::Computation(format!(
+                    "forward dynamics at t = {t}: the mass matrix is not positive definite \
+                     at coordinate {:?}",
+                    model.coordinates[j].name
+                )));
+            }
+            let d = d.sqrt();
+            m[j * n + j] = d;
+            for i in j + 1..n {
+                let mut s = m[j * n + i];
+                for k in 0..j {
+                    s -= m[k * n + i] * m[k * n + j];
+                }
+                m[j * n + i] = s / d;
+            }
+        }
+        let x = &mut self.qddot;
+        for (xi, ti) in x.iter_mut().zip(&self.tau) {
+            *xi = -ti;
+        }
+        for i in 0..n {
+            let mut s = x[i];
+            for k in 0..i {
+                s -= m[k * n + i] * x[k];
+            }
+            x[i] = s / m[i * n + i];
+        }
+        for i in (0..n).rev() {
+            let mut s = x[i];
+            for k in i + 1..n {
+                s -= m[i * n + k] * x[k];
+            }
+            x[i] = s / m[i * n + i];
+        }
+        Ok(())
+    }
+
+    /// The reaction on the child of joint `j`: `(moment about M, force)`
+    /// in ground, M = the child frame origin.
+    pub fn on_child(&self, j: JointIndex) -> (Vector3<f64>, Vector3<f64>) {
+        let w = &self.dynamics.joint_force[j];
+        (Vector3::new(w[0], w[1], w[2]), Vector3::new(w[3], w[4], w[5]))
+    }
+
+    /// The reaction on the parent of joint `j`: `(moment about F, force)`
+    /// in ground, F = the parent frame origin.
+    pub fn on_parent(&self, j: JointIndex) -> (Vector3<f64>, Vector3<f64>) {
+        let (m, f) = self.on_child(j);
+        let shift = self.kin.joint_origin[j] - self.kin.x_gf[j].translation.vector;
+        (-m - shift.cross(&f), -f)
+    }
+
+    /// The reaction `key` asks for, after [`JointReaction::solve`].
+    pub fn reaction(&self, key: &ReactionKey) -> Reaction {
+        let j = key.joint;
+        let (moment, force, point) = if key.on_child {
+            let (m, f) = self.on_child(j);
+            (m, f, self.kin.joint_origin[j])
+        } else {
+            let (m, f) = self.on_parent(j);
+            (m, f, self.kin.x_gf[j].translation.vector)
+        };
+        let frame: &ExpressFrame = &key.frame;
+        Reaction {
+            force: frame.express(&self.kin, &force),
+            moment: frame.express(&self.kin, &moment),
+            point: frame.station(&self.kin, &point),
+        }
+    }
+}

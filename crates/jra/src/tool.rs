@@ -1,0 +1,300 @@
+//! A whole trial from files, as AnalyzeTool runs the JointReaction
+//! analysis, and the setup file that describes it.
+//!
+//! Frames: every row of the coordinates (or states) file in the time range;
+//! with `step_interval` n, the first and last rows and every row whose
+//! absolute index in the file is a multiple of n (`Analysis::proceed`).
+//! Speeds: the coordinate splines' derivatives ([`msk_model::motion`]) or,
+//! from a states file, its `<coordinate>_u` (or `.../speed`) columns.
+
+use std::path::{Path, PathBuf};
+
+use msk_id::loads::LoadSet;
+use msk_model::formats::setup::{AnalysisKind, SetupFile};
+use msk_model::formats::{read_storage, Precision, Table};
+use msk_model::model::MotionType;
+use msk_model::motion::{Motion, MotionOptions};
+use msk_model::Model;
+
+use crate::actuators::{ActuatorForces, ActuatorSet};
+use crate::output::{self, OutputOptions};
+use crate::selection::{self, ReactionKey};
+use crate::solver::{Accelerations, JointReaction};
+use crate::JraError;
+
+/// The kinematic input.
+#[derive(Debug, Clone)]
+pub enum KinematicInput {
+    /// Coordinates only; speeds and accelerations from splines.
+    Coordinates(PathBuf),
+    /// A states file: coordinates and speeds; accelerations from splines
+    /// of the coordinates.
+    States(PathBuf),
+}
+
+/// Everything a run needs.
+#[derive(Debug, Clone)]
+pub struct JraInputs {
+    /// Coordinates or states.
+    pub kinematics: KinematicInput,
+    /// Actuator forces (static optimization's `_force.sto`).
+    pub forces: Option<PathBuf>,
+    /// ExternalLoads XML.
+    pub external_loads: Option<PathBuf>,
+    /// `joint_names` (`ALL` or names).
+    pub joints: Vec<String>,
+    /// `apply_on_bodies`.
+    pub on: Vec<String>,
+    /// `express_in_frame`.
+    pub frames: Vec<String>,
+    /// Where accelerations come from.
+    pub accelerations: Accelerations,
+    /// Frames analysed: `[start, end]`.
+    pub time_range: Option<[f64; 2]>,
+    /// Record every n-th row (absolute index), plus the first and last.
+    pub step_interval: usize,
+    /// Extra columns.
+    pub output: OutputOptions,
+}
+
+/// What a run produced.
+#[derive(Debug, Clone)]
+pub struct JraRun {
+    /// The reaction table.
+    pub table: Table,
+    /// Notes for the user.
+    pub warnings: Vec<String>,
+}
+
+/// Speeds of a states file into `motion` (rotational ones in radians).
+fn speeds_from_states(
+    model: &Model,
+    table: &Table,
+    path: &Path,
+    motion: &mut Motion,
+) -> Result<(), JraError> {
+    for (k, c) in model.coordinates.iter().enumerate() {
+        let j = model.joints[c.joint].name.as_str();
+        let candidates = [
+            format!("{}_u", c.name),
+            format!("/jointset/{j}/{}/speed", c.name),
+            format!("{}/speed", c.name),
+        ];
+        let Some(col) = candidates.iter().find_map(|l| table.column_index(l)) else {
+            if motion.columns[k].is_some() {
+                return Err(JraError::Input {
+                    path: path.to_path_buf(),
+                    message: format!(
+                        "states file: coordinate {:?} has a value column but no speed column \
+                         (expected {:?})",
+                        c.name, candidates[0]
+                    ),
+                });
+            }
+            continue;
+        };
+        let scale = if table.in_degrees && c.motion_type == MotionType::Rotational {
+            1f64.to_radians()
+        } else {
+            1.0
+        };
+        for (f, &t) in motion.time.iter().enumerate() {
+            let i = table.time.iter().position(|&x| x == t).unwrap_or(0);
+            motion.qdot[f * motion.n + k] = table.row(i)[col] * scale;
+        }
+    }
+    Ok(())
+}
+
+/// Run the analysis on `model`.
+pub fn run(model: &Model, inputs: &JraInputs) -> Result<JraRun, JraError> {
+    let mut warnings = Vec::new();
+    let keys: Vec<ReactionKey> =
+        selection::resolve(model, &inputs.joints, &inputs.on, &inputs.frames)?;
+    let path = match &inputs.kinematics {
+        KinematicInput::Coordinates(p) | KinematicInput::States(p) => p.clone(),
+    };
+    let table = read_storage(&path)?;
+    let options = MotionOptions {
+        file: Some(path.clone()),
+        require_all_coordinates: false,
+        time_range: inputs.time_range,
+    };
+    let mut motion = Motion::from_table(model, &table, &options)?;
+    if let KinematicInput::States(p) = &inputs.kinematics {
+        speeds_from_states(model, &table, p, &mut motion)?;
+    }
+    let missing: Vec<&str> = motion
+        .columns
+        .iter()
+        .zip(&model.coordinates)
+        .filter(|(c, _)| c.is_none())
+        .map(|(_, c)| c.name.as_str())
+        .collect();
+    if !missing.is_empty() {
+        warnings.push(format!(
+            "{}: no column for {} coordinates; their default values are used: {:?}",
+            path.display(),
+            missing.len(),
+            &missing[..missing.len().min(8)]
+        ));
+    }
+    let actuators = ActuatorSet::new(model)?;
+    let mut forces = match &inputs.forces {
+        Some(p) => {
+            let t = read_storage(p)?;
+            let f = ActuatorForces::new(model, &actuators, t, p)?;
+            warnings.extend(f.warnings.iter().cloned());
+            Some(f)
+        }
+        None => {
+            if !actuators.is_empty() {
+                warnings.push(format!(
+                    "no forces file: the model's {} actuators apply no force",
+                    actuators.len()
+                ));
+            }
+            None
+        }
+    };
+    let loads = match &inputs.external_loads {
+        Some(p) => {
+            let l = LoadSet::read(model, p)?;
+            warnings.extend(l.warnings.iter().cloned());
+            l
+        }
+        None => LoadSet::default(),
+    };
+    let n_act = actuators.len();
+    let mut solver = JointReaction::new(model, actuators, loads, inputs.accelerations, &mut warnings);
+    let mut out = output::table(model, &keys, &inputs.output);
+    let mut row = vec![0.0; out.ncols()];
+    let mut actuation = vec![0.0; n_act];
+    let step = inputs.step_interval.max(1);
+    let first_abs = table
+        .time
+        .iter()
+        .position(|&t| t >= motion.time[0])
+        .unwrap_or(0);
+    let last = motion.len() - 1;
+    for f in 0..motion.len() {
+        if !(f == 0 || f == last || (first_abs + f) % step == 0) {
+            continue;
+        }
+        let t = motion.time[f];
+        let act = match forces.as_mut() {
+            Some(fs) => {
+                fs.at(t, &mut actuation);
+                Some(actuation.as_slice())
+            }
+            None => None,
+        };
+        solver.solve(t, motion.q(f), motion.qdot(f), motion.qddot(f), act)?;
+        output::fill_row(&solver, &keys, &inputs.output, &mut row);
+        if let Some(j) = row.iter().position(|v| !v.is_finite()) {
+            return Err(JraError::Computation(format!(
+                "column {:?} is not finite at time {t}",
+                out.labels[j]
+            )));
+        }
+        out.push_row(t, &row)?;
+    }
+    Ok(JraRun {
+        table: out,
+        warnings,
+    })
+}
+
+/// A JointReaction run described by an AnalyzeTool setup.
+#[derive(Debug, Clone)]
+pub struct SetupRun {
+    /// The model file.
+    pub model_file: PathBuf,
+    /// The inputs (accelerations: kinematics; callers may change it).
+    pub inputs: JraInputs,
+    /// `<results_directory>/<tool>_<analysis>_ReactionLoads.sto`.
+    pub output_file: PathBuf,
+    /// `output_precision`.
+    pub precision: Precision,
+    /// Notes.
+    pub warnings: Vec<String>,
+}
+
+/// Read an AnalyzeTool setup and its (first, enabled) JointReaction
+/// analysis; every path is resolved against the setup's folder.
+pub fn read_setup(path: &Path) -> Result<SetupRun, JraError> {
+    let file = SetupFile::read(path)?;
+    let a = file.analyze()?;
+    let usage = |m: String| JraError::Usage(format!("{}: {m}", path.display()));
+    let analysis = a
+        .analyses
+        .iter()
+        .find(|x| x.on && matches!(x.kind, AnalysisKind::JointReaction { .. }))
+        .ok_or_else(|| usage("no enabled <JointReaction> analysis in the AnalysisSet".into()))?;
+    let AnalysisKind::JointReaction {
+        forces_file,
+        joint_names,
+        apply_on_bodies,
+        express_in_frame,
+    } = &analysis.kind
+    else {
+        return Err(usage("not a JointReaction analysis".into()));
+    };
+    if !a.force_set_files.is_empty() {
+        return Err(usage(format!(
+            "force_set_files ({:?}) are not supported yet: merge those actuators into the model",
+            a.force_set_files
+        )));
+    }
+    let model_file = a
+        .model_file
+        .clone()
+        .ok_or_else(|| usage("no <model_file>".into()))?;
+    let kinematics = match (&a.states_file, &a.coordinates_file) {
+        (Some(s), _) => KinematicInput::States(s.clone()),
+        (None, Some(c)) => KinematicInput::Coordinates(c.clone()),
+        (None, None) => return Err(usage("neither <states_file> nor <coordinates_file>".into())),
+    };
+    let mut warnings = Vec::new();
+    if a.lowpass_cutoff_frequency_for_coordinates > 0.0 {
+        warnings.push(format!(
+            "lowpass_cutoff_frequency_for_coordinates {} Hz is not applied (not implemented)",
+            a.lowpass_cutoff_frequency_for_coordinates
+        ));
+    }
+    let start = analysis.start_time.or(a.initial_time);
+    let end = analysis.end_time.or(a.final_time);
+    let lo = match (a.initial_time, analysis.start_time) {
+        (Some(x), Some(y)) => Some(x.max(y)),
+        _ => start,
+    };
+    let hi = match (a.final_time, analysis.end_time) {
+        (Some(x), Some(y)) => Some(x.min(y)),
+        _ => end,
+    };
+    let time_range = match (lo, hi) {
+        (None, None) => None,
+        (l, h) => Some([l.unwrap_or(f64::NEG_INFINITY), h.unwrap_or(f64::INFINITY)]),
+    };
+    let output_file = a
+        .results_directory
+        .join(format!("{}_{}_ReactionLoads.sto", a.name, analysis.name));
+    Ok(SetupRun {
+        model_file,
+        inputs: JraInputs {
+            kinematics,
+            forces: forces_file.clone(),
+            external_loads: a.external_loads_file.clone(),
+            joints: joint_names.clone(),
+            on: apply_on_bodies.clone(),
+            frames: express_in_frame.clone(),
+            accelerations: Accelerations::Kinematics,
+            time_range,
+            step_interval: analysis.step_interval,
+            output: OutputOptions::default(),
+        },
+        output_file,
+        precision: Precision::Fixed(a.output_precision),
+        warnings,
+    })
+}
