@@ -83,7 +83,9 @@ impl ActuatorSet {
 
     /// Actuator names, ForceSet order.
     pub fn names<'a>(&'a self, model: &'a Model) -> impl Iterator<Item = &'a str> + 'a {
-        self.forces.iter().map(move |&i| model.forces[i].name.as_str())
+        self.forces
+            .iter()
+            .map(move |&i| model.forces[i].name.as_str())
     }
 
     /// Add the forces of actuator `a` producing actuation `value` to `out`.
@@ -108,7 +110,9 @@ impl ActuatorSet {
                     apply_tension(model, kin, &self.paths.paths[p], value, ws, out);
                 }
             }
-            ForceKind::CoordinateActuator { coordinate, .. } => out.add_mobility(*coordinate, value),
+            ForceKind::CoordinateActuator { coordinate, .. } => {
+                out.add_mobility(*coordinate, value)
+            }
             ForceKind::PointActuator {
                 body,
                 point,
@@ -121,7 +125,11 @@ impl ActuatorSet {
                 if !force_is_global {
                     f = kin.body_pose[*body].rotation * f;
                 }
-                let p = if *point_is_global { *point } else { at(*body, point) };
+                let p = if *point_is_global {
+                    *point
+                } else {
+                    at(*body, point)
+                };
                 out.add_force_at(*body, &p, &f);
             }
             ForceKind::TorqueActuator {

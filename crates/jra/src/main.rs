@@ -88,7 +88,10 @@ fn usage(message: &str) -> JraError {
 
 fn main_inner(args: Args) -> Result<(), JraError> {
     let setup = args.setup.as_deref().map(read_setup).transpose()?;
-    let mut warnings = setup.as_ref().map(|s| s.warnings.clone()).unwrap_or_default();
+    let mut warnings = setup
+        .as_ref()
+        .map(|s| s.warnings.clone())
+        .unwrap_or_default();
     let model_path = args
         .model
         .clone()

@@ -84,7 +84,10 @@ pub fn labels(model: &Model, keys: &[ReactionKey], options: &OutputOptions) -> V
         labels.extend(SUFFIXES.iter().map(|s| format!("{root}_{s}")));
     }
     if options.resultant {
-        labels.extend(keys.iter().map(|k| format!("{}_resultant", k.label_root(model))));
+        labels.extend(
+            keys.iter()
+                .map(|k| format!("{}_resultant", k.label_root(model))),
+        );
     }
     for d in &options.decompose {
         let name = &model.joints[d.joint].name;

@@ -80,7 +80,11 @@ impl ReactionKey {
 /// (`ground`, `/bodyset/rod1`, `/jointset/pin1/rod1_offset`), a body, a
 /// joint's offset frame (`pin1/rod1_offset`), then the keywords `child` /
 /// `parent` (any case), which mean the base body of that joint frame.
-pub fn resolve_frame(model: &Model, joint: JointIndex, name: &str) -> Result<ExpressFrame, JraError> {
+pub fn resolve_frame(
+    model: &Model,
+    joint: JointIndex,
+    name: &str,
+) -> Result<ExpressFrame, JraError> {
     let path = name.trim_start_matches('/');
     let path = path.strip_prefix("bodyset/").unwrap_or(path);
     if let Some(b) = model.body_index(path) {
@@ -105,7 +109,11 @@ pub fn resolve_frame(model: &Model, joint: JointIndex, name: &str) -> Result<Exp
             "express_in_frame {name:?} is not a frame of model {:?} (expected ground, a body \
              name, <joint>/<offset frame>, or the keyword child or parent); bodies: {:?}",
             model.name,
-            model.bodies.iter().map(|b| b.name.as_str()).collect::<Vec<_>>()
+            model
+                .bodies
+                .iter()
+                .map(|b| b.name.as_str())
+                .collect::<Vec<_>>()
         ))),
     }
 }
@@ -132,7 +140,11 @@ pub fn resolve(
                     JraError::Selection(format!(
                         "joint {n:?} is not a joint of model {:?}; expected one of {:?}",
                         model.name,
-                        model.joints.iter().map(|j| j.name.as_str()).collect::<Vec<_>>()
+                        model
+                            .joints
+                            .iter()
+                            .map(|j| j.name.as_str())
+                            .collect::<Vec<_>>()
                     ))
                 })
             })

@@ -135,14 +135,8 @@ impl<'m> JointReaction<'m> {
         self.loads.apply(t, &self.kin, &mut self.applied);
         if let Some(values) = actuation {
             for (a, &v) in values.iter().enumerate() {
-                self.actuators.apply(
-                    model,
-                    &self.kin,
-                    a,
-                    v,
-                    &mut self.path_ws,
-                    &mut self.applied,
-                );
+                self.actuators
+                    .apply(model, &self.kin, a, v, &mut self.path_ws, &mut self.applied);
             }
         }
         match self.mode {
@@ -223,7 +217,10 @@ impl<'m> JointReaction<'m> {
     /// in ground, M = the child frame origin.
     pub fn on_child(&self, j: JointIndex) -> (Vector3<f64>, Vector3<f64>) {
         let w = &self.dynamics.joint_force[j];
-        (Vector3::new(w[0], w[1], w[2]), Vector3::new(w[3], w[4], w[5]))
+        (
+            Vector3::new(w[0], w[1], w[2]),
+            Vector3::new(w[3], w[4], w[5]),
+        )
     }
 
     /// The reaction on the parent of joint `j`: `(moment about F, force)`

@@ -166,7 +166,8 @@ pub fn run(model: &Model, inputs: &JraInputs) -> Result<JraRun, JraError> {
         None => LoadSet::default(),
     };
     let n_act = actuators.len();
-    let mut solver = JointReaction::new(model, actuators, loads, inputs.accelerations, &mut warnings);
+    let mut solver =
+        JointReaction::new(model, actuators, loads, inputs.accelerations, &mut warnings);
     let mut out = output::table(model, &keys, &inputs.output);
     let mut row = vec![0.0; out.ncols()];
     let mut actuation = vec![0.0; n_act];

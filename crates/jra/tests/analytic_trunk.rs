@@ -32,12 +32,39 @@ fn v(x: f64, y: f64) -> Vector3<f64> {
 fn write_inputs(dir: &Path) {
     let mut b = ModelBuilder::new("trunk2");
     b.set_gravity(Vector3::new(0.0, -G, 0.0));
-    b.add_body("lower", M1, v(0.0, L1 / 2.0), [0.3, 0.1, 0.3, 0.0, 0.0, 0.0]);
-    b.add_body("upper", M2, v(0.0, L2 / 2.0), [0.4, 0.1, 0.4, 0.0, 0.0, 0.0]);
-    b.add_pin_joint("l5s1", "ground", Offset::identity(), "lower", Offset::identity(), "flex1");
-    b.add_pin_joint("l1l2", "lower", Offset::at(v(0.0, L1)), "upper", Offset::identity(), "flex2");
+    b.add_body(
+        "lower",
+        M1,
+        v(0.0, L1 / 2.0),
+        [0.3, 0.1, 0.3, 0.0, 0.0, 0.0],
+    );
+    b.add_body(
+        "upper",
+        M2,
+        v(0.0, L2 / 2.0),
+        [0.4, 0.1, 0.4, 0.0, 0.0, 0.0],
+    );
+    b.add_pin_joint(
+        "l5s1",
+        "ground",
+        Offset::identity(),
+        "lower",
+        Offset::identity(),
+        "flex1",
+    );
+    b.add_pin_joint(
+        "l1l2",
+        "lower",
+        Offset::at(v(0.0, L1)),
+        "upper",
+        Offset::identity(),
+        "flex2",
+    );
     let mut model = b.build().expect("model");
-    let (lower, upper) = (model.body_index("lower").unwrap(), model.body_index("upper").unwrap());
+    let (lower, upper) = (
+        model.body_index("lower").unwrap(),
+        model.body_index("upper").unwrap(),
+    );
     model.forces.push(Force {
         name: "erector".into(),
         class: "PointToPointActuator".into(),
@@ -60,9 +87,11 @@ fn write_inputs(dir: &Path) {
     let mut forces = Table::new("forces", vec!["erector".into()]);
     let mut load = Table::new(
         "load",
-        ["hand_vx", "hand_vy", "hand_vz", "hand_px", "hand_py", "hand_pz"]
-            .map(String::from)
-            .to_vec(),
+        [
+            "hand_vx", "hand_vy", "hand_vz", "hand_px", "hand_py", "hand_pz",
+        ]
+        .map(String::from)
+        .to_vec(),
     );
     let hand = hand_point();
     for i in 0..11 {
@@ -70,14 +99,19 @@ fn write_inputs(dir: &Path) {
         q.push_row(t, &[Q1, Q2]).unwrap();
         // Negative: a PointToPointActuator pushes its points apart.
         forces.push_row(t, &[-T]).unwrap();
-        load.push_row(t, &[0.0, -W, 0.0, hand.x, hand.y, hand.z]).unwrap();
+        load.push_row(t, &[0.0, -W, 0.0, hand.x, hand.y, hand.z])
+            .unwrap();
     }
     let o = WriteOptions::default();
     write_storage(&dir.join("still.mot"), &q, &o).unwrap();
     write_storage(&dir.join("forces.sto"), &forces, &o).unwrap();
-    write_storage(&dir.join("load.mot"), &load, &WriteOptions {
-        precision: msk_model::formats::Precision::RoundTrip,
-    })
+    write_storage(
+        &dir.join("load.mot"),
+        &load,
+        &WriteOptions {
+            precision: msk_model::formats::Precision::RoundTrip,
+        },
+    )
     .unwrap();
     let mut f = ExternalForce::new("hand", "upper");
     f.force_identifier = "hand_v".into();
@@ -114,7 +148,14 @@ fn static_trunk_reactions_match_hand_statics() {
         .args(["--forces", "forces.sto", "--external-loads", "loads.xml"])
         .args(["--joints", "l5s1,l1l2,l1l2", "--on", "child,child,parent"])
         .args(["--in", "child,ground,ground", "--resultant"])
-        .args(["--decompose", "l1l2", "--decompose", "l5s1:y", "--precision", "12"])
+        .args([
+            "--decompose",
+            "l1l2",
+            "--decompose",
+            "l5s1:y",
+            "--precision",
+            "12",
+        ])
         .args(["--out", out.to_str().unwrap()])
         .current_dir(dir)
         .assert()
@@ -182,5 +223,9 @@ fn static_trunk_reactions_match_hand_statics() {
     );
     // The erector compresses L1/L2: without it the compression would be smaller.
     let without = (r12.inverse() * -(M2 * g + load)).y;
-    assert!(f2_local.y > without + 0.5 * T, "{} vs {without}", f2_local.y);
+    assert!(
+        f2_local.y > without + 0.5 * T,
+        "{} vs {without}",
+        f2_local.y
+    );
 }

@@ -49,7 +49,13 @@ fn every_body_balances() {
         for f in (0..motion.len()).step_by(25) {
             let t = motion.time[f];
             solver
-                .solve(t, motion.q(f), motion.qdot(f), motion.qddot(f), Some(&forces))
+                .solve(
+                    t,
+                    motion.q(f),
+                    motion.qdot(f),
+                    motion.qddot(f),
+                    Some(&forces),
+                )
                 .expect("solve");
             let kin = &solver.kin;
             for (b, body) in model.bodies.iter().enumerate().skip(1) {
@@ -64,7 +70,10 @@ fn every_body_balances() {
                     scale += f.norm() + m_about_c.norm();
                 };
                 let a = solver.applied.body[b];
-                let (m_o, f_a) = (Vector3::new(a[0], a[1], a[2]), Vector3::new(a[3], a[4], a[5]));
+                let (m_o, f_a) = (
+                    Vector3::new(a[0], a[1], a[2]),
+                    Vector3::new(a[3], a[4], a[5]),
+                );
                 add(f_a, m_o - c.cross(&f_a));
                 for (keys, is_child) in [(&child, true), (&parent, false)] {
                     for key in keys.iter() {
@@ -83,7 +92,10 @@ fn every_body_balances() {
                 }
                 let rot = kin.body_pose[b].rotation;
                 let inertia = rot * body.inertia_matrix() * rot.transpose();
-                let (w, alpha) = (kin.body_angular_velocity[b], kin.body_angular_acceleration[b]);
+                let (w, alpha) = (
+                    kin.body_angular_velocity[b],
+                    kin.body_angular_acceleration[b],
+                );
                 let m_a = body.mass * mc.acceleration;
                 let h_dot = inertia * alpha + w.cross(&(inertia * w));
                 let scale = scale + m_a.norm() + h_dot.norm();
@@ -95,6 +107,9 @@ fn every_body_balances() {
         }
     }
     println!("{} s", started.elapsed().as_secs_f64());
-    println!("worst relative Newton-Euler residual {:.3e} ({})", worst.0, worst.1);
+    println!(
+        "worst relative Newton-Euler residual {:.3e} ({})",
+        worst.0, worst.1
+    );
     assert!(worst.0 < 1e-8, "{worst:?}");
 }
