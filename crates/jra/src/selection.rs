@@ -189,3 +189,55 @@ pub fn resolve(
     }
     Ok(keys)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use msk_model::builder::{ModelBuilder, Offset};
+
+    fn model() -> Model {
+        let mut b = ModelBuilder::new("m");
+        b.add_body("a", 1.0, Vector3::zeros(), [0.1, 0.1, 0.1, 0.0, 0.0, 0.0]);
+        b.add_pin_joint(
+            "pin",
+            "ground",
+            Offset::at(Vector3::new(0.0, 1.0, 0.0)),
+            "a",
+            Offset::at(Vector3::new(0.0, 0.5, 0.0)),
+            "q",
+        );
+        b.build().unwrap()
+    }
+
+    #[test]
+    fn keywords_mean_the_base_body() {
+        let m = model();
+        let child = resolve_frame(&m, 0, "Child").unwrap();
+        assert_eq!((child.name.as_str(), child.body), ("a", 1));
+        assert_eq!(child.in_body, IsometryMatrix3::identity());
+        let parent = resolve_frame(&m, 0, "parent").unwrap();
+        assert_eq!((parent.name.as_str(), parent.body), ("ground", 0));
+    }
+
+    #[test]
+    fn offset_frames_by_joint_path() {
+        let m = model();
+        let name = m.joints[0].child_frame.name.clone();
+        for text in [format!("pin/{name}"), format!("/jointset/pin/{name}")] {
+            let f = resolve_frame(&m, 0, &text).unwrap();
+            assert_eq!(f.name, name);
+            assert_eq!(f.in_body.translation.vector, Vector3::new(0.0, 0.5, 0.0));
+        }
+        assert_eq!(resolve_frame(&m, 0, "/bodyset/a").unwrap().body, 1);
+        assert!(resolve_frame(&m, 0, "pin/nothing").is_err());
+    }
+
+    #[test]
+    fn all_and_broadcast() {
+        let m = model();
+        let k = resolve(&m, &["ALL".into()], &["parent".into()], &[]).unwrap();
+        assert_eq!(k.len(), 1);
+        assert!(!k[0].on_child);
+        assert_eq!(k[0].label_root(&m), "pin_on_ground_in_ground");
+    }
+}
