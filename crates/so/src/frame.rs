@@ -1,0 +1,191 @@
+//! One frame end to end: solve, and when the actuators cannot balance the
+//! equations of motion, solve the least-violating problem instead and say
+//! which rows are violated and by how much.
+
+use crate::clarabel_qp::ClarabelSolver;
+use crate::error::SoError;
+use crate::ipm::{IpmSettings, StructuredIpm};
+use crate::problem::{FrameData, Problem, Solution, Solver, SolverStatus};
+
+/// Which solver handles the frames.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SolverChoice {
+    /// The structured interior point for p = 2, clarabel otherwise.
+    #[default]
+    Auto,
+    /// Always clarabel.
+    Clarabel,
+    /// Always the structured interior point (p = 2 only).
+    Structured,
+}
+
+impl SolverChoice {
+    fn make(self, problem: &Problem) -> Result<Box<dyn Solver>, SoError> {
+        let structured = match self {
+            Self::Auto => problem.exponent == 2.0,
+            Self::Clarabel => false,
+            Self::Structured => true,
+        };
+        Ok(if structured {
+            Box::new(StructuredIpm::new(problem, IpmSettings::default())?)
+        } else {
+            Box::new(ClarabelSolver::new(problem)?)
+        })
+    }
+}
+
+/// The status column of the diagnostics file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FrameStatus {
+    /// Optimal and feasible.
+    Solved,
+    /// No activations within bounds balance the equations of motion; the
+    /// least-violating solution is reported.
+    Infeasible,
+    /// The solver failed even on the relaxed problem.
+    Failed,
+}
+
+impl FrameStatus {
+    /// Numeric code written to the diagnostics file (0 solved, 1
+    /// infeasible, 2 failed).
+    pub fn code(self) -> f64 {
+        match self {
+            Self::Solved => 0.0,
+            Self::Infeasible => 1.0,
+            Self::Failed => 2.0,
+        }
+    }
+}
+
+/// The result of one frame.
+#[derive(Debug, Clone)]
+pub struct FrameOutcome {
+    /// Status.
+    pub status: FrameStatus,
+    /// Variables of the original problem and, for solved frames, their
+    /// multipliers.
+    pub solution: Solution,
+    /// `b - A x` per equality row (the generalized force the actuators
+    /// fail to supply).
+    pub violation: Vec<f64>,
+    /// `max |A x - b| / max(1, max |b|)`.
+    pub residual: f64,
+    /// Iterations, main and relaxed solves together.
+    pub iterations: u32,
+}
+
+impl FrameOutcome {
+    /// A zeroed outcome for `problem`.
+    pub fn new(problem: &Problem) -> Self {
+        Self {
+            status: FrameStatus::Failed,
+            solution: Solution::new(problem),
+            violation: vec![0.0; problem.eq_rows.len()],
+            residual: 0.0,
+            iterations: 0,
+        }
+    }
+}
+
+/// Relative violation above which a relaxed solution counts as infeasible.
+const FEASIBILITY_TOLERANCE: f64 = 1e-7;
+
+/// Solves frames of one problem, with per-thread workspaces.
+pub struct FrameSolver {
+    problem: Problem,
+    relaxed: Problem,
+    choice: SolverChoice,
+    main: Box<dyn Solver>,
+    fallback: Option<Box<dyn Solver>>,
+    relaxed_frame: FrameData,
+    relaxed_solution: Solution,
+    n_eq_entries: usize,
+}
+
+impl FrameSolver {
+    /// Prepare for `problem`; `penalty` is the cost per unit of violation
+    /// in the least-violating problem (1e6 is far above any activation
+    /// multiplier of a musculoskeletal model).
+    pub fn new(problem: &Problem, choice: SolverChoice, penalty: f64) -> Result<Self, SoError> {
+        let (relaxed, first) = problem.relaxed(penalty)?;
+        let mut relaxed_frame = relaxed.frame();
+        let n_eq_entries = problem.eq.rowval.len();
+        for k in 0..problem.eq_rows.len() {
+            // Slack entries were declared after the original ones, in pairs.
+            relaxed_frame.eq[n_eq_entries + 2 * k] = 1.0;
+            relaxed_frame.eq[n_eq_entries + 2 * k + 1] = -1.0;
+        }
+        debug_assert_eq!(first, problem.n());
+        Ok(Self {
+            main: choice.make(problem)?,
+            relaxed_solution: Solution::new(&relaxed),
+            problem: problem.clone(),
+            relaxed,
+            choice,
+            fallback: None,
+            relaxed_frame,
+            n_eq_entries,
+        })
+    }
+
+    /// The problem solved.
+    pub fn problem(&self) -> &Problem {
+        &self.problem
+    }
+
+    /// Solve one frame into `out`.
+    pub fn solve(&mut self, frame: &FrameData, out: &mut FrameOutcome) -> Result<(), SoError> {
+        self.main.solve(frame, &mut out.solution)?;
+        out.iterations = out.solution.iterations;
+        let b_scale = frame.b.iter().fold(1.0f64, |a, b| a.max(b.abs()));
+        if out.solution.status == SolverStatus::Solved {
+            out.residual = self.violation(frame, &out.solution.x[..], &mut out.violation) / b_scale;
+            out.status = FrameStatus::Solved;
+            return Ok(());
+        }
+        if self.fallback.is_none() {
+            self.fallback = Some(self.choice.make(&self.relaxed)?);
+        }
+        let rf = &mut self.relaxed_frame;
+        rf.eq[..self.n_eq_entries].copy_from_slice(&frame.eq);
+        rf.b.copy_from_slice(&frame.b);
+        rf.ineq.copy_from_slice(&frame.ineq);
+        rf.h.copy_from_slice(&frame.h);
+        if let Some(f) = self.fallback.as_mut() {
+            f.solve(&self.relaxed_frame, &mut self.relaxed_solution)?;
+        }
+        let rs = &self.relaxed_solution;
+        out.iterations += rs.iterations;
+        let n = self.problem.n();
+        out.solution.x.copy_from_slice(&rs.x[..n]);
+        out.solution.y.copy_from_slice(&rs.y);
+        out.solution.v.copy_from_slice(&rs.v);
+        out.solution.z_lower.copy_from_slice(&rs.z_lower[..n]);
+        out.solution.z_upper.copy_from_slice(&rs.z_upper[..n]);
+        out.solution.status = rs.status;
+        let x = std::mem::take(&mut out.solution.x);
+        let worst = self.violation(frame, &x, &mut out.violation);
+        out.solution.x = x;
+        out.residual = worst / b_scale;
+        out.status = if rs.status != SolverStatus::Solved {
+            FrameStatus::Failed
+        } else if out.residual > FEASIBILITY_TOLERANCE {
+            FrameStatus::Infeasible
+        } else {
+            FrameStatus::Solved
+        };
+        Ok(())
+    }
+
+    /// `b - A x` into `out`; returns its largest magnitude.
+    fn violation(&self, frame: &FrameData, x: &[f64], out: &mut [f64]) -> f64 {
+        self.problem.eq_product(frame, x, out);
+        let mut worst: f64 = 0.0;
+        for (v, b) in out.iter_mut().zip(&frame.b) {
+            *v = b - *v;
+            worst = worst.max(v.abs());
+        }
+        worst
+    }
+}

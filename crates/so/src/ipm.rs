@@ -1,0 +1,578 @@
+//! A primal-dual interior-point solver for static optimization's shape:
+//! diagonal Hessian, box bounds, few general rows (Mehrotra
+//! predictor-corrector).
+//!
+//! The diagonal Hessian and the bound multipliers are eliminated
+//! analytically, so each iteration factors one dense SPD matrix of size
+//! `m = m_eq + m_ineq` (the normal matrix `C H^-1 C' + diag(0, W/V)`,
+//! `C = [A; G]`), accumulated from the sparse columns in
+//! `O(sum nnz_col^2)`. Free variables (zero cost, no bounds: constraint
+//! forces) have `H = 0` and cannot be eliminated; they are kept as a small
+//! saddle-point block and solved by a Schur complement after augmenting
+//! the normal matrix with `gamma C_f C_f'` (exact: it adds `gamma C_f` times
+//! the free variables' own equation). Bounds stay strictly satisfied from
+//! the start; equality and inequality rows are reached by Newton (their
+//! residuals shrink by `1 - alpha` each step).
+//!
+//! Only p = 2 (and any problem without activations) is a QP; other
+//! exponents need clarabel's power cones.
+
+use crate::dense::{cholesky_in_place, cholesky_solve, dot};
+use crate::error::SoError;
+use crate::problem::{FrameData, Problem, Solution, Solver, SolverStatus, VarKind};
+
+/// Source of a stored value of `C`.
+#[derive(Debug, Clone, Copy)]
+enum Src {
+    Eq(usize),
+    Ineq(usize),
+}
+
+/// Settings of the structured solver.
+#[derive(Debug, Clone, Copy)]
+pub struct IpmSettings {
+    /// Relative tolerance on residuals and complementarity.
+    pub tolerance: f64,
+    /// Iteration limit.
+    pub max_iterations: u32,
+}
+
+impl Default for IpmSettings {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-10,
+            max_iterations: 80,
+        }
+    }
+}
+
+/// The structured interior-point solver for one problem pattern.
+pub struct StructuredIpm {
+    n: usize,
+    me: usize,
+    m: usize,
+    settings: IpmSettings,
+    d: Vec<f64>,
+    q: Vec<f64>,
+    lb: Vec<f64>,
+    ub: Vec<f64>,
+    has_l: Vec<bool>,
+    has_u: Vec<bool>,
+    free: Vec<usize>,
+    colptr: Vec<usize>,
+    crow: Vec<usize>,
+    csrc: Vec<Src>,
+    cval: Vec<f64>,
+    rhs_b: Vec<f64>,
+    gamma: f64,
+    ws: Work,
+}
+
+/// Iterates and scratch, sized once.
+#[derive(Default)]
+struct Work {
+    x: Vec<f64>,
+    yh: Vec<f64>,
+    w: Vec<f64>,
+    v: Vec<f64>,
+    zl: Vec<f64>,
+    zu: Vec<f64>,
+    rd: Vec<f64>,
+    rp: Vec<f64>,
+    hinv: Vec<f64>,
+    rho_x: Vec<f64>,
+    rcl: Vec<f64>,
+    rcu: Vec<f64>,
+    rcw: Vec<f64>,
+    dx: Vec<f64>,
+    dyh: Vec<f64>,
+    dw: Vec<f64>,
+    dv: Vec<f64>,
+    dzl: Vec<f64>,
+    dzu: Vec<f64>,
+    dx_a: Vec<f64>,
+    dw_a: Vec<f64>,
+    dv_a: Vec<f64>,
+    dzl_a: Vec<f64>,
+    dzu_a: Vec<f64>,
+    nmat: Vec<f64>,
+    u: Vec<f64>,
+    s: Vec<f64>,
+    r: Vec<f64>,
+    t: Vec<f64>,
+    tf: Vec<f64>,
+}
+
+impl StructuredIpm {
+    /// Prepare the solver for `problem` (p must be 2).
+    pub fn new(problem: &Problem, settings: IpmSettings) -> Result<Self, SoError> {
+        let has_act = problem.vars.iter().any(|v| v.kind == VarKind::Activation);
+        if has_act && problem.exponent != 2.0 {
+            return Err(SoError::Solver(format!(
+                "the structured solver handles p = 2 only (got p = {}); use clarabel",
+                problem.exponent
+            )));
+        }
+        let n = problem.n();
+        let me = problem.eq_rows.len();
+        let m = me + problem.ineq_rows.len();
+        let mut d = vec![0.0; n];
+        let mut q = vec![0.0; n];
+        for (j, v) in problem.vars.iter().enumerate() {
+            match v.kind {
+                VarKind::Activation => d[j] = 2.0 * v.cost,
+                VarKind::Slack => q[j] = v.cost,
+                VarKind::Free => {}
+            }
+        }
+        let lb: Vec<f64> = problem.vars.iter().map(|v| v.lower).collect();
+        let ub: Vec<f64> = problem.vars.iter().map(|v| v.upper).collect();
+        let has_l: Vec<bool> = lb.iter().map(|l| l.is_finite()).collect();
+        let has_u: Vec<bool> = ub.iter().map(|u| u.is_finite()).collect();
+        let free: Vec<usize> = (0..n)
+            .filter(|&j| d[j] == 0.0 && !has_l[j] && !has_u[j])
+            .collect();
+        let mut colptr = vec![0];
+        let mut crow = Vec::new();
+        let mut csrc = Vec::new();
+        for j in 0..n {
+            for (r, e) in problem.eq.column(j) {
+                crow.push(r);
+                csrc.push(Src::Eq(e));
+            }
+            for (r, e) in problem.ineq.column(j) {
+                crow.push(me + r);
+                csrc.push(Src::Ineq(e));
+            }
+            colptr.push(crow.len());
+        }
+        let nf = free.len();
+        let mi = m - me;
+        let z = |k: usize| vec![0.0; k];
+        let ws = Work {
+            x: z(n),
+            yh: z(m),
+            w: z(mi),
+            v: z(mi),
+            zl: z(n),
+            zu: z(n),
+            rd: z(n),
+            rp: z(m),
+            hinv: z(n),
+            rho_x: z(n),
+            rcl: z(n),
+            rcu: z(n),
+            rcw: z(mi),
+            dx: z(n),
+            dyh: z(m),
+            dw: z(mi),
+            dv: z(mi),
+            dzl: z(n),
+            dzu: z(n),
+            dx_a: z(n),
+            dw_a: z(mi),
+            dv_a: z(mi),
+            dzl_a: z(n),
+            dzu_a: z(n),
+            nmat: z(m * m),
+            u: z(m * nf),
+            s: z(nf * nf),
+            r: z(m),
+            t: z(m),
+            tf: z(nf),
+        };
+        Ok(Self {
+            n,
+            me,
+            m,
+            settings,
+            d,
+            q,
+            lb,
+            ub,
+            has_l,
+            has_u,
+            free,
+            cval: vec![0.0; crow.len()],
+            colptr,
+            crow,
+            csrc,
+            rhs_b: vec![0.0; m],
+            gamma: 0.0,
+            ws,
+        })
+    }
+
+    /// Starting point: strictly inside the bounds, unit multipliers.
+    fn start(&mut self) {
+        let ws = &mut self.ws;
+        for j in 0..self.n {
+            ws.x[j] = match (self.has_l[j], self.has_u[j]) {
+                (true, true) => {
+                    let (l, u) = (self.lb[j], self.ub[j]);
+                    l + 0.5 * (u - l)
+                }
+                (true, false) => self.lb[j] + 1.0,
+                (false, true) => self.ub[j] - 1.0,
+                (false, false) => 0.0,
+            };
+            ws.zl[j] = if self.has_l[j] { 1.0 } else { 0.0 };
+            ws.zu[j] = if self.has_u[j] { 1.0 } else { 0.0 };
+        }
+        ws.yh.fill(0.0);
+        ws.v.fill(1.0);
+        // w = h - G x, kept at least 1 so the start is interior.
+        let me = self.me;
+        let mut gx = std::mem::take(&mut ws.t);
+        gx.fill(0.0);
+        for j in 0..self.n {
+            for k in self.colptr[j]..self.colptr[j + 1] {
+                gx[self.crow[k]] += self.cval[k] * ws.x[j];
+            }
+        }
+        for i in 0..self.m - me {
+            ws.w[i] = (self.rhs_b[me + i] - gx[me + i]).max(1.0);
+        }
+        ws.t = gx;
+    }
+
+    /// Residuals r_d = D x + q - C' yh_e... and r_p = C x + [0; w] - [b; h].
+    /// Returns (max |r_p|, max |r_d|).
+    fn residuals(&mut self) -> (f64, f64) {
+        let me = self.me;
+        let ws = &mut self.ws;
+        ws.rp.iter_mut().zip(&self.rhs_b).for_each(|(r, b)| *r = -b);
+        for i in 0..self.m - me {
+            ws.rp[me + i] += ws.w[i];
+        }
+        let mut rd_max: f64 = 0.0;
+        for j in 0..self.n {
+            let mut cty = 0.0;
+            for k in self.colptr[j]..self.colptr[j + 1] {
+                let r = self.crow[k];
+                ws.rp[r] += self.cval[k] * ws.x[j];
+                // yh = [y; -v]: C' yh = A'y - G'v.
+                cty += self.cval[k] * if r < me { ws.yh[r] } else { -ws.v[r - me] };
+            }
+            ws.rd[j] = self.d[j] * ws.x[j] + self.q[j] - cty - ws.zl[j] + ws.zu[j];
+            rd_max = rd_max.max(ws.rd[j].abs());
+        }
+        let rp_max = ws.rp.iter().fold(0.0f64, |a, r| a.max(r.abs()));
+        (rp_max, rd_max)
+    }
+
+    /// Factor the normal matrix for the current iterate (H and W/V).
+    fn factor(&mut self) {
+        let (m, me) = (self.m, self.me);
+        let ws = &mut self.ws;
+        ws.nmat.fill(0.0);
+        for j in 0..self.n {
+            let mut h = self.d[j];
+            if self.has_l[j] {
+                h += ws.zl[j] / (ws.x[j] - self.lb[j]);
+            }
+            if self.has_u[j] {
+                h += ws.zu[j] / (self.ub[j] - ws.x[j]);
+            }
+            if h == 0.0 {
+                ws.hinv[j] = 0.0;
+                continue;
+            }
+            let hi = 1.0 / h;
+            ws.hinv[j] = hi;
+            let r = self.colptr[j]..self.colptr[j + 1];
+            let rows = &self.crow[r.clone()];
+            let vals = &self.cval[r];
+            for a in 0..rows.len() {
+                let base = rows[a] * m;
+                let ca = vals[a] * hi;
+                for b in 0..=a {
+                    ws.nmat[base + rows[b]] += ca * vals[b];
+                }
+            }
+        }
+        for i in 0..m - me {
+            ws.nmat[(me + i) * m + me + i] += ws.w[i] / ws.v[i];
+        }
+        let nf = self.free.len();
+        if nf > 0 {
+            let tr_n: f64 = (0..m).map(|i| ws.nmat[i * m + i]).sum();
+            let mut tr_f = 0.0;
+            for &j in &self.free {
+                tr_f += self.cval[self.colptr[j]..self.colptr[j + 1]]
+                    .iter()
+                    .map(|c| c * c)
+                    .sum::<f64>();
+            }
+            let gamma = if tr_f > 0.0 { (tr_n / tr_f).max(1e-8) } else { 1.0 };
+            self.gamma_apply(gamma);
+        }
+        cholesky_in_place(&mut self.ws.nmat, m);
+        if nf > 0 {
+            // U = M^-1 C_f and S = C_f' U.
+            let ws = &mut self.ws;
+            ws.u.fill(0.0);
+            for (f, &j) in self.free.iter().enumerate() {
+                let col = &mut ws.u[f * m..(f + 1) * m];
+                for k in self.colptr[j]..self.colptr[j + 1] {
+                    col[self.crow[k]] = self.cval[k];
+                }
+                cholesky_solve(&ws.nmat, m, col);
+            }
+            for (a, &ja) in self.free.iter().enumerate() {
+                for b in 0..=a {
+                    let col = &ws.u[b * m..(b + 1) * m];
+                    let mut s = 0.0;
+                    for k in self.colptr[ja]..self.colptr[ja + 1] {
+                        s += self.cval[k] * col[self.crow[k]];
+                    }
+                    ws.s[a * nf + b] = s;
+                }
+            }
+            cholesky_in_place(&mut ws.s, nf);
+        }
+    }
+
+    fn gamma_apply(&mut self, gamma: f64) {
+        let m = self.m;
+        for &j in &self.free {
+            let r = self.colptr[j]..self.colptr[j + 1];
+            let rows = &self.crow[r.clone()];
+            let vals = &self.cval[r];
+            for a in 0..rows.len() {
+                for b in 0..=a {
+                    self.ws.nmat[rows[a] * m + rows[b]] += gamma * vals[a] * vals[b];
+                }
+            }
+        }
+        self.gamma = gamma;
+    }
+}
+
+impl StructuredIpm {
+    /// Newton direction for the complementarity targets in `rcl`, `rcu`,
+    /// `rcw`, with the factorization of the current iterate.
+    fn direction(&mut self) {
+        let (m, me, n) = (self.m, self.me, self.n);
+        let ws = &mut self.ws;
+        for j in 0..n {
+            let mut r = -ws.rd[j];
+            if self.has_l[j] {
+                r += ws.rcl[j] / (ws.x[j] - self.lb[j]);
+            }
+            if self.has_u[j] {
+                r -= ws.rcu[j] / (self.ub[j] - ws.x[j]);
+            }
+            ws.rho_x[j] = r;
+        }
+        for i in 0..m {
+            ws.r[i] = -ws.rp[i];
+        }
+        for i in 0..m - me {
+            ws.r[me + i] -= ws.rcw[i] / ws.v[i];
+        }
+        for j in 0..n {
+            let c = if ws.hinv[j] != 0.0 {
+                ws.hinv[j] * ws.rho_x[j]
+            } else {
+                // Free variable: its own equation enters through gamma.
+                self.gamma * ws.rho_x[j]
+            };
+            if c != 0.0 {
+                for k in self.colptr[j]..self.colptr[j + 1] {
+                    ws.r[self.crow[k]] -= self.cval[k] * c;
+                }
+            }
+        }
+        ws.t.copy_from_slice(&ws.r);
+        cholesky_solve(&ws.nmat, m, &mut ws.t);
+        let nf = self.free.len();
+        if nf > 0 {
+            for (f, &j) in self.free.iter().enumerate() {
+                let mut s = ws.rho_x[j];
+                for k in self.colptr[j]..self.colptr[j + 1] {
+                    s += self.cval[k] * ws.t[self.crow[k]];
+                }
+                ws.tf[f] = s;
+            }
+            cholesky_solve(&ws.s, nf, &mut ws.tf);
+            for (f, &j) in self.free.iter().enumerate() {
+                ws.dx[j] = ws.tf[f];
+                let col = &ws.u[f * m..(f + 1) * m];
+                for (t, u) in ws.t.iter_mut().zip(col) {
+                    *t -= u * ws.tf[f];
+                }
+            }
+        }
+        ws.dyh.copy_from_slice(&ws.t);
+        for j in 0..n {
+            if ws.hinv[j] == 0.0 {
+                continue;
+            }
+            let mut cty = 0.0;
+            for k in self.colptr[j]..self.colptr[j + 1] {
+                cty += self.cval[k] * ws.dyh[self.crow[k]];
+            }
+            ws.dx[j] = ws.hinv[j] * (ws.rho_x[j] + cty);
+        }
+        for i in 0..m - me {
+            ws.dv[i] = -ws.dyh[me + i];
+            ws.dw[i] = (ws.rcw[i] - ws.w[i] * ws.dv[i]) / ws.v[i];
+        }
+        for j in 0..n {
+            ws.dzl[j] = if self.has_l[j] {
+                (ws.rcl[j] - ws.zl[j] * ws.dx[j]) / (ws.x[j] - self.lb[j])
+            } else {
+                0.0
+            };
+            ws.dzu[j] = if self.has_u[j] {
+                (ws.rcu[j] + ws.zu[j] * ws.dx[j]) / (self.ub[j] - ws.x[j])
+            } else {
+                0.0
+            };
+        }
+    }
+
+    /// Largest step in [0, 1] that keeps slacks and multipliers >= 0.
+    fn step_length(&self) -> f64 {
+        let ws = &self.ws;
+        let mut a: f64 = 1.0;
+        let mut limit = |val: f64, d: f64| {
+            if d < 0.0 {
+                a = a.min(-val / d);
+            }
+        };
+        for j in 0..self.n {
+            if self.has_l[j] {
+                limit(ws.x[j] - self.lb[j], ws.dx[j]);
+                limit(ws.zl[j], ws.dzl[j]);
+            }
+            if self.has_u[j] {
+                limit(self.ub[j] - ws.x[j], -ws.dx[j]);
+                limit(ws.zu[j], ws.dzu[j]);
+            }
+        }
+        for i in 0..ws.w.len() {
+            limit(ws.w[i], ws.dw[i]);
+            limit(ws.v[i], ws.dv[i]);
+        }
+        a
+    }
+
+    /// Complementarity sum at `iterate + alpha * direction`, and the count.
+    fn complementarity(&self, alpha: f64) -> (f64, usize) {
+        let ws = &self.ws;
+        let (mut s, mut k) = (0.0, 0);
+        for j in 0..self.n {
+            if self.has_l[j] {
+                s += (ws.x[j] - self.lb[j] + alpha * ws.dx[j]) * (ws.zl[j] + alpha * ws.dzl[j]);
+                k += 1;
+            }
+            if self.has_u[j] {
+                s += (self.ub[j] - ws.x[j] - alpha * ws.dx[j]) * (ws.zu[j] + alpha * ws.dzu[j]);
+                k += 1;
+            }
+        }
+        for i in 0..ws.w.len() {
+            s += (ws.w[i] + alpha * ws.dw[i]) * (ws.v[i] + alpha * ws.dv[i]);
+            k += 1;
+        }
+        (s, k)
+    }
+
+    fn set_targets(&mut self, sigma_mu: f64, corrector: bool) {
+        let ws = &mut self.ws;
+        for j in 0..self.n {
+            if self.has_l[j] {
+                let sl = ws.x[j] - self.lb[j];
+                let c = if corrector { ws.dx_a[j] * ws.dzl_a[j] } else { 0.0 };
+                ws.rcl[j] = sigma_mu - sl * ws.zl[j] - c;
+            }
+            if self.has_u[j] {
+                let su = self.ub[j] - ws.x[j];
+                let c = if corrector { -ws.dx_a[j] * ws.dzu_a[j] } else { 0.0 };
+                ws.rcu[j] = sigma_mu - su * ws.zu[j] - c;
+            }
+        }
+        for i in 0..ws.w.len() {
+            let c = if corrector { ws.dw_a[i] * ws.dv_a[i] } else { 0.0 };
+            ws.rcw[i] = sigma_mu - ws.w[i] * ws.v[i] - c;
+        }
+    }
+}
+
+impl Solver for StructuredIpm {
+    fn solve(&mut self, frame: &FrameData, out: &mut Solution) -> Result<(), SoError> {
+        for (dst, s) in self.cval.iter_mut().zip(&self.csrc) {
+            *dst = match *s {
+                Src::Eq(e) => frame.eq[e],
+                Src::Ineq(e) => frame.ineq[e],
+            };
+        }
+        self.rhs_b[..self.me].copy_from_slice(&frame.b);
+        self.rhs_b[self.me..].copy_from_slice(&frame.h);
+        let b_scale = 1.0 + self.rhs_b.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        let q_scale = 1.0 + self.q.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        let tol = self.settings.tolerance;
+        self.start();
+        out.status = SolverStatus::MaxIterations;
+        let mut it = 0;
+        while it <= self.settings.max_iterations {
+            let (rp, rd) = self.residuals();
+            let (gap, nc) = self.complementarity(0.0);
+            let mu = if nc > 0 { gap / nc as f64 } else { 0.0 };
+            let obj: f64 = (0..self.n)
+                .map(|j| 0.5 * self.d[j] * self.ws.x[j].powi(2) + self.q[j] * self.ws.x[j])
+                .sum();
+            if rp <= tol * b_scale && rd <= tol * q_scale && gap <= tol * (1.0 + obj.abs()) {
+                out.status = SolverStatus::Solved;
+                break;
+            }
+            if !(rp.is_finite() && rd.is_finite() && gap.is_finite()) {
+                out.status = SolverStatus::Failed;
+                break;
+            }
+            if it == self.settings.max_iterations {
+                break;
+            }
+            it += 1;
+            self.factor();
+            self.set_targets(0.0, false);
+            self.direction();
+            let ws = &mut self.ws;
+            ws.dx_a.copy_from_slice(&ws.dx);
+            ws.dw_a.copy_from_slice(&ws.dw);
+            ws.dv_a.copy_from_slice(&ws.dv);
+            ws.dzl_a.copy_from_slice(&ws.dzl);
+            ws.dzu_a.copy_from_slice(&ws.dzu);
+            let sigma = if nc > 0 {
+                let a_aff = self.step_length();
+                let (g_aff, _) = self.complementarity(a_aff);
+                (g_aff / gap).clamp(0.0, 1.0).powi(3)
+            } else {
+                0.0
+            };
+            self.set_targets(sigma * mu, true);
+            self.direction();
+            let alpha = (0.995 * self.step_length()).min(1.0);
+            let ws = &mut self.ws;
+            let axpy = |x: &mut [f64], d: &[f64]| {
+                x.iter_mut().zip(d).for_each(|(x, d)| *x += alpha * d);
+            };
+            axpy(&mut ws.x, &ws.dx);
+            axpy(&mut ws.yh, &ws.dyh);
+            axpy(&mut ws.w, &ws.dw);
+            axpy(&mut ws.v, &ws.dv);
+            axpy(&mut ws.zl, &ws.dzl);
+            axpy(&mut ws.zu, &ws.dzu);
+        }
+        out.iterations = it;
+        out.x.copy_from_slice(&self.ws.x);
+        out.y.copy_from_slice(&self.ws.yh[..self.me]);
+        out.v.copy_from_slice(&self.ws.v);
+        out.z_lower.copy_from_slice(&self.ws.zl);
+        out.z_upper.copy_from_slice(&self.ws.zu);
+        let _ = dot;
+        Ok(())
+    }
+}
