@@ -65,9 +65,9 @@ fn settings(tol: f64) -> Result<DefaultSettings<f64>, SoError> {
 }
 
 impl ClarabelSolver {
-    /// Stack `problem` for clarabel (tolerance 1e-9).
+    /// Stack `problem` for clarabel (tolerance 1e-12).
     pub fn new(problem: &Problem) -> Result<Self, SoError> {
-        Self::with_tolerance(problem, 1e-9)
+        Self::with_tolerance(problem, 1e-12)
     }
 
     /// Stack `problem` with a given feasibility and gap tolerance.

@@ -40,7 +40,7 @@ pub struct IpmSettings {
 impl Default for IpmSettings {
     fn default() -> Self {
         Self {
-            tolerance: 1e-10,
+            tolerance: 1e-12,
             max_iterations: 80,
         }
     }

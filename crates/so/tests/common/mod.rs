@@ -20,8 +20,8 @@ impl Rng {
 }
 
 /// Largest violation of the p = 2 KKT conditions, each relative to its
-/// scale: (stationarity, complementarity as max min(slack, multiplier),
-/// primal feasibility).
+/// scale: (stationarity, complementarity as max slack * multiplier over
+/// 1 + |objective|, primal feasibility).
 pub fn kkt_violation(problem: &Problem, frame: &FrameData, s: &Solution) -> (f64, f64, f64) {
     let n = problem.n();
     let mut grad = vec![0.0; n];
@@ -46,17 +46,29 @@ pub fn kkt_violation(problem: &Problem, frame: &FrameData, s: &Solution) -> (f64
         }
     }
     let stat = (0..n).map(|j| grad[j].abs() / scale[j]).fold(0.0, f64::max);
+    let obj = 1.0
+        + problem
+            .vars
+            .iter()
+            .zip(&s.x)
+            .map(|(v, x)| match v.kind {
+                VarKind::Activation => v.cost * x * x,
+                VarKind::Slack => v.cost * x,
+                VarKind::Free => 0.0,
+            })
+            .sum::<f64>()
+            .abs();
     let mut comp: f64 = 0.0;
     let mut feas: f64 = 0.0;
     for (j, v) in problem.vars.iter().enumerate() {
         let x = s.x[j];
         feas = feas.max(v.lower - x).max(x - v.upper);
         if v.lower.is_finite() {
-            comp = comp.max((x - v.lower).min(s.z_lower[j]));
+            comp = comp.max((x - v.lower) * s.z_lower[j] / obj);
             feas = feas.max(-s.z_lower[j]);
         }
         if v.upper.is_finite() {
-            comp = comp.max((v.upper - x).min(s.z_upper[j]));
+            comp = comp.max((v.upper - x) * s.z_upper[j] / obj);
             feas = feas.max(-s.z_upper[j]);
         }
     }
@@ -75,7 +87,7 @@ pub fn kkt_violation(problem: &Problem, frame: &FrameData, s: &Solution) -> (f64
     for (r, g) in gx.iter().enumerate() {
         let slack = frame.h[r] - g;
         feas = feas.max(-slack / (1.0 + frame.h[r].abs()));
-        comp = comp.max(slack.min(s.v[r]));
+        comp = comp.max(slack * s.v[r] / obj);
         feas = feas.max(-s.v[r]);
     }
     (stat, comp, feas)
