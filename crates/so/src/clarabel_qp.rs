@@ -8,6 +8,9 @@
 //! `(t, 1, a)` lies in clarabel's power cone with alpha = 1/p exactly when
 //! `t^(1/p) >= |a|`.
 
+// Index loops mirror the algebra (several arrays share an index).
+#![allow(clippy::needless_range_loop)]
+
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus as CS,
@@ -220,7 +223,8 @@ impl ClarabelSolver {
 impl Solver for ClarabelSolver {
     fn solve(&mut self, frame: &FrameData, out: &mut Solution) -> Result<(), SoError> {
         self.fill(frame);
-        let upd = |e: clarabel::solver::DataUpdateError| SoError::Solver(format!("clarabel update: {e}"));
+        let upd =
+            |e: clarabel::solver::DataUpdateError| SoError::Solver(format!("clarabel update: {e}"));
         match &mut self.solver {
             Some(s) => {
                 s.update_A(&self.a.nzval).map_err(upd)?;
@@ -256,8 +260,7 @@ impl Solver for ClarabelSolver {
         for (y, z) in out.y.iter_mut().zip(&sol.z[..l.m_eq]) {
             *y = -z;
         }
-        out.v
-            .copy_from_slice(&sol.z[l.m_eq..l.m_eq + l.m_ineq]);
+        out.v.copy_from_slice(&sol.z[l.m_eq..l.m_eq + l.m_ineq]);
         out.z_lower.fill(0.0);
         out.z_upper.fill(0.0);
         for &(j, r) in &l.lower_rows {

@@ -4,6 +4,9 @@
 //! row prefixes, which the compiler vectorises. At n ~ 120 that is about
 //! 0.3 Mflop per factorization, well under the cost of forming the matrix.
 
+// Index loops mirror the algebra (several arrays share an index).
+#![allow(clippy::needless_range_loop)]
+
 /// Factor the symmetric matrix whose lower triangle is in `a` (row-major,
 /// `n x n`) in place into `L` with `L L' = a`. A pivot that is not
 /// positive (a dependent or empty row) is replaced by a huge value, which
@@ -71,7 +74,9 @@ mod tests {
         let n = 13;
         let mut seed = 7u64;
         let mut rnd = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
         let b: Vec<f64> = (0..n * n).map(|_| rnd()).collect();

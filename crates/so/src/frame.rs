@@ -145,7 +145,14 @@ impl FrameSolver {
             return Ok(());
         }
         if self.fallback.is_none() {
-            self.fallback = Some(self.choice.make(&self.relaxed)?);
+            // The least-violating problem is an exact-penalty problem with
+            // costs of very different sizes and often degenerate; clarabel's
+            // homogeneous embedding is the robust choice for these rare frames.
+            let relaxed_choice = match self.choice {
+                SolverChoice::Structured | SolverChoice::Auto => SolverChoice::Clarabel,
+                c => c,
+            };
+            self.fallback = Some(relaxed_choice.make(&self.relaxed)?);
         }
         let rf = &mut self.relaxed_frame;
         rf.eq[..self.n_eq_entries].copy_from_slice(&frame.eq);

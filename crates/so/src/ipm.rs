@@ -17,6 +17,9 @@
 //! Only p = 2 (and any problem without activations) is a QP; other
 //! exponents need clarabel's power cones.
 
+// Index loops mirror the algebra (several arrays share an index).
+#![allow(clippy::needless_range_loop)]
+
 use crate::dense::{cholesky_in_place, cholesky_solve, dot};
 use crate::error::SoError;
 use crate::problem::{FrameData, Problem, Solution, Solver, SolverStatus, VarKind};
@@ -41,7 +44,7 @@ impl Default for IpmSettings {
     fn default() -> Self {
         Self {
             tolerance: 1e-12,
-            max_iterations: 80,
+            max_iterations: 60,
         }
     }
 }
@@ -304,7 +307,11 @@ impl StructuredIpm {
                     .map(|c| c * c)
                     .sum::<f64>();
             }
-            let gamma = if tr_f > 0.0 { (tr_n / tr_f).max(1e-8) } else { 1.0 };
+            let gamma = if tr_f > 0.0 {
+                (tr_n / tr_f).max(1e-8)
+            } else {
+                1.0
+            };
             self.gamma_apply(gamma);
         }
         cholesky_in_place(&mut self.ws.nmat, m);
@@ -485,17 +492,29 @@ impl StructuredIpm {
         for j in 0..self.n {
             if self.has_l[j] {
                 let sl = ws.x[j] - self.lb[j];
-                let c = if corrector { ws.dx_a[j] * ws.dzl_a[j] } else { 0.0 };
+                let c = if corrector {
+                    ws.dx_a[j] * ws.dzl_a[j]
+                } else {
+                    0.0
+                };
                 ws.rcl[j] = sigma_mu - sl * ws.zl[j] - c;
             }
             if self.has_u[j] {
                 let su = self.ub[j] - ws.x[j];
-                let c = if corrector { -ws.dx_a[j] * ws.dzu_a[j] } else { 0.0 };
+                let c = if corrector {
+                    -ws.dx_a[j] * ws.dzu_a[j]
+                } else {
+                    0.0
+                };
                 ws.rcu[j] = sigma_mu - su * ws.zu[j] - c;
             }
         }
         for i in 0..ws.w.len() {
-            let c = if corrector { ws.dw_a[i] * ws.dv_a[i] } else { 0.0 };
+            let c = if corrector {
+                ws.dw_a[i] * ws.dv_a[i]
+            } else {
+                0.0
+            };
             ws.rcw[i] = sigma_mu - ws.w[i] * ws.v[i] - c;
         }
     }

@@ -12,22 +12,35 @@
 //! - [`ipm`]: a structured interior-point solver for p = 2.
 //! - [`system`]: actuators, constraint forces and coordinates in
 //!   generalized-force terms, the layer a model fills per frame.
+//! - [`actuators`]: the model's actuators and their optimal forces, and
+//!   merging actuator-set files into a model.
+//! - [`structure`]: the free coordinates (rows) and each actuator's
+//!   structural moment-arm pattern.
+//! - [`cli`]: the `msk-so` command.
+//! - [`output`]: the activation, force and diagnostics files.
 //! - [`frame`]: one frame end to end, with the least-violating fallback for
 //!   infeasible frames.
 
+pub mod actuators;
 pub mod clarabel_qp;
+pub mod cli;
 pub mod dense;
 pub mod error;
 pub mod frame;
 pub mod ipm;
+pub mod output;
 pub mod problem;
+pub mod structure;
 pub mod system;
 
+pub use actuators::{actuators, load_model, Actuator, ActuatorKind};
 pub use clarabel_qp::ClarabelSolver;
 pub use error::SoError;
 pub use frame::{FrameOutcome, FrameSolver, FrameStatus, SolverChoice};
 pub use ipm::{IpmSettings, StructuredIpm};
+pub use output::SoTables;
 pub use problem::{
     Entry, FrameData, Problem, ProblemBuilder, Solution, Solver, SolverStatus, VarKind,
 };
+pub use structure::{structure, Structure};
 pub use system::{SoSystem, SoSystemBuilder};

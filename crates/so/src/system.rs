@@ -51,7 +51,10 @@ impl SoSystemBuilder {
                 self.n_rows
             )));
         }
-        let entries = rows.iter().map(|&r| self.builder.eq_entry(r, var)).collect();
+        let entries = rows
+            .iter()
+            .map(|&r| self.builder.eq_entry(r, var))
+            .collect();
         Ok(Column {
             var,
             rows: rows.to_vec(),
@@ -141,14 +144,26 @@ impl SoSystem {
 
     /// Actuator `i`'s column: `moment_arms[k] * optimal_force` on row
     /// `actuator_rows(i)[k]`.
-    pub fn set_actuator(&self, frame: &mut FrameData, i: usize, moment_arms: &[f64], optimal_force: f64) {
+    pub fn set_actuator(
+        &self,
+        frame: &mut FrameData,
+        i: usize,
+        moment_arms: &[f64],
+        optimal_force: f64,
+    ) {
         for (e, r) in self.actuators[i].entries.iter().zip(moment_arms) {
             frame.set_eq(*e, r * optimal_force);
         }
     }
 
     /// Actuator `i`'s column from a dense per-coordinate moment-arm vector.
-    pub fn set_actuator_dense(&self, frame: &mut FrameData, i: usize, moment_arms: &[f64], optimal_force: f64) {
+    pub fn set_actuator_dense(
+        &self,
+        frame: &mut FrameData,
+        i: usize,
+        moment_arms: &[f64],
+        optimal_force: f64,
+    ) {
         let a = &self.actuators[i];
         for (e, &r) in a.entries.iter().zip(&a.rows) {
             frame.set_eq(*e, moment_arms[r] * optimal_force);

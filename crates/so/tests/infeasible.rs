@@ -22,10 +22,21 @@ fn weak_coordinate_is_reported_with_its_deficit() {
         fs.solve(&f, &mut out).unwrap();
         assert_eq!(out.status, FrameStatus::Infeasible, "{choice:?}");
         let x = &out.solution.x;
-        assert!((x[0] - 1.0).abs() < 1e-7 && (x[1] - 1.0).abs() < 1e-7, "{choice:?} {x:?}");
+        assert!(
+            (x[0] - 1.0).abs() < 1e-7 && (x[1] - 1.0).abs() < 1e-7,
+            "{choice:?} {x:?}"
+        );
         assert!((x[2] - 0.3).abs() < 1e-7, "{choice:?} {x:?}");
-        assert!((out.violation[0] - 150.0).abs() < 1e-5, "{choice:?} {:?}", out.violation);
-        assert!(out.violation[1].abs() < 1e-5, "{choice:?} {:?}", out.violation);
+        assert!(
+            (out.violation[0] - 150.0).abs() < 1e-5,
+            "{choice:?} {:?}",
+            out.violation
+        );
+        assert!(
+            out.violation[1].abs() < 1e-5,
+            "{choice:?} {:?}",
+            out.violation
+        );
         // A feasible frame afterwards is solved normally by the same workspace.
         let mut g = f.clone();
         sys.set_generalized_forces(&mut g, &[120.0, 80.0]);

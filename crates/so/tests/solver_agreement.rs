@@ -105,9 +105,20 @@ fn check(shape: Shape, seeds: std::ops::Range<u64>) {
             continue;
         }
         assert_eq!(sc.status, SolverStatus::Solved, "seed {seed}");
-        assert_eq!(ss.status, SolverStatus::Solved, "seed {seed} ({} it)", ss.iterations);
+        assert_eq!(
+            ss.status,
+            SolverStatus::Solved,
+            "seed {seed} ({} it)",
+            ss.iterations
+        );
         if std::env::var("SO_DEBUG").is_ok() {
-            eprintln!("seed {seed}: clarabel {:?} {} it, structured {:?} {} it", kkt_violation(&p, &f, &sc), sc.iterations, kkt_violation(&p, &f, &ss), ss.iterations);
+            eprintln!(
+                "seed {seed}: clarabel {:?} {} it, structured {:?} {} it",
+                kkt_violation(&p, &f, &sc),
+                sc.iterations,
+                kkt_violation(&p, &f, &ss),
+                ss.iterations
+            );
         }
         for (j, v) in p.vars.iter().enumerate() {
             let scale = 1.0f64.max(sc.x[j].abs());
@@ -121,7 +132,10 @@ fn check(shape: Shape, seeds: std::ops::Range<u64>) {
         }
         for (name, sol) in [("clarabel", &sc), ("structured", &ss)] {
             let (st, co, fe) = kkt_violation(&p, &f, sol);
-            assert!(st < 1e-8 && co < 1e-8 && fe < 1e-8, "seed {seed} {name}: {st:e} {co:e} {fe:e}");
+            assert!(
+                st < 1e-8 && co < 1e-8 && fe < 1e-8,
+                "seed {seed} {name}: {st:e} {co:e} {fe:e}"
+            );
         }
     }
 }
@@ -129,7 +143,13 @@ fn check(shape: Shape, seeds: std::ops::Range<u64>) {
 #[test]
 fn agree_on_plain_so_problems() {
     check(
-        Shape { muscles: 60, reserves: 0, free: 0, rows: 12, ineq: 0 },
+        Shape {
+            muscles: 60,
+            reserves: 0,
+            free: 0,
+            rows: 12,
+            ineq: 0,
+        },
         0..20,
     );
 }
@@ -137,7 +157,13 @@ fn agree_on_plain_so_problems() {
 #[test]
 fn agree_with_reserves_constraint_forces_and_inequalities() {
     check(
-        Shape { muscles: 80, reserves: 6, free: 6, rows: 15, ineq: 8 },
+        Shape {
+            muscles: 80,
+            reserves: 6,
+            free: 6,
+            rows: 15,
+            ineq: 8,
+        },
         100..120,
     );
 }

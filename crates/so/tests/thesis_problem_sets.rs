@@ -19,7 +19,8 @@ fn solve(hip_flexion_x: f64, choice: SolverChoice) -> (Vec<f64>, f64) {
     ];
     for (name, col) in &columns {
         let r: Vec<usize> = col.iter().map(|c| c.0).collect();
-        sb.add_actuator(name, [0.0, f64::INFINITY], 1.0, &r).unwrap();
+        sb.add_actuator(name, [0.0, f64::INFINITY], 1.0, &r)
+            .unwrap();
     }
     let sys = sb.build().unwrap();
     let mut frame = sys.problem().frame();
@@ -33,7 +34,10 @@ fn solve(hip_flexion_x: f64, choice: SolverChoice) -> (Vec<f64>, f64) {
     fs.solve(&frame, &mut out).unwrap();
     assert_eq!(out.status, FrameStatus::Solved);
     let (stat, comp, feas) = common::kkt_violation(sys.problem(), &frame, &out.solution);
-    assert!(stat < 1e-8 && comp < 1e-8 && feas < 1e-8, "KKT {stat:e} {comp:e} {feas:e}");
+    assert!(
+        stat < 1e-8 && comp < 1e-8 && feas < 1e-8,
+        "KKT {stat:e} {comp:e} {feas:e}"
+    );
     (out.solution.x.clone(), out.residual)
 }
 

@@ -33,7 +33,10 @@ pub fn kkt_violation(problem: &Problem, frame: &FrameData, s: &Solution) -> (f64
             VarKind::Free => 0.0,
         } - s.z_lower[j]
             + s.z_upper[j];
-        scale[j] = scale[j].max(grad[j].abs()).max(s.z_lower[j]).max(s.z_upper[j]);
+        scale[j] = scale[j]
+            .max(grad[j].abs())
+            .max(s.z_lower[j])
+            .max(s.z_upper[j]);
         for (r, e) in problem.eq.column(j) {
             let t = frame.eq[e] * s.y[r];
             grad[j] -= t;
