@@ -11,6 +11,8 @@
 //! percent, as between consecutive frames of a trial); the pattern and the
 //! workspaces are set up once, as the CLI does.
 
+#![allow(clippy::needless_range_loop)]
+
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use msk_so::{
     FrameData, FrameOutcome, FrameSolver, FrameStatus, SoSystem, SoSystemBuilder, SolverChoice,

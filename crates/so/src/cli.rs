@@ -87,7 +87,7 @@ pub fn validate(args: &Args) -> Result<(), SoError> {
             ),
         });
     }
-    if !(args.exponent >= 1.0) {
+    if args.exponent.is_nan() || args.exponent < 1.0 {
         return Err(SoError::Problem(format!(
             "--exponent {} must be >= 1",
             args.exponent

@@ -3,6 +3,8 @@
 //! free constraint forces, extra inequality rows), and both satisfy the
 //! p = 2 KKT conditions.
 
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use common::{kkt_violation, Rng};

@@ -1,6 +1,8 @@
 //! Helpers shared by the solver tests: a seeded generator and KKT checks.
 #![allow(dead_code)]
 
+#![allow(clippy::needless_range_loop)]
+
 use msk_so::{FrameData, Problem, Solution, VarKind};
 
 /// A small deterministic generator (PCG-like LCG), uniform in [0, 1).
