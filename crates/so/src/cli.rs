@@ -1,30 +1,39 @@
-//! The `msk-so` command: inputs are read and checked here; the per-frame
-//! loop needs muscle moment arms (`msk_model::path`) and inverse-dynamics
-//! generalized forces (`msk_model::dynamics`), which are not on main yet,
-//! so after validation the command stops with exit code 3 and says so.
+//! The `msk-so` command.
 //!
-//! Exit codes: 0 success, 1 infeasible frames without `--allow-infeasible`,
-//! 2 bad input (nothing written), 3 not available in this build.
+//! Exit codes: 0 success; 1 computation failure (a frame could not be
+//! computed, outputs not writable); 2 bad input (nothing written); 3 some
+//! frames were infeasible and `--allow-infeasible` was not given (the
+//! least-violating results are written, with status 1 in the diagnostics
+//! file, and the unbalanced coordinates are listed on stderr).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
+use msk_model::formats::setup::{AnalysisKind, SetupFile};
+use msk_model::formats::read_storage;
 
 use crate::actuators::{actuators, load_model, ActuatorKind};
 use crate::error::SoError;
+use crate::frame::SolverChoice;
+use crate::model_so::{read_loads, ModelSo, SoOptions};
+use crate::states::{frames, StateOptions, TargetAcceleration};
 use crate::structure::structure;
 
 /// Static optimization: muscle activations that balance inverse dynamics.
 #[derive(Debug, Parser)]
 #[command(name = "msk-so", version)]
 pub struct Args {
+    /// AnalyzeTool setup with a StaticOptimization analysis (other flags
+    /// override its settings).
+    #[arg(long)]
+    pub setup: Option<PathBuf>,
     /// Model file (.osim).
     #[arg(long)]
-    pub model: PathBuf,
+    pub model: Option<PathBuf>,
     /// Coordinates (.mot/.sto from IK).
     #[arg(long)]
-    pub coordinates: PathBuf,
+    pub coordinates: Option<PathBuf>,
     /// ExternalLoads XML.
     #[arg(long)]
     pub external_loads: Option<PathBuf>,
@@ -34,9 +43,9 @@ pub struct Args {
     /// Replace the model's forces by the actuator files.
     #[arg(long)]
     pub replace_force_set: bool,
-    /// Activation exponent p >= 1.
-    #[arg(long, default_value_t = 2.0)]
-    pub exponent: f64,
+    /// Activation exponent p >= 1 (default 2).
+    #[arg(long)]
+    pub exponent: Option<f64>,
     /// F_opt = F0 (no force-length-velocity scaling).
     #[arg(long)]
     pub no_physiology: bool,
@@ -46,7 +55,20 @@ pub struct Args {
     /// Low-pass cutoff for the coordinates (Hz).
     #[arg(long)]
     pub lowpass: Option<f64>,
-    /// Write results even when some frames are infeasible.
+    /// Record every n-th row (absolute index) plus the first and last.
+    #[arg(long)]
+    pub step_interval: Option<usize>,
+    /// Target accelerations from the coordinate spline's second derivative
+    /// instead of OpenSim's re-spline of the speeds.
+    #[arg(long)]
+    pub direct_accelerations: bool,
+    /// Always use clarabel (default: structured interior point for p = 2).
+    #[arg(long)]
+    pub clarabel: bool,
+    /// Output file prefix (default: the setup's name, else the model's).
+    #[arg(long)]
+    pub prefix: Option<String>,
+    /// Write results and exit 0 even when some frames are infeasible.
     #[arg(long)]
     pub allow_infeasible: bool,
     /// Output directory.
@@ -54,59 +76,270 @@ pub struct Args {
     pub out_dir: PathBuf,
 }
 
-/// Check the inputs: the model with its actuator files loads, and the
-/// motion has a column for every free coordinate an actuator acts on.
-pub fn validate(args: &Args) -> Result<(), SoError> {
-    let loaded = load_model(&args.model, &args.actuators, args.replace_force_set)?;
+/// Everything a run needs, from the setup file and the flags.
+#[derive(Debug, Clone)]
+pub struct Config {
+    /// Model file.
+    pub model: PathBuf,
+    /// Coordinates file.
+    pub coordinates: PathBuf,
+    /// External loads.
+    pub external_loads: Option<PathBuf>,
+    /// Actuator-set files.
+    pub actuators: Vec<PathBuf>,
+    /// Replace the model's forces.
+    pub replace_force_set: bool,
+    /// SO settings.
+    pub options: SoOptions,
+    /// Frame settings.
+    pub states: StateOptions,
+    /// Output prefix (None: the model's name).
+    pub prefix: Option<String>,
+    /// Output precision (digits after the point).
+    pub precision: usize,
+}
+
+fn usage(message: String) -> SoError {
+    SoError::Problem(message)
+}
+
+/// Merge the setup file (if any) and the flags.
+pub fn config(args: &Args) -> Result<Config, SoError> {
+    let mut c = Config {
+        model: PathBuf::new(),
+        coordinates: PathBuf::new(),
+        external_loads: None,
+        actuators: Vec::new(),
+        replace_force_set: false,
+        options: SoOptions::default(),
+        states: StateOptions::default(),
+        prefix: None,
+        precision: 8,
+    };
+    let mut model = None;
+    let mut coordinates = None;
+    if let Some(path) = &args.setup {
+        let setup = SetupFile::read(path)?.analyze()?;
+        let so = setup
+            .analyses
+            .iter()
+            .find(|a| a.on && matches!(a.kind, AnalysisKind::StaticOptimization { .. }))
+            .ok_or_else(|| SoError::Input {
+                path: path.clone(),
+                message: "no StaticOptimization analysis that is on".into(),
+            })?;
+        if let AnalysisKind::StaticOptimization {
+            activation_exponent,
+            use_muscle_physiology,
+            ..
+        } = so.kind
+        {
+            c.options.exponent = activation_exponent;
+            c.options.physiology = use_muscle_physiology;
+        }
+        c.states.step_interval = so.step_interval;
+        let start = [setup.initial_time, so.start_time]
+            .into_iter()
+            .flatten()
+            .fold(f64::NEG_INFINITY, f64::max);
+        let end = [setup.final_time, so.end_time]
+            .into_iter()
+            .flatten()
+            .fold(f64::INFINITY, f64::min);
+        if start.is_finite() || end.is_finite() {
+            c.states.time_range = Some([start, end]);
+        }
+        if setup.lowpass_cutoff_frequency_for_coordinates > 0.0 {
+            c.states.lowpass = Some(setup.lowpass_cutoff_frequency_for_coordinates);
+        }
+        model = setup.model_file.clone();
+        coordinates = setup.coordinates_file.clone();
+        c.external_loads = setup.external_loads_file.clone();
+        c.actuators = setup.force_set_files.clone();
+        c.replace_force_set = setup.replace_force_set;
+        c.prefix = Some(setup.name.clone());
+        c.precision = setup.output_precision;
+    }
+    if let Some(m) = &args.model {
+        model = Some(m.clone());
+    }
+    if let Some(m) = &args.coordinates {
+        coordinates = Some(m.clone());
+    }
+    c.model = model.ok_or_else(|| usage("no model: give --model or --setup".into()))?;
+    c.coordinates =
+        coordinates.ok_or_else(|| usage("no coordinates: give --coordinates or --setup".into()))?;
+    if args.external_loads.is_some() {
+        c.external_loads = args.external_loads.clone();
+    }
+    c.actuators.extend(args.actuators.iter().cloned());
+    c.replace_force_set |= args.replace_force_set;
+    if let Some(p) = args.exponent {
+        c.options.exponent = p;
+    }
+    if args.no_physiology {
+        c.options.physiology = false;
+    }
+    if let Some(t) = &args.time {
+        c.states.time_range = Some([t[0], t[1]]);
+    }
+    if let Some(f) = args.lowpass {
+        c.states.lowpass = (f > 0.0).then_some(f);
+    }
+    if let Some(s) = args.step_interval {
+        c.states.step_interval = s;
+    }
+    if args.direct_accelerations {
+        c.states.target = TargetAcceleration::Direct;
+    }
+    if args.clarabel {
+        c.options.solver = SolverChoice::Clarabel;
+    }
+    if args.prefix.is_some() {
+        c.prefix = args.prefix.clone();
+    }
+    if c.options.exponent.is_nan() || c.options.exponent < 1.0 {
+        return Err(usage(format!(
+            "exponent {} must be >= 1",
+            c.options.exponent
+        )));
+    }
+    Ok(c)
+}
+
+/// Why a run ended unsuccessfully.
+#[derive(Debug)]
+pub enum Failure {
+    /// Bad input: nothing written (exit 2).
+    Input(SoError),
+    /// A computation failed (exit 1).
+    Computation(SoError),
+    /// Infeasible frames; results written (exit 3).
+    Infeasible(usize),
+}
+
+/// Run static optimization as configured; returns the files written.
+pub fn run(c: &Config, allow_infeasible: bool, out_dir: &std::path::Path) -> Result<Vec<PathBuf>, Failure> {
+    let loaded =
+        load_model(&c.model, &c.actuators, c.replace_force_set).map_err(Failure::Input)?;
     let model = &loaded.model;
+    let table = read_storage(&c.coordinates)
+        .map_err(|e| Failure::Input(e.into()))?;
+    check_coordinates(model, &table.labels, c).map_err(Failure::Input)?;
+    let states = frames(model, &table, &c.coordinates, &c.states).map_err(Failure::Input)?;
+    let loads = read_loads(model, c.external_loads.as_deref()).map_err(Failure::Input)?;
+    let so = ModelSo::new(model, loads, c.options).map_err(Failure::Input)?;
+    for w in loaded.warnings.iter().chain(&so.warnings) {
+        eprintln!("msk-so: warning: {w}");
+    }
+    let result = so.run(&states).map_err(Failure::Computation)?;
+    let tables = so.tables(&result).map_err(Failure::Computation)?;
+    std::fs::create_dir_all(out_dir).map_err(|e| {
+        Failure::Computation(SoError::Computation(format!(
+            "{}: cannot create: {e}",
+            out_dir.display()
+        )))
+    })?;
+    let prefix = c.prefix.clone().unwrap_or_else(|| model.name.clone());
+    let paths = tables
+        .write(out_dir, &prefix, c.precision)
+        .map_err(Failure::Computation)?;
+    let rows: Vec<String> = so
+        .structure
+        .rows
+        .iter()
+        .map(|&k| model.coordinates[k].name.clone())
+        .collect();
+    let mut bad = 0;
+    for (t, o) in result.infeasible() {
+        bad += 1;
+        let worst: Vec<String> = o
+            .violation
+            .iter()
+            .zip(&rows)
+            .filter(|(v, _)| v.abs() > 1e-6)
+            .map(|(v, n)| format!("{n} by {v:.4}"))
+            .collect();
+        eprintln!(
+            "msk-so: frame at {t}: {:?}: unbalanced {}",
+            o.status,
+            worst.join(", ")
+        );
+    }
+    if bad > 0 && !allow_infeasible {
+        return Err(Failure::Infeasible(bad));
+    }
+    Ok(paths.to_vec())
+}
+
+/// The motion has a column for every free coordinate a muscle crosses.
+fn check_coordinates(
+    model: &msk_model::Model,
+    labels: &[String],
+    c: &Config,
+) -> Result<(), SoError> {
     let acts = actuators(model)?;
     let st = structure(model, &acts);
-    let motion = msk_model::formats::read_storage(&args.coordinates)?;
     let mut missing = Vec::new();
     for (a, rows) in acts.iter().zip(&st.actuator_rows) {
         if !matches!(a.kind, ActuatorKind::Muscle(_)) {
             continue;
         }
         for &r in rows {
-            let c = &model.coordinates[st.rows[r]];
-            let present = motion
-                .labels
+            let k = st.rows[r];
+            let name = &model.coordinates[k].name;
+            let value_path = format!("/{name}/value");
+            let present = labels
                 .iter()
-                .any(|l| model.coordinate_index(l) == Some(st.rows[r]));
-            if !present && !missing.contains(&c.name) {
-                missing.push(c.name.clone());
+                .any(|l| l == name || l.ends_with(&value_path));
+            if !present && !missing.contains(name) {
+                missing.push(name.clone());
             }
         }
     }
-    if !missing.is_empty() {
-        return Err(SoError::Input {
-            path: args.coordinates.clone(),
+    if missing.is_empty() {
+        Ok(())
+    } else {
+        Err(SoError::Input {
+            path: c.coordinates.clone(),
             message: format!(
                 "no column for coordinate(s) {} that muscles cross",
                 missing.join(", ")
             ),
-        });
+        })
     }
-    if args.exponent.is_nan() || args.exponent < 1.0 {
-        return Err(SoError::Problem(format!(
-            "--exponent {} must be >= 1",
-            args.exponent
-        )));
-    }
-    Ok(())
 }
 
 /// Entry point of the binary.
 pub fn main() -> ExitCode {
     let args = Args::parse();
-    if let Err(e) = validate(&args) {
-        eprintln!("msk-so: error: {e}");
-        return ExitCode::from(2);
+    let c = match config(&args) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("msk-so: error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    match run(&c, args.allow_infeasible, &args.out_dir) {
+        Ok(paths) => {
+            for p in paths {
+                eprintln!("msk-so: wrote {}", p.display());
+            }
+            ExitCode::SUCCESS
+        }
+        Err(Failure::Input(e)) => {
+            eprintln!("msk-so: error: {e}");
+            ExitCode::from(2)
+        }
+        Err(Failure::Computation(e)) => {
+            eprintln!("msk-so: error: {e}");
+            ExitCode::from(1)
+        }
+        Err(Failure::Infeasible(n)) => {
+            eprintln!(
+                "msk-so: {n} frame(s) infeasible; least-violating results written (status 1 in the diagnostics file); pass --allow-infeasible to accept them"
+            );
+            ExitCode::from(3)
+        }
     }
-    eprintln!(
-        "msk-so: inputs are valid, but this build cannot run static optimization yet: \
-         muscle moment arms (msk_model::path) and inverse-dynamics generalized forces \
-         (msk_model::dynamics) are not implemented on main"
-    );
-    ExitCode::from(3)
 }

@@ -28,6 +28,18 @@ pub enum SoError {
     /// A storage file could not be read or written.
     #[error(transparent)]
     Format(#[from] msk_model::formats::FormatError),
+    /// A frame could not be computed (non-finite generalized forces...).
+    #[error("computation: {0}")]
+    Computation(String),
+    /// A muscle path could not be prepared.
+    #[error(transparent)]
+    Path(#[from] msk_model::path::PathError),
+    /// The coordinates could not be turned into states.
+    #[error(transparent)]
+    Motion(#[from] msk_model::motion::MotionError),
+    /// External loads or coordinate processing failed.
+    #[error(transparent)]
+    Id(#[from] msk_id::IdError),
     /// A muscle could not be evaluated.
     #[error(transparent)]
     Muscle(#[from] msk_model::muscle::MuscleError),

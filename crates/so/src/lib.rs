@@ -18,6 +18,10 @@
 //!   structural moment-arm pattern.
 //! - [`cli`]: the `msk-so` command.
 //! - [`output`]: the activation, force and diagnostics files.
+//! - [`model_so`]: a model's rows per frame (kinematics, inverse dynamics,
+//!   moment arms, weld reactions) and all frames solved in parallel.
+//! - [`states`]: the frames and their target accelerations, as OpenSim's
+//!   AnalyzeTool and StaticOptimization form them.
 //! - [`frame`]: one frame end to end, with the least-violating fallback for
 //!   infeasible frames.
 
@@ -28,8 +32,10 @@ pub mod dense;
 pub mod error;
 pub mod frame;
 pub mod ipm;
+pub mod model_so;
 pub mod output;
 pub mod problem;
+pub mod states;
 pub mod structure;
 pub mod system;
 
@@ -38,6 +44,8 @@ pub use clarabel_qp::ClarabelSolver;
 pub use error::SoError;
 pub use frame::{FrameOutcome, FrameSolver, FrameStatus, SolverChoice};
 pub use ipm::{IpmSettings, StructuredIpm};
+pub use model_so::{read_loads, ModelSo, SoOptions, SoRun, SoWorkspace};
+pub use states::{frames, Frames, StateOptions, TargetAcceleration};
 pub use output::SoTables;
 pub use problem::{
     Entry, FrameData, Problem, ProblemBuilder, Solution, Solver, SolverStatus, VarKind,

@@ -24,6 +24,35 @@ pub struct Structure {
     pub row_of: Vec<Option<usize>>,
     /// Rows of each actuator.
     pub actuator_rows: Vec<Vec<usize>>,
+    /// Per coordinate: the independent coordinates of its coupler (empty
+    /// for a coordinate no enforced coupler drives).
+    pub independent: Vec<Vec<CoordIndex>>,
+}
+
+impl Structure {
+    /// Rows a spatial force between bodies `a` and `b` can act on (the
+    /// coordinates of the joints on one of their chains to ground only),
+    /// as for a WeldConstraint's reaction.
+    pub fn body_pair_rows(&self, model: &Model, a: usize, b: usize) -> Vec<usize> {
+        let mut coords = BTreeSet::new();
+        between(model, &BTreeSet::from([a, b]), &mut coords);
+        self.coordinate_rows(coords)
+    }
+
+    fn coordinate_rows(&self, coords: BTreeSet<CoordIndex>) -> Vec<usize> {
+        let mut out = BTreeSet::new();
+        for c in coords {
+            if let Some(r) = self.row_of[c] {
+                out.insert(r);
+            }
+            for &i in &self.independent[c] {
+                if let Some(r) = self.row_of[i] {
+                    out.insert(r);
+                }
+            }
+        }
+        out.into_iter().collect()
+    }
 }
 
 fn chain(model: &Model, mut body: usize) -> Vec<usize> {
@@ -146,5 +175,6 @@ pub fn structure(model: &Model, actuators: &[Actuator]) -> Structure {
         rows,
         row_of,
         actuator_rows,
+        independent: dependent,
     }
 }

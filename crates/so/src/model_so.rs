@@ -1,0 +1,544 @@
+//! Static optimization of a model: the equality rows of every frame built
+//! from the model's kinematics, inverse dynamics and muscle paths, and the
+//! frames solved in parallel.
+//!
+//! Row k (free coordinate c_k): `sum_i r_i,k F_opt,i a_i + (J^T lambda)_k
+//! = tau_k`, where `tau` is inverse dynamics at the target accelerations
+//! with gravity, external loads and the model's passive non-actuator forces
+//! (OpenSim's forward-dynamics linearisation gives the same rows when the
+//! tree is open: `M` is invertible and the locked coordinates do not
+//! accelerate), `r` are moment arms (`msk_model::path::moment_arms`) or the
+//! generalized forces of a unit actuator (Jacobians transposed), and
+//! `lambda` the six components (moment, force, in ground) of each enforced
+//! WeldConstraint's reaction on its first frame, free with zero cost.
+//! Rows of a coupler group are the generalized forces projected on the
+//! independent coordinate (`Coupling::project`).
+
+use std::path::Path;
+
+use msk_id::loads::LoadSet;
+use msk_model::dynamics::{
+    add_passive_forces, inverse_dynamics, treatment, AppliedForces, DynamicsData,
+    PassiveForceSupport,
+};
+use msk_model::kinematics::{self, frame_jacobian, Data};
+use msk_model::model::{BodyFrame, Constraint, ForceKind, Model};
+use msk_model::path::{evaluate_path, moment_arms, Coupling, PathSet, PathWorkspace};
+use nalgebra::{Point3, Vector3};
+use rayon::prelude::*;
+
+use crate::actuators::{actuators, Actuator, ActuatorKind};
+use crate::error::SoError;
+use crate::frame::{FrameOutcome, FrameSolver, FrameStatus, SolverChoice};
+use crate::output::SoTables;
+use crate::problem::FrameData;
+use crate::states::Frames;
+use crate::structure::{structure, Structure};
+use crate::system::{SoSystem, SoSystemBuilder};
+
+/// Settings of a model's static optimization.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SoOptions {
+    /// Activation exponent p >= 1.
+    pub exponent: f64,
+    /// Scale muscles by force-length-velocity (`use_muscle_physiology`).
+    pub physiology: bool,
+    /// Solver.
+    pub solver: SolverChoice,
+    /// Cost per unit violation of the least-violating fallback.
+    pub penalty: f64,
+}
+
+impl Default for SoOptions {
+    fn default() -> Self {
+        Self {
+            exponent: 2.0,
+            physiology: true,
+            solver: SolverChoice::Auto,
+            penalty: 1e6,
+        }
+    }
+}
+
+/// A WeldConstraint whose reaction is a free variable.
+#[derive(Debug, Clone)]
+struct Weld {
+    frame1: BodyFrame,
+    frame2: BodyFrame,
+    first: usize,
+}
+
+/// A model prepared for static optimization (pattern fixed once).
+pub struct ModelSo<'m> {
+    model: &'m Model,
+    /// The actuators, in force-set order (the output columns).
+    pub actuators: Vec<Actuator>,
+    /// Rows and actuator patterns.
+    pub structure: Structure,
+    system: SoSystem,
+    paths: PathSet,
+    path_of: Vec<Option<usize>>,
+    welds: Vec<Weld>,
+    loads: LoadSet,
+    enabled: Vec<bool>,
+    options: SoOptions,
+    /// Notes for the user (forces taken as zero...).
+    pub warnings: Vec<String>,
+}
+
+/// Per-thread workspace of [`ModelSo`].
+pub struct SoWorkspace {
+    kin: Data,
+    dynamics: DynamicsData,
+    applied: AppliedForces,
+    path: PathWorkspace,
+    coupling: Coupling,
+    tau: Vec<f64>,
+    b: Vec<f64>,
+    generalized: Vec<f64>,
+    column: Vec<f64>,
+    jacobian: Vec<f64>,
+    jacobian2: Vec<f64>,
+    /// The frame's problem values.
+    pub frame: FrameData,
+    solver: FrameSolver,
+    /// Each actuator's force at unit activation in the last frame.
+    pub optimal_force: Vec<f64>,
+}
+
+/// Results of a run, frame-major.
+#[derive(Debug, Clone)]
+pub struct SoRun {
+    /// Frame times.
+    pub time: Vec<f64>,
+    /// Activations, `n_actuators` per frame.
+    pub activations: Vec<f64>,
+    /// Forces `a * F_opt`.
+    pub forces: Vec<f64>,
+    /// Per frame outcome.
+    pub outcomes: Vec<FrameOutcome>,
+}
+
+impl SoRun {
+    /// Frames that were not solved feasibly.
+    pub fn infeasible(&self) -> impl Iterator<Item = (f64, &FrameOutcome)> {
+        self.time
+            .iter()
+            .copied()
+            .zip(&self.outcomes)
+            .filter(|(_, o)| o.status != FrameStatus::Solved)
+    }
+}
+
+fn is_actuator(kind: &ForceKind) -> bool {
+    matches!(
+        kind,
+        ForceKind::Muscle(_)
+            | ForceKind::CoordinateActuator { .. }
+            | ForceKind::PointActuator { .. }
+            | ForceKind::TorqueActuator { .. }
+            | ForceKind::PointToPointActuator { .. }
+    )
+}
+
+impl<'m> ModelSo<'m> {
+    /// Prepare `model` with external `loads`.
+    pub fn new(model: &'m Model, loads: LoadSet, options: SoOptions) -> Result<Self, SoError> {
+        let mut warnings = loads.warnings.clone();
+        let actuators = actuators(model)?;
+        let structure = structure(model, &actuators);
+        let paths = PathSet::new(model)?;
+        let path_of = actuators
+            .iter()
+            .map(|a| match a.kind {
+                ActuatorKind::Muscle(_) => paths.forces.iter().position(|&f| f == a.force),
+                _ => None,
+            })
+            .collect::<Vec<_>>();
+        if let Some(a) = actuators
+            .iter()
+            .zip(&path_of)
+            .find(|(a, p)| matches!(a.kind, ActuatorKind::Muscle(_)) && p.is_none())
+        {
+            return Err(SoError::Problem(format!(
+                "muscle {:?} has no prepared path",
+                a.0.name
+            )));
+        }
+        let enabled: Vec<bool> = model
+            .forces
+            .iter()
+            .map(|f| f.applies_force && !is_actuator(&f.kind))
+            .collect();
+        for (f, _) in model.forces.iter().zip(&enabled).filter(|(_, &on)| on) {
+            if let PassiveForceSupport::Unsupported(why) = treatment(f) {
+                warnings.push(format!(
+                    "force {:?} ({}): {why}; taken as zero",
+                    f.name, f.class
+                ));
+            }
+        }
+        let names: Vec<&str> = structure
+            .rows
+            .iter()
+            .map(|&k| model.coordinates[k].name.as_str())
+            .collect();
+        let mut builder = SoSystemBuilder::new(&names, options.exponent);
+        for (a, rows) in actuators.iter().zip(&structure.actuator_rows) {
+            builder.add_actuator(&a.name, a.bounds, 1.0, rows)?;
+        }
+        let mut welds = Vec::new();
+        let mut n_constraint = 0;
+        for c in &model.constraints {
+            match c {
+                Constraint::Weld {
+                    name,
+                    enforced: true,
+                    frame1,
+                    frame2,
+                } => {
+                    let rows = structure.body_pair_rows(model, frame1.body, frame2.body);
+                    for comp in ["mx", "my", "mz", "fx", "fy", "fz"] {
+                        builder.add_constraint_force(&format!("{name}_{comp}"), &rows)?;
+                    }
+                    welds.push(Weld {
+                        frame1: frame1.clone(),
+                        frame2: frame2.clone(),
+                        first: n_constraint,
+                    });
+                    n_constraint += 6;
+                }
+                Constraint::CoordinateCoupler { .. } => {}
+                other => warnings.push(format!(
+                    "constraint {other:?} is not represented in static optimization"
+                )),
+            }
+        }
+        let system = builder.build()?;
+        Ok(Self {
+            model,
+            actuators,
+            structure,
+            system,
+            paths,
+            path_of,
+            welds,
+            loads,
+            enabled,
+            options,
+            warnings,
+        })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &'m Model {
+        self.model
+    }
+
+    /// The system (problem pattern, actuator and constraint columns).
+    pub fn system(&self) -> &SoSystem {
+        &self.system
+    }
+
+    /// A fresh workspace (one per thread).
+    pub fn workspace(&self) -> Result<SoWorkspace, SoError> {
+        let model = self.model;
+        let n = model.coordinates.len();
+        let kin = Data::new(model);
+        let problem = self.system.problem();
+        Ok(SoWorkspace {
+            dynamics: DynamicsData::new(model, &kin),
+            kin,
+            applied: AppliedForces::new(model),
+            path: PathWorkspace::new(model),
+            coupling: Coupling::new(model).map_err(|e| SoError::Problem(e.to_string()))?,
+            tau: vec![0.0; n],
+            b: vec![0.0; self.structure.rows.len()],
+            generalized: vec![0.0; n],
+            column: vec![0.0; self.structure.rows.len()],
+            jacobian: vec![0.0; 6 * n],
+            jacobian2: vec![0.0; 6 * n],
+            frame: problem.frame(),
+            solver: FrameSolver::new(problem, self.options.solver, self.options.penalty)?,
+            optimal_force: vec![0.0; self.actuators.len()],
+        })
+    }
+
+    /// Fill `ws.frame` (rows, columns, right-hand side) for the state at
+    /// time `t`.
+    pub fn fill(
+        &self,
+        ws: &mut SoWorkspace,
+        t: f64,
+        q: &[f64],
+        qdot: &[f64],
+        qddot: &[f64],
+    ) -> Result<(), SoError> {
+        let model = self.model;
+        let rows = &self.structure.rows;
+        kinematics::update(model, &mut ws.kin, q, qdot, qddot);
+        ws.coupling.update(q);
+        ws.applied.clear();
+        self.loads.apply(t, &ws.kin, &mut ws.applied);
+        add_passive_forces(model, &ws.kin, &self.enabled, &mut ws.applied);
+        inverse_dynamics(model, &ws.kin, &mut ws.dynamics, &ws.applied, &mut ws.tau);
+        for (b, &k) in ws.b.iter_mut().zip(rows) {
+            *b = ws.coupling.project(k, &ws.tau);
+        }
+        if let Some((r, _)) = ws.b.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(SoError::Computation(format!(
+                "generalized force of {} at time {t} is not finite",
+                model.coordinates[rows[r]].name
+            )));
+        }
+        self.system.set_generalized_forces(&mut ws.frame, &ws.b);
+        for (i, a) in self.actuators.iter().enumerate() {
+            let act_rows = self.system.actuator_rows(i);
+            let fopt = match &a.kind {
+                ActuatorKind::Muscle(_) => {
+                    let p = &self.paths.paths[self.path_of[i].unwrap_or(0)];
+                    let state = evaluate_path(model, &ws.kin, p, &mut ws.path);
+                    let (length, speed) = (state.length, state.lengthening_speed);
+                    moment_arms(
+                        model,
+                        &ws.kin,
+                        p,
+                        &ws.coupling,
+                        &mut ws.path,
+                        &mut ws.generalized,
+                    );
+                    for (c, &r) in ws.column.iter_mut().zip(act_rows) {
+                        let v = ws.generalized[rows[r]];
+                        // Coincident path points give NaN directions; they
+                        // exert nothing.
+                        *c = if v.is_finite() { v } else { 0.0 };
+                    }
+                    a.optimal_force(length, speed, self.options.physiology)?
+                }
+                _ => {
+                    self.unit_generalized_force(ws, a);
+                    for (c, &r) in ws.column.iter_mut().zip(act_rows) {
+                        *c = ws.coupling.project(rows[r], &ws.generalized);
+                    }
+                    a.nominal_force
+                }
+            };
+            ws.optimal_force[i] = fopt;
+            self.system
+                .set_actuator(&mut ws.frame, i, &ws.column[..act_rows.len()], fopt);
+        }
+        for w in &self.welds {
+            self.weld_jacobian(ws, w);
+            for comp in 0..6 {
+                let c = w.first + comp;
+                let c_rows = self.system.constraint_rows(c);
+                for (k, g) in ws.generalized.iter_mut().enumerate() {
+                    *g = ws.jacobian[6 * k + comp] - ws.jacobian2[6 * k + comp];
+                }
+                for (v, &r) in ws.column.iter_mut().zip(c_rows) {
+                    *v = ws.coupling.project(rows[r], &ws.generalized);
+                }
+                self.system
+                    .set_constraint(&mut ws.frame, c, &ws.column[..c_rows.len()]);
+            }
+        }
+        Ok(())
+    }
+
+    /// Frame Jacobians of both frames of `w` at the first frame's origin.
+    fn weld_jacobian(&self, ws: &mut SoWorkspace, w: &Weld) {
+        let model = self.model;
+        let p1 = &w.frame1.translation;
+        let ground = ws.kin.body_pose[w.frame1.body] * Point3::from(*p1);
+        let p2 = ws.kin.body_pose[w.frame2.body].inverse() * ground;
+        frame_jacobian(model, &ws.kin, w.frame1.body, p1, &mut ws.jacobian);
+        frame_jacobian(model, &ws.kin, w.frame2.body, &p2.coords, &mut ws.jacobian2);
+    }
+
+    /// Generalized forces of a non-muscle actuator at unit actuation into
+    /// `ws.generalized`.
+    fn unit_generalized_force(&self, ws: &mut SoWorkspace, a: &Actuator) {
+        let model = self.model;
+        let gen = &mut ws.generalized;
+        gen.fill(0.0);
+        let kin = &ws.kin;
+        let add_force = |body: usize, station: &Vector3<f64>, f: &Vector3<f64>, j: &mut [f64], gen: &mut [f64]| {
+            if body == 0 {
+                return;
+            }
+            frame_jacobian(model, kin, body, station, j);
+            for (k, g) in gen.iter_mut().enumerate() {
+                *g += j[6 * k + 3] * f.x + j[6 * k + 4] * f.y + j[6 * k + 5] * f.z;
+            }
+        };
+        match (&a.kind, &model.forces[a.force].kind) {
+            (ActuatorKind::Coordinate(c), _) => gen[*c] = 1.0,
+            (
+                _,
+                ForceKind::PointActuator {
+                    body,
+                    point,
+                    point_is_global,
+                    direction,
+                    force_is_global,
+                    ..
+                },
+            ) => {
+                let pose = &kin.body_pose[*body];
+                let station = if *point_is_global {
+                    (pose.inverse() * Point3::from(*point)).coords
+                } else {
+                    *point
+                };
+                let d = direction.normalize();
+                let f = if *force_is_global { d } else { pose.rotation * d };
+                add_force(*body, &station, &f, &mut ws.jacobian, gen);
+            }
+            (
+                _,
+                ForceKind::TorqueActuator {
+                    body_a,
+                    body_b,
+                    axis,
+                    torque_is_global,
+                    ..
+                },
+            ) => {
+                let u = axis.normalize();
+                let torque = if *torque_is_global {
+                    u
+                } else {
+                    kin.body_pose[*body_a].rotation * u
+                };
+                for (body, sign) in [(*body_a, 1.0), (*body_b, -1.0)] {
+                    if body == 0 {
+                        continue;
+                    }
+                    frame_jacobian(model, kin, body, &Vector3::zeros(), &mut ws.jacobian);
+                    for (k, g) in gen.iter_mut().enumerate() {
+                        let j = &ws.jacobian[6 * k..6 * k + 3];
+                        *g += sign * (j[0] * torque.x + j[1] * torque.y + j[2] * torque.z);
+                    }
+                }
+            }
+            (
+                _,
+                ForceKind::PointToPointActuator {
+                    body_a,
+                    point_a,
+                    body_b,
+                    point_b,
+                    points_are_global,
+                    ..
+                },
+            ) => {
+                let (pa, pb) = (&kin.body_pose[*body_a], &kin.body_pose[*body_b]);
+                let (ga, gb, sa, sb) = if *points_are_global {
+                    (
+                        *point_a,
+                        *point_b,
+                        (pa.inverse() * Point3::from(*point_a)).coords,
+                        (pb.inverse() * Point3::from(*point_b)).coords,
+                    )
+                } else {
+                    (
+                        (pa * Point3::from(*point_a)).coords,
+                        (pb * Point3::from(*point_b)).coords,
+                        *point_a,
+                        *point_b,
+                    )
+                };
+                let d = gb - ga;
+                if d.norm() > 0.0 {
+                    let u = d / d.norm();
+                    add_force(*body_a, &sa, &u, &mut ws.jacobian, gen);
+                    add_force(*body_b, &sb, &(-u), &mut ws.jacobian, gen);
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// Fill and solve one frame into `out`.
+    pub fn solve_frame(
+        &self,
+        ws: &mut SoWorkspace,
+        t: f64,
+        q: &[f64],
+        qdot: &[f64],
+        qddot: &[f64],
+        out: &mut FrameOutcome,
+    ) -> Result<(), SoError> {
+        self.fill(ws, t, q, qdot, qddot)?;
+        ws.solver.solve(&ws.frame, out)
+    }
+
+    /// Solve every frame, in parallel on rayon's pool; results in frame
+    /// order whatever the scheduling.
+    pub fn run(&self, frames: &Frames) -> Result<SoRun, SoError> {
+        let na = self.actuators.len();
+        let nf = frames.len();
+        let problem = self.system.problem();
+        let mut activations = vec![0.0; nf * na];
+        let mut forces = vec![0.0; nf * na];
+        let mut outcomes: Vec<FrameOutcome> = (0..nf).map(|_| FrameOutcome::new(problem)).collect();
+        activations
+            .par_chunks_mut(na.max(1))
+            .zip(forces.par_chunks_mut(na.max(1)))
+            .zip(outcomes.par_iter_mut())
+            .enumerate()
+            .try_for_each_init(
+                || self.workspace(),
+                |ws, (i, ((act, force), out))| -> Result<(), SoError> {
+                    let ws = match ws {
+                        Ok(ws) => ws,
+                        Err(e) => return Err(SoError::Problem(e.to_string())),
+                    };
+                    let (q, qd, qdd) = frames.state(i);
+                    self.solve_frame(ws, frames.time[i], q, qd, qdd, out)?;
+                    for (k, (a, f)) in act.iter_mut().zip(force.iter_mut()).enumerate() {
+                        let x = out.solution.x[self.system.actuator_var(k)];
+                        *a = x;
+                        *f = x * ws.optimal_force[k];
+                    }
+                    Ok(())
+                },
+            )?;
+        Ok(SoRun {
+            time: frames.time.clone(),
+            activations,
+            forces,
+            outcomes,
+        })
+    }
+
+    /// The result tables of a run.
+    pub fn tables(&self, run: &SoRun) -> Result<SoTables, SoError> {
+        let names: Vec<String> = self.actuators.iter().map(|a| a.name.clone()).collect();
+        let coords: Vec<String> = self
+            .structure
+            .rows
+            .iter()
+            .map(|&k| self.model.coordinates[k].name.clone())
+            .collect();
+        let mut tables = SoTables::new(&names, &coords);
+        let na = names.len();
+        for (i, &t) in run.time.iter().enumerate() {
+            tables.push(
+                t,
+                &run.activations[i * na..(i + 1) * na],
+                &run.forces[i * na..(i + 1) * na],
+                &run.outcomes[i],
+            )?;
+        }
+        Ok(tables)
+    }
+}
+
+/// Read external loads for `model` (`None`: no loads).
+pub fn read_loads(model: &Model, path: Option<&Path>) -> Result<LoadSet, SoError> {
+    match path {
+        Some(p) => Ok(LoadSet::read(model, p)?),
+        None => Ok(LoadSet::default()),
+    }
+}

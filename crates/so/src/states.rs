@@ -1,0 +1,231 @@
+//! The frames static optimization solves, with their `q`, `qdot` and target
+//! accelerations, as OpenSim's AnalyzeTool and StaticOptimization form them.
+//!
+//! 1. Optional low-pass filtering exactly as the tools do it (pad by half
+//!    the rows, resample if the sampling is not uniform, forward-backward
+//!    3rd-order Butterworth: `msk_id::filter`).
+//! 2. `msk_model::motion::Motion::from_table` on every row: degrees to
+//!    radians, coupler-dependent coordinates recomputed, and `qdot` from a
+//!    quintic GCV spline of `q` (`formCompleteStorages`).
+//! 3. Target accelerations: by default the derivative of a second quintic
+//!    GCV spline fitted to those speeds at the data times
+//!    (`StaticOptimization::begin`, `_statesSplineSet.constructStorage(1)`);
+//!    [`TargetAcceleration::Direct`] takes the second derivative of the
+//!    position spline instead (what inverse dynamics uses).
+//! 4. Frames: the rows from the row at or before the start time to the row
+//!    at or before the end time, keeping the first, the last and every row
+//!    whose absolute index is a multiple of `step_interval`
+//!    (`Analysis::proceed`).
+
+use std::path::Path;
+
+use msk_id::filter::{min_time_step, needs_resampling, pad, resample, Butterworth3};
+use msk_model::formats::Table;
+use msk_model::gcvspl::GcvSplineSet;
+use msk_model::motion::{Motion, MotionOptions};
+use msk_model::Model;
+
+use crate::error::SoError;
+
+/// Where the target accelerations come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TargetAcceleration {
+    /// Derivative of a spline of the speeds (OpenSim's StaticOptimization).
+    #[default]
+    Respline,
+    /// Second derivative of the coordinate spline.
+    Direct,
+}
+
+/// How the frames are formed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StateOptions {
+    /// Low-pass cutoff (Hz) for the coordinates; `None`: unfiltered.
+    pub lowpass: Option<f64>,
+    /// Time range; `None`: every row.
+    pub time_range: Option<[f64; 2]>,
+    /// Record every n-th row (absolute index), plus the first and last.
+    pub step_interval: usize,
+    /// Target accelerations.
+    pub target: TargetAcceleration,
+}
+
+impl Default for StateOptions {
+    fn default() -> Self {
+        Self {
+            lowpass: None,
+            time_range: None,
+            step_interval: 1,
+            target: TargetAcceleration::Respline,
+        }
+    }
+}
+
+/// Per-frame states, row-major with `n` (model coordinates) values a row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frames {
+    /// Frame times.
+    pub time: Vec<f64>,
+    /// Values per frame.
+    pub n: usize,
+    /// Coordinates.
+    pub q: Vec<f64>,
+    /// Speeds.
+    pub qdot: Vec<f64>,
+    /// Target accelerations.
+    pub qddot: Vec<f64>,
+}
+
+impl Frames {
+    /// Number of frames.
+    pub fn len(&self) -> usize {
+        self.time.len()
+    }
+
+    /// Whether there are no frames.
+    pub fn is_empty(&self) -> bool {
+        self.time.is_empty()
+    }
+
+    /// Frame `i`: `(q, qdot, qddot)`.
+    pub fn state(&self, i: usize) -> (&[f64], &[f64], &[f64]) {
+        let r = i * self.n..(i + 1) * self.n;
+        (&self.q[r.clone()], &self.qdot[r.clone()], &self.qddot[r])
+    }
+}
+
+fn input(path: &Path, message: String) -> SoError {
+    SoError::Input {
+        path: path.to_path_buf(),
+        message,
+    }
+}
+
+/// Filter the table's columns as the tools do (time padded too).
+fn lowpass(table: &Table, path: &Path, fc: f64) -> Result<Table, SoError> {
+    let n_pad = table.nrows() / 2;
+    let mut time = pad(&table.time, n_pad);
+    let mut columns: Vec<Vec<f64>> = (0..table.ncols())
+        .map(|j| pad(&table.column(j).collect::<Vec<_>>(), n_pad))
+        .collect();
+    let mut dt = min_time_step(&time);
+    if dt < f64::EPSILON {
+        return Err(input(
+            path,
+            format!("times repeat (smallest step {dt}); the data cannot be filtered"),
+        ));
+    }
+    if needs_resampling(&time) {
+        let (t, c) =
+            resample(&time, &columns, dt).map_err(|e| input(path, format!("resampling: {e}")))?;
+        time = t;
+        columns = c;
+        dt = min_time_step(&time);
+    }
+    if time.len() >= 4 {
+        let filter = Butterworth3::new(dt, fc);
+        for c in &mut columns {
+            *c = filter.filtfilt(c);
+        }
+    }
+    let mut out = Table::new(table.name.clone(), table.labels.clone());
+    out.in_degrees = table.in_degrees;
+    let mut row = vec![0.0; columns.len()];
+    for (i, &t) in time.iter().enumerate() {
+        for (r, c) in row.iter_mut().zip(&columns) {
+            *r = c[i];
+        }
+        out.push_row(t, &row)?;
+    }
+    Ok(out)
+}
+
+/// The frames of `table` (read from `path`) for `model`.
+pub fn frames(
+    model: &Model,
+    table: &Table,
+    path: &Path,
+    options: &StateOptions,
+) -> Result<Frames, SoError> {
+    if table.nrows() < 6 {
+        return Err(input(
+            path,
+            format!(
+                "{} rows; a quintic spline needs at least 6",
+                table.nrows()
+            ),
+        ));
+    }
+    let filtered;
+    let table = match options.lowpass {
+        Some(fc) if fc > 0.0 => {
+            filtered = lowpass(table, path, fc)?;
+            &filtered
+        }
+        _ => table,
+    };
+    let motion = Motion::from_table(
+        model,
+        table,
+        &MotionOptions {
+            file: Some(path.to_path_buf()),
+            ..MotionOptions::default()
+        },
+    )?;
+    let n = motion.n;
+    let rows = motion.len();
+    let time = &motion.time;
+    let (first, last) = (time[0], time[rows - 1]);
+    let [t0, t1] = options.time_range.unwrap_or([first, last]);
+    if t0 > t1 || t0 > last || t1 < first {
+        return Err(input(
+            path,
+            format!("time range {t0} to {t1} is outside the data ({first} to {last})"),
+        ));
+    }
+    let find = |t: f64| time.iter().rposition(|&x| x <= t).unwrap_or(0);
+    let (start, end) = (find(t0.max(first)), find(t1.min(last)));
+    let step = options.step_interval.max(1);
+    let keep: Vec<usize> = (start..=end)
+        .filter(|&i| i == start || i == end || i % step == 0)
+        .collect();
+    let mut out = Frames {
+        time: Vec::with_capacity(keep.len()),
+        n,
+        q: Vec::with_capacity(keep.len() * n),
+        qdot: Vec::with_capacity(keep.len() * n),
+        qddot: vec![0.0; keep.len() * n],
+    };
+    for &i in &keep {
+        out.time.push(time[i]);
+        out.q.extend_from_slice(motion.q(i));
+        out.qdot.extend_from_slice(motion.qdot(i));
+    }
+    match options.target {
+        TargetAcceleration::Direct => {
+            for (f, &i) in keep.iter().enumerate() {
+                out.qddot[f * n..(f + 1) * n].copy_from_slice(motion.qddot(i));
+            }
+        }
+        TargetAcceleration::Respline => {
+            let speeds: Vec<Vec<f64>> = (0..n)
+                .map(|k| (0..rows).map(|i| motion.qdot(i)[k]).collect())
+                .collect();
+            let set = GcvSplineSet::interpolate(5, time, speeds.iter().map(Vec::as_slice))
+                .map_err(|e| input(path, format!("quintic spline of the speeds: {e}")))?;
+            for (f, &i) in keep.iter().enumerate() {
+                set.eval_into(time[i], 1, &mut out.qddot[f * n..(f + 1) * n]);
+            }
+        }
+    }
+    // Locked coordinates do not move, whatever the spline of a constant says.
+    for (k, c) in model.coordinates.iter().enumerate() {
+        if c.locked {
+            for f in 0..keep.len() {
+                out.qdot[f * n + k] = 0.0;
+                out.qddot[f * n + k] = 0.0;
+            }
+        }
+    }
+    Ok(out)
+}
