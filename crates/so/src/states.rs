@@ -140,6 +140,33 @@ fn lowpass(table: &Table, path: &Path, fc: f64) -> Result<Table, SoError> {
     Ok(out)
 }
 
+/// The rows of `table` with strictly increasing times: a row repeating
+/// the previous time is dropped (recorders often write the last row
+/// twice; a spline needs distinct knots); a time going back is an error.
+fn increasing_rows(table: &Table, path: &Path) -> Result<Table, SoError> {
+    let mut out = Table::new(table.name.clone(), table.labels.clone());
+    out.in_degrees = table.in_degrees;
+    for i in 0..table.nrows() {
+        if let Some(&last) = out.time.last() {
+            if table.time[i] < last {
+                return Err(input(
+                    path,
+                    format!(
+                        "time {} at row {} goes back from {last}; expected increasing times",
+                        table.time[i],
+                        i + 1
+                    ),
+                ));
+            }
+            if table.time[i] == last {
+                continue;
+            }
+        }
+        out.push_row(table.time[i], table.row(i))?;
+    }
+    Ok(out)
+}
+
 /// The frames of `table` (read from `path`) for `model`.
 pub fn frames(
     model: &Model,
@@ -156,6 +183,13 @@ pub fn frames(
             ),
         ));
     }
+    let deduplicated;
+    let table = if table.time.windows(2).any(|w| w[1] <= w[0]) {
+        deduplicated = increasing_rows(table, path)?;
+        &deduplicated
+    } else {
+        table
+    };
     let filtered;
     let table = match options.lowpass {
         Some(fc) if fc > 0.0 => {

@@ -1,0 +1,69 @@
+//! `opensim-core/staticopt_gait10dof_spring` (testModelWithPassiveForces):
+//! gait10dof18musc with an ankle CoordinateLimitForce, weak reserves and
+//! pelvis residuals from an actuator file, ground reactions, step_interval
+//! 10; compared with OpenSim's standards by `Storage::compareColumnRMS`.
+
+use std::path::Path;
+
+use msk_id::compare::compare_column_rms;
+use msk_model::formats::read_storage;
+use msk_model::reference::reference_file;
+use msk_so::cli::{config, run, Args};
+
+fn args(setup: &Path, out: &Path) -> Args {
+    Args {
+        setup: Some(setup.to_path_buf()),
+        model: None,
+        coordinates: None,
+        external_loads: None,
+        actuators: Vec::new(),
+        replace_force_set: false,
+        exponent: None,
+        no_physiology: false,
+        time: None,
+        lowpass: None,
+        step_interval: None,
+        direct_accelerations: false,
+        clarabel: false,
+        prefix: None,
+        allow_infeasible: false,
+        out_dir: out.to_path_buf(),
+    }
+}
+
+fn worst(result: &Path, standard: &Path, expected: usize) -> f64 {
+    let r = read_storage(result).unwrap();
+    let s = read_storage(standard).unwrap();
+    let rms = compare_column_rms(&r, &s);
+    assert_eq!(rms.len(), expected, "columns compared: {rms:?}");
+    println!("{}: {rms:?}", standard.display());
+    rms.iter().map(|(_, v)| *v).fold(0.0, f64::max)
+}
+
+#[test]
+fn gait10dof_spring() {
+    let Some(dir) = reference_file("gait10dof_spring", "opensim-core/staticopt_gait10dof_spring")
+    else {
+        return;
+    };
+    let tmp = tempfile::tempdir().unwrap();
+    let c = config(&args(&dir.join("staticoptimization_spring_Setup.xml"), tmp.path())).unwrap();
+    let paths = run(&c, false, tmp.path()).unwrap();
+    let std = |s: &str| dir.join(format!("std_walk_subject01_ankle_spring_StaticOptimization_{s}.sto"));
+    let result = read_storage(&paths[0]).unwrap();
+    let standard = read_storage(&std("activation")).unwrap();
+    assert_eq!(result.nrows(), standard.nrows(), "step_interval 10 frames");
+    for (a, b) in result.time.iter().zip(&standard.time) {
+        assert!((a - b).abs() < 1e-6, "frame times {a} vs {b}");
+    }
+    let act = worst(&paths[0], &std("activation"), 28);
+    let force = worst(&paths[1], &std("force"), 28);
+    println!("gait10dof spring: worst activation RMS {act:.5}, worst force RMS {force:.4} N");
+    assert!(act < 0.025, "activation RMS {act}");
+    assert!(force < 3.0, "force RMS {force}");
+    let diag = read_storage(&paths[2]).unwrap();
+    let k = diag.column_index("residual_relative").unwrap();
+    let r = diag.column(k).fold(0.0, f64::max);
+    println!("gait10dof spring: worst relative equality residual {r:e}");
+    assert!(r < 1e-8, "equality residual {r}");
+}
