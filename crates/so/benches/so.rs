@@ -146,5 +146,164 @@ fn scaling(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, models, scaling);
+/// Reserves (optimal force 100, unbounded) on every free coordinate that
+/// no muscle crosses, as the spine models need.
+fn add_reserves(model: &mut msk_model::Model) {
+    let acts = msk_so::actuators(model).expect("actuators");
+    let st = msk_so::structure(model, &acts);
+    let mut crossed = vec![false; st.rows.len()];
+    for (a, rows) in acts.iter().zip(&st.actuator_rows) {
+        if matches!(a.kind, msk_so::ActuatorKind::Muscle(_)) {
+            rows.iter().for_each(|&r| crossed[r] = true);
+        }
+    }
+    for (r, &k) in st.rows.iter().enumerate() {
+        if !crossed[r] {
+            model.forces.push(msk_model::model::Force {
+                name: format!("{}_reserve", model.coordinates[k].name),
+                class: "CoordinateActuator".into(),
+                applies_force: true,
+                kind: msk_model::model::ForceKind::CoordinateActuator {
+                    coordinate: k,
+                    optimal_force: 100.0,
+                    control: [f64::NEG_INFINITY, f64::INFINITY],
+                },
+                extra: Vec::new(),
+            });
+        }
+    }
+}
+
+/// 16 frames near the default pose (each coordinate moved by a few
+/// hundredths of its default, rates and accelerations small).
+fn default_frames(model: &msk_model::Model) -> msk_so::Frames {
+    let n = model.coordinates.len();
+    let mut f = msk_so::Frames {
+        time: Vec::new(),
+        n,
+        q: Vec::new(),
+        qdot: Vec::new(),
+        qddot: Vec::new(),
+    };
+    for i in 0..16 {
+        let t = i as f64 * 0.01;
+        f.time.push(t);
+        for (k, c) in model.coordinates.iter().enumerate() {
+            let w = 1.0 + 0.1 * k as f64;
+            let locked = c.locked;
+            f.q.push(c.default_value + if locked { 0.0 } else { 0.02 * (w * t).sin() });
+            f.qdot.push(if locked {
+                0.0
+            } else {
+                0.02 * w * (w * t).cos()
+            });
+            f.qddot.push(if locked {
+                0.0
+            } else {
+                -0.02 * w * w * (w * t).sin()
+            });
+        }
+    }
+    f
+}
+
+/// Per-frame SO of real models: kinematics, inverse dynamics, muscle
+/// paths and moment arms, optimal forces, and the solve, single-threaded.
+fn real_models(c: &mut Criterion) {
+    use msk_model::reference::reference_file;
+    use std::path::PathBuf;
+    let mut cases: Vec<(&str, msk_model::Model, msk_so::Frames, Option<PathBuf>)> = Vec::new();
+    let trial = |model: &msk_model::Model, mot: &std::path::Path, range: [f64; 2]| {
+        let table = msk_model::formats::read_storage(mot).expect("motion");
+        let opts = msk_so::StateOptions {
+            time_range: Some(range),
+            ..Default::default()
+        };
+        msk_so::frames(model, &table, mot, &opts).expect("frames")
+    };
+    if let Some(d) = reference_file("bench_arm26", "opensim-core/staticopt_arm26") {
+        let m = msk_model::osim::read(&d.join("arm26.osim"))
+            .expect("arm26")
+            .model;
+        let f = trial(&m, &d.join("arm26_InverseKinematics.mot"), [0.25, 0.75]);
+        cases.push(("arm26", m, f, None));
+    }
+    if let Some(d) = reference_file("bench_gait10dof", "opensim-core/staticopt_gait10dof_spring") {
+        let m = msk_so::load_model(
+            &d.join("subject01_adjusted_spring.osim"),
+            &[d.join("gait10dof_Actuators_weak.xml")],
+            false,
+        )
+        .expect("gait10dof")
+        .model;
+        let f = trial(&m, &d.join("walk_subject01_Kinematics_q.sto"), [0.5, 0.6]);
+        cases.push(("gait10dof18musc", m, f, Some(d.join("externalForces.xml"))));
+    }
+    if let Some(d) = reference_file("bench_gait2392", "opensim-models/gait2392_so_jra") {
+        let m = msk_so::load_model(
+            &d.join("subject01_simbody_adjusted.osim"),
+            &[d.join("gait2392_SO_weak_Residual_Actuators.xml")],
+            false,
+        )
+        .expect("gait2392")
+        .model;
+        let f = trial(&m, &d.join("subject01_walk1_Kinematics.sto"), [0.6, 0.7]);
+        cases.push(("gait2392", m, f, None));
+    }
+    for (name, rel) in [
+        ("cyclist", "spine-models/fatls_cyclist"),
+        ("lfb_pose2sim", "spine-models/lfb_pose2sim"),
+    ] {
+        if let Some(d) = reference_file(&format!("bench_{name}"), rel) {
+            let file = if name == "cyclist" {
+                "cyclistFullBodyMuscle.osim"
+            } else {
+                "Model_Pose2Sim_muscles_flex.osim"
+            };
+            let mut m = msk_model::osim::read(&d.join(file)).expect(name).model;
+            add_reserves(&mut m);
+            let f = default_frames(&m);
+            cases.push((name, m, f, None));
+        }
+    }
+    let mut group = c.benchmark_group("model_frame");
+    group.sample_size(20);
+    for (name, model, frames, _loads) in &cases {
+        let so = msk_so::ModelSo::new(model, Default::default(), msk_so::SoOptions::default())
+            .expect("prepare");
+        let muscles = so
+            .actuators
+            .iter()
+            .filter(|a| matches!(a.kind, msk_so::ActuatorKind::Muscle(_)))
+            .count();
+        let label = format!(
+            "{name} ({muscles} muscles, {} actuators, {} rows)",
+            so.actuators.len(),
+            so.structure.rows.len()
+        );
+        let mut ws = so.workspace().expect("workspace");
+        let mut out = FrameOutcome::new(so.system().problem());
+        let mut i = 0;
+        group.bench_function(BenchmarkId::new("fill_and_solve", &label), |b| {
+            b.iter(|| {
+                let (q, qd, qdd) = frames.state(i % frames.len());
+                so.solve_frame(&mut ws, frames.time[i % frames.len()], q, qd, qdd, &mut out)
+                    .expect("frame");
+                i += 1;
+            })
+        });
+        let mut i = 0;
+        group.bench_function(BenchmarkId::new("fill_only", &label), |b| {
+            b.iter(|| {
+                let (q, qd, qdd) = frames.state(i % frames.len());
+                so.fill(&mut ws, frames.time[i % frames.len()], q, qd, qdd)
+                    .expect("frame");
+                i += 1;
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, models, scaling, real_models);
 criterion_main!(benches);

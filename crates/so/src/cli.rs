@@ -10,8 +10,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
-use msk_model::formats::setup::{AnalysisKind, SetupFile};
 use msk_model::formats::read_storage;
+use msk_model::formats::setup::{AnalysisKind, SetupFile};
 
 use crate::actuators::{actuators, load_model, ActuatorKind};
 use crate::error::SoError;
@@ -219,12 +219,14 @@ pub enum Failure {
 }
 
 /// Run static optimization as configured; returns the files written.
-pub fn run(c: &Config, allow_infeasible: bool, out_dir: &std::path::Path) -> Result<Vec<PathBuf>, Failure> {
-    let loaded =
-        load_model(&c.model, &c.actuators, c.replace_force_set).map_err(Failure::Input)?;
+pub fn run(
+    c: &Config,
+    allow_infeasible: bool,
+    out_dir: &std::path::Path,
+) -> Result<Vec<PathBuf>, Failure> {
+    let loaded = load_model(&c.model, &c.actuators, c.replace_force_set).map_err(Failure::Input)?;
     let model = &loaded.model;
-    let table = read_storage(&c.coordinates)
-        .map_err(|e| Failure::Input(e.into()))?;
+    let table = read_storage(&c.coordinates).map_err(|e| Failure::Input(e.into()))?;
     check_coordinates(model, &table.labels, c).map_err(Failure::Input)?;
     let states = frames(model, &table, &c.coordinates, &c.states).map_err(Failure::Input)?;
     let loads = read_loads(model, c.external_loads.as_deref()).map_err(Failure::Input)?;
@@ -289,9 +291,7 @@ fn check_coordinates(
             let k = st.rows[r];
             let name = &model.coordinates[k].name;
             let value_path = format!("/{name}/value");
-            let present = labels
-                .iter()
-                .any(|l| l == name || l.ends_with(&value_path));
+            let present = labels.iter().any(|l| l == name || l.ends_with(&value_path));
             if !present && !missing.contains(name) {
                 missing.push(name.clone());
             }

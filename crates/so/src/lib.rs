@@ -45,10 +45,10 @@ pub use error::SoError;
 pub use frame::{FrameOutcome, FrameSolver, FrameStatus, SolverChoice};
 pub use ipm::{IpmSettings, StructuredIpm};
 pub use model_so::{read_loads, ModelSo, SoOptions, SoRun, SoWorkspace};
-pub use states::{frames, Frames, StateOptions, TargetAcceleration};
 pub use output::SoTables;
 pub use problem::{
     Entry, FrameData, Problem, ProblemBuilder, Solution, Solver, SolverStatus, VarKind,
 };
+pub use states::{frames, Frames, StateOptions, TargetAcceleration};
 pub use structure::{structure, Structure};
 pub use system::{SoSystem, SoSystemBuilder};

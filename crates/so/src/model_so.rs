@@ -362,7 +362,11 @@ impl<'m> ModelSo<'m> {
         let gen = &mut ws.generalized;
         gen.fill(0.0);
         let kin = &ws.kin;
-        let add_force = |body: usize, station: &Vector3<f64>, f: &Vector3<f64>, j: &mut [f64], gen: &mut [f64]| {
+        let add_force = |body: usize,
+                         station: &Vector3<f64>,
+                         f: &Vector3<f64>,
+                         j: &mut [f64],
+                         gen: &mut [f64]| {
             if body == 0 {
                 return;
             }
@@ -391,7 +395,11 @@ impl<'m> ModelSo<'m> {
                     *point
                 };
                 let d = direction.normalize();
-                let f = if *force_is_global { d } else { pose.rotation * d };
+                let f = if *force_is_global {
+                    d
+                } else {
+                    pose.rotation * d
+                };
                 add_force(*body, &station, &f, &mut ws.jacobian, gen);
             }
             (

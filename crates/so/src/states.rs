@@ -177,10 +177,7 @@ pub fn frames(
     if table.nrows() < 6 {
         return Err(input(
             path,
-            format!(
-                "{} rows; a quintic spline needs at least 6",
-                table.nrows()
-            ),
+            format!("{} rows; a quintic spline needs at least 6", table.nrows()),
         ));
     }
     let deduplicated;

@@ -22,7 +22,11 @@ use support::lift::{lift_model, lift_pose};
 /// trunk, weak (expensive) on the pelvis, so the loop matters.
 fn with_actuators(mut model: Model) -> Model {
     for (k, c) in model.coordinates.clone().iter().enumerate() {
-        let optimal_force = if c.name.starts_with("pelvis") { 10.0 } else { 100.0 };
+        let optimal_force = if c.name.starts_with("pelvis") {
+            10.0
+        } else {
+            100.0
+        };
         model.forces.push(Force {
             name: format!("{}_act", c.name),
             class: "CoordinateActuator".into(),
@@ -66,8 +70,9 @@ fn solve_all(model: &Model) -> (f64, Vec<FrameOutcome>, ModelSo<'_>) {
     let so = ModelSo::new(model, LoadSet::default(), SoOptions::default()).unwrap();
     let all: Vec<[Vec<f64>; 3]> = (0..FRAMES).map(|i| states(model, time(i))).collect();
     let mut ws = so.workspace().unwrap();
-    let mut outcomes: Vec<FrameOutcome> =
-        (0..FRAMES).map(|_| FrameOutcome::new(so.system().problem())).collect();
+    let mut outcomes: Vec<FrameOutcome> = (0..FRAMES)
+        .map(|_| FrameOutcome::new(so.system().problem()))
+        .collect();
     let mut best = f64::INFINITY;
     for _ in 0..3 {
         let start = Instant::now();
@@ -92,7 +97,10 @@ fn weld_reaction_as_free_variables() {
         1e3 * t_open / FRAMES as f64,
         t_closed / t_open
     );
-    assert!(t_closed < 2.0 * t_open, "closed {t_closed} s vs open {t_open} s");
+    assert!(
+        t_closed < 2.0 * t_open,
+        "closed {t_closed} s vs open {t_open} s"
+    );
 
     let Constraint::Weld { frame1, frame2, .. } = closed.constraints[0].clone() else {
         panic!("the fixture's constraint is a weld");
@@ -131,7 +139,13 @@ fn weld_reaction_as_free_variables() {
         // With every force applied, nothing is left for the joints to supply.
         inverse_dynamics(&closed, &kin, &mut dynamics, &applied, &mut tau);
         let mut free = vec![0.0; n];
-        inverse_dynamics(&closed, &kin, &mut dynamics, &AppliedForces::new(&closed), &mut free);
+        inverse_dynamics(
+            &closed,
+            &kin,
+            &mut dynamics,
+            &AppliedForces::new(&closed),
+            &mut free,
+        );
         let scale = free.iter().fold(1.0f64, |a, v| a.max(v.abs()));
         let r = tau.iter().fold(0.0f64, |a, v| a.max(v.abs())) / scale;
         worst = worst.max(r);

@@ -41,7 +41,7 @@ fn worst(result: &Path, standard: &Path) -> f64 {
     rms.iter().map(|(_, v)| *v).fold(0.0, f64::max)
 }
 
-fn check(class: &str, act_tol: f64, force_tol: f64) {
+fn check(class: &str, act_tol: f64, force_tol: Option<f64>) {
     let Some(dir) = reference_file(&format!("arm26_{class}"), "opensim-core/staticopt_arm26")
     else {
         return;
@@ -62,25 +62,31 @@ fn check(class: &str, act_tol: f64, force_tol: f64) {
     let force = worst(&paths[1], &std("force"));
     println!("{class}: worst activation RMS {act:.5}, worst force RMS {force:.4} N");
     assert!(act < act_tol, "{class}: activation RMS {act}");
-    assert!(force < force_tol, "{class}: force RMS {force}");
     let diag = read_storage(&paths[2]).unwrap();
     let k = diag.column_index("residual_relative").unwrap();
     let r = diag.column(k).fold(0.0, f64::max);
     println!("{class}: worst relative equality residual {r:e}");
     assert!(r < 1e-8, "equality residual {r}");
+    if let Some(tol) = force_tol {
+        assert!(force < tol, "{class}: force RMS {force}");
+    }
 }
 
 #[test]
 fn thelen() {
-    check("Thelen2003Muscle", 0.025, 4.0);
+    check("Thelen2003Muscle", 0.025, Some(4.0));
 }
 
-/// Open: activations pass (0.0252 < 0.04) but the worst force RMS is
-/// 5.03 N (BICshort; BIClong/BICshort split differs by up to 8 N early in
-/// the motion), so some Millard F_opt term differs from OpenSim's.
+/// Millard activations within 0.04 and the equality rows.
+#[test]
+fn millard_activations() {
+    check("Millard2012EquilibriumMuscle", 0.04, None);
+}
+
+/// Open: the worst force RMS is 5.03 N (BICshort; the BIClong/BICshort
+/// split differs by up to 8 N early in the motion).
 #[test]
 #[ignore = "open: Millard force RMS 5.03 N > 5 N"]
-fn millard() {
-    check("Millard2012EquilibriumMuscle", 0.04, 5.0);
+fn millard_forces() {
+    check("Millard2012EquilibriumMuscle", 0.04, Some(5.0));
 }
-

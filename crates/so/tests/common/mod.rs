@@ -1,6 +1,5 @@
 //! Helpers shared by the solver tests: a seeded generator and KKT checks.
 #![allow(dead_code)]
-
 #![allow(clippy::needless_range_loop)]
 
 use msk_so::{FrameData, Problem, Solution, VarKind};
