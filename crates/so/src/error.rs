@@ -1,0 +1,46 @@
+//! Errors of static optimization.
+
+use std::path::PathBuf;
+
+/// Why static optimization could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum SoError {
+    /// The problem declaration is inconsistent.
+    #[error("problem: {0}")]
+    Problem(String),
+    /// A solver could not be set up or updated.
+    #[error("solver: {0}")]
+    Solver(String),
+    /// An input file holds something static optimization cannot use.
+    #[error("{path}: {message}")]
+    Input {
+        /// File.
+        path: PathBuf,
+        /// What was wrong (with line and element where known).
+        message: String,
+    },
+    /// The model could not be read.
+    #[error(transparent)]
+    Osim(#[from] msk_model::osim::OsimError),
+    /// An XML file could not be read.
+    #[error(transparent)]
+    Xml(#[from] msk_model::xml::XmlError),
+    /// A storage file could not be read or written.
+    #[error(transparent)]
+    Format(#[from] msk_model::formats::FormatError),
+    /// A frame could not be computed (non-finite generalized forces...).
+    #[error("computation: {0}")]
+    Computation(String),
+    /// A muscle path could not be prepared.
+    #[error(transparent)]
+    Path(#[from] msk_model::path::PathError),
+    /// The coordinates could not be turned into states.
+    #[error(transparent)]
+    Motion(#[from] msk_model::motion::MotionError),
+    /// External loads or coordinate processing failed.
+    #[error(transparent)]
+    Id(#[from] msk_id::IdError),
+    /// A muscle could not be evaluated.
+    #[error(transparent)]
+    Muscle(#[from] msk_model::muscle::MuscleError),
+}

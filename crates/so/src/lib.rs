@@ -1,0 +1,54 @@
+//! # msk-so: static optimization
+//!
+//! Per frame, find the actuator activations `a` that minimise
+//! `sum w_i |a_i|^p` while the actuators' generalized forces equal the
+//! inverse-dynamics ones at every free coordinate (OpenSim's
+//! StaticOptimization, solved as an exact convex problem in torque space).
+//!
+//! - [`problem`]: the problem pattern ([`ProblemBuilder`]), per-frame values
+//!   ([`FrameData`]) and the [`Solver`] trait; extensions (scso) add
+//!   inequality rows.
+//! - [`clarabel_qp`]: clarabel (QP for p = 2, power cones for other p).
+//! - [`ipm`]: a structured interior-point solver for p = 2.
+//! - [`system`]: actuators, constraint forces and coordinates in
+//!   generalized-force terms, the layer a model fills per frame.
+//! - [`actuators`]: the model's actuators and their optimal forces, and
+//!   merging actuator-set files into a model.
+//! - [`structure`]: the free coordinates (rows) and each actuator's
+//!   structural moment-arm pattern.
+//! - [`cli`]: the `msk-so` command.
+//! - [`output`]: the activation, force and diagnostics files.
+//! - [`model_so`]: a model's rows per frame (kinematics, inverse dynamics,
+//!   moment arms, weld reactions) and all frames solved in parallel.
+//! - [`states`]: the frames and their target accelerations, as OpenSim's
+//!   AnalyzeTool and StaticOptimization form them.
+//! - [`frame`]: one frame end to end, with the least-violating fallback for
+//!   infeasible frames.
+
+pub mod actuators;
+pub mod clarabel_qp;
+pub mod cli;
+pub mod dense;
+pub mod error;
+pub mod frame;
+pub mod ipm;
+pub mod model_so;
+pub mod output;
+pub mod problem;
+pub mod states;
+pub mod structure;
+pub mod system;
+
+pub use actuators::{actuators, load_model, Actuator, ActuatorKind};
+pub use clarabel_qp::ClarabelSolver;
+pub use error::SoError;
+pub use frame::{FrameOutcome, FrameSolver, FrameStatus, SolverChoice};
+pub use ipm::{IpmSettings, StructuredIpm};
+pub use model_so::{read_loads, ModelSo, SoOptions, SoRun, SoWorkspace};
+pub use output::SoTables;
+pub use problem::{
+    Entry, FrameData, Problem, ProblemBuilder, Solution, Solver, SolverStatus, VarKind,
+};
+pub use states::{frames, Frames, StateOptions, TargetAcceleration};
+pub use structure::{structure, Structure};
+pub use system::{SoSystem, SoSystemBuilder};
