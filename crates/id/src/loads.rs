@@ -194,6 +194,28 @@ impl LoadSet {
         self.forces.is_empty()
     }
 
+    /// Call `f(body, point, force)` for every point force at time `t`, in
+    /// ground (the point where [`LoadSet::apply`] applies it); torques are
+    /// skipped. `kin` must be at positions. Used by stability analyses that
+    /// need each load's point, not only its resultant.
+    pub fn for_each_point_force(
+        &self,
+        t: f64,
+        kin: &Data,
+        mut f: impl FnMut(BodyIndex, &Vector3<f64>, &Vector3<f64>),
+    ) {
+        for r in &self.forces {
+            if let Some(force) = &r.force {
+                let force_g = kin.body_pose[r.force_frame].rotation * force.at(t);
+                let point_g = match &r.point {
+                    Some(p) => (kin.body_pose[r.point_frame] * Point3::from(p.at(t))).coords,
+                    None => kin.body_pose[r.body].translation.vector,
+                };
+                f(r.body, &point_g, &force_g);
+            }
+        }
+    }
+
     /// Add the loads at time `t` to `out`; `kin` must be at positions.
     pub fn apply(&self, t: f64, kin: &Data, out: &mut AppliedForces) {
         for f in &self.forces {

@@ -1,0 +1,284 @@
+//! The `msk-scso` command.
+//!
+//! Exit codes: 0 success, 1 frames whose stability (or equilibrium) could
+//! not be met without `--allow-infeasible` (results are still written,
+//! with the status column), 2 bad input (nothing written).
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::Parser;
+use msk_id::loads::LoadSet;
+use msk_model::motion::{Motion, MotionOptions};
+use msk_so::{load_model, SolverChoice};
+
+use crate::error::ScsoError;
+use crate::evaluate::Workspace;
+use crate::geometry::{Axis, AxisFrame};
+use crate::run::{run_trial, ScsoResult};
+use crate::spec::StabilitySpec;
+use crate::system::{ScsoSystem, DEFAULT_PENALTY};
+
+/// Stability-constrained static optimization.
+#[derive(Debug, Parser)]
+#[command(name = "msk-scso", version)]
+pub struct Args {
+    /// Model file (.osim).
+    #[arg(long)]
+    pub model: PathBuf,
+    /// Coordinates (.mot/.sto).
+    #[arg(long)]
+    pub coordinates: PathBuf,
+    /// ExternalLoads XML.
+    #[arg(long)]
+    pub external_loads: Option<PathBuf>,
+    /// Actuator-set files appended to the model's forces.
+    #[arg(long = "actuators", num_args = 1..)]
+    pub actuators: Vec<PathBuf>,
+    /// Replace the model's forces by the actuator files.
+    #[arg(long)]
+    pub replace_force_set: bool,
+    /// Activation exponent p >= 1.
+    #[arg(long, default_value_t = 2.0)]
+    pub exponent: f64,
+    /// F_opt = F0 (no force-length-velocity scaling).
+    #[arg(long)]
+    pub no_physiology: bool,
+    /// Time window.
+    #[arg(long, num_args = 2, value_names = ["START", "END"])]
+    pub time: Option<Vec<f64>>,
+    /// Treat every row as a static posture (speeds and accelerations zero).
+    #[arg(long = "static")]
+    pub static_frames: bool,
+    /// Muscle stiffness coefficient q for all muscles.
+    #[arg(long, default_value_t = 5.0)]
+    pub q: f64,
+    /// Per-muscle q: lines `<muscle> <q>` (`#` comments); others keep --q.
+    #[arg(long)]
+    pub q_file: Option<PathBuf>,
+    /// Joints to stabilize (comma-separated; default: every joint a muscle crosses).
+    #[arg(long, value_delimiter = ',')]
+    pub joints: Option<Vec<String>>,
+    /// Joint-fixed axes (comma-separated).
+    #[arg(long, value_delimiter = ',', default_value = "x,z")]
+    pub axes: Vec<String>,
+    /// Stability level: `VALUE` for all rows, or `JOINT_AXIS=VALUE` / `JOINT=VALUE`
+    /// (repeatable).
+    #[arg(long = "stability-level")]
+    pub stability_level: Vec<String>,
+    /// Frame of the joint-fixed axes: parent, child or ground.
+    #[arg(long, default_value = "parent")]
+    pub axis_frame: String,
+    /// Write results and exit 0 even when some frames are infeasible.
+    #[arg(long)]
+    pub allow_infeasible: bool,
+    /// Output file prefix.
+    #[arg(long, default_value = "scso")]
+    pub prefix: String,
+    /// Output directory.
+    #[arg(long)]
+    pub out_dir: PathBuf,
+}
+
+/// Read a q file: `<muscle> <q>` per line.
+pub fn read_q_file(path: &Path) -> Result<Vec<(String, f64)>, ScsoError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| ScsoError::Usage(format!("{}: cannot read: {e}", path.display())))?;
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line = line.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        let mut it = line.split(|c: char| c.is_whitespace() || c == ',').filter(|s| !s.is_empty());
+        let (Some(name), Some(v), None) = (it.next(), it.next(), it.next()) else {
+            return Err(ScsoError::Usage(format!(
+                "{}:{}: expected `<muscle> <q>`, found {line:?}",
+                path.display(),
+                i + 1
+            )));
+        };
+        let q: f64 = v.parse().ok().filter(|q: &f64| q.is_finite() && *q >= 0.0).ok_or_else(|| {
+            ScsoError::Usage(format!(
+                "{}:{}: q {v:?} is not a non-negative number",
+                path.display(),
+                i + 1
+            ))
+        })?;
+        out.push((name.to_string(), q));
+    }
+    Ok(out)
+}
+
+fn parse_levels(args: &[String]) -> Result<(f64, Vec<(String, f64)>), ScsoError> {
+    let mut all = 0.0;
+    let mut named = Vec::new();
+    for a in args {
+        let (name, v) = match a.split_once('=') {
+            Some((n, v)) => (Some(n.to_string()), v),
+            None => (None, a.as_str()),
+        };
+        let v: f64 = v.trim().parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| {
+            ScsoError::Usage(format!("--stability-level {a:?}: expected a number"))
+        })?;
+        match name {
+            Some(n) => named.push((n, v)),
+            None => all = v,
+        }
+    }
+    Ok((all, named))
+}
+
+/// Everything read and checked, ready to run.
+pub struct Prepared {
+    /// The model.
+    pub model: msk_model::Model,
+    /// Problems.
+    pub system: ScsoSystem,
+    /// External loads.
+    pub loads: LoadSet,
+    /// Coordinates.
+    pub motion: Motion,
+}
+
+/// Read and check the inputs.
+pub fn prepare(args: &Args) -> Result<Prepared, ScsoError> {
+    let loaded = load_model(&args.model, &args.actuators, args.replace_force_set)?;
+    let model = loaded.model;
+    let axes: Vec<Axis> = args
+        .axes
+        .iter()
+        .map(|s| {
+            Axis::parse(s)
+                .ok_or_else(|| ScsoError::Usage(format!("--axes: {s:?} is not x, y or z")))
+        })
+        .collect::<Result<_, _>>()?;
+    let axis_frame = match args.axis_frame.as_str() {
+        "parent" => AxisFrame::Parent,
+        "child" => AxisFrame::Child,
+        "ground" => AxisFrame::Ground,
+        s => {
+            return Err(ScsoError::Usage(format!(
+                "--axis-frame {s:?}: expected parent, child or ground"
+            )))
+        }
+    };
+    if !(args.q.is_finite() && args.q >= 0.0) {
+        return Err(ScsoError::Usage(format!("--q {}: expected a number >= 0", args.q)));
+    }
+    let (level, named) = parse_levels(&args.stability_level)?;
+    let q_file = args.q_file.as_deref().map(read_q_file).transpose()?;
+    let system = ScsoSystem::new(
+        &model,
+        args.exponent,
+        |paths, n| {
+            let mut spec = StabilitySpec::new(
+                &model,
+                paths,
+                args.joints.as_deref(),
+                &axes,
+                level,
+                args.q,
+                n,
+            )?;
+            spec.set_levels(&named)?;
+            spec.axis_frame = axis_frame;
+            Ok(spec)
+        },
+        DEFAULT_PENALTY,
+    )?;
+    let mut system = system;
+    if let (Some(entries), Some(path)) = (q_file, &args.q_file) {
+        for (name, q) in entries {
+            let i = system
+                .actuators
+                .iter()
+                .position(|a| a.name == name)
+                .ok_or_else(|| {
+                    ScsoError::Usage(format!(
+                        "{}: {name:?} is not an actuator of the model",
+                        path.display()
+                    ))
+                })?;
+            system.spec.q[i] = q;
+        }
+    }
+    let loads = match &args.external_loads {
+        Some(p) => LoadSet::read(&model, p)?,
+        None => LoadSet::default(),
+    };
+    let options = MotionOptions {
+        time_range: args.time.as_ref().map(|t| [t[0], t[1]]),
+        ..Default::default()
+    };
+    let motion = Motion::read(&model, &args.coordinates, &options)?;
+    Ok(Prepared {
+        model,
+        system,
+        loads,
+        motion,
+    })
+}
+
+/// Run a prepared trial.
+pub fn run(p: &Prepared, args: &Args) -> Result<ScsoResult, ScsoError> {
+    let mut ws = Workspace::new(
+        &p.model,
+        &p.system,
+        p.loads.clone(),
+        !args.no_physiology,
+        SolverChoice::Auto,
+    )?;
+    run_trial(&p.system, &mut ws, &p.model, &p.motion, args.static_frames)
+}
+
+/// Entry point of the binary.
+pub fn main() -> ExitCode {
+    let args = Args::parse();
+    let prepared = match prepare(&args) {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("msk-scso: error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let result = match run(&prepared, &args) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("msk-scso: error: {e}");
+            return ExitCode::from(e.exit_code());
+        }
+    };
+    if let Err(e) = std::fs::create_dir_all(&args.out_dir) {
+        eprintln!("msk-scso: error: {}: {e}", args.out_dir.display());
+        return ExitCode::from(1);
+    }
+    match result.write(&args.out_dir, &args.prefix) {
+        Ok(paths) => {
+            for p in paths {
+                eprintln!("msk-scso: wrote {}", p.display());
+            }
+        }
+        Err(e) => {
+            eprintln!("msk-scso: error: {e}");
+            return ExitCode::from(1);
+        }
+    }
+    eprintln!(
+        "msk-scso: {} frames; SO violated stability in {}",
+        prepared.motion.len(),
+        result.so_violating_frames
+    );
+    for (t, status, rows) in &result.infeasible {
+        let list: Vec<String> = rows.iter().map(|(r, d)| format!("{r} short by {d:.6} N m")).collect();
+        eprintln!("msk-scso: t = {t}: {status:?}: {}", list.join(", "));
+    }
+    if !result.infeasible.is_empty() && !args.allow_infeasible {
+        eprintln!(
+            "msk-scso: {} infeasible frame(s); rerun with --allow-infeasible to accept",
+            result.infeasible.len()
+        );
+        return ExitCode::from(1);
+    }
+    ExitCode::SUCCESS
+}

@@ -1,0 +1,40 @@
+//! Errors of stability-constrained static optimization.
+
+/// Why SCSO could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum ScsoError {
+    /// Static optimization's own errors (problem, solver, inputs, model).
+    #[error(transparent)]
+    So(#[from] msk_so::SoError),
+    /// Inverse dynamics or external loads.
+    #[error(transparent)]
+    Id(#[from] msk_id::IdError),
+    /// Muscle paths could not be prepared.
+    #[error(transparent)]
+    Path(#[from] msk_model::path::PathError),
+    /// Coordinate couplers not supported.
+    #[error(transparent)]
+    Coupling(#[from] msk_model::path::CouplingError),
+    /// The coordinates could not be read.
+    #[error(transparent)]
+    Motion(#[from] msk_model::motion::MotionError),
+    /// A storage file could not be read or written.
+    #[error(transparent)]
+    Format(#[from] msk_model::formats::FormatError),
+    /// The command line or an option file is inconsistent.
+    #[error("{0}")]
+    Usage(String),
+    /// The model holds something SCSO does not support.
+    #[error("{0}")]
+    Unsupported(String),
+}
+
+impl ScsoError {
+    /// Process exit code: 2 for bad input, 1 for a failed computation.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Self::So(msk_so::SoError::Solver(_)) => 1,
+            _ => 2,
+        }
+    }
+}
