@@ -23,7 +23,9 @@ use msk_model::formats::{
 fn main() {
     let dir = Path::new("fixtures/scso");
     std::fs::create_dir_all(dir).expect("fixtures/scso");
-    let opts = WriteOptions { precision: Precision::Fixed(8) };
+    let opts = WriteOptions {
+        precision: Precision::Fixed(8),
+    };
     let coords = [
         "lumbar_pelvis_FE",
         "lumbar_pelvis_LB",
@@ -49,10 +51,12 @@ fn main() {
     let hand = |mass: f64, name: &str, body: &str, point_frame: &str, rows: &[(f64, [f64; 3])]| {
         let mut table = Table::new(
             name,
-            ["load_vx", "load_vy", "load_vz", "load_px", "load_py", "load_pz"]
-                .iter()
-                .map(|s| s.to_string())
-                .collect(),
+            [
+                "load_vx", "load_vy", "load_vz", "load_px", "load_py", "load_pz",
+            ]
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
         );
         for (t, p) in rows {
             table

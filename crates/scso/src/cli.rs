@@ -90,7 +90,9 @@ pub fn read_q_file(path: &Path) -> Result<Vec<(String, f64)>, ScsoError> {
         if line.is_empty() {
             continue;
         }
-        let mut it = line.split(|c: char| c.is_whitespace() || c == ',').filter(|s| !s.is_empty());
+        let mut it = line
+            .split(|c: char| c.is_whitespace() || c == ',')
+            .filter(|s| !s.is_empty());
         let (Some(name), Some(v), None) = (it.next(), it.next(), it.next()) else {
             return Err(ScsoError::Usage(format!(
                 "{}:{}: expected `<muscle> <q>`, found {line:?}",
@@ -98,13 +100,17 @@ pub fn read_q_file(path: &Path) -> Result<Vec<(String, f64)>, ScsoError> {
                 i + 1
             )));
         };
-        let q: f64 = v.parse().ok().filter(|q: &f64| q.is_finite() && *q >= 0.0).ok_or_else(|| {
-            ScsoError::Usage(format!(
-                "{}:{}: q {v:?} is not a non-negative number",
-                path.display(),
-                i + 1
-            ))
-        })?;
+        let q: f64 = v
+            .parse()
+            .ok()
+            .filter(|q: &f64| q.is_finite() && *q >= 0.0)
+            .ok_or_else(|| {
+                ScsoError::Usage(format!(
+                    "{}:{}: q {v:?} is not a non-negative number",
+                    path.display(),
+                    i + 1
+                ))
+            })?;
         out.push((name.to_string(), q));
     }
     Ok(out)
@@ -118,9 +124,14 @@ fn parse_levels(args: &[String]) -> Result<(f64, Vec<(String, f64)>), ScsoError>
             Some((n, v)) => (Some(n.to_string()), v),
             None => (None, a.as_str()),
         };
-        let v: f64 = v.trim().parse().ok().filter(|v: &f64| v.is_finite()).ok_or_else(|| {
-            ScsoError::Usage(format!("--stability-level {a:?}: expected a number"))
-        })?;
+        let v: f64 = v
+            .trim()
+            .parse()
+            .ok()
+            .filter(|v: &f64| v.is_finite())
+            .ok_or_else(|| {
+                ScsoError::Usage(format!("--stability-level {a:?}: expected a number"))
+            })?;
         match name {
             Some(n) => named.push((n, v)),
             None => all = v,
@@ -164,7 +175,10 @@ pub fn prepare(args: &Args) -> Result<Prepared, ScsoError> {
         }
     };
     if !(args.q.is_finite() && args.q >= 0.0) {
-        return Err(ScsoError::Usage(format!("--q {}: expected a number >= 0", args.q)));
+        return Err(ScsoError::Usage(format!(
+            "--q {}: expected a number >= 0",
+            args.q
+        )));
     }
     let (level, named) = parse_levels(&args.stability_level)?;
     let q_file = args.q_file.as_deref().map(read_q_file).transpose()?;
@@ -267,7 +281,10 @@ pub fn static_motion(
         }
     }
     if time.is_empty() {
-        return Err(ScsoError::Usage(format!("{}: no rows in the time range", path.display())));
+        return Err(ScsoError::Usage(format!(
+            "{}: no rows in the time range",
+            path.display()
+        )));
     }
     let zeros = vec![0.0; q.len()];
     Ok(Motion {
@@ -330,7 +347,10 @@ pub fn main() -> ExitCode {
         result.so_violating_frames
     );
     for (t, status, rows) in &result.infeasible {
-        let list: Vec<String> = rows.iter().map(|(r, d)| format!("{r} short by {d:.6} N m")).collect();
+        let list: Vec<String> = rows
+            .iter()
+            .map(|(r, d)| format!("{r} short by {d:.6} N m"))
+            .collect();
         eprintln!("msk-scso: t = {t}: {status:?}: {}", list.join(", "));
     }
     if !result.infeasible.is_empty() && !args.allow_infeasible {

@@ -179,11 +179,20 @@ impl<'m> Workspace<'m> {
                         };
                         self.frame.set_ineq(e, -gs * f_opt);
                     }
-                    moment_arms(model, kin, path, &self.coupling, &mut self.paths, &mut self.arms);
+                    moment_arms(
+                        model,
+                        kin,
+                        path,
+                        &self.coupling,
+                        &mut self.paths,
+                        &mut self.arms,
+                    );
                     for (r, &k) in st.rows.iter().enumerate() {
                         self.row_arms[r] = self.arms[k];
                     }
-                    system.scso.set_actuator_dense(&mut self.frame, i, &self.row_arms, f_opt);
+                    system
+                        .scso
+                        .set_actuator_dense(&mut self.frame, i, &self.row_arms, f_opt);
                 }
                 ActuatorKind::Coordinate(k) => {
                     let f_opt = a.optimal_force(0.0, 0.0, false)?;
@@ -192,7 +201,9 @@ impl<'m> Workspace<'m> {
                     if let Some(r) = st.row_of[*k] {
                         self.row_arms[r] = 1.0;
                     }
-                    system.scso.set_actuator_dense(&mut self.frame, i, &self.row_arms, f_opt);
+                    system
+                        .scso
+                        .set_actuator_dense(&mut self.frame, i, &self.row_arms, f_opt);
                 }
                 ActuatorKind::Body => {
                     return Err(ScsoError::Unsupported(format!(
@@ -261,8 +272,18 @@ impl<'m> Workspace<'m> {
             self.scso.violation.copy_from_slice(&self.relaxed.violation);
             self.scso.residual = self.relaxed.residual;
         }
-        system.margins(&self.frame, &self.ew, &self.so.solution.x[..n], &mut self.so_margin);
-        system.margins(&self.frame, &self.ew, &self.scso_activation, &mut self.scso_margin);
+        system.margins(
+            &self.frame,
+            &self.ew,
+            &self.so.solution.x[..n],
+            &mut self.so_margin,
+        );
+        system.margins(
+            &self.frame,
+            &self.ew,
+            &self.scso_activation,
+            &mut self.scso_margin,
+        );
         for (k, row) in system.spec.rows.iter().enumerate() {
             self.deficit[k] = (row.level - self.scso_margin[k]).max(0.0);
         }

@@ -177,7 +177,11 @@ pub fn geometric_stability(x: &Crossing, c: &V3, u: &V3, q: f64, length: f64) ->
     let b_perp = b - u * u.dot(&b);
     let ab = x.b - x.a;
     let n = ab.norm();
-    let r = if n > 0.0 { u.dot(&a.cross(&ab)) / n } else { 0.0 };
+    let r = if n > 0.0 {
+        u.dot(&a.cross(&ab)) / n
+    } else {
+        0.0
+    };
     (a_perp.dot(&b_perp) - r * r) / x.l + q * r * r / length
 }
 

@@ -98,9 +98,9 @@ pub fn run_trial(
                 .spec
                 .rows
                 .iter()
-                .zip(&ws.deficit)
-                .filter(|(_, &d)| d > 0.0)
-                .map(|(r, &d)| (r.name.clone(), d))
+                .zip(ws.deficit.iter().zip(&ws.ew))
+                .filter(|(_, (&d, ew))| d > 1e-6 * (1.0 + ew.abs()))
+                .map(|(r, (&d, _))| (r.name.clone(), d))
                 .collect();
             infeasible.push((t, ws.status, rows));
         }

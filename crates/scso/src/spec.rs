@@ -53,7 +53,10 @@ pub fn crossed_joints(model: &Model, paths: &PathSet) -> Vec<JointIndex> {
     (0..model.joints.len())
         .filter(|&j| {
             !model.joints[j].coordinates.is_empty()
-                && paths.paths.iter().any(|p| can_cross(p, &topo.child_side[j]))
+                && paths
+                    .paths
+                    .iter()
+                    .any(|p| can_cross(p, &topo.child_side[j]))
         })
         .collect()
 }
@@ -74,6 +77,7 @@ impl StabilitySpec {
             None => crossed_joints(model, paths),
             Some(names) => names
                 .iter()
+                .filter(|n| !n.trim().is_empty())
                 .map(|n| {
                     model.joint_index(n).ok_or_else(|| {
                         ScsoError::Usage(format!(

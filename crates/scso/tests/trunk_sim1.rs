@@ -36,21 +36,34 @@ fn scso_frames_meet_their_rows_or_say_by_how_much() {
     let st = &r.stability;
     let status = col(st, "status");
     for (k, l) in st.labels.iter().enumerate() {
-        let Some(row) = l.strip_suffix("_SCSO") else { continue };
+        let Some(row) = l.strip_suffix("_SCSO") else {
+            continue;
+        };
         let s: Vec<f64> = st.column(k).collect();
         let d = col(st, &format!("{row}_deficit"));
         let ew = col(st, &format!("{row}_EW"));
         for f in 0..s.len() {
             if status[f] == 0.0 {
-                assert!(s[f] >= -1e-6 * (1.0 + ew[f].abs()), "{row} frame {f}: S = {}", s[f]);
+                assert!(
+                    s[f] >= -1e-6 * (1.0 + ew[f].abs()),
+                    "{row} frame {f}: S = {}",
+                    s[f]
+                );
                 assert!(d[f] < 1e-6 * (1.0 + ew[f].abs()));
             } else {
-                assert!((d[f] - (-s[f]).max(0.0)).abs() < 1e-9, "deficit = -S when short");
+                assert!(
+                    (d[f] - (-s[f]).max(0.0)).abs() < 1e-9,
+                    "deficit = -S when short"
+                );
             }
         }
     }
     let solved = status.iter().filter(|&&s| s == 0.0).count();
-    println!("q=3: {solved} of {} frames feasible; SO violated in {}", status.len(), r.so_violating_frames);
+    println!(
+        "q=3: {solved} of {} frames feasible; SO violated in {}",
+        status.len(),
+        r.so_violating_frames
+    );
 }
 
 /// S_SO is linear in q (SO does not depend on q): S = S0 + q S1, so the
@@ -76,7 +89,11 @@ fn threshold_q_where_scso_equals_so() {
     let r = sim1(&["--q", &q]);
     assert_eq!(r.so_violating_frames, 0);
     let (a, b) = (&r.so_activation, &r.scso.activation);
-    let diff = a.data.iter().zip(&b.data).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    let diff = a
+        .data
+        .iter()
+        .zip(&b.data)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
     println!("q = {q}: max |SCSO - SO| = {diff:.2e}");
     assert!(diff < 1e-6);
 }

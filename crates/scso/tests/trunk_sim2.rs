@@ -22,7 +22,12 @@ fn so_is_constant_and_scso_rises_with_height() {
         for m in so.labels.iter() {
             let a = col(so, m);
             for f in 1..n {
-                assert!((a[f] - a[0]).abs() < 1e-9, "{load} SO {m} varies: {} vs {}", a[f], a[0]);
+                assert!(
+                    (a[f] - a[0]).abs() < 1e-9,
+                    "{load} SO {m} varies: {} vs {}",
+                    a[f],
+                    a[0]
+                );
             }
         }
         let sc = &r.scso.activation;
@@ -41,8 +46,14 @@ fn so_is_constant_and_scso_rises_with_height() {
                 mean(so, &ABS, f) / mean(so, &BACK, f)
             );
             if f > 0 {
-                assert!(b / b0 > prev.0, "{load}: back average does not rise at frame {f}");
-                assert!(a / a0 > prev.1, "{load}: abdominal average does not rise at frame {f}");
+                assert!(
+                    b / b0 > prev.0,
+                    "{load}: back average does not rise at frame {f}"
+                );
+                assert!(
+                    a / a0 > prev.1,
+                    "{load}: abdominal average does not rise at frame {f}"
+                );
             }
             prev = (b / b0, a / a0);
         }

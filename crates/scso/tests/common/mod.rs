@@ -60,6 +60,10 @@ pub fn sim2(load: &str, extra: &[&str]) -> ScsoResult {
 
 /// Column `label` of `table`.
 pub fn col(t: &msk_model::formats::Table, label: &str) -> Vec<f64> {
-    let j = t.labels.iter().position(|l| l == label).unwrap_or_else(|| panic!("no column {label}"));
+    let j = t
+        .labels
+        .iter()
+        .position(|l| l == label)
+        .unwrap_or_else(|| panic!("no column {label}"));
     t.column(j).collect()
 }
