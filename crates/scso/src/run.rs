@@ -11,6 +11,10 @@ use crate::error::ScsoError;
 use crate::evaluate::{ScsoStatus, Workspace};
 use crate::system::ScsoSystem;
 
+/// An infeasible frame: time, status and the rows short of their level
+/// with their deficits (N m).
+pub type InfeasibleFrame = (f64, ScsoStatus, Vec<(String, f64)>);
+
 /// The result of a trial.
 #[derive(Debug, Clone)]
 pub struct ScsoResult {
@@ -23,7 +27,7 @@ pub struct ScsoResult {
     pub stability: Table,
     /// Frames whose SCSO solution is not [`ScsoStatus::Solved`]:
     /// `(time, status, [(row, deficit)])`.
-    pub infeasible: Vec<(f64, ScsoStatus, Vec<(String, f64)>)>,
+    pub infeasible: Vec<InfeasibleFrame>,
     /// Frames whose SO solution violates a stability row.
     pub so_violating_frames: usize,
 }
