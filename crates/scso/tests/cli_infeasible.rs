@@ -3,6 +3,8 @@
 //! least-violating solution is written with a status column, and the
 //! command exits 1 unless --allow-infeasible.
 
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 use assert_cmd::Command;
 
@@ -42,7 +44,7 @@ fn infeasible_stability_is_reported_and_exits_1() {
     );
     let st = msk_model::formats::read_storage(&dir.path().join("scso_SCSO_stability.sto")).unwrap();
     let status = common::col(&st, "status");
-    assert!(status.iter().any(|&s| s == 1.0));
+    assert!(status.contains(&1.0));
     // The least-violating solution still balances the moments.
     let diag = msk_model::formats::read_storage(
         &dir.path().join("scso_StaticOptimization_diagnostics.sto"),

@@ -4,6 +4,8 @@
 //! level so low that it can never bind (a real inequality row the solver
 //! must carry without changing the solution).
 
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 use common::sim1;
 

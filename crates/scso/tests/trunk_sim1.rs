@@ -3,6 +3,8 @@
 //! does, every SCSO frame meets its rows, and the q above which SO
 //! already satisfies every row (SCSO = SO) is reported.
 
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 use common::{col, sim1};
 
