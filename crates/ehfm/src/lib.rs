@@ -1,0 +1,82 @@
+//! # msk-ehfm: the five hand-load modelling approaches
+//!
+//! External hand forces and moments (EHF&M) during box lifting, modelled
+//! the five ways of thesis chapter 4.3.4 (Akhavanfar et al.), each a
+//! function that writes the files the later stages (IK, ID, SO, JRA) read:
+//!
+//! - [`cycle`]: the motion cycle (thesis 6.3.4.1, figure 4.1): the instants
+//!   the load starts and stops moving, from hand accelerations crossing a
+//!   threshold (0.6 m/s^2), and the pre-handling, handling and
+//!   post-handling phases.
+//! - [`approach1`]: a gravity-oriented half-load on each hand during
+//!   handling, as ExternalLoads merged with the force plates (4.3.4.1).
+//! - [`approach2`]: half the box mass added to each hand (4.3.4.2) and the
+//!   implied hand force `-m/2 (a_hand - g)` (B-SI.7).
+//! - [`welded`]: approaches 3 and 4 (4.3.4.3, 4.3.4.4): two half-box
+//!   bodies welded to the hands (equations 4.4, 4.5), with or without the
+//!   WeldConstraint between the halves.
+//! - [`approach5`]: the box alone on a free joint, the wrench its centre of
+//!   mass needs (equations 4.8, 4.9 plus the gyroscopic term), the handle
+//!   forces and centres of pressure ([`handles`], equation 4.10), a forward
+//!   simulation of the box without feedback (B-SI.4), and ExternalLoads
+//!   applying the opposite forces to the hands (4.3.4.5).
+//! - [`boxspec`]: the box (mass, size, handles, markers) and its pose from
+//!   markers.
+
+pub mod approach1;
+pub mod approach2;
+pub mod approach5;
+pub mod boxspec;
+pub mod cycle;
+pub mod handles;
+pub mod loads;
+pub mod welded;
+
+use std::path::PathBuf;
+
+/// Why an approach could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum EhfmError {
+    /// A data file could not be read or written.
+    #[error(transparent)]
+    Format(#[from] msk_model::formats::FormatError),
+    /// A model could not be read or written.
+    #[error(transparent)]
+    Model(#[from] msk_model::osim::OsimError),
+    /// An input lacks something the approach needs (named in the message).
+    #[error("{}: {message}", source_name.display())]
+    Input {
+        /// The file (or model) at fault.
+        source_name: PathBuf,
+        /// What is missing and what was expected.
+        message: String,
+    },
+    /// Inverse kinematics of the box failed.
+    #[error(transparent)]
+    Ik(#[from] msk_ik::IkError),
+    /// The computation failed (no feasible handle forces, non-finite values).
+    #[error("{0}")]
+    Computation(String),
+}
+
+impl EhfmError {
+    /// A bad-input error about `source`.
+    pub fn input(source: impl Into<PathBuf>, message: impl Into<String>) -> Self {
+        Self::Input {
+            source_name: source.into(),
+            message: message.into(),
+        }
+    }
+
+    /// Process exit code: 2 for bad input, 1 for a failed computation or
+    /// an output that could not be written.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Self::Computation(_) => 1,
+            Self::Format(msk_model::formats::FormatError::Write { .. }) => 1,
+            Self::Model(msk_model::osim::OsimError::Write { .. }) => 1,
+            Self::Ik(e) if !e.is_bad_input() => 1,
+            _ => 2,
+        }
+    }
+}
