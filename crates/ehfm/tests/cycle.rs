@@ -49,7 +49,7 @@ fn noise_free_cycle_within_one_frame() {
 fn noisy_fixture_cycle_within_two_frames() {
     let mut worst = 0.0f64;
     for noise_sd in [None, Some(0.001)] {
-        let opts = CycleOptions { noise_sd, ..CycleOptions::default() };
+        let opts = CycleOptions { noise_sd, spline_degree: std::env::var("DEG").map(|d| d.parse().unwrap()).unwrap_or(5), ..CycleOptions::default() };
         for name in support::TRIALS {
             let path = support::fixtures().join(format!("trials/{name}_markers.trc"));
             let table = read_trc(&path).unwrap();
