@@ -1,1 +1,238 @@
-fn main() {}
+//! `msk-ehfm`: the five hand-load approaches of thesis chapter 4.3.4, one
+//! subcommand each, plus the motion cycle (6.3.4.1). Bad input exits 2
+//! with a message naming what is missing and writes nothing.
+
+use std::path::{Path, PathBuf};
+
+use clap::{Args, Parser, Subcommand};
+use msk_ehfm::approach1::{self, Hands};
+use msk_ehfm::approach5::{run_approach5, Options};
+use msk_ehfm::boxspec::BoxSpec;
+use msk_ehfm::cycle::{self, Cycle, CycleOptions};
+use msk_ehfm::{approach2, loads, welded, EhfmError};
+use msk_model::formats::read_trc;
+use msk_model::gcvspl::FitMode;
+use msk_model::model::Model;
+use msk_model::motion::{Motion, MotionOptions};
+use nalgebra::Vector3;
+
+/// Hand-load (EHF&M) modelling approaches for box lifting (thesis ch. 4).
+#[derive(Parser)]
+#[command(name = "msk-ehfm", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Args, Clone)]
+struct Common {
+    /// The model (.osim).
+    #[arg(long)]
+    model: PathBuf,
+    /// Marker trajectories (.trc) with the hand markers (and box markers).
+    #[arg(long)]
+    markers: PathBuf,
+    /// Output folder (created).
+    #[arg(long)]
+    out: PathBuf,
+    /// Hand-acceleration threshold for the motion cycle (m/s^2), thesis 6.3.4.1.
+    #[arg(long, default_value_t = 0.6)]
+    threshold: f64,
+    /// Marker noise SD (m) for the hand-marker smoothing spline (default: GCV).
+    #[arg(long)]
+    noise_sd: Option<f64>,
+    /// One-handed lift with this hand (r or l).
+    #[arg(long)]
+    one_hand: Option<char>,
+    /// Box mass (kg).
+    #[arg(long, default_value_t = 10.0)]
+    box_mass: f64,
+    /// Box depth, height, width (m).
+    #[arg(long, num_args = 3, default_values_t = [0.30, 0.25, 0.40])]
+    box_size: Vec<f64>,
+    /// Handle centre height above the box centre (m).
+    #[arg(long, default_value_t = 0.08)]
+    handle_height: f64,
+    /// Handle half-spacing from the box centre (m), eq. 4.10's 0.17.
+    #[arg(long, default_value_t = 0.17)]
+    handle_half_spacing: f64,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Motion cycle: load on/off from hand accelerations (thesis 6.3.4.1, fig. 4.1).
+    Cycle(Common),
+    /// Approach 1: gravity-oriented half-load per hand as ExternalLoads (thesis 4.3.4.1).
+    Approach1 {
+        #[command(flatten)]
+        common: Common,
+        /// Force-plate ExternalLoads to merge with.
+        #[arg(long)]
+        grf: Option<PathBuf>,
+    },
+    /// Approach 2: half the box mass added to each hand (thesis 4.3.4.2, B-SI.7).
+    Approach2(Common),
+    /// Approach 3: half-boxes welded to the hands plus a WeldConstraint (thesis 4.3.4.3).
+    Approach3 {
+        #[command(flatten)]
+        common: Common,
+        /// IK coordinates (.mot) without box markers, for the pose at t_1.
+        #[arg(long)]
+        coordinates: PathBuf,
+    },
+    /// Approach 4: as approach 3, SO/JRA model without the WeldConstraint (thesis 4.3.4.4).
+    Approach4 {
+        #[command(flatten)]
+        common: Common,
+        /// IK coordinates (.mot) without box markers, for the pose at t_1.
+        #[arg(long)]
+        coordinates: PathBuf,
+    },
+    /// Approach 5: box on a free joint, eq. 4.8-4.10 hand loads, forward check (thesis 4.3.4.5, B-SI.4).
+    Approach5 {
+        #[command(flatten)]
+        common: Common,
+        /// Force-plate ExternalLoads to merge with.
+        #[arg(long)]
+        grf: Option<PathBuf>,
+        /// Grip bounds around each handle, per box axis (m), eq. 4.10.
+        #[arg(long, num_args = 3, default_values_t = [0.05, 0.05, 0.05])]
+        grip: Vec<f64>,
+        /// Smooth the box coordinates by GCV (default: interpolate).
+        #[arg(long)]
+        gcv: bool,
+    },
+}
+
+fn hands(c: &Common) -> Hands {
+    c.one_hand.map(Hands::one).unwrap_or_default()
+}
+
+fn spec(c: &Common) -> BoxSpec {
+    BoxSpec::new(c.box_mass, Vector3::new(c.box_size[0], c.box_size[1], c.box_size[2]), c.handle_height, c.handle_half_spacing)
+}
+
+struct Loaded {
+    model: Model,
+    markers: msk_model::formats::MarkerTable,
+    cycle: Cycle,
+}
+
+fn load(c: &Common) -> Result<Loaded, EhfmError> {
+    let model = msk_model::osim::read(&c.model)?.model;
+    hands(c).body_indices(&model, &c.model)?;
+    let markers = read_trc(&c.markers)?.to_meters();
+    let opts = CycleOptions {
+        threshold: c.threshold,
+        hand_markers: hands(c).markers,
+        noise_sd: c.noise_sd,
+        ..CycleOptions::default()
+    };
+    let g = model.gravity;
+    let up = if g.norm() > 0.0 { -g / g.norm() } else { Vector3::y() };
+    let signal = cycle::hand_signal_from_markers(&markers, &up, &opts, &c.markers)?;
+    let cycle = cycle::detect(&signal, &opts, &c.markers)?;
+    Ok(Loaded { model, markers, cycle })
+}
+
+fn mkdir(out: &Path) -> Result<(), EhfmError> {
+    std::fs::create_dir_all(out).map_err(|e| EhfmError::Computation(format!("{}: cannot create: {e}", out.display())))
+}
+
+fn print_cycle(c: &Cycle) {
+    println!("pre_handling {:.6} {:.6}", c.start, c.load_on);
+    println!("handling {:.6} {:.6}", c.load_on, c.load_off);
+    println!("post_handling {:.6} {:.6}", c.load_off, c.end);
+    if let Some(l) = c.lift {
+        println!("lift {:.6} {:.6}", l[0], l[1]);
+    }
+    if let Some(l) = c.lowering {
+        println!("lowering {:.6} {:.6}", l[0], l[1]);
+    }
+}
+
+fn q_at(model: &Model, coordinates: &Path, t: f64) -> Result<Vec<f64>, EhfmError> {
+    let motion = Motion::read(model, coordinates, &MotionOptions::default())
+        .map_err(|e| EhfmError::input(coordinates, e.to_string()))?;
+    let i = motion
+        .time
+        .iter()
+        .enumerate()
+        .min_by(|a, b| (a.1 - t).abs().total_cmp(&(b.1 - t).abs()))
+        .map(|(i, _)| i)
+        .ok_or_else(|| EhfmError::input(coordinates, "no rows"))?;
+    Ok(motion.q(i).to_vec())
+}
+
+fn welded_cmd(c: &Common, coordinates: &Path, constraint: bool) -> Result<(), EhfmError> {
+    let l = load(c)?;
+    let spec = spec(c);
+    let columns = spec.marker_columns(&l.markers.marker_names).map_err(|missing| {
+        EhfmError::input(&c.markers, format!("box marker(s) {} not in the marker file", missing.join(", ")))
+    })?;
+    let q1 = q_at(&l.model, coordinates, l.cycle.load_on)?;
+    let row = l.markers.nearest_row(l.cycle.load_on).unwrap_or(0);
+    let w3 = welded::weld_box(&l.model, &q1, &spec, l.markers.frame(row), &columns, &hands(c), true, &c.model)?;
+    mkdir(&c.out)?;
+    msk_model::osim::write(&w3.model, &c.out.join("model_ik.osim"))?;
+    if constraint {
+        msk_model::osim::write(&w3.model, &c.out.join("model_so.osim"))?;
+    } else {
+        let w4 = welded::weld_box(&l.model, &q1, &spec, l.markers.frame(row), &columns, &hands(c), false, &c.model)?;
+        msk_model::osim::write(&w4.model, &c.out.join("model_so.osim"))?;
+    }
+    print_cycle(&l.cycle);
+    Ok(())
+}
+
+fn run(cli: Cli) -> Result<(), EhfmError> {
+    match cli.command {
+        Command::Cycle(c) => {
+            let l = load(&c)?;
+            print_cycle(&l.cycle);
+        }
+        Command::Approach1 { common: c, grf } => {
+            let l = load(&c)?;
+            let h = approach1::hand_loads(&l.model, &l.markers, &l.cycle, c.box_mass, &hands(&c), &c.model, &c.markers)?;
+            mkdir(&c.out)?;
+            loads::write_merged(&h, grf.as_deref(), &c.out.join("external_loads.xml"), &c.out.join("external_loads.mot"))?;
+            print_cycle(&l.cycle);
+        }
+        Command::Approach2(c) => {
+            let l = load(&c)?;
+            let m = approach2::add_box_mass(&l.model, c.box_mass, &hands(&c), &c.model)?;
+            mkdir(&c.out)?;
+            msk_model::osim::write(&m, &c.out.join("model_so_handling.osim"))?;
+            print_cycle(&l.cycle);
+        }
+        Command::Approach3 { common, coordinates } => welded_cmd(&common, &coordinates, true)?,
+        Command::Approach4 { common, coordinates } => welded_cmd(&common, &coordinates, false)?,
+        Command::Approach5 { common: c, grf, grip, gcv } => {
+            let l = load(&c)?;
+            let mut options = Options::default();
+            options.bounds.delta = Vector3::new(grip[0], grip[1], grip[2]);
+            if gcv {
+                options.smoothing = FitMode::Gcv;
+            }
+            let r = run_approach5(&spec(&c), l.model.gravity, &l.markers, l.cycle.handling(), &options, &c.markers)?;
+            let h = hands(&c);
+            if h.bodies.len() != 2 {
+                return Err(EhfmError::input(&c.model, "approach 5 needs two hands"));
+            }
+            mkdir(&c.out)?;
+            let hl = r.hand_loads([&h.bodies[0], &h.bodies[1]]);
+            loads::write_merged(&hl, grf.as_deref(), &c.out.join("external_loads.xml"), &c.out.join("external_loads.mot"))?;
+            print_cycle(&l.cycle);
+            println!("forward simulation: worst box marker distance {:.3} mm", r.worst_distance() * 1e3);
+        }
+    }
+    Ok(())
+}
+
+fn main() {
+    let cli = Cli::parse();
+    if let Err(e) = run(cli) {
+        eprintln!("msk-ehfm: {e}");
+        std::process::exit(e.exit_code());
+    }
+}
