@@ -83,3 +83,43 @@ mod tests {
         assert!((h.inertia[1] - 1e-3).abs() < 1e-15, "no change about the offset axis");
     }
 }
+
+/// Per frame and hand, the implied force `-m_a (a - g)` with `a` the hand
+/// marker acceleration from a quintic GCVSPL fit of its trajectory
+/// (`smoothing`: `ErrorVariance(0)` interpolates).
+pub fn implied_forces(
+    markers: &msk_model::formats::MarkerTable,
+    hand_markers: &[String],
+    added_mass: f64,
+    gravity: &Vector3<f64>,
+    smoothing: msk_model::gcvspl::FitMode,
+    source: &Path,
+) -> Result<Vec<Vec<Vector3<f64>>>, EhfmError> {
+    let markers = markers.to_meters();
+    let n = markers.nframes();
+    let mut fitter = msk_model::gcvspl::Fitter::new(5, &markers.time, None)
+        .map_err(|e| EhfmError::input(source, format!("marker times: {e}")))?;
+    let mut out = vec![vec![Vector3::zeros(); hand_markers.len()]; n];
+    let mut column = vec![0.0; n];
+    for (h, name) in hand_markers.iter().enumerate() {
+        let k = markers
+            .marker_index(name)
+            .ok_or_else(|| EhfmError::input(source, format!("hand marker `{name}` is not in the marker file")))?;
+        let mut acc = vec![Vector3::zeros(); n];
+        for axis in 0..3 {
+            for (i, c) in column.iter_mut().enumerate() {
+                *c = markers.frame(i)[k][axis];
+            }
+            let s = fitter
+                .fit(&column, smoothing)
+                .map_err(|e| EhfmError::Computation(format!("spline of `{name}`: {e}")))?;
+            for (i, a) in acc.iter_mut().enumerate() {
+                a[axis] = s.derivative(markers.time[i], 2);
+            }
+        }
+        for i in 0..n {
+            out[i][h] = implied_hand_force(added_mass, &acc[i], gravity);
+        }
+    }
+    Ok(out)
+}
