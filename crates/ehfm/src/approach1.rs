@@ -37,7 +37,11 @@ impl Default for Hands {
 impl Hands {
     /// One hand only (`r` or `l`): the Elev1Hand tasks of chapter 6.
     pub fn one(side: char) -> Self {
-        let (b, m) = if side == 'l' { ("hand_l", "LMC3") } else { ("hand_r", "RMC3") };
+        let (b, m) = if side == 'l' {
+            ("hand_l", "LMC3")
+        } else {
+            ("hand_r", "RMC3")
+        };
         Self {
             bodies: vec![b.into()],
             markers: vec![m.into()],
@@ -49,14 +53,20 @@ impl Hands {
         if self.bodies.is_empty() || self.bodies.len() != self.markers.len() {
             return Err(EhfmError::input(
                 source,
-                format!("expected one marker per hand body, got bodies {:?} and markers {:?}", self.bodies, self.markers),
+                format!(
+                    "expected one marker per hand body, got bodies {:?} and markers {:?}",
+                    self.bodies, self.markers
+                ),
             ));
         }
         self.bodies
             .iter()
             .map(|b| {
                 model.body_index(b).ok_or_else(|| {
-                    EhfmError::input(source, format!("hand body `{b}` not found in model `{}`", model.name))
+                    EhfmError::input(
+                        source,
+                        format!("hand body `{b}` not found in model `{}`", model.name),
+                    )
                 })
             })
             .collect()
@@ -83,7 +93,10 @@ pub fn hand_loads(
     };
     for (body, name) in hands.bodies.iter().zip(&hands.markers) {
         let k = markers.marker_index(name).ok_or_else(|| {
-            EhfmError::input(markers_source, format!("hand marker `{name}` is not in the marker file"))
+            EhfmError::input(
+                markers_source,
+                format!("hand marker `{name}` is not in the marker file"),
+            )
         })?;
         let mut h = HandLoad {
             body: body.clone(),
@@ -100,7 +113,11 @@ pub fn hand_loads(
                 ));
             }
             h.force.push(if on { weight } else { Vector3::zeros() });
-            h.point.push(if p.iter().all(|v| v.is_finite()) { p } else { Vector3::zeros() });
+            h.point.push(if p.iter().all(|v| v.is_finite()) {
+                p
+            } else {
+                Vector3::zeros()
+            });
         }
         out.hands.push(h);
     }

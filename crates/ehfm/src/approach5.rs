@@ -48,15 +48,28 @@ pub fn box_model(spec: &BoxSpec, gravity: Vector3<f64>) -> Result<Model, EhfmErr
     let mut b = ModelBuilder::new("box");
     b.set_gravity(gravity);
     let i = spec.inertia();
-    b.add_body("box", spec.mass, Vector3::zeros(), [i.x, i.y, i.z, 0.0, 0.0, 0.0]);
-    b.add_free_joint("box_free", "ground", Offset::identity(), "box", Offset::identity(), BOX_COORDINATES);
+    b.add_body(
+        "box",
+        spec.mass,
+        Vector3::zeros(),
+        [i.x, i.y, i.z, 0.0, 0.0, 0.0],
+    );
+    b.add_free_joint(
+        "box_free",
+        "ground",
+        Offset::identity(),
+        "box",
+        Offset::identity(),
+        BOX_COORDINATES,
+    );
     for (name, p) in &spec.markers {
         b.add_marker(name, "box", *p);
     }
     for c in &BOX_COORDINATES[3..] {
         b.set_coordinate_range(c, [-10.0, 10.0]);
     }
-    b.build().map_err(|e| EhfmError::Computation(format!("box model: {e}")))
+    b.build()
+        .map_err(|e| EhfmError::Computation(format!("box model: {e}")))
 }
 
 /// Options of approach 5.
@@ -120,20 +133,46 @@ impl TrackedBox {
         smoothing: FitMode,
         source: &Path,
     ) -> Result<Self, EhfmError> {
-        spec.marker_columns(&markers.marker_names).map_err(|missing| {
-            EhfmError::input(source, format!("box marker(s) {} not in the marker file", missing.join(", ")))
-        })?;
+        spec.marker_columns(&markers.marker_names)
+            .map_err(|missing| {
+                EhfmError::input(
+                    source,
+                    format!(
+                        "box marker(s) {} not in the marker file",
+                        missing.join(", ")
+                    ),
+                )
+            })?;
         let model = box_model(spec, gravity)?;
         let markers = markers.to_meters();
         let names: Vec<String> = spec.markers.iter().map(|(n, _)| n.clone()).collect();
-        let tasks = Tasks::resolve(&model, &markers.marker_names, &[], None, &source.display().to_string(), "-")?;
+        let tasks = Tasks::resolve(
+            &model,
+            &markers.marker_names,
+            &[],
+            None,
+            &source.display().to_string(),
+            "-",
+        )?;
         let _ = names;
-        let options = RunOptions { time_range: Some(range), ..RunOptions::default() };
-        let ik = run(&model, &markers, tasks, &options, &source.display().to_string())?;
+        let options = RunOptions {
+            time_range: Some(range),
+            ..RunOptions::default()
+        };
+        let ik = run(
+            &model,
+            &markers,
+            tasks,
+            &options,
+            &source.display().to_string(),
+        )?;
         let n = model.coordinates.len();
         let frames = ik.times.len();
         if frames < 6 {
-            return Err(EhfmError::input(source, format!("only {frames} box frames in the handling phase; need at least 6")));
+            return Err(EhfmError::input(
+                source,
+                format!("only {frames} box frames in the handling phase; need at least 6"),
+            ));
         }
         let mut fitter = Fitter::new(5, &ik.times, None)
             .map_err(|e| EhfmError::Computation(format!("box coordinate splines: {e}")))?;
@@ -150,7 +189,14 @@ impl TrackedBox {
             );
         }
         let worst_rms = ik.errors.iter().map(|e| e[1]).fold(0.0, f64::max);
-        Ok(Self { data: Data::new(&model), model, splines, spec: spec.clone(), time: ik.times, worst_rms })
+        Ok(Self {
+            data: Data::new(&model),
+            model,
+            splines,
+            spec: spec.clone(),
+            time: ik.times,
+            worst_rms,
+        })
     }
 
     /// The box model.
@@ -186,11 +232,18 @@ impl TrackedBox {
     pub fn required_wrench(&self, s: &BoxState) -> (Vector3<f64>, Vector3<f64>) {
         let m = self.spec.mass;
         let i = s.rotation * self.spec.inertia_matrix() * s.rotation.transpose();
-        (m * (s.acceleration - self.model.gravity), i * s.alpha + s.omega.cross(&(i * s.omega)))
+        (
+            m * (s.acceleration - self.model.gravity),
+            i * s.alpha + s.omega.cross(&(i * s.omega)),
+        )
     }
 
     /// Handle forces (ground) and CoPs (box frame) at `t`.
-    pub fn handle_forces(&mut self, t: f64, bounds: &GripBounds) -> Result<(BoxState, HandleForces), EhfmError> {
+    pub fn handle_forces(
+        &mut self,
+        t: f64,
+        bounds: &GripBounds,
+    ) -> Result<(BoxState, HandleForces), EhfmError> {
         let s = self.state(t);
         let (f, m) = self.required_wrench(&s);
         let rt = s.rotation.transpose();
@@ -201,7 +254,13 @@ impl TrackedBox {
                 (rt * m).as_slice()
             ))
         })?;
-        Ok((s, HandleForces { force: [s.rotation * h.force[0], s.rotation * h.force[1]], cop: h.cop }))
+        Ok((
+            s,
+            HandleForces {
+                force: [s.rotation * h.force[0], s.rotation * h.force[1]],
+                cop: h.cop,
+            },
+        ))
     }
 }
 
@@ -224,13 +283,20 @@ pub struct Approach5 {
 impl Approach5 {
     /// Largest marker distance over the cycle (m).
     pub fn worst_distance(&self) -> f64 {
-        self.marker_distance.iter().flatten().cloned().fold(0.0, f64::max)
+        self.marker_distance
+            .iter()
+            .flatten()
+            .cloned()
+            .fold(0.0, f64::max)
     }
 
     /// The hand loads: minus each handle force on `bodies` (right, left)
     /// at the CoP, zero outside the handling frames.
     pub fn hand_loads(&self, bodies: [&str; 2]) -> HandLoads {
-        let mut out = HandLoads { time: self.time.clone(), hands: Vec::new() };
+        let mut out = HandLoads {
+            time: self.time.clone(),
+            hands: Vec::new(),
+        };
         for (k, b) in bodies.iter().enumerate() {
             out.hands.push(HandLoad {
                 body: (*b).to_owned(),
@@ -260,9 +326,17 @@ pub fn run_approach5(
 ) -> Result<Approach5, EhfmError> {
     let mut tracked = TrackedBox::track(spec, gravity, markers, range, options.smoothing, source)?;
     let m_table = markers.to_meters();
-    let columns = spec.marker_columns(&m_table.marker_names).map_err(|missing| {
-        EhfmError::input(source, format!("box marker(s) {} not in the marker file", missing.join(", ")))
-    })?;
+    let columns = spec
+        .marker_columns(&m_table.marker_names)
+        .map_err(|missing| {
+            EhfmError::input(
+                source,
+                format!(
+                    "box marker(s) {} not in the marker file",
+                    missing.join(", ")
+                ),
+            )
+        })?;
     let times = tracked.time.clone();
     let mut out = Approach5 {
         time: times.clone(),
@@ -274,7 +348,10 @@ pub fn run_approach5(
     for &t in &times {
         let (s, h) = tracked.handle_forces(t, &options.bounds)?;
         out.wrench.push(tracked.required_wrench(&s));
-        out.cops_ground.push([s.position + s.rotation * h.cop[0], s.position + s.rotation * h.cop[1]]);
+        out.cops_ground.push([
+            s.position + s.rotation * h.cop[0],
+            s.position + s.rotation * h.cop[1],
+        ]);
         out.handles.push(h);
     }
     // Forward simulation.
@@ -286,10 +363,16 @@ pub fn run_approach5(
         w: s0.rotation.transpose() * s0.omega,
     };
     let inertia = spec.inertia_matrix();
-    let inv = inertia.try_inverse().ok_or_else(|| EhfmError::Computation("box inertia is singular".into()))?;
+    let inv = inertia
+        .try_inverse()
+        .ok_or_else(|| EhfmError::Computation("box inertia is singular".into()))?;
     let m = spec.mass;
     let bounds = options.bounds;
-    let mut deriv = |t: f64, q: &UnitQuaternion<f64>, v: &Vector3<f64>, w: &Vector3<f64>| -> Result<_, EhfmError> {
+    let mut deriv = |t: f64,
+                     q: &UnitQuaternion<f64>,
+                     v: &Vector3<f64>,
+                     w: &Vector3<f64>|
+     -> Result<_, EhfmError> {
         let (_, h) = tracked.handle_forces(t, &bounds)?;
         let r = q.to_rotation_matrix();
         let f = h.force[0] + h.force[1] + m * gravity;
@@ -318,9 +401,24 @@ pub fn run_approach5(
             let (p0, v0, q0, w0) = (sim.p, sim.v, *sim.q.quaternion(), sim.w);
             let unit = |q: Quaternion<f64>| UnitQuaternion::from_quaternion(q);
             let k1 = deriv(t, &sim.q, &v0, &w0)?;
-            let k2 = deriv(t + h / 2.0, &unit(q0 + k1.2 * (h / 2.0)), &(v0 + k1.1 * (h / 2.0)), &(w0 + k1.3 * (h / 2.0)))?;
-            let k3 = deriv(t + h / 2.0, &unit(q0 + k2.2 * (h / 2.0)), &(v0 + k2.1 * (h / 2.0)), &(w0 + k2.3 * (h / 2.0)))?;
-            let k4 = deriv(t + h, &unit(q0 + k3.2 * h), &(v0 + k3.1 * h), &(w0 + k3.3 * h))?;
+            let k2 = deriv(
+                t + h / 2.0,
+                &unit(q0 + k1.2 * (h / 2.0)),
+                &(v0 + k1.1 * (h / 2.0)),
+                &(w0 + k1.3 * (h / 2.0)),
+            )?;
+            let k3 = deriv(
+                t + h / 2.0,
+                &unit(q0 + k2.2 * (h / 2.0)),
+                &(v0 + k2.1 * (h / 2.0)),
+                &(w0 + k2.3 * (h / 2.0)),
+            )?;
+            let k4 = deriv(
+                t + h,
+                &unit(q0 + k3.2 * h),
+                &(v0 + k3.1 * h),
+                &(w0 + k3.3 * h),
+            )?;
             sim.p = p0 + (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0) * (h / 6.0);
             sim.v = v0 + (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1) * (h / 6.0);
             sim.q = unit(q0 + (k1.2 + k2.2 * 2.0 + k3.2 * 2.0 + k4.2) * (h / 6.0));

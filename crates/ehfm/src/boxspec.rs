@@ -27,7 +27,12 @@ pub struct BoxSpec {
 
 impl BoxSpec {
     /// A uniformly filled box with corner markers and two side handles.
-    pub fn new(mass: f64, size: Vector3<f64>, handle_height: f64, handle_half_spacing: f64) -> Self {
+    pub fn new(
+        mass: f64,
+        size: Vector3<f64>,
+        handle_height: f64,
+        handle_half_spacing: f64,
+    ) -> Self {
         let h = size / 2.0;
         let mut markers = Vec::new();
         for (fb, x) in [("F", h.x), ("B", -h.x)] {
@@ -116,7 +121,12 @@ mod tests {
     fn pose_recovers_a_rigid_motion() {
         let b = BoxSpec::standard();
         let truth = Isometry3::new(Vector3::new(0.3, 1.0, -0.2), Vector3::new(0.2, -0.4, 0.7));
-        let frame: Vec<Vector3<f64>> = b.markers.iter().map(|(_, p)| truth * nalgebra::Point3::from(*p)).map(|p| p.coords).collect();
+        let frame: Vec<Vector3<f64>> = b
+            .markers
+            .iter()
+            .map(|(_, p)| truth * nalgebra::Point3::from(*p))
+            .map(|p| p.coords)
+            .collect();
         let cols: Vec<usize> = (0..8).collect();
         let fit = b.pose(&frame, &cols).unwrap();
         assert!((fit.translation.vector - truth.translation.vector).norm() < 1e-12);

@@ -138,7 +138,10 @@ pub fn hand_signal_from_markers(
     let mut column = vec![0.0; n];
     for name in &options.hand_markers {
         let k = markers.marker_index(name).ok_or_else(|| {
-            EhfmError::input(source, format!("hand marker `{name}` is not in the marker file"))
+            EhfmError::input(
+                source,
+                format!("hand marker `{name}` is not in the marker file"),
+            )
         })?;
         for axis in 0..3 {
             for (i, c) in column.iter_mut().enumerate() {
@@ -161,8 +164,8 @@ pub fn hand_signal_from_markers(
                 a[axis] = spline.derivative(markers.time[i], 2);
             }
         }
-        for i in 0..n {
-            out.acceleration[i] += acc[i].norm() / hands;
+        for (i, a) in acc.iter().enumerate() {
+            out.acceleration[i] += a.norm() / hands;
             out.height[i] += markers.frame(i)[k].dot(up) / hands;
         }
     }
@@ -180,12 +183,19 @@ pub fn hand_signal_from_motion(
     let mut stations = Vec::new();
     for name in &options.hand_markers {
         let k = model.marker_index(name).ok_or_else(|| {
-            EhfmError::input(source, format!("hand marker `{name}` is not in model `{}`", model.name))
+            EhfmError::input(
+                source,
+                format!("hand marker `{name}` is not in model `{}`", model.name),
+            )
         })?;
         stations.push((model.markers[k].body, model.markers[k].location));
     }
     let g = model.gravity;
-    let up = if g.norm() > 0.0 { -g / g.norm() } else { nalgebra::Vector3::y() };
+    let up = if g.norm() > 0.0 {
+        -g / g.norm()
+    } else {
+        nalgebra::Vector3::y()
+    };
     let mut data = Data::new(model);
     let n = motion.len();
     let mut out = HandSignal {
@@ -195,9 +205,16 @@ pub fn hand_signal_from_motion(
     };
     let hands = stations.len() as f64;
     for i in 0..n {
-        kinematics::update(model, &mut data, motion.q(i), motion.qdot(i), motion.qddot(i));
+        kinematics::update(
+            model,
+            &mut data,
+            motion.q(i),
+            motion.qdot(i),
+            motion.qddot(i),
+        );
         for (b, p) in &stations {
-            out.acceleration[i] += kinematics::station_acceleration(model, &data, *b, p).norm() / hands;
+            out.acceleration[i] +=
+                kinematics::station_acceleration(model, &data, *b, p).norm() / hands;
             out.height[i] += kinematics::station_position(model, &data, *b, p).dot(&up) / hands;
         }
     }
@@ -205,7 +222,10 @@ pub fn hand_signal_from_motion(
 }
 
 fn crossing(s: &HandSignal, i: usize, threshold: f64) -> f64 {
-    let (a0, a1) = (s.acceleration[i] - threshold, s.acceleration[i + 1] - threshold);
+    let (a0, a1) = (
+        s.acceleration[i] - threshold,
+        s.acceleration[i + 1] - threshold,
+    );
     s.time[i] + (s.time[i + 1] - s.time[i]) * a0 / (a0 - a1)
 }
 
@@ -238,10 +258,14 @@ pub fn detect(s: &HandSignal, options: &CycleOptions, source: &Path) -> Result<C
         return Err(never());
     }
     let min = s.height.iter().cloned().fold(f64::INFINITY, f64::min);
-    let low: Vec<bool> = s.height.iter().map(|h| *h <= min + options.low_band).collect();
+    let low: Vec<bool> = s
+        .height
+        .iter()
+        .map(|h| *h <= min + options.low_band)
+        .collect();
     let mut runs: Vec<[usize; 2]> = Vec::new();
-    for i in 0..n {
-        if low[i] {
+    for (i, &is_low) in low.iter().enumerate() {
+        if is_low {
             match runs.last_mut() {
                 Some(r) if r[1] + 1 == i => r[1] = i,
                 _ => runs.push([i, i]),
@@ -261,9 +285,15 @@ pub fn detect(s: &HandSignal, options: &CycleOptions, source: &Path) -> Result<C
         let before = s.height[..=first[0]].iter().sum::<f64>() / (first[0] + 1) as f64;
         let after = s.height[first[1]..].iter().sum::<f64>() / (n - first[1]) as f64;
         if after > before {
-            (up_after(s, mid(first), thr).ok_or_else(never)?, down_before(s, n, thr).ok_or_else(never)?)
+            (
+                up_after(s, mid(first), thr).ok_or_else(never)?,
+                down_before(s, n, thr).ok_or_else(never)?,
+            )
         } else {
-            (up_after(s, 0, thr).ok_or_else(never)?, down_before(s, mid(first), thr).ok_or_else(never)?)
+            (
+                up_after(s, 0, thr).ok_or_else(never)?,
+                down_before(s, mid(first), thr).ok_or_else(never)?,
+            )
         }
     };
     if off <= on {
@@ -294,7 +324,11 @@ pub fn detect(s: &HandSignal, options: &CycleOptions, source: &Path) -> Result<C
         load_on,
         load_off,
         end: s.time[n - 1],
-        lift: lift_end.filter(|_| two).map(|i| [load_on, crossing(s, i, thr)]),
-        lowering: lower_start.filter(|_| two).map(|i| [crossing(s, i, thr), load_off]),
+        lift: lift_end
+            .filter(|_| two)
+            .map(|i| [load_on, crossing(s, i, thr)]),
+        lowering: lower_start
+            .filter(|_| two)
+            .map(|i| [crossing(s, i, thr), load_off]),
     })
 }

@@ -7,20 +7,20 @@
 //! problem is bilinear (CoP times force), so it is not convex. We solve it
 //! in two exact steps:
 //!
-//! 1. Write `f_r = F/2 + u`, `f_l = F/2 - u`, `c = (r_r + r_l)/2`, `d = r_r
-//!    - r_l`. The moment equation becomes `d x u = M' = M - c x F`, which
+//! 1. Write `f_r = F/2 + u`, `f_l = F/2 - u`, `c = (r_r + r_l)/2`,
+//!    `d = r_r - r_l`. The moment equation becomes `d x u = M' = M - c x F`, which
 //!    has a solution only if `d . M' = 0` (two forces cannot twist the box
 //!    about the line joining their points), and then the least-norm `u` is
 //!    `M' x d / |d|^2`, so the cost is `|F|^2/2 + 2 |M'|^2 / |d|^2`.
-//! 2. We keep `d = h_r - h_l` (both CoPs shifted by the same `e`, `r_i = h_i
-//!    + e`, `|e_k| <= delta_k`). Then `M' = M - (c0 + e) x F` is linear in
+//! 2. We keep `d = h_r - h_l` (both CoPs shifted by the same `e`,
+//!    `r_i = h_i + e`, `|e_k| <= delta_k`). Then `M' = M - (c0 + e) x F` is linear in
 //!    `e`, the compatibility `d . M' = 0` is one linear equation and the
 //!    cost is a convex quadratic: a three-variable convex QP with box
 //!    bounds, solved exactly by enumerating its 27 active sets (each
 //!    variable free, at its lower or at its upper bound) and keeping the
-//!    feasible stationary point of least cost. A vanishing weight `1e-12
-//!    |F|^2 |e|^2` makes the minimiser unique (it prefers centred CoPs
-//!    when the moment does not decide).
+//!    feasible stationary point of least cost. A vanishing weight
+//!    `1e-12 |F|^2 |e|^2` makes the minimiser unique (it prefers centred
+//!    CoPs when the moment does not decide).
 //!
 //! The result satisfies both equations to rounding and the bounds exactly;
 //! it is optimal for equation 4.10 restricted to a common CoP shift (the
@@ -101,14 +101,20 @@ pub fn solve(
                 }
                 st => {
                     k[(i, i)] = 1.0;
-                    rhs[i] = if st == 1 { -bounds.delta[i] } else { bounds.delta[i] };
+                    rhs[i] = if st == 1 {
+                        -bounds.delta[i]
+                    } else {
+                        bounds.delta[i]
+                    };
                     k[(3, i)] = a[i];
                 }
             }
         }
         rhs[3] = b;
         // Fixed values enter the free rows through h.
-        let Some(sol) = k.lu().solve(&rhs) else { continue };
+        let Some(sol) = k.lu().solve(&rhs) else {
+            continue;
+        };
         let e = Vector3::new(sol[0], sol[1], sol[2]);
         let feasible = (0..3).all(|i| e[i].abs() <= bounds.delta[i] * (1.0 + 1e-12))
             && (a.dot(&e) - b).abs() <= 1e-12 * scale;
@@ -137,7 +143,10 @@ mod tests {
     use super::*;
 
     fn check(f: Vector3<f64>, m: Vector3<f64>) -> HandleForces {
-        let (hr, hl) = (Vector3::new(0.0, 0.08, 0.17), Vector3::new(0.0, 0.08, -0.17));
+        let (hr, hl) = (
+            Vector3::new(0.0, 0.08, 0.17),
+            Vector3::new(0.0, 0.08, -0.17),
+        );
         let s = solve(&f, &m, &hr, &hl, &GripBounds::default()).expect("feasible");
         let fsum = s.force[0] + s.force[1];
         let msum = s.cop[0].cross(&s.force[0]) + s.cop[1].cross(&s.force[1]);
@@ -157,7 +166,10 @@ mod tests {
 
     #[test]
     fn accelerating_box_and_a_pitch_moment() {
-        check(Vector3::new(25.0, 130.0, -4.0), Vector3::new(0.3, -0.2, 0.5));
+        check(
+            Vector3::new(25.0, 130.0, -4.0),
+            Vector3::new(0.3, -0.2, 0.5),
+        );
     }
 
     #[test]
@@ -166,7 +178,21 @@ mod tests {
         let f = Vector3::new(0.0, 100.0, 0.0);
         // About z the CoP lever arm is at most 5 cm: 5 N m is reachable,
         // 6 N m is not.
-        assert!(solve(&f, &Vector3::new(0.0, 0.0, 4.9), &hr, &hl, &GripBounds::default()).is_some());
-        assert!(solve(&f, &Vector3::new(0.0, 0.0, 6.0), &hr, &hl, &GripBounds::default()).is_none());
+        assert!(solve(
+            &f,
+            &Vector3::new(0.0, 0.0, 4.9),
+            &hr,
+            &hl,
+            &GripBounds::default()
+        )
+        .is_some());
+        assert!(solve(
+            &f,
+            &Vector3::new(0.0, 0.0, 6.0),
+            &hr,
+            &hl,
+            &GripBounds::default()
+        )
+        .is_none());
     }
 }

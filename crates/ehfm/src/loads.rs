@@ -46,10 +46,16 @@ impl HandLoads {
             return (Vector3::zeros(), Vector3::zeros());
         };
         if t < first || t > last {
-            let p = if t < first { hand.point[0] } else { hand.point[time.len() - 1] };
+            let p = if t < first {
+                hand.point[0]
+            } else {
+                hand.point[time.len() - 1]
+            };
             return (Vector3::zeros(), p);
         }
-        let i = time.partition_point(|&x| x <= t).clamp(1, time.len().max(2) - 1);
+        let i = time
+            .partition_point(|&x| x <= t)
+            .clamp(1, time.len().max(2) - 1);
         if time.len() == 1 {
             return (hand.force[0], hand.point[0]);
         }
@@ -93,16 +99,28 @@ pub fn write_merged(
         for k in ["vx", "vy", "vz", "px", "py", "pz"] {
             labels.push(format!("{}_force_{k}", h.body));
         }
-        if labels[..labels.len() - 6].iter().any(|l| l.starts_with(&format!("{}_force_", h.body))) {
+        if labels[..labels.len() - 6]
+            .iter()
+            .any(|l| l.starts_with(&format!("{}_force_", h.body)))
+        {
             return Err(EhfmError::input(
                 grf_xml.unwrap_or(out_xml),
-                format!("the force-plate file already has columns for body `{}`", h.body),
+                format!(
+                    "the force-plate file already has columns for body `{}`",
+                    h.body
+                ),
             ));
         }
     }
-    let times: Vec<f64> = base.as_ref().map(|t| t.time.clone()).unwrap_or_else(|| hands.time.clone());
+    let times: Vec<f64> = base
+        .as_ref()
+        .map(|t| t.time.clone())
+        .unwrap_or_else(|| hands.time.clone());
     let mut table = Table::new(
-        out_mot.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
+        out_mot
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default(),
         labels,
     );
     let nb = base.as_ref().map(|t| t.ncols()).unwrap_or(0);
@@ -129,7 +147,13 @@ pub fn write_merged(
         loads.forces.push(f);
     }
     loads.datafile = out_mot.to_path_buf();
-    write_storage(out_mot, &table, &WriteOptions { precision: Precision::RoundTrip })?;
+    write_storage(
+        out_mot,
+        &table,
+        &WriteOptions {
+            precision: Precision::RoundTrip,
+        },
+    )?;
     write_external_loads(out_xml, &loads)?;
     Ok((out_xml.to_path_buf(), out_mot.to_path_buf()))
 }

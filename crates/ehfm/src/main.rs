@@ -109,7 +109,12 @@ fn hands(c: &Common) -> Hands {
 }
 
 fn spec(c: &Common) -> BoxSpec {
-    BoxSpec::new(c.box_mass, Vector3::new(c.box_size[0], c.box_size[1], c.box_size[2]), c.handle_height, c.handle_half_spacing)
+    BoxSpec::new(
+        c.box_mass,
+        Vector3::new(c.box_size[0], c.box_size[1], c.box_size[2]),
+        c.handle_height,
+        c.handle_half_spacing,
+    )
 }
 
 struct Loaded {
@@ -129,14 +134,23 @@ fn load(c: &Common) -> Result<Loaded, EhfmError> {
         ..CycleOptions::default()
     };
     let g = model.gravity;
-    let up = if g.norm() > 0.0 { -g / g.norm() } else { Vector3::y() };
+    let up = if g.norm() > 0.0 {
+        -g / g.norm()
+    } else {
+        Vector3::y()
+    };
     let signal = cycle::hand_signal_from_markers(&markers, &up, &opts, &c.markers)?;
     let cycle = cycle::detect(&signal, &opts, &c.markers)?;
-    Ok(Loaded { model, markers, cycle })
+    Ok(Loaded {
+        model,
+        markers,
+        cycle,
+    })
 }
 
 fn mkdir(out: &Path) -> Result<(), EhfmError> {
-    std::fs::create_dir_all(out).map_err(|e| EhfmError::Computation(format!("{}: cannot create: {e}", out.display())))
+    std::fs::create_dir_all(out)
+        .map_err(|e| EhfmError::Computation(format!("{}: cannot create: {e}", out.display())))
 }
 
 fn print_cycle(c: &Cycle) {
@@ -167,18 +181,44 @@ fn q_at(model: &Model, coordinates: &Path, t: f64) -> Result<Vec<f64>, EhfmError
 fn welded_cmd(c: &Common, coordinates: &Path, constraint: bool) -> Result<(), EhfmError> {
     let l = load(c)?;
     let spec = spec(c);
-    let columns = spec.marker_columns(&l.markers.marker_names).map_err(|missing| {
-        EhfmError::input(&c.markers, format!("box marker(s) {} not in the marker file", missing.join(", ")))
-    })?;
+    let columns = spec
+        .marker_columns(&l.markers.marker_names)
+        .map_err(|missing| {
+            EhfmError::input(
+                &c.markers,
+                format!(
+                    "box marker(s) {} not in the marker file",
+                    missing.join(", ")
+                ),
+            )
+        })?;
     let q1 = q_at(&l.model, coordinates, l.cycle.load_on)?;
     let row = l.markers.nearest_row(l.cycle.load_on).unwrap_or(0);
-    let w3 = welded::weld_box(&l.model, &q1, &spec, l.markers.frame(row), &columns, &hands(c), true, &c.model)?;
+    let w3 = welded::weld_box(
+        &l.model,
+        &q1,
+        &spec,
+        l.markers.frame(row),
+        &columns,
+        &hands(c),
+        true,
+        &c.model,
+    )?;
     mkdir(&c.out)?;
     msk_model::osim::write(&w3.model, &c.out.join("model_ik.osim"))?;
     if constraint {
         msk_model::osim::write(&w3.model, &c.out.join("model_so.osim"))?;
     } else {
-        let w4 = welded::weld_box(&l.model, &q1, &spec, l.markers.frame(row), &columns, &hands(c), false, &c.model)?;
+        let w4 = welded::weld_box(
+            &l.model,
+            &q1,
+            &spec,
+            l.markers.frame(row),
+            &columns,
+            &hands(c),
+            false,
+            &c.model,
+        )?;
         msk_model::osim::write(&w4.model, &c.out.join("model_so.osim"))?;
     }
     print_cycle(&l.cycle);
@@ -193,9 +233,22 @@ fn run(cli: Cli) -> Result<(), EhfmError> {
         }
         Command::Approach1 { common: c, grf } => {
             let l = load(&c)?;
-            let h = approach1::hand_loads(&l.model, &l.markers, &l.cycle, c.box_mass, &hands(&c), &c.model, &c.markers)?;
+            let h = approach1::hand_loads(
+                &l.model,
+                &l.markers,
+                &l.cycle,
+                c.box_mass,
+                &hands(&c),
+                &c.model,
+                &c.markers,
+            )?;
             mkdir(&c.out)?;
-            loads::write_merged(&h, grf.as_deref(), &c.out.join("external_loads.xml"), &c.out.join("external_loads.mot"))?;
+            loads::write_merged(
+                &h,
+                grf.as_deref(),
+                &c.out.join("external_loads.xml"),
+                &c.out.join("external_loads.mot"),
+            )?;
             print_cycle(&l.cycle);
         }
         Command::Approach2(c) => {
@@ -205,25 +258,51 @@ fn run(cli: Cli) -> Result<(), EhfmError> {
             msk_model::osim::write(&m, &c.out.join("model_so_handling.osim"))?;
             print_cycle(&l.cycle);
         }
-        Command::Approach3 { common, coordinates } => welded_cmd(&common, &coordinates, true)?,
-        Command::Approach4 { common, coordinates } => welded_cmd(&common, &coordinates, false)?,
-        Command::Approach5 { common: c, grf, grip, gcv } => {
+        Command::Approach3 {
+            common,
+            coordinates,
+        } => welded_cmd(&common, &coordinates, true)?,
+        Command::Approach4 {
+            common,
+            coordinates,
+        } => welded_cmd(&common, &coordinates, false)?,
+        Command::Approach5 {
+            common: c,
+            grf,
+            grip,
+            gcv,
+        } => {
             let l = load(&c)?;
             let mut options = Options::default();
             options.bounds.delta = Vector3::new(grip[0], grip[1], grip[2]);
             if gcv {
                 options.smoothing = FitMode::Gcv;
             }
-            let r = run_approach5(&spec(&c), l.model.gravity, &l.markers, l.cycle.handling(), &options, &c.markers)?;
+            let r = run_approach5(
+                &spec(&c),
+                l.model.gravity,
+                &l.markers,
+                l.cycle.handling(),
+                &options,
+                &c.markers,
+            )?;
             let h = hands(&c);
             if h.bodies.len() != 2 {
                 return Err(EhfmError::input(&c.model, "approach 5 needs two hands"));
             }
             mkdir(&c.out)?;
             let hl = r.hand_loads([&h.bodies[0], &h.bodies[1]]);
-            loads::write_merged(&hl, grf.as_deref(), &c.out.join("external_loads.xml"), &c.out.join("external_loads.mot"))?;
+            loads::write_merged(
+                &hl,
+                grf.as_deref(),
+                &c.out.join("external_loads.xml"),
+                &c.out.join("external_loads.mot"),
+            )?;
             print_cycle(&l.cycle);
-            println!("forward simulation: worst box marker distance {:.3} mm", r.worst_distance() * 1e3);
+            println!(
+                "forward simulation: worst box marker distance {:.3} mm",
+                r.worst_distance() * 1e3
+            );
         }
     }
     Ok(())

@@ -28,8 +28,10 @@ use std::path::Path;
 
 use msk_model::function::Function;
 use msk_model::kinematics::{self, Data};
-use msk_model::model::{Body, BodyFrame, Constraint, Joint, JointKind, Marker, Model, TransformAxis};
-use nalgebra::{Isometry3, Matrix3, Rotation3, Vector3};
+use msk_model::model::{
+    Body, BodyFrame, Constraint, Joint, JointKind, Marker, Model, TransformAxis,
+};
+use nalgebra::{Isometry3, Matrix3, Vector3};
 
 use crate::approach1::Hands;
 use crate::boxspec::BoxSpec;
@@ -66,6 +68,7 @@ pub struct WeldedBox {
 /// Build the approach 3 (`constraint = true`) or approach 4 model from
 /// `model` posed at `q1` (the IK solution at t_1) and the box markers at
 /// t_1 (`frame` with the box's `columns`).
+#[allow(clippy::too_many_arguments)]
 pub fn weld_box(
     model: &Model,
     q1: &[f64],
@@ -78,7 +81,10 @@ pub fn weld_box(
 ) -> Result<WeldedBox, EhfmError> {
     let bodies = hands.body_indices(model, source)?;
     let pose = spec.pose(frame, columns).ok_or_else(|| {
-        EhfmError::input(source, "a box marker is missing at the start of handling (t_1)")
+        EhfmError::input(
+            source,
+            "a box marker is missing at the start of handling (t_1)",
+        )
     })?;
     let mut data = Data::new(model);
     kinematics::update_positions(model, &mut data, q1);
@@ -90,7 +96,11 @@ pub fn weld_box(
     }
     let one = bodies.len() == 1;
     let sides: Vec<(&str, Vector3<f64>)> = if one {
-        let h = if hands.bodies[0].ends_with('l') { spec.handle_l } else { spec.handle_r };
+        let h = if hands.bodies[0].ends_with('l') {
+            spec.handle_l
+        } else {
+            spec.handle_r
+        };
         vec![("box", h)]
     } else {
         vec![("box_r", spec.handle_r), ("box_l", spec.handle_l)]
@@ -101,7 +111,10 @@ pub fn weld_box(
     let mut half_bodies = Vec::new();
     for ((name, handle), &hb) in sides.iter().zip(&bodies) {
         if out.body_index(name).is_some() {
-            return Err(EhfmError::input(source, format!("model `{}` already has a body `{name}`", model.name)));
+            return Err(EhfmError::input(
+                source,
+                format!("model `{}` already has a body `{name}`", model.name),
+            ));
         }
         let hand = data.body_pose[hb];
         let h_ground = pose * nalgebra::Point3::from(*handle);
@@ -114,13 +127,21 @@ pub fn weld_box(
         let com = -handle / 2.0 * if one { 2.0 } else { 1.0 };
         let d = com + handle; // from box centre to the half's centre
         let m = spec.mass * share;
-        let i_half = i_box * share - m * (d.norm_squared() * Matrix3::identity() - d * d.transpose());
+        let i_half =
+            i_box * share - m * (d.norm_squared() * Matrix3::identity() - d * d.transpose());
         let b = out.bodies.len();
         out.bodies.push(Body {
             name: (*name).to_owned(),
             mass: m,
             mass_center: com,
-            inertia: [i_half[(0, 0)], i_half[(1, 1)], i_half[(2, 2)], i_half[(0, 1)], i_half[(0, 2)], i_half[(1, 2)]],
+            inertia: [
+                i_half[(0, 0)],
+                i_half[(1, 1)],
+                i_half[(2, 2)],
+                i_half[(0, 1)],
+                i_half[(0, 2)],
+                i_half[(1, 2)],
+            ],
             joint: Some(out.joints.len()),
             visual: Vec::new(),
         });
@@ -147,14 +168,21 @@ pub fn weld_box(
     }
     for (mname, p) in &spec.markers {
         if out.marker_index(mname).is_some() {
-            return Err(EhfmError::input(source, format!("model `{}` already has a marker `{mname}`", model.name)));
+            return Err(EhfmError::input(
+                source,
+                format!("model `{}` already has a marker `{mname}`", model.name),
+            ));
         }
         let right = match mname.chars().last() {
             Some('R') => true,
             Some('L') => false,
             _ => p.z >= 0.0,
         };
-        let (b, handle) = if one || right { half_bodies[0] } else { half_bodies[1] };
+        let (b, handle) = if one || right {
+            half_bodies[0]
+        } else {
+            half_bodies[1]
+        };
         out.markers.push(Marker {
             name: mname.clone(),
             body: b,
@@ -168,10 +196,23 @@ pub fn weld_box(
         out.constraints.push(Constraint::Weld {
             name: "box_weld".into(),
             enforced: true,
-            frame1: BodyFrame { name: "box_r_center".into(), body: br, translation: -hr, orientation: Vector3::zeros() },
-            frame2: BodyFrame { name: "box_l_center".into(), body: bl, translation: -hl, orientation: Vector3::zeros() },
+            frame1: BodyFrame {
+                name: "box_r_center".into(),
+                body: br,
+                translation: -hr,
+                orientation: Vector3::zeros(),
+            },
+            frame2: BodyFrame {
+                name: "box_l_center".into(),
+                body: bl,
+                translation: -hl,
+                orientation: Vector3::zeros(),
+            },
         });
     }
-    let _ = Rotation3::<f64>::identity();
-    Ok(WeldedBox { model: out, box_pose: pose, handles })
+    Ok(WeldedBox {
+        model: out,
+        box_pose: pose,
+        handles,
+    })
 }

@@ -16,10 +16,21 @@ fn implied_hand_forces_match_static_loads_at_rest_and_differ_by_m_a_when_fast() 
         let (model, trial) = support::generate(name);
         let table = support::marker_table(&trial, false);
         let hands = vec!["RMC3".to_string(), "LMC3".to_string()];
-        let f = implied_forces(&table, &hands, 5.0, &model.gravity, FitMode::ErrorVariance(0.0), Path::new(name)).unwrap();
+        let f = implied_forces(
+            &table,
+            &hands,
+            5.0,
+            &model.gravity,
+            FitMode::ErrorVariance(0.0),
+            Path::new(name),
+        )
+        .unwrap();
         let static_load = 5.0 * model.gravity;
         let e = support::events(name);
-        let hold = [e["phases_s"]["standing_hold"][0].as_f64().unwrap(), e["phases_s"]["standing_hold"][1].as_f64().unwrap()];
+        let hold = [
+            e["phases_s"]["standing_hold"][0].as_f64().unwrap(),
+            e["phases_s"]["standing_hold"][1].as_f64().unwrap(),
+        ];
         let (mut worst_hold, mut worst_ma, mut peak_ma) = (0.0f64, 0.0f64, 0.0f64);
         for (i, &t) in trial.time.iter().enumerate() {
             if !trial.handling[i] {
@@ -28,8 +39,8 @@ fn implied_hand_forces_match_static_loads_at_rest_and_differ_by_m_a_when_fast() 
             let diff = f[i][0] + f[i][1] - 2.0 * static_load;
             let ma = -10.0 * trial.box_acceleration[i];
             if t > hold[0] + 0.02 && t < hold[1] - 0.02 {
-                for h in 0..2 {
-                    worst_hold = worst_hold.max((f[i][h] - static_load).norm() / static_load.norm());
+                for fh in &f[i] {
+                    worst_hold = worst_hold.max((fh - static_load).norm() / static_load.norm());
                 }
             }
             // Interior frames: the spline's end conditions do not matter.
@@ -40,6 +51,9 @@ fn implied_hand_forces_match_static_loads_at_rest_and_differ_by_m_a_when_fast() 
         }
         eprintln!("{name}: hold relative difference {:.2e}; |(F2 - F1) - (-m a)| max {worst_ma:.3e} N (peak m a {peak_ma:.1} N)", worst_hold);
         assert!(worst_hold < 0.01);
-        assert!(worst_ma < 0.01 * peak_ma.max(1.0), "{worst_ma} vs {peak_ma}");
+        assert!(
+            worst_ma < 0.01 * peak_ma.max(1.0),
+            "{worst_ma} vs {peak_ma}"
+        );
     }
 }

@@ -14,7 +14,10 @@ use msk_model::gcvspl::FitMode;
 fn range(name: &str) -> [f64; 2] {
     let e = support::events(name);
     let c = &e["hand_threshold_crossings_s"];
-    [c["lift"][0].as_f64().unwrap(), c["lowering"][1].as_f64().unwrap()]
+    [
+        c["lift"][0].as_f64().unwrap(),
+        c["lowering"][1].as_f64().unwrap(),
+    ]
 }
 
 #[test]
@@ -29,11 +32,29 @@ fn handle_forces_reproduce_the_wrench_and_drive_the_box_along_its_markers() {
             // handle force 1.3 N against 25 N horizontal), so the force
             // line must pass near the centre of mass, 8 cm below the
             // handles: no CoP within +-5 cm exists (eq. 4.10 infeasible).
-            let err = run_approach5(&spec, model.gravity, &table, range(name), &options, Path::new(name));
-            assert!(matches!(err, Err(msk_ehfm::EhfmError::Computation(_))), "stoop_fast must be infeasible at +-5 cm");
+            let err = run_approach5(
+                &spec,
+                model.gravity,
+                &table,
+                range(name),
+                &options,
+                Path::new(name),
+            );
+            assert!(
+                matches!(err, Err(msk_ehfm::EhfmError::Computation(_))),
+                "stoop_fast must be infeasible at +-5 cm"
+            );
             options.bounds.delta.y = 0.10;
         }
-        let r = run_approach5(&spec, model.gravity, &table, range(name), &options, Path::new(name)).unwrap();
+        let r = run_approach5(
+            &spec,
+            model.gravity,
+            &table,
+            range(name),
+            &options,
+            Path::new(name),
+        )
+        .unwrap();
         let (mut worst_f, mut worst_m) = (0.0f64, 0.0f64);
         for (h, (f, m)) in r.handles.iter().zip(&r.wrench) {
             let fsum = h.force[0] + h.force[1];
@@ -41,14 +62,18 @@ fn handle_forces_reproduce_the_wrench_and_drive_the_box_along_its_markers() {
             // rotate anyway through the ground CoPs for generality.
             worst_f = worst_f.max((fsum - f).amax());
             for (c, hc) in h.cop.iter().zip([spec.handle_r, spec.handle_l]) {
-                assert!(((c - hc).abs() - options.bounds.delta).max() <= 1e-12, "{name}: CoP {c} outside the bounds of {hc}");
+                assert!(
+                    ((c - hc).abs() - options.bounds.delta).max() <= 1e-12,
+                    "{name}: CoP {c} outside the bounds of {hc}"
+                );
             }
             let _ = m;
         }
         for (i, (h, (_, m))) in r.handles.iter().zip(&r.wrench).enumerate() {
             // Moment about the centre from the ground CoPs.
             let centre = (r.cops_ground[i][0] - h.cop[0] + r.cops_ground[i][1] - h.cop[1]) / 2.0;
-            let msum = (r.cops_ground[i][0] - centre).cross(&h.force[0]) + (r.cops_ground[i][1] - centre).cross(&h.force[1]);
+            let msum = (r.cops_ground[i][0] - centre).cross(&h.force[0])
+                + (r.cops_ground[i][1] - centre).cross(&h.force[1]);
             worst_m = worst_m.max((msum - m).amax());
         }
         let d = r.worst_distance();
@@ -57,7 +82,10 @@ fn handle_forces_reproduce_the_wrench_and_drive_the_box_along_its_markers() {
         assert!(d < 1e-3, "{name}: {d} m");
 
         let noisy = support::marker_table(&trial, true);
-        let opts = Options { smoothing: FitMode::Gcv, ..options };
+        let opts = Options {
+            smoothing: FitMode::Gcv,
+            ..options
+        };
         match run_approach5(&spec, model.gravity, &noisy, range(name), &opts, Path::new(name)) {
             Ok(r) => eprintln!("{name} with 1 mm noise (GCV-smoothed box coordinates): worst marker distance {:.2} mm", r.worst_distance() * 1e3),
             Err(e) => eprintln!("{name} with 1 mm noise: {e}"),

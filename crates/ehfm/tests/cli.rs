@@ -30,7 +30,16 @@ fn bad_input_exits_2_naming_what_is_missing_and_writes_nothing() {
     let mut t = read_trc(&trc).unwrap();
     let k = t.marker_index("BOX_FTR").unwrap();
     let n = t.nmarkers();
-    t.positions = t.positions.chunks(n).flat_map(|f| f.iter().enumerate().filter(|(j, _)| *j != k).map(|(_, p)| *p)).collect();
+    t.positions = t
+        .positions
+        .chunks(n)
+        .flat_map(|f| {
+            f.iter()
+                .enumerate()
+                .filter(|(j, _)| *j != k)
+                .map(|(_, p)| *p)
+        })
+        .collect();
     t.marker_names.remove(k);
     let short = dir.path().join("short.trc");
     write_trc(&short, &t).unwrap();
@@ -57,12 +66,17 @@ fn approach1_writes_merged_loads_with_half_the_weight_per_hand() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("a1");
     let f = support::fixtures();
-    base("approach1", "lifting_75kg.osim", &f.join("trials/stoop_natural_markers.trc"), &out)
-        .arg("--grf")
-        .arg(f.join("trials/stoop_natural_grf.xml"))
-        .assert()
-        .success()
-        .stdout(contains("handling"));
+    base(
+        "approach1",
+        "lifting_75kg.osim",
+        &f.join("trials/stoop_natural_markers.trc"),
+        &out,
+    )
+    .arg("--grf")
+    .arg(f.join("trials/stoop_natural_grf.xml"))
+    .assert()
+    .success()
+    .stdout(contains("handling"));
     let loads = read_external_loads(&out.join("external_loads.xml")).unwrap();
     assert_eq!(loads.forces.len(), 4);
     let table = read_storage(&loads.datafile).unwrap();
@@ -70,7 +84,9 @@ fn approach1_writes_merged_loads_with_half_the_weight_per_hand() {
     let grf = table.column_index("r_ground_force_vy").unwrap();
     let e = support::events("stoop_natural");
     let on = e["hand_threshold_crossings_s"]["lift"][0].as_f64().unwrap();
-    let off = e["hand_threshold_crossings_s"]["lowering"][1].as_f64().unwrap();
+    let off = e["hand_threshold_crossings_s"]["lowering"][1]
+        .as_f64()
+        .unwrap();
     for i in 0..table.nrows() {
         let t = table.time[i];
         let v = table.row(i)[fy];

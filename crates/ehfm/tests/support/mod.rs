@@ -34,7 +34,11 @@ pub fn events(name: &str) -> serde_json::Value {
 /// The in-memory lifting model and a full-precision trial.
 pub fn generate(name: &str) -> (Model, Trial) {
     let (t, s) = name.split_once('_').unwrap();
-    let technique = if t == "stoop" { Technique::Stoop } else { Technique::Squat };
+    let technique = if t == "stoop" {
+        Technique::Stoop
+    } else {
+        Technique::Squat
+    };
     let speed = match s {
         "slow" => Speed::Slow,
         "natural" => Speed::Natural,
@@ -53,7 +57,11 @@ pub fn marker_table(t: &Trial, noisy: bool) -> MarkerTable {
         marker_names: t.marker_names.clone(),
         time: t.time.clone(),
         frame_numbers: (1..=n as i64).collect(),
-        positions: if noisy { t.noisy_markers.clone() } else { t.markers.clone() },
+        positions: if noisy {
+            t.noisy_markers.clone()
+        } else {
+            t.markers.clone()
+        },
         data_rate: trial::RATE,
         camera_rate: trial::RATE,
         units: LengthUnit::Meters,
