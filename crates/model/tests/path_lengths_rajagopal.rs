@@ -7,9 +7,9 @@
 //! each value within 18 x 1e-6 x max(|a|, |b|, 1). Both that and the
 //! regression RMS metric are asserted; the largest absolute difference is
 //! printed. The two muscles with two PathWraps (med_gas_r/l) are a
-//! separate, ignored test: they differ from OpenSim by up to 5.6 mm (the
-//! wrapping loop or the constrained cylinder over several wraps), which
-//! is an open bug.
+//! separate test: they depend on OpenSim's stale ground positions of
+//! tangent points across wrap passes (5.6 mm without it) and on the
+//! cylinder's tangent-point adjustment rotating the adjusted r1.
 
 mod path_support;
 
@@ -77,7 +77,6 @@ fn rajagopal_armless_lengths_match_opensim() {
 }
 
 #[test]
-#[ignore = "open bug: med_gas_r/l (two PathWraps) differ from OpenSim by up to 5.6 mm"]
 fn rajagopal_armless_two_wrap_lengths_match_opensim() {
     check("rajagopal_armless_two_wrap_lengths_match_opensim", true);
 }

@@ -19,6 +19,13 @@
 //! cylinder the difference is 1.2 %, with central differences converged
 //! to 1e-9 for steps 1e-3..1e-7 (the length is smooth). lfb_pose2sim's
 //! wrapped paths are printed only (see the open bug at its test).
+//!
+//! OpenSim (4.4 and later) does not refine the tangent points of a
+//! cylinder that is a path's only wrap, and with several wraps measures
+//! straight segments to stale tangent points; its unit-tension moment arms
+//! then differ from -dL/dq (cyclist TR3_l about L3_L4_FE: 2.5e-2 m;
+//! gasmed_r about knee_angle_r: 3.4e-3 m). The check therefore evaluates
+//! consistent tangent paths (`ApplyOptions::consistent_tangents`).
 
 mod path_support;
 
@@ -64,6 +71,10 @@ fn check(test: &str, relative: &str, frames: usize, wrapped_tol: Option<f64>) {
     let n = model.coordinates.len();
     let mut data = Data::new(&model);
     let mut ws = PathWorkspace::new(&model);
+    // OpenSim's tangent points make the length non-stationary in them (see
+    // the module doc); use consistent ones so that the unit-tension moment
+    // arm can be checked against -dL/dq.
+    ws.wrap_options.consistent_tangents = true;
     let nm = paths.paths.len();
     let mut analytic = vec![0.0; nm * n];
     let mut wrapped = vec![false; nm];

@@ -5,10 +5,11 @@ mod wrap_common;
 
 use msk_model::model::WrapShape;
 use msk_model::wrap::{
-    wrap_segment, Quadrant, SegmentOptions, WrapMethod, WrapOutcome, WrapResult, WrapWorkspace,
+    wrap_segment, ApplyOptions, Quadrant, SegmentOptions, WrapMethod, WrapOutcome, WrapResult,
+    WrapWorkspace,
 };
 use std::f64::consts::PI;
-use wrap_common::{perpendicular_errors, spec, two_point_length, V3};
+use wrap_common::{perpendicular_errors, spec, two_point_length, two_point_length_with, V3};
 
 fn cyl(radius: f64, length: f64) -> WrapShape {
     WrapShape::Cylinder { radius, length }
@@ -84,7 +85,10 @@ fn perpendicular_arc_closed_form() {
 
 /// Points off the surface at different heights: the geodesic unrolls to a
 /// straight line, so the total length is sqrt(H^2 + dz^2) with
-/// H = h1 + r theta + h2 the unrolled horizontal length.
+/// H = h1 + r theta + h2 the unrolled horizontal length. With tangent-point
+/// refinement (what OpenSim does on paths with several wraps) the length is
+/// that within OpenSim's 0.1 degree tangency; without (OpenSim's lone
+/// cylinder) it is a longer path over the surface.
 #[test]
 fn helical_geodesic_closed_form() {
     let r = 0.04;
@@ -102,13 +106,20 @@ fn helical_geodesic_closed_form() {
         // Wrap on the -y side so that the short way round is through phi'.
         let p1 = V3::new(p1.x, -p1.y, p1.z);
         let p2 = V3::new(p2.x, -p2.y, p2.z);
-        let len = two_point_length(&mut ws, &sp, p1, p2);
+        let opensim = two_point_length(&mut ws, &sp, p1, p2);
+        assert!(ws.wrapped[0]);
+        let refined = ApplyOptions {
+            consistent_tangents: true,
+            ..ApplyOptions::default()
+        };
+        let len = two_point_length_with(&mut ws, &sp, p1, p2, &refined);
         let theta = phi - (r / rho1).acos() - (r / rho2).acos();
         let h = (rho1 * rho1 - r * r).sqrt() + r * theta + (rho2 * rho2 - r * r).sqrt();
         let exact = (h * h + dz * dz).sqrt();
         let err = (len - exact).abs();
-        println!("helix rho=({rho1},{rho2}) phi={phi} dz={dz}: length {len:.9}, exact {exact:.9}, error {err:.2e}");
+        println!("helix rho=({rho1},{rho2}) phi={phi} dz={dz}: length {len:.9}, exact {exact:.9}, error {err:.2e}; unrefined {opensim:.9}");
         worst = worst.max(err / exact);
+        assert!(opensim >= exact - 1e-12);
         assert!(ws.wrapped[0]);
     }
     // OpenSim only refines tangency to 0.1 degree, which bounds the error.

@@ -93,17 +93,23 @@ fn two_wraps_and_rigid_motion() {
     ];
     let l = ws.apply(&pts, &[true; 4], &both, &opts);
     assert!(ws.wrapped[0] && ws.wrapped[1]);
+    // A lone cylinder is refined only on request (OpenSim refines it on
+    // paths with several wraps, as here).
+    let refined = ApplyOptions {
+        consistent_tangents: true,
+        ..opts
+    };
     let l1 = ws.apply(
         &pts[..2],
         &[true; 2],
         &[cyl_spec(&s1, 0, c1, [-1, -1])],
-        &opts,
+        &refined,
     );
     let l2 = ws.apply(
         &pts[2..],
         &[true; 2],
         &[cyl_spec(&s2, 1, c2, [-1, -1])],
-        &opts,
+        &refined,
     );
     let lm = (pts[2] - pts[1]).norm();
     println!("two wraps: {l:.12} vs parts {:.12}", l1 + lm + l2);
@@ -140,11 +146,12 @@ fn two_wraps_and_rigid_motion() {
     assert!(poly <= lg + 1e-12 && lg - poly < 1e-4);
 }
 
-/// The visualization-disabled single-wrap shortcut of WrapCylinder keeps
-/// the unadjusted tangent points: same as default when the geometry needs
-/// no adjustment (perpendicular), different otherwise.
+/// A lone cylinder wrap: OpenSim (4.4 and later) leaves its tangent points
+/// unrefined, with visualization on or off (off only samples two surface
+/// points); refining them (as for paths with several wraps) leaves a
+/// perpendicular path unchanged and shortens a skew one.
 #[test]
-fn cylinder_single_wrap_shortcut() {
+fn cylinder_single_wrap_refinement() {
     let shape = WrapShape::Cylinder {
         radius: 0.05,
         length: 0.5,
@@ -154,14 +161,24 @@ fn cylinder_single_wrap_shortcut() {
     let on = ApplyOptions::default();
     let off = ApplyOptions {
         visualization_enabled: false,
+        ..ApplyOptions::default()
+    };
+    let refined = ApplyOptions {
+        consistent_tangents: true,
+        ..ApplyOptions::default()
     };
     let flat = [V3::new(0.2, 0.02, 0.0), V3::new(-0.2, 0.03, 0.0)];
     let a = ws.apply(&flat, &[true; 2], &w, &on);
-    let b = ws.apply(&flat, &[true; 2], &w, &off);
-    assert!((a - b).abs() < 1e-15);
+    let c = ws.apply(&flat, &[true; 2], &w, &refined);
+    assert!((a - c).abs() < 1e-15);
     let skew = [V3::new(0.2, 0.02, -0.1), V3::new(-0.2, 0.03, 0.12)];
     let a = ws.apply(&skew, &[true; 2], &w, &on);
+    let many = ws.results[0].surface_points.len();
     let b = ws.apply(&skew, &[true; 2], &w, &off);
-    println!("helix with/without tangent refinement: {a:.9} / {b:.9}");
-    assert!(a != b && (a - b).abs() < 1e-3);
+    assert_eq!(ws.results[0].surface_points.len(), 2);
+    assert!(many > 2);
+    assert!((a - b).abs() < 1e-15, "{a} {b}");
+    let c = ws.apply(&skew, &[true; 2], &w, &refined);
+    println!("helix without/with tangent refinement: {a:.9} / {c:.9}");
+    assert!(c < a && a - c < 1e-3);
 }

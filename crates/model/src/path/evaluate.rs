@@ -7,7 +7,7 @@ use super::prepare::{MusclePath, PreparedKind, PreparedPoint};
 use super::PathWorkspace;
 use crate::kinematics::{Data, Stage};
 use crate::model::{BodyIndex, Model, WrapShape};
-use crate::wrap::{ApplyOptions, PathElement, PathWrapSpec, Quadrant, WrapMethod};
+use crate::wrap::{PathElement, PathWrapSpec, Quadrant, WrapMethod};
 
 type V3 = Vector3<f64>;
 
@@ -143,8 +143,9 @@ pub fn evaluate_path<'w>(
         ws.active.push(is_active(p, q));
     }
     let (ground, active, wrap) = (&ws.ground, &ws.active, &mut ws.wrap);
+    let options = ws.wrap_options;
     let length = with_wrap_specs(model, data, path, |specs| {
-        wrap.apply(ground, active, specs, &ApplyOptions::default())
+        wrap.apply(ground, active, specs, &options)
     });
     ws.current.clear();
     ws.current_body.clear();

@@ -46,7 +46,7 @@ pub use prepare::{
 use nalgebra::Vector3;
 
 use crate::model::{BodyIndex, Model};
-use crate::wrap::WrapWorkspace;
+use crate::wrap::{ApplyOptions, WrapWorkspace};
 
 /// Per-thread workspace for path evaluation and moment arms, sized once per
 /// model by [`PathWorkspace::new`].
@@ -65,6 +65,8 @@ pub struct PathWorkspace {
     pub(crate) current_body: Vec<BodyIndex>,
     /// Generalized force of a unit tension, one per coordinate.
     pub(crate) generalized: Vec<f64>,
+    /// Options of the wrapping loop (OpenSim's behaviour by default).
+    pub wrap_options: ApplyOptions,
 }
 
 impl PathWorkspace {
@@ -91,6 +93,7 @@ impl PathWorkspace {
             current: Vec::with_capacity(max_points),
             current_body: Vec::with_capacity(max_points),
             generalized: vec![0.0; model.coordinates.len()],
+            wrap_options: ApplyOptions::default(),
         }
     }
 

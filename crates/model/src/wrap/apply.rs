@@ -83,14 +83,28 @@ pub enum PathElement {
 pub struct ApplyOptions {
     /// OpenSim's `ModelDisplayHints::isVisualizationEnabled()` (true unless
     /// a program disabled it, as Moco does). When false and the path has a
-    /// single wrap, cylinders skip their tangent-point refinement.
+    /// single wrap, a cylinder samples only its two tangent points (the
+    /// length is unchanged).
     pub visualization_enabled: bool,
+    /// Compute a consistent tangent path instead of OpenSim's: refine the
+    /// tangent points of a cylinder that is a path's only wrap
+    /// (`_adjust_tangent_point`, which OpenSim 4.4 and later skip for
+    /// `singleWrap` but do with several wraps), and measure the length
+    /// with the current tangent points rather than OpenSim's stale ones
+    /// (see [`WrapWorkspace::apply`]). Off by default, so that lengths match
+    /// OpenSim. On, the length is stationary in the tangent points and
+    /// unit-tension moment arms equal -dL/dq (the finite-difference tests
+    /// use it); off, as in OpenSim, a steep path over a lone cylinder can
+    /// differ from -dL/dq by centimetres (cyclist TR3_l: 2.5e-2 m) and a
+    /// path over two wraps by millimetres (cyclist gasmed_r: 3.4e-3 m).
+    pub consistent_tangents: bool,
 }
 
 impl Default for ApplyOptions {
     fn default() -> Self {
         Self {
             visualization_enabled: true,
+            consistent_tangents: false,
         }
     }
 }
@@ -110,6 +124,11 @@ pub struct WrapWorkspace {
     pub wrapped: Vec<bool>,
     /// Total path length.
     pub length: f64,
+    /// Per wrap: the ground positions of its two tangent points as OpenSim's
+    /// `Point::getLocationInGround` cache holds them (see [`Self::apply`]).
+    ground_cache: Vec<[Option<V3>; 2]>,
+    /// Whether [`Self::ground_for_length`] uses `ground_cache`.
+    stale_ground: bool,
     candidate: WrapResult,
     best: WrapResult,
     order: Vec<usize>,
@@ -126,6 +145,16 @@ impl WrapWorkspace {
     /// PathPointSet order, in ground) are `points`, of which `active` are
     /// present, exactly as `GeometryPath::applyWrapObjects`; then compute the
     /// length as `calcLengthAfterPathComputation`. Returns the length.
+    ///
+    /// OpenSim quirk kept: a tangent point's ground position, once asked
+    /// for (`Point::getLocationInGround`, by `calcPathLengthChange` or
+    /// `calcLengthAfterPathComputation`), is cached for the rest of the
+    /// evaluation, because `PathWrapPoint::setLocation` does not invalidate
+    /// that cache. With two or more wraps, later passes move the tangent
+    /// points but the straight segments of the length (and the convergence
+    /// test) still use the positions first asked for. The wraps themselves
+    /// are computed from the current points (`wrapPathSegment` reads the
+    /// local location), and so are `positions`.
     pub fn apply(
         &mut self,
         points: &[V3],
@@ -146,6 +175,9 @@ impl WrapWorkspace {
         self.results.resize_with(nw, WrapResult::default);
         self.wrapped.clear();
         self.wrapped.resize(nw, false);
+        self.stale_ground = !options.consistent_tangents;
+        self.ground_cache.clear();
+        self.ground_cache.resize(nw, [None, None]);
         if nw == 0 || n == 0 {
             self.length = self.calc_length(wraps);
             return self.length;
@@ -156,6 +188,7 @@ impl WrapWorkspace {
         self.codes.resize(nw, WrapOutcome::NoWrap);
         let seg_opts = SegmentOptions {
             cylinder_single_wrap_fast: !options.visualization_enabled && nw == 1,
+            single_wrap: nw == 1 && !options.consistent_tangents,
         };
         let max_iterations = if nw < 2 { 1 } else { MAX_ITERATIONS };
         let mut last_length = f64::INFINITY;
@@ -306,9 +339,9 @@ impl WrapWorkspace {
     }
 
     /// `calcPathLengthChange` for the candidate wrap of segment pt1-pt2.
-    fn length_change(&self, ws: &PathWrapSpec, pt1: usize, pt2: usize) -> f64 {
-        let a = self.positions[pt1];
-        let b = self.positions[pt2];
+    fn length_change(&mut self, ws: &PathWrapSpec, pt1: usize, pt2: usize) -> f64 {
+        let a = self.ground_for_length(pt1);
+        let b = self.ground_for_length(pt2);
         let c = &self.candidate;
         let r1 = ws.result_point_to_ground(c, &c.r1);
         let r2 = ws.result_point_to_ground(c, &c.r2);
@@ -319,9 +352,14 @@ impl WrapWorkspace {
     /// `calcLengthAfterPathComputation`: straight segments, except that a
     /// segment between two wrap points of one object contributes the wrap
     /// length stored on its second point (zero on a first tangent point).
-    fn calc_length(&self, wraps: &[PathWrapSpec]) -> f64 {
+    fn calc_length(&mut self, wraps: &[PathWrapSpec]) -> f64 {
         let mut length = 0.0;
+        let Some(mut g1) = (!self.elements.is_empty()).then(|| self.ground_for_length(0)) else {
+            return 0.0;
+        };
         for k in 1..self.elements.len() {
+            // Every point's ground position is asked for, as in C++.
+            let g2 = self.ground_for_length(k);
             let (e1, e2) = (&self.elements[k - 1], &self.elements[k]);
             let o1 = object_of(e1, wraps);
             let o2 = object_of(e2, wraps);
@@ -330,10 +368,24 @@ impl WrapWorkspace {
                     length += self.results[w].length;
                 }
             } else {
-                length += (self.positions[k - 1] - self.positions[k]).norm();
+                length += (g1 - g2).norm();
             }
+            g1 = g2;
         }
         length
+    }
+
+    /// `getLocationInGround` of path element `k`: a path point's position,
+    /// or a tangent point's position when first asked for in this
+    /// evaluation (OpenSim's stale cache, see [`Self::apply`]).
+    fn ground_for_length(&mut self, k: usize) -> V3 {
+        let (w, end) = match self.elements[k] {
+            _ if !self.stale_ground => return self.positions[k],
+            PathElement::Point(_) => return self.positions[k],
+            PathElement::WrapStart(w) => (w, 0),
+            PathElement::WrapEnd(w) => (w, 1),
+        };
+        *self.ground_cache[w][end].get_or_insert(self.positions[k])
     }
 }
 

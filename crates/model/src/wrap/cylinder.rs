@@ -7,7 +7,7 @@ use super::math::{
     closest_point_on_line, distance_squared_point_to_line, dsign, intersect_line_seg_plane,
     intersect_lines, normalize_or_zero, rotate_about,
 };
-use super::{WrapOutcome, WrapResult};
+use super::{SegmentOptions, WrapOutcome, WrapResult};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 
@@ -54,9 +54,15 @@ fn angle_between(a: &V3, b: &V3) -> f64 {
 }
 
 impl Cylinder {
-    /// `WrapCylinder::wrapLine`. `fast` is OpenSim's single-wrap shortcut
-    /// (see [`super::SegmentOptions`]). `out` must be reset.
-    pub fn wrap_line(&self, p1: &V3, p2: &V3, fast: bool, out: &mut WrapResult) -> WrapOutcome {
+    /// `WrapCylinder::wrapLine` (see [`SegmentOptions`] for OpenSim's
+    /// single-wrap variants). `out` must be reset.
+    pub fn wrap_line(
+        &self,
+        p1: &V3,
+        p2: &V3,
+        options: SegmentOptions,
+        out: &mut WrapResult,
+    ) -> WrapOutcome {
         let radius = self.radius;
         let r_squared = radius * radius;
         let axis = self.wrap_axis;
@@ -237,19 +243,20 @@ impl Cylinder {
             return WrapOutcome::NoWrap;
         }
 
-        self.make_spiral_path(p1, p2, long_wrap, fast, out);
+        self.make_spiral_path(p1, p2, long_wrap, options, out);
         out.in_object_frame = true;
         return_code
     }
 
-    /// `_make_spiral_path`: the helix from r1 to r2, adjusting r1/r2 until
-    /// the straight segments are tangent to it within 0.1 degree.
+    /// `_make_spiral_path`: the helix from r1 to r2, adjusting r1/r2 (on
+    /// paths with several wraps) until the straight segments are tangent to
+    /// it within 0.1 degree.
     fn make_spiral_path(
         &self,
         p1: &V3,
         p2: &V3,
         far_side_wrap: bool,
-        fast: bool,
+        options: SegmentOptions,
         out: &mut WrapResult,
     ) {
         let sense = if far_side_wrap { -1.0 } else { 1.0 };
@@ -267,22 +274,24 @@ impl Cylinder {
             }
             let x = self.radius * theta;
             out.length = (x * x + axial_dist * axial_dist).sqrt();
-            let r1 = out.r1;
-            let spiral =
-                |t: f64| rotate_about(&dn(), sense * t * theta, &r1) + dn() * (t * axial_dist);
+            // OpenSim's `CalcSpiralWrapPoint` reads r1 by reference: after
+            // r1 is adjusted below, the point for r2 rotates the new r1.
+            let spiral = |r1: &V3, t: f64| {
+                rotate_about(&dn(), sense * t * theta, r1) + dn() * (t * axial_dist)
+            };
 
-            if fast {
-                out.surface_points.push(spiral(0.0));
-                out.surface_points.push(spiral(1.0));
+            if options.cylinder_single_wrap_fast {
+                out.surface_points.push(spiral(&out.r1, 0.0));
+                out.surface_points.push(spiral(&out.r1, 1.0));
                 return;
             }
             let n = ((out.length / SEGMENT_LENGTH) as i64).max(1);
             for i in 0..n {
                 let t = i as f64 / n as f64;
-                let wrap_pt = spiral(t);
-                if i == 1 && iterations < MAX_ITERATIONS {
+                let wrap_pt = spiral(&out.r1, t);
+                if i == 1 && iterations < MAX_ITERATIONS && !options.single_wrap {
                     let adj1 = adjust_tangent_point(p1, &mut out.r1, &wrap_pt);
-                    let w2 = spiral(1.0 - t);
+                    let w2 = spiral(&out.r1, 1.0 - t);
                     let adj2 = adjust_tangent_point(p2, &mut out.r2, &w2);
                     if adj1 || adj2 {
                         iterations += 1;

@@ -204,9 +204,14 @@ impl WrapResult {
 pub struct SegmentOptions {
     /// OpenSim's shortcut in `WrapCylinder::_make_spiral_path` taken when
     /// the model's visualization is disabled and the path has exactly one
-    /// `PathWrap`: two surface points and no tangent-point adjustment. Its
-    /// lengths differ from the default (visualization on) by the adjustment.
+    /// `PathWrap`: two surface points (and, as `single_wrap` implies, no
+    /// tangent-point adjustment).
     pub cylinder_single_wrap_fast: bool,
+    /// OpenSim's `WrapResult::singleWrap`: the path has exactly one
+    /// `PathWrap`. Cylinders then skip `_adjust_tangent_point` (since
+    /// OpenSim 4.4, WrapCylinder.cpp `_make_spiral_path`); with several
+    /// wraps they adjust.
+    pub single_wrap: bool,
 }
 
 /// Wrap the segment `p1`-`p2` (both in the wrap object's frame) over
@@ -230,7 +235,7 @@ pub fn wrap_segment(
                 wrap_axis: axis,
                 wrap_sign: sign,
             };
-            cyl.wrap_line(&p1, &p2, options.cylinder_single_wrap_fast, out)
+            cyl.wrap_line(&p1, &p2, options, out)
         }
         WrapShape::Sphere { radius } => sphere::wrap_line(radius, axis, sign, &p1, &p2, out),
         WrapShape::Ellipsoid { dimensions } => {
@@ -239,6 +244,14 @@ pub fn wrap_segment(
         WrapShape::Torus {
             inner_radius,
             outer_radius,
-        } => torus::wrap_line(inner_radius, outer_radius, axis, sign, &p1, &p2, out),
+        } => torus::wrap_line(
+            inner_radius,
+            outer_radius,
+            (axis, sign),
+            &p1,
+            &p2,
+            options.single_wrap,
+            out,
+        ),
     }
 }

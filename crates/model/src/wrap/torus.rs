@@ -5,7 +5,7 @@
 
 use super::cylinder::Cylinder;
 use super::math::{dsign, normalize_or_zero};
-use super::{WrapOutcome, WrapResult};
+use super::{SegmentOptions, WrapOutcome, WrapResult};
 use nalgebra::{Matrix3, Vector3};
 
 type V3 = Vector3<f64>;
@@ -19,10 +19,10 @@ const CYL_LENGTH: f64 = 10000.0;
 pub(crate) fn wrap_line(
     inner_radius: f64,
     outer_radius: f64,
-    axis: usize,
-    sign: i32,
+    (axis, sign): (usize, i32),
     p1: &V3,
     p2: &V3,
+    single_wrap: bool,
     out: &mut WrapResult,
 ) -> WrapOutcome {
     out.in_object_frame = true;
@@ -48,7 +48,13 @@ pub(crate) fn wrap_line(
     let to_cyl = |p: &V3| rot * p + origin;
     let q1 = to_cyl(p1);
     let q2 = to_cyl(p2);
-    let code = cyl.wrap_line(&q1, &q2, false, out);
+    // The inner cylinder has no model, so it never takes the
+    // visualization-off shortcut, but it shares the path's `singleWrap`.
+    let options = SegmentOptions {
+        cylinder_single_wrap_fast: false,
+        single_wrap,
+    };
+    let code = cyl.wrap_line(&q1, &q2, options, out);
     if out.in_object_frame && code != WrapOutcome::NoWrap {
         let back = |p: &V3| rot.transpose() * (p - origin);
         out.r1 = back(&out.r1);

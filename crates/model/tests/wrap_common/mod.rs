@@ -26,11 +26,22 @@ pub fn spec<'a>(shape: &'a WrapShape, quadrant: &str, rot: V3) -> PathWrapSpec<'
 
 /// Length of the path p1-p2 over `spec`, and the workspace.
 pub fn two_point_length(ws: &mut WrapWorkspace, spec: &PathWrapSpec, p1: V3, p2: V3) -> f64 {
+    two_point_length_with(ws, spec, p1, p2, &ApplyOptions::default())
+}
+
+/// [`two_point_length`] with non-default options.
+pub fn two_point_length_with(
+    ws: &mut WrapWorkspace,
+    spec: &PathWrapSpec,
+    p1: V3,
+    p2: V3,
+    options: &ApplyOptions,
+) -> f64 {
     ws.apply(
         &[p1, p2],
         &[true, true],
         std::slice::from_ref(spec),
-        &ApplyOptions::default(),
+        options,
     )
 }
 
