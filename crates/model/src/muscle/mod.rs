@@ -14,6 +14,10 @@
 //! Thelen and Millard share the fixed-width pennation model ([`pennation`]);
 //! DeGroote computes the same geometry inline without clamping.
 //!
+//! `Schutte1993Muscle_Deprecated` has its own type, [`SchutteMuscle`]
+//! (curves and the isometric equilibrium fibre length), outside
+//! [`MuscleModel`].
+//!
 //! Not supported (from_force answers [`MuscleError::UnsupportedClass`]):
 //! `Schutte1993Muscle_Deprecated`, `Delp1990Muscle_Deprecated` and
 //! `Thelen2003Muscle_Deprecated`. Their curves are functions stored in the
@@ -31,11 +35,13 @@ pub mod bezier;
 pub mod degroote;
 pub mod millard;
 pub mod pennation;
+pub mod schutte;
 pub mod thelen;
 
 pub use degroote::DeGrooteParams;
 pub use millard::MillardCurves;
 pub use pennation::FixedWidthPennation;
+pub use schutte::SchutteMuscle;
 pub use thelen::ThelenParams;
 
 use crate::model::{Force, ForceKind, Muscle};
