@@ -6,10 +6,16 @@
 //! and `<prefix>_MuscleAnalysis_MomentArm_<coordinate>.sto`, one column per
 //! muscle (OpenSim's names), one row per motion frame. The prefix is the
 //! AnalyzeTool's name from `--setup`, else the model's name. Fibre
-//! quantities come from each class's rigid-tendon kinematics; a class
-//! without it (the `_Deprecated` classes) gets NaN fibre columns and a
-//! warning. Frames are computed in parallel, one workspace per thread, and
-//! written in time order.
+//! quantities come from each class's rigid-tendon kinematics, except
+//! `Schutte1993Muscle_Deprecated`, whose fibre length is a state: with a
+//! states file (`--states` or the setup's `states_file`) it is the
+//! isometric equilibrium at the file's activation when equilibrium is
+//! asked for (`--solve-for-equilibrium` or the setup's
+//! `solve_for_equilibrium_for_auxiliary_states`, as `AnalyzeTool::run`
+//! calls `Model::equilibrateMuscles`), else the file's fibre length; its
+//! fibre velocity columns are NaN. Other classes without rigid-tendon
+//! kinematics get NaN fibre columns and a warning. Frames are computed in
+//! parallel, one workspace per thread, and written in time order.
 
 use std::path::PathBuf;
 
@@ -17,11 +23,12 @@ use anyhow::anyhow;
 use clap::Args;
 use rayon::prelude::*;
 
+use msk_model::formats::read_storage;
 use msk_model::formats::setup::AnalysisKind;
 use msk_model::formats::{write_storage, Precision, SetupFile, Table, WriteOptions};
 use msk_model::kinematics::{update_positions, update_velocities, Data};
 use msk_model::motion::{Motion, MotionOptions};
-use msk_model::muscle::MuscleModel;
+use msk_model::muscle::{MuscleModel, SchutteMuscle};
 use msk_model::path::{evaluate_path, moment_arms, Coupling, PathSet, PathWorkspace};
 use msk_model::Model;
 
@@ -50,6 +57,15 @@ pub struct MuscleAnalysisArgs {
     /// An AnalyzeTool setup with a MuscleAnalysis.
     #[arg(long)]
     pub setup: Option<PathBuf>,
+    /// An OpenSim states file (coordinates, and muscle activations and
+    /// fibre lengths as `NAME.activation` or `/forceset/NAME/activation`);
+    /// used instead of the coordinates (default: the setup's states_file).
+    #[arg(long)]
+    pub states: Option<PathBuf>,
+    /// Equilibrate muscles with a fibre-length state every frame (also on
+    /// when the setup's solve_for_equilibrium_for_auxiliary_states is).
+    #[arg(long)]
+    pub solve_for_equilibrium: bool,
 }
 
 fn bad(message: String) -> Failure {
@@ -71,6 +87,25 @@ fn is_all(list: &[String]) -> bool {
 struct Selected {
     path: usize,
     fiber: Option<MuscleModel>,
+    /// A Schutte muscle and, per motion frame, its activation (equilibrium)
+    /// or its fibre length state (no equilibrium).
+    schutte: Option<(SchutteMuscle, FiberSource)>,
+}
+
+/// Where a fibre-length state comes from.
+enum FiberSource {
+    /// Equilibrium at these activations, one per frame.
+    Equilibrium(Vec<f64>),
+    /// These fibre lengths, one per frame.
+    State(Vec<f64>),
+}
+
+/// The column of state `var` (`activation`, `fiber_length`) of muscle
+/// `name` in a states table, in 3.x or 4.x spelling.
+fn state_column(table: &Table, name: &str, var: &str) -> Option<usize> {
+    table
+        .column_index(&format!("{name}.{var}"))
+        .or_else(|| table.column_index(&format!("/forceset/{name}/{var}")))
 }
 
 /// Quantities per muscle per frame, before the moment arms.
@@ -118,13 +153,24 @@ pub fn run(args: MuscleAnalysisArgs) -> Result<(), Failure> {
         .clone()
         .or_else(|| setup.as_ref().and_then(|s| s.model_file.clone()))
         .ok_or_else(|| bad("no model: give --model or a setup with <model_file>".into()))?;
-    let motion_path = args
-        .coordinates
+    let states_path = args.states.clone().or_else(|| {
+        if args.coordinates.is_some() {
+            None
+        } else {
+            setup.as_ref().and_then(|s| s.states_file.clone())
+        }
+    });
+    let motion_path = states_path
         .clone()
+        .or_else(|| args.coordinates.clone())
         .or_else(|| setup.as_ref().and_then(|s| s.coordinates_file.clone()))
         .ok_or_else(|| {
-            bad("no coordinates: give --coordinates or a setup with <coordinates_file>".into())
+            bad("no coordinates: give --coordinates, --states or a setup with <coordinates_file> or <states_file>".into())
         })?;
+    let equilibrate = args.solve_for_equilibrium
+        || setup
+            .as_ref()
+            .is_some_and(|s| s.solve_for_equilibrium_for_auxiliary_states);
     let out_dir = args
         .out_dir
         .clone()
@@ -147,7 +193,7 @@ pub fn run(args: MuscleAnalysisArgs) -> Result<(), Failure> {
         Some(s) => split_list(s),
         None => ma.as_ref().map(|m| m.1.clone()).unwrap_or_default(),
     };
-    let selected = select_muscles(&model, &paths, &muscle_list)?;
+    let mut selected = select_muscles(&model, &paths, &muscle_list)?;
     let coords = select_coordinates(&model, &coord_list)?;
 
     let options = MotionOptions {
@@ -160,6 +206,10 @@ pub fn run(args: MuscleAnalysisArgs) -> Result<(), Failure> {
         ..MotionOptions::default()
     };
     let motion = Motion::read(&model, &motion_path, &options).input("reading the coordinates")?;
+    if let Some(states) = &states_path {
+        let table = read_storage(states).input("reading the states")?;
+        attach_fiber_states(&model, &paths, &mut selected, &table, &motion, equilibrate)?;
+    }
 
     let records = compute(&model, &paths, &coupling, &selected, &coords, &motion);
 
@@ -246,9 +296,63 @@ fn select_muscles(
                     None
                 }
             };
-            Selected { path: i, fiber }
+            Selected {
+                path: i,
+                fiber,
+                schutte: None,
+            }
         })
         .collect())
+}
+
+/// Give every selected Schutte muscle its per-frame activations (or fibre
+/// lengths) from the states table, matching frames by time.
+fn attach_fiber_states(
+    model: &Model,
+    paths: &PathSet,
+    selected: &mut [Selected],
+    table: &Table,
+    motion: &Motion,
+    equilibrate: bool,
+) -> Result<(), Failure> {
+    let rows: Vec<usize> = motion
+        .time
+        .iter()
+        .map(|&t| {
+            table
+                .time
+                .iter()
+                .position(|&s| (s - t).abs() <= 1e-9 * t.abs().max(1.0))
+                .ok_or_else(|| bad(format!("states file: no row at time {t}")))
+        })
+        .collect::<Result<_, _>>()?;
+    for s in selected.iter_mut() {
+        let force = &model.forces[paths.forces[s.path]];
+        if !force.class.starts_with("Schutte1993Muscle") {
+            continue;
+        }
+        let muscle = SchutteMuscle::from_force(force).input("reading a Schutte muscle")?;
+        let var = if equilibrate {
+            "activation"
+        } else {
+            "fiber_length"
+        };
+        let Some(col) = state_column(table, &force.name, var) else {
+            eprintln!(
+                "warning: muscle {}: the states file has no {var}; its fibre columns are NaN",
+                force.name
+            );
+            continue;
+        };
+        let values: Vec<f64> = rows.iter().map(|&r| table.row(r)[col]).collect();
+        let source = if equilibrate {
+            FiberSource::Equilibrium(values)
+        } else {
+            FiberSource::State(values)
+        };
+        s.schutte = Some((muscle, source));
+    }
+    Ok(())
 }
 
 fn select_coordinates(model: &Model, list: &[String]) -> Result<Vec<usize>, Failure> {
@@ -301,7 +405,7 @@ fn compute(
                         .fiber
                         .as_ref()
                         .map(|mm| mm.rigid_tendon_fiber(length, speed));
-                    let values = [
+                    let mut values = [
                         length,
                         fiber.map_or(f64::NAN, |x| x.fiber_length),
                         fiber.map_or(f64::NAN, |x| x.tendon_length),
@@ -310,6 +414,19 @@ fn compute(
                         fiber.map_or(f64::NAN, |x| x.fiber_velocity),
                         fiber.map_or(f64::NAN, |x| x.normalized_fiber_velocity),
                     ];
+                    if let Some((muscle, source)) = &s.schutte {
+                        let lf = match source {
+                            FiberSource::Equilibrium(a) => {
+                                muscle.isometric_equilibrium(length, a[f]).fiber_length
+                            }
+                            FiberSource::State(l) => l[f],
+                        };
+                        let pennation = muscle.pennation(lf);
+                        values[1] = lf;
+                        values[2] = length - lf * pennation.cos();
+                        values[3] = lf / muscle.geometry.optimal_fiber_length;
+                        values[4] = pennation;
+                    }
                     for (q, v) in values.into_iter().enumerate() {
                         record[q * nm + m] = v;
                     }
