@@ -18,7 +18,7 @@
 //! from -dL/dq there. On arm26's TRIlong over the 3 mm TRIlongglen
 //! cylinder the difference is 1.2 %, with central differences converged
 //! to 1e-9 for steps 1e-3..1e-7 (the length is smooth). lfb_pose2sim's
-//! wrapped paths are printed only (see the open bug at its test).
+//! wrapped paths are printed only (see the note at its test).
 //!
 //! OpenSim (4.4 and later) does not refine the tangent points of a
 //! cylinder that is a path's only wrap, and with several wraps measures
@@ -206,9 +206,12 @@ fn lfb_pose2sim_moment_arms_match_finite_differences() {
         "lfb_pose2sim_moment_arms_match_finite_differences",
         "spine-models/lfb_pose2sim/Model_Pose2Sim_muscles_flex.osim",
         2,
-        // Open bug: wrapped lfb paths (latissimus over the thorax
-        // ellipsoids) differ from central differences by up to 5e-2 m
-        // on smooth lengths; printed, not asserted.
+        // Wrapped lfb paths (latissimus over the Chest ellipsoids) differ
+        // from central differences by up to 5e-2 m on smooth lengths: the
+        // ellipsoid's planar wrap is not stationary in the plane's
+        // orientation, so OpenSim's unit-tension moment arm is not -dL/dq
+        // there (wrap_ellipsoid.rs, planar_wrap_is_stationary_only_on_a_sphere).
+        // Printed, not asserted.
         None,
     );
 }

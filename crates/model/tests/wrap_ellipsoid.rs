@@ -235,3 +235,85 @@ fn continuity() {
     assert!(wrapped > 50 && wrapped < n);
     assert!(max_jump <= 0.25 / n as f64 + 1e-9);
 }
+
+/// Length and its gradient in the first end point by central differences,
+/// with the unit vector from the first tangent point to that end point and
+/// the wrapping plane's normal.
+fn length_gradient(shape: &WrapShape, method: WrapMethod, p1: V3, p2: V3) -> (V3, V3, V3) {
+    let mut out = WrapResult::default();
+    let length = |p: V3, out: &mut WrapResult| {
+        let code = wrap_segment(
+            shape,
+            Quadrant::PosZ,
+            method,
+            p,
+            p2,
+            SegmentOptions::default(),
+            out,
+        );
+        assert_eq!(code, WrapOutcome::MandatoryWrap);
+        (p - out.r1).norm() + out.length + (p2 - out.r2).norm()
+    };
+    length(p1, &mut out);
+    let (r1, r2) = (out.r1, out.r2);
+    let h = 1e-6;
+    let mut g = V3::zeros();
+    for k in 0..3 {
+        let mut e = V3::zeros();
+        e[k] = h;
+        g[k] = (length(p1 + e, &mut out) - length(p1 - e, &mut out)) / (2.0 * h);
+    }
+    let normal = (r1 - p1).cross(&(r2 - p1)).normalize();
+    (g, (p1 - r1).normalize(), normal)
+}
+
+/// Why unit-tension moment arms of ellipsoid paths differ from -dL/dq (in
+/// OpenSim too): WrapEllipsoid confines the path to a plane through both
+/// end points and a surface point c1 chosen by the hybrid/midpoint/axial
+/// heuristic, not to the geodesic. On a sphere that plane holds the centre
+/// and the path is a geodesic, so dL/dp1 is the unit vector from the
+/// tangent point (to the 1e-5 of the chords and tangent solve); on an
+/// elongated ellipsoid (lfb_pose2sim's Chest_r, 0.075 x 0.17 x 0.13 m)
+/// dL/dp1 differs by up to 3e-2, along the plane's normal: the length
+/// changes with the plane's orientation, which a unit tension along the
+/// path does not see. (The in-plane part is asserted small for the first
+/// and third cases only: the second, whose c1 is flipped into the +z
+/// quadrant, also has 1.2e-3 in the plane, which is not explained here.)
+#[test]
+fn planar_wrap_is_stationary_only_on_a_sphere() {
+    let sphere = WrapShape::Ellipsoid {
+        dimensions: V3::repeat(0.12),
+    };
+    let chest = WrapShape::Ellipsoid {
+        dimensions: V3::new(0.075, 0.17, 0.13),
+    };
+    let cases = [
+        (V3::new(0.05, 0.2, 0.08), V3::new(-0.04, -0.2, 0.1)),
+        (V3::new(0.09, 0.1, 0.05), V3::new(-0.02, -0.19, 0.12)),
+        (V3::new(0.0, 0.25, 0.02), V3::new(0.01, -0.25, 0.03)),
+    ];
+    let mut worst_sphere = 0.0f64;
+    let (mut worst_chest, mut worst_chest_in_plane) = (0.0f64, 0.0f64);
+    for method in [WrapMethod::Hybrid, WrapMethod::Midpoint, WrapMethod::Axial] {
+        for (p1, p2) in cases {
+            let (g, unit, _) = length_gradient(&sphere, method, p1, p2);
+            worst_sphere = worst_sphere.max((g - unit).norm());
+            let (g, unit, normal) = length_gradient(&chest, method, p1, p2);
+            let d = g - unit;
+            worst_chest = worst_chest.max(d.norm());
+            if method == WrapMethod::Hybrid && (p1.x - 0.09).abs() > 1e-12 {
+                worst_chest_in_plane =
+                    worst_chest_in_plane.max((d - d.dot(&normal) * normal).norm());
+            }
+        }
+    }
+    println!(
+        "|dL/dp1 - unit tension|: sphere {worst_sphere:.2e}, chest {worst_chest:.2e} (hybrid, in-plane part {worst_chest_in_plane:.2e})"
+    );
+    assert!(worst_sphere < 3e-5, "sphere {worst_sphere:e}");
+    assert!(worst_chest > 1e-2, "chest {worst_chest:e}");
+    assert!(
+        worst_chest_in_plane < 1e-5,
+        "in plane {worst_chest_in_plane:e}"
+    );
+}

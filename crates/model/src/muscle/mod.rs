@@ -28,8 +28,9 @@
 //! (`OpenSim/Simulation/Model/ActivationFiberLengthMuscle_Deprecated.cpp`
 //! l.403): `computeIsometricForce(s, a)` (an elastic-tendon equilibrium
 //! solve of each class) times `evaluateForceLengthVelocityCurve(1, 1, v)`
-//! with `v = -cos(alpha_opt) L' / (v_max l_opt)`. Porting that needs the
-//! class's isometric solver, which is not done here.
+//! with `v = -cos(alpha_opt) L' / (v_max l_opt)`. Schutte's isometric
+//! solver is ported ([`SchutteMuscle::isometric_equilibrium`], used by
+//! MuscleAnalysis); that SO force multiplier is not.
 
 pub mod bezier;
 pub mod degroote;
