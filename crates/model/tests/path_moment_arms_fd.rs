@@ -30,6 +30,7 @@
 mod path_support;
 
 use msk_model::kinematics::{update_positions, Data};
+use msk_model::model::WrapShape;
 use msk_model::motion::{Motion, MotionOptions};
 use msk_model::osim;
 use msk_model::path::{evaluate_path, moment_arms, Coupling, PathSet, PathWorkspace};
@@ -59,10 +60,21 @@ fn lengths(
 }
 
 fn check(test: &str, relative: &str, frames: usize, wrapped_tol: Option<f64>) {
+    check_edited(test, relative, frames, wrapped_tol, |_| {});
+}
+
+fn check_edited(
+    test: &str,
+    relative: &str,
+    frames: usize,
+    wrapped_tol: Option<f64>,
+    edit: fn(&mut Model),
+) {
     let Some(path) = reference_file(test, relative) else {
         return;
     };
-    let model = osim::read(&path).expect("model").model;
+    let mut model = osim::read(&path).expect("model").model;
+    edit(&mut model);
     let paths = PathSet::new(&model).expect("paths");
     // The quintic speed splines need more rows than are checked.
     let table = path_support::synthetic_table(&model, 10, 1.0);
@@ -213,5 +225,28 @@ fn lfb_pose2sim_moment_arms_match_finite_differences() {
         // there (wrap_ellipsoid.rs, planar_wrap_is_stationary_only_on_a_sphere).
         // Printed, not asserted.
         None,
+    );
+}
+
+/// lfb_pose2sim with its Chest ellipsoids made spheres (0.13 m): the planar
+/// wrap is then a geodesic and the wrapped moment arms meet OpenSim's
+/// testMomentArms tolerance, so the model's 5e-2 m above comes from the
+/// ellipsoid's plane, not from the moment-arm or coupler code.
+#[test]
+fn lfb_pose2sim_spherical_chest_moment_arms_match_finite_differences() {
+    check_edited(
+        "lfb_pose2sim_spherical_chest_moment_arms_match_finite_differences",
+        "spine-models/lfb_pose2sim/Model_Pose2Sim_muscles_flex.osim",
+        2,
+        Some(WRAPPED_TOL),
+        |model| {
+            for w in &mut model.wrap_objects {
+                if w.name.starts_with("Chest") {
+                    w.shape = WrapShape::Ellipsoid {
+                        dimensions: nalgebra::Vector3::repeat(0.13),
+                    };
+                }
+            }
+        },
     );
 }
