@@ -18,11 +18,19 @@
 //! from -dL/dq there. On arm26's TRIlong over the 3 mm TRIlongglen
 //! cylinder the difference is 1.2 %, with central differences converged
 //! to 1e-9 for steps 1e-3..1e-7 (the length is smooth). lfb_pose2sim's
-//! wrapped paths are printed only (see the open bug at its test).
+//! wrapped paths are printed only (see the note at its test).
+//!
+//! OpenSim (4.4 and later) does not refine the tangent points of a
+//! cylinder that is a path's only wrap, and with several wraps measures
+//! straight segments to stale tangent points; its unit-tension moment arms
+//! then differ from -dL/dq (cyclist TR3_l about L3_L4_FE: 2.5e-2 m;
+//! gasmed_r about knee_angle_r: 3.4e-3 m). The check therefore evaluates
+//! consistent tangent paths (`ApplyOptions::consistent_tangents`).
 
 mod path_support;
 
 use msk_model::kinematics::{update_positions, Data};
+use msk_model::model::WrapShape;
 use msk_model::motion::{Motion, MotionOptions};
 use msk_model::osim;
 use msk_model::path::{evaluate_path, moment_arms, Coupling, PathSet, PathWorkspace};
@@ -52,10 +60,21 @@ fn lengths(
 }
 
 fn check(test: &str, relative: &str, frames: usize, wrapped_tol: Option<f64>) {
+    check_edited(test, relative, frames, wrapped_tol, |_| {});
+}
+
+fn check_edited(
+    test: &str,
+    relative: &str,
+    frames: usize,
+    wrapped_tol: Option<f64>,
+    edit: fn(&mut Model),
+) {
     let Some(path) = reference_file(test, relative) else {
         return;
     };
-    let model = osim::read(&path).expect("model").model;
+    let mut model = osim::read(&path).expect("model").model;
+    edit(&mut model);
     let paths = PathSet::new(&model).expect("paths");
     // The quintic speed splines need more rows than are checked.
     let table = path_support::synthetic_table(&model, 10, 1.0);
@@ -64,6 +83,10 @@ fn check(test: &str, relative: &str, frames: usize, wrapped_tol: Option<f64>) {
     let n = model.coordinates.len();
     let mut data = Data::new(&model);
     let mut ws = PathWorkspace::new(&model);
+    // OpenSim's tangent points make the length non-stationary in them (see
+    // the module doc); use consistent ones so that the unit-tension moment
+    // arm can be checked against -dL/dq.
+    ws.wrap_options.consistent_tangents = true;
     let nm = paths.paths.len();
     let mut analytic = vec![0.0; nm * n];
     let mut wrapped = vec![false; nm];
@@ -195,9 +218,35 @@ fn lfb_pose2sim_moment_arms_match_finite_differences() {
         "lfb_pose2sim_moment_arms_match_finite_differences",
         "spine-models/lfb_pose2sim/Model_Pose2Sim_muscles_flex.osim",
         2,
-        // Open bug: wrapped lfb paths (latissimus over the thorax
-        // ellipsoids) differ from central differences by up to 5e-2 m
-        // on smooth lengths; printed, not asserted.
+        // Wrapped lfb paths (latissimus over the Chest ellipsoids) differ
+        // from central differences by up to 5e-2 m on smooth lengths: the
+        // ellipsoid's planar wrap is not stationary in the plane's
+        // orientation, so OpenSim's unit-tension moment arm is not -dL/dq
+        // there (wrap_ellipsoid.rs, planar_wrap_is_stationary_only_on_a_sphere).
+        // Printed, not asserted.
         None,
+    );
+}
+
+/// lfb_pose2sim with its Chest ellipsoids made spheres (0.13 m): the planar
+/// wrap is then a geodesic and the wrapped moment arms meet OpenSim's
+/// testMomentArms tolerance, so the model's 5e-2 m above comes from the
+/// ellipsoid's plane, not from the moment-arm or coupler code.
+#[test]
+fn lfb_pose2sim_spherical_chest_moment_arms_match_finite_differences() {
+    check_edited(
+        "lfb_pose2sim_spherical_chest_moment_arms_match_finite_differences",
+        "spine-models/lfb_pose2sim/Model_Pose2Sim_muscles_flex.osim",
+        2,
+        Some(WRAPPED_TOL),
+        |model| {
+            for w in &mut model.wrap_objects {
+                if w.name.starts_with("Chest") {
+                    w.shape = WrapShape::Ellipsoid {
+                        dimensions: nalgebra::Vector3::repeat(0.13),
+                    };
+                }
+            }
+        },
     );
 }
