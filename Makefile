@@ -9,7 +9,8 @@ CARGO ?= cargo
 OUT ?= out
 BIN := target/release
 
-.PHONY: demo test build fixtures bench clean
+.PHONY: demo test build fixtures bench clean pipeline bench-pipeline
+DEMO_TRIALS ?= stoop_natural
 
 build:
 	$(CARGO) build --release --workspace --bins
@@ -19,6 +20,15 @@ fixtures: build
 
 demo: build
 	$(MAKE) -C tools/demo OUT=$(abspath $(OUT)) BIN=$(abspath $(BIN)) FIXTURES=$(abspath fixtures)
+	$(MAKE) -C tools/pipeline OUT=$(abspath $(OUT))/pipeline BIN=$(abspath $(BIN)) \
+	  FIXTURES=$(abspath fixtures) TRIALS="$(DEMO_TRIALS)"
+
+# `make pipeline` runs all six fixture trials (make -j2 pipeline for two cores).
+pipeline: build
+	$(MAKE) -C tools/pipeline OUT=$(abspath $(OUT))/pipeline BIN=$(abspath $(BIN)) FIXTURES=$(abspath fixtures)
+
+bench-pipeline: build
+	tools/bench/bench.sh $(abspath $(BIN)) $(abspath $(OUT))/bench
 
 SKIPLOG := target/reference-skipped.txt
 

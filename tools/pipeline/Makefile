@@ -1,0 +1,124 @@
+# The main job (issue 10): markers of a box lift to L5/S1 compression.
+#
+#   IK -> hand loads (EHF&M approach 1, merged with the force plates)
+#      -> ID (with pelvis residuals) -> SO -> JRA (L5/S1, L4/L5, L1/L2,
+#      compression and shear) -> time-normalized curves, peaks, SVG plot
+#
+# Every target is a file whose prerequisites are its inputs, so `make -j2`
+# runs trials in parallel and rerunning a stage redoes only what follows it
+# (touch $(OUT)/stoop_natural_ik.mot and only that trial's later stages rerun).
+# Swap a stage by overriding its variable:
+#   make -C tools/pipeline SO=msk-scso        stability-constrained SO
+#   make -C tools/pipeline APPROACH=1         EHF&M approach (only 1 exists)
+#   make -C tools/pipeline TRIALS="stoop_fast squat_fast" OUT=/tmp/p
+#   make -C tools/pipeline TIME="1.5 2.0"     a time window (as the e2e test)
+#
+# Paths below are relative to this directory unless overridden (the root
+# Makefile passes absolute ones).
+
+BIN ?= ../../target/release
+FIXTURES ?= ../../fixtures
+OUT ?= ../../out/pipeline
+HERE := $(dir $(abspath $(lastword $(MAKEFILE_LIST))))
+
+TRIALS ?= stoop_slow stoop_natural stoop_fast squat_slow squat_natural squat_fast
+MODEL ?= $(FIXTURES)/models/lifting_75kg.osim
+APPROACH ?= 1
+# Low-pass cutoff for the coordinates in ID and SO (Hz), as the thesis' 6 Hz.
+LOWPASS ?= 6
+# Time window START END (s); empty: the whole trial.
+TIME ?=
+BOX_MASS ?= 10
+
+IK ?= $(BIN)/msk-ik
+EHFM ?= $(BIN)/msk-ehfm
+ID ?= $(BIN)/msk-id
+SO ?= msk-so
+JRA ?= $(BIN)/msk-jra
+NORMALIZE ?= $(BIN)/msk-normalize
+
+# SO=msk-scso (or msk-so) names a workspace binary; anything else is a path.
+SO_BIN := $(if $(filter msk-so msk-scso,$(SO)),$(BIN)/$(SO),$(SO))
+SO_PREFIX := $(if $(filter msk-scso,$(notdir $(SO))),scso,so)
+# msk-so reports the lowpass padding unless the window is given; both take --time.
+SO_FLAGS := $(if $(filter msk-so,$(notdir $(SO))),--lowpass $(LOWPASS))
+RESIDUALS := $(HERE)residual_actuators.xml
+JOINTS := L5_S1,L4_L5,L1_L2
+TIME_FLAG = $(if $(TIME),--time $(TIME),--time $(call trial_span,$(1)))
+# The whole trial, 0 to its duration (from the fixture's events file).
+trial_span = 0 $(shell sed -n 's/.*"duration_s": *\([0-9.]*\).*/\1/p' $(FIXTURES)/trials/$(1)_events.json)
+
+markers = $(FIXTURES)/trials/$(1)_markers.trc
+plates = $(FIXTURES)/trials/$(1)_grf.xml $(FIXTURES)/trials/$(1)_grf.mot
+
+.PHONY: all ik loads id so jra curves clean
+all: id curves
+	@echo "pipeline outputs in $(OUT):"
+	@for t in $(TRIALS); do echo "  $$t: L5/S1 peaks"; sed 's/^/    /' $(OUT)/$${t}_peaks.csv | head -4; done
+
+ik: $(TRIALS:%=$(OUT)/%_ik.mot)
+loads: $(TRIALS:%=$(OUT)/%_hands$(APPROACH)/external_loads.xml)
+id: $(TRIALS:%=$(OUT)/%_id.sto)
+so: $(TRIALS:%=$(OUT)/%_$(SO_PREFIX)/$(SO_PREFIX)_StaticOptimization_force.sto)
+jra: $(TRIALS:%=$(OUT)/%_jra_$(SO_PREFIX).sto)
+curves: $(TRIALS:%=$(OUT)/%_peaks.csv) $(TRIALS:%=$(OUT)/%_L5S1.svg)
+
+$(OUT):
+	mkdir -p $@
+
+.SECONDARY:
+.SECONDEXPANSION:
+
+# Inverse kinematics of the noisy markers.
+$(OUT)/%_ik.mot: $$(call markers,%) $(MODEL) | $(OUT)
+	$(IK) --model $(MODEL) --markers $(call markers,$*) --out $@ \
+	  --marker-errors $(OUT)/$*_ik_marker_errors.sto 2>$(OUT)/$*_ik.log
+	@tail -1 $(OUT)/$*_ik.log
+
+# Hand loads: half the box weight on each hand during handling, merged with
+# the plates; stdout holds the phases (used as the cycle below).
+$(OUT)/%_hands$(APPROACH)/external_loads.xml: $$(call markers,%) $$(call plates,%) $(MODEL) | $(OUT)
+	$(EHFM) approach$(APPROACH) --model $(MODEL) --markers $(call markers,$*) \
+	  --box-mass $(BOX_MASS) --grf $(FIXTURES)/trials/$*_grf.xml \
+	  --out $(OUT)/$*_hands$(APPROACH) > $(OUT)/$*_phases.txt
+
+LOADS = $(OUT)/$*_hands$(APPROACH)/external_loads.xml
+
+# Inverse dynamics; the pelvis residuals measure what the loads miss.
+$(OUT)/%_id.sto: $(OUT)/%_ik.mot $(OUT)/%_hands$(APPROACH)/external_loads.xml $(MODEL)
+	$(ID) --model $(MODEL) --coordinates $< --external-loads $(LOADS) \
+	  --exclude Muscles --lowpass $(LOWPASS) $(if $(TIME),--time $(TIME)) \
+	  --out $@ --residuals $(OUT)/$*_residuals.sto > $(OUT)/$*_id.log
+
+# Static optimization (muscles, the model's limb reserves, pelvis residuals).
+$(OUT)/%_$(SO_PREFIX)/$(SO_PREFIX)_StaticOptimization_force.sto: $(OUT)/%_ik.mot $(OUT)/%_hands$(APPROACH)/external_loads.xml $(MODEL) $(RESIDUALS)
+	$(SO_BIN) --model $(MODEL) --coordinates $< --external-loads $(LOADS) \
+	  --actuators $(RESIDUALS) $(SO_FLAGS) $(call TIME_FLAG,$*) \
+	  --prefix $(SO_PREFIX) --out-dir $(OUT)/$*_$(SO_PREFIX) > $(OUT)/$*_$(SO_PREFIX).log
+
+# Joint reactions on the lower vertebra of each level, in its frame, with
+# compression along its y axis and the two shears.
+$(OUT)/%_jra_$(SO_PREFIX).sto: $(OUT)/%_$(SO_PREFIX)/$(SO_PREFIX)_StaticOptimization_force.sto $(OUT)/%_ik.mot
+	$(JRA) --model $(MODEL) --coordinates $(OUT)/$*_ik.mot --forces $< \
+	  --external-loads $(LOADS) --joints $(JOINTS) --on child --in child \
+	  --resultant --decompose L5_S1 --decompose L4_L5 --decompose L1_L2 \
+	  $(call TIME_FLAG,$*) --out $@ 2> $(OUT)/$*_jra.log
+
+# Time normalization over the handling cycle (box on to box off, from the
+# hand-acceleration threshold), 101 points, and the plot of L5/S1.
+$(OUT)/%_curves.sto $(OUT)/%_L5S1.svg &: $(OUT)/%_jra_$(SO_PREFIX).sto $(OUT)/%_hands$(APPROACH)/external_loads.xml
+	$(NORMALIZE) timenorm $< -n 101 \
+	  --start $$(awk '$$1=="handling"{print $$2}' $(OUT)/$*_phases.txt) \
+	  --end $$(awk '$$1=="handling"{print $$3}' $(OUT)/$*_phases.txt) \
+	  --columns L5_S1_compression,L5_S1_shear_x,L5_S1_shear_z,L4_L5_compression,L4_L5_shear_x,L1_L2_compression,L1_L2_shear_x \
+	  -o $(OUT)/$*_curves.sto
+	$(NORMALIZE) timenorm $< -n 101 \
+	  --start $$(awk '$$1=="handling"{print $$2}' $(OUT)/$*_phases.txt) \
+	  --end $$(awk '$$1=="handling"{print $$3}' $(OUT)/$*_phases.txt) \
+	  --columns L5_S1_compression -o $(OUT)/$*_L5S1_curve.sto --plot $(OUT)/$*_L5S1.svg
+
+$(OUT)/%_peaks.csv: $(OUT)/%_curves.sto
+	$(NORMALIZE) peaks $< -o $@
+
+clean:
+	rm -rf $(OUT)
