@@ -97,7 +97,14 @@ fn main_inner(args: Args) -> Result<(), JraError> {
         .clone()
         .or_else(|| setup.as_ref().map(|s| s.model_file.clone()))
         .ok_or_else(|| usage("no model: give --model or --setup"))?;
-    let loaded = msk_model::osim::read(&model_path)?;
+    let loaded = match &setup {
+        Some(s) => msk_model::osim::read_with_force_sets(
+            &model_path,
+            &s.force_set_files,
+            s.replace_force_set,
+        )?,
+        None => msk_model::osim::read(&model_path)?,
+    };
     warnings.extend(loaded.warnings.iter().cloned());
     let model = loaded.model;
     let kinematics = match (&args.coordinates, &setup) {

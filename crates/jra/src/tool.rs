@@ -211,6 +211,10 @@ pub fn run(model: &Model, inputs: &JraInputs) -> Result<JraRun, JraError> {
 pub struct SetupRun {
     /// The model file.
     pub model_file: PathBuf,
+    /// Actuator-set files merged into the model (`force_set_files`).
+    pub force_set_files: Vec<PathBuf>,
+    /// Whether they replace the model's forces (`replace_force_set`).
+    pub replace_force_set: bool,
     /// The inputs (accelerations: kinematics; callers may change it).
     pub inputs: JraInputs,
     /// `<results_directory>/<tool>_<analysis>_ReactionLoads.sto`.
@@ -241,12 +245,6 @@ pub fn read_setup(path: &Path) -> Result<SetupRun, JraError> {
     else {
         return Err(usage("not a JointReaction analysis".into()));
     };
-    if !a.force_set_files.is_empty() {
-        return Err(usage(format!(
-            "force_set_files ({:?}) are not supported yet: merge those actuators into the model",
-            a.force_set_files
-        )));
-    }
     let model_file = a
         .model_file
         .clone()
@@ -282,6 +280,8 @@ pub fn read_setup(path: &Path) -> Result<SetupRun, JraError> {
         .join(format!("{}_{}_ReactionLoads.sto", a.name, analysis.name));
     Ok(SetupRun {
         model_file,
+        force_set_files: a.force_set_files.clone(),
+        replace_force_set: a.replace_force_set,
         inputs: JraInputs {
             kinematics,
             forces: forces_file.clone(),

@@ -6,6 +6,7 @@
 //! [`Model`] ([`read`]). The builder therefore only knows one layout.
 //! Writing produces a Version 40000 document that OpenSim 4.x reads.
 
+mod force_sets;
 mod forces;
 mod frames;
 mod functions;
@@ -21,6 +22,7 @@ use std::path::{Path, PathBuf};
 use crate::model::Model;
 use crate::xml::XmlError;
 
+pub use force_sets::read_with_force_sets;
 pub use tree::multibody_tree_order;
 pub use write::{to_string, write};
 
