@@ -283,6 +283,22 @@ fn real_models(c: &mut Criterion) {
         );
         let mut ws = so.workspace().expect("workspace");
         let mut out = FrameOutcome::new(so.system().problem());
+        // Which frames need the least-violating fallback, and how many
+        // iterations they take: a slow frame is usually one of these.
+        let mut fallback = 0;
+        let mut iterations = 0;
+        for k in 0..frames.len() {
+            let (q, qd, qdd) = frames.state(k);
+            so.solve_frame(&mut ws, frames.time[k], q, qd, qdd, &mut out)
+                .expect("frame");
+            fallback += usize::from(out.status != FrameStatus::Solved || out.iterations > 60);
+            iterations += out.iterations;
+        }
+        eprintln!(
+            "model_frame/{label}: {} frames, {fallback} not solved by the main solver, {:.1} iterations per frame",
+            frames.len(),
+            iterations as f64 / frames.len().max(1) as f64
+        );
         let mut i = 0;
         group.bench_function(BenchmarkId::new("fill_and_solve", &label), |b| {
             b.iter(|| {

@@ -84,9 +84,15 @@ fn millard_activations() {
 }
 
 /// Open: the worst force RMS is 5.03 N (BICshort; the BIClong/BICshort
-/// split differs by up to 8 N early in the motion).
+/// split differs by up to 8 N early in the motion). The standard's own
+/// F_opt (force / activation) differs from ours by -6% to +34% (BIClong
+/// 285 N vs 381 N at t = 0.25, TRIlong +27% at t = 0.75), varying with the
+/// motion, while the same Millard formula matches gait10dof's 4.x
+/// standard to 1e-5. This standard is the older 61-row generation (like
+/// `Thelen2003Muscle_Deprecated`'s), so it was likely made by an older
+/// Millard implementation; not resolved.
 #[test]
-#[ignore = "open: Millard force RMS 5.03 N > 5 N"]
+#[ignore = "open: Millard force RMS 5.03 N > 5 N (standard's F_opt differs by up to 34%)"]
 fn millard_forces() {
     check("Millard2012EquilibriumMuscle", 0.04, Some(5.0));
 }

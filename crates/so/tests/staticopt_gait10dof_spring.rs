@@ -86,9 +86,16 @@ fn activations_and_equations_of_motion() {
 }
 
 /// Open: activations agree to 0.0024 but the largest muscles' forces
-/// (tib_ant_l, soleus_l) differ by up to 5.3 N RMS.
+/// (tib_ant_l, soleus_l) differ by up to 5.3 N RMS. Not physiology: the
+/// standard's F_opt = force / activation equals ours to 1e-5 at every
+/// frame checked (tib_ant_l, soleus_l, hamstrings_r). The difference is
+/// in the activations of muscles at their lower bound (0.0001): OpenSim's
+/// IPOPT (tolerance 1e-4, cost dominated by the weak reserves, 280-1800)
+/// leaves them at up to 0.0012 (tib_ant_l at t = 0.5; soleus_l 0.0009 at
+/// 0.828 with tib_ant_l 0.0179 vs our 0.0156 balancing it). x 3000-6000 N
+/// of F0 that is 3-7 N. Our solution is the exact optimum (KKT to 1e-12).
 #[test]
-#[ignore = "open: force RMS 5.28 N > 3 N"]
+#[ignore = "open: force RMS 5.28 N > 3 N (OpenSim's inexact lower-bound activations)"]
 fn forces() {
     gait10dof_spring(true);
 }
