@@ -80,7 +80,7 @@ fn actuator_naming_a_missing_coordinate_is_an_error_with_its_line() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("bad_actuators.xml"), "{err}");
-    assert!(err.contains(&format!("line {line}")), "{err}");
+    assert!(err.contains(&format!("bad_actuators.xml:{line}")), "{err}");
     assert!(err.contains("knee_angle_x"), "{err}");
 }
 

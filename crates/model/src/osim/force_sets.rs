@@ -186,9 +186,8 @@ mod tests {
         let model = write(dir.path(), "m.osim", MODEL);
         let extra = write(dir.path(), "a.xml", &actuator_file("q", "reserve"));
         let dup = write(dir.path(), "d.xml", &actuator_file("q", "existing"));
-        let names = |l: &Loaded| -> Vec<String> {
-            l.model.forces.iter().map(|f| f.name.clone()).collect()
-        };
+        let names =
+            |l: &Loaded| -> Vec<String> { l.model.forces.iter().map(|f| f.name.clone()).collect() };
         let both = read_with_force_sets(&model, &[extra.clone(), dup], false).expect("merged");
         assert_eq!(names(&both), ["existing", "reserve"]);
         let replaced = read_with_force_sets(&model, &[extra], true).expect("replaced");
