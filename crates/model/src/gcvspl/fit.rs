@@ -9,15 +9,52 @@
 //! columns sharing their times reuses it.
 
 use super::band::{bandet, bansol, trinv, Band};
+use super::search::{effective, Request, Search};
 use super::{check_degree, GcvError, Spline};
 
-/// `EPS` passed by GCVSPL to `SPLC`: relative bound of `p * el`.
-const EPS: f64 = 1e-15;
-/// Golden ratio used by GCVSPL's section search (its literal).
-const GOLDEN: f64 = 1.618033983;
-/// Upper bound of the smoothing parameter at which the expanding search
-/// stops: the double nearest the f2c literal `999999999999999.88`.
-const P_MAX: f64 = 1.0e15 - 0.125;
+/// The end of `SPLC`: the statistics `WK(1..6)` and the criterion of `mode`
+/// from the weighted residual sum of squares `esn`, the trace of
+/// `W E (B + dp W E)^-1`, and the `p` used (`dp`) and reported.
+pub(crate) fn statistics(
+    esn: f64,
+    trace: f64,
+    dp: f64,
+    reported: f64,
+    n: usize,
+    mode: FitMode,
+) -> (FitStats, f64) {
+    let esn = esn / n as f64;
+    let residual_dof = trace * dp;
+    let trn = residual_dof / n as f64;
+    let error_variance = esn / trn;
+    let mut s = FitStats {
+        gcv: error_variance / trn,
+        mean_squared_residual: esn,
+        residual_dof,
+        smoothing_parameter: reported,
+        true_mse: 0.0,
+        error_variance,
+    };
+    let criterion = match mode {
+        FitMode::ErrorVariance(val) => {
+            s.true_mse = esn - val * (trn * 2.0 - 1.0);
+            s.true_mse
+        }
+        FitMode::Gcv => {
+            s.true_mse = s.error_variance - esn;
+            s.gcv
+        }
+        FitMode::DegreesOfFreedom(val) => {
+            s.true_mse = s.error_variance - esn;
+            (s.residual_dof - val).abs()
+        }
+        FitMode::SmoothingParameter(_) => {
+            s.true_mse = s.error_variance - esn;
+            0.0
+        }
+    };
+    (s, criterion)
+}
 
 /// How the smoothing parameter is chosen (GCVSPL's `MD` with its `VAL`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -35,15 +72,6 @@ pub enum FitMode {
 }
 
 impl FitMode {
-    fn code(self) -> u8 {
-        match self {
-            Self::SmoothingParameter(_) => 1,
-            Self::Gcv => 2,
-            Self::ErrorVariance(_) => 3,
-            Self::DegreesOfFreedom(_) => 4,
-        }
-    }
-
     fn value(self) -> f64 {
         match self {
             Self::SmoothingParameter(v) | Self::ErrorVariance(v) | Self::DegreesOfFreedom(v) => v,
@@ -164,6 +192,13 @@ impl Fitter {
 
     /// Fit `y`, leaving the coefficients in [`Fitter::coefficients`]; no allocation.
     pub fn fit_in_place(&mut self, y: &[f64], mode: FitMode) -> Result<FitStats, GcvError> {
+        self.check(y, mode)?;
+        self.search(y, mode);
+        Ok(self.stat)
+    }
+
+    /// Whether `y` and `mode` can be fitted on these knots.
+    pub(crate) fn check(&self, y: &[f64], mode: FitMode) -> Result<(), GcvError> {
         let n = self.x.len();
         if y.len() != n {
             return Err(GcvError::LengthMismatch {
@@ -188,8 +223,42 @@ impl Fitter {
         if !(valid && val.is_finite()) {
             return Err(GcvError::BadModeValue { mode });
         }
-        self.search(y, mode);
-        Ok(self.stat)
+        Ok(())
+    }
+
+    /// A spline with these knots from coefficients and statistics.
+    pub(crate) fn spline(&self, coefficients: Vec<f64>, stats: FitStats) -> Spline {
+        Spline {
+            degree: self.degree,
+            x: self.x.clone(),
+            coefficients,
+            stats,
+        }
+    }
+
+    /// Half order `m`.
+    pub(crate) fn half_order(&self) -> usize {
+        self.m as usize
+    }
+
+    /// Scale `el` of `W E` relative to `B`.
+    pub(crate) fn el(&self) -> f64 {
+        self.el
+    }
+
+    /// `B`.
+    pub(crate) fn b(&self) -> &Band {
+        &self.b
+    }
+
+    /// `W E`.
+    pub(crate) fn we(&self) -> &Band {
+        &self.we
+    }
+
+    /// Weights.
+    pub(crate) fn w(&self) -> &[f64] {
+        &self.w
     }
 
     /// Coefficients of the last fit.
@@ -207,102 +276,27 @@ impl Fitter {
         self.degree
     }
 
-    /// GCVSPL's driver: a doubling/halving bracket then a golden-section
-    /// search on the mode's criterion, ending with a fit at the chosen `p`.
+    /// GCVSPL's driver: run the [`Search`], one scalar trial at a time.
     fn search(&mut self, y: &[f64], mode: FitMode) {
-        let code = mode.code();
-        let val = mode.value();
-        let mut r1 = if code == 1 { val } else { 1.0 / self.el };
-        if code != 1 {
-            let mut r2 = r1 * 2.0;
-            let mut gf2 = self.splc(y, mode, r2);
-            let mut bracketed = false;
-            loop {
-                let gf1 = self.splc(y, mode, r1);
-                if gf1 > gf2 {
-                    bracketed = true;
-                    break;
-                }
-                if self.stat.smoothing_parameter <= 0.0 {
-                    break;
-                }
-                r2 = r1;
-                gf2 = gf1;
-                r1 /= 2.0;
-            }
-            if bracketed {
-                let mut r3 = r2 * 2.0;
-                let mut expanded = false;
-                loop {
-                    let gf3 = self.splc(y, mode, r3);
-                    if gf3 > gf2 {
-                        expanded = true;
-                        break;
-                    }
-                    if self.stat.smoothing_parameter >= P_MAX {
-                        break;
-                    }
-                    gf2 = gf3;
-                    r3 *= 2.0;
-                }
-                if expanded {
-                    r1 = self.golden(y, mode, r1, r3);
-                }
-            }
-        }
-        self.splc(y, mode, r1);
-    }
-
-    /// Golden-section search for the minimum of the criterion in `[r1, r2]`.
-    fn golden(&mut self, y: &[f64], mode: FitMode, mut r1: f64, mut r2: f64) -> f64 {
-        let mut alpha = (r2 - r1) / GOLDEN;
-        let mut r4 = r1 + alpha;
-        let mut r3 = r2 - alpha;
-        let mut gf3 = self.splc(y, mode, r3);
-        let mut gf4 = self.splc(y, mode, r4);
+        let (mut search, mut request) = Search::start(mode, self.el);
         loop {
-            if gf3 <= gf4 {
-                r2 = r4;
-                let err = (r2 - r1) / (r1 + r2);
-                if err * err + 1.0 == 1.0 || err <= 1e-6 {
-                    break;
+            match request {
+                Request::Trial(p) => {
+                    let gf = self.splc(y, mode, p);
+                    request = search.advance(gf);
                 }
-                r4 = r3;
-                gf4 = gf3;
-                alpha /= GOLDEN;
-                r3 = r2 - alpha;
-                gf3 = self.splc(y, mode, r3);
-            } else {
-                r1 = r3;
-                let err = (r2 - r1) / (r1 + r2);
-                if err * err + 1.0 == 1.0 || err <= 1e-6 {
-                    break;
+                Request::Final(p) => {
+                    self.splc(y, mode, p);
+                    return;
                 }
-                r3 = r4;
-                gf3 = gf4;
-                alpha /= GOLDEN;
-                r4 = r1 + alpha;
-                gf4 = self.splc(y, mode, r4);
             }
         }
-        (r1 + r2) / 2.0
     }
 
     /// One fit at smoothing parameter `p` (`SPLC`); returns the criterion.
     fn splc(&mut self, y: &[f64], mode: FitMode, p: f64) -> f64 {
         let (m, n) = (self.m, self.x.len() as isize);
-        let el = self.el;
-        let mut dp = p;
-        self.stat.smoothing_parameter = p;
-        let pel = p * el;
-        if pel < EPS {
-            dp = EPS / el;
-            self.stat.smoothing_parameter = 0.0;
-        }
-        if pel * EPS > 1.0 {
-            dp = 1.0 / (el * EPS);
-            self.stat.smoothing_parameter = dp;
-        }
+        let (dp, reported) = effective(p, self.el);
         for i in 1..=n {
             let km = -(m.min(i - 1));
             let kp = m.min(n - i);
@@ -317,9 +311,7 @@ impl Fitter {
         }
         bandet(&mut self.bwe, m, n);
         bansol(&self.bwe, y, &mut self.c, m, n);
-        self.stat.residual_dof = trinv(&self.we, &mut self.bwe, m, n) * dp;
-        let trn = self.stat.residual_dof / n as f64;
-
+        let trace = trinv(&self.we, &mut self.bwe, m, n);
         let mut esn = 0.0;
         for i in 1..=n {
             let mut dt = -y[(i - 1) as usize];
@@ -330,27 +322,9 @@ impl Fitter {
             }
             esn += dt * dt * self.w[(i - 1) as usize];
         }
-        esn /= n as f64;
-
-        let s = &mut self.stat;
-        s.error_variance = esn / trn;
-        s.gcv = s.error_variance / trn;
-        s.mean_squared_residual = esn;
-        let val = mode.value();
-        match mode {
-            FitMode::ErrorVariance(_) => {
-                s.true_mse = esn - val * (trn * 2.0 - 1.0);
-                s.true_mse
-            }
-            _ => {
-                s.true_mse = s.error_variance - esn;
-                match mode {
-                    FitMode::Gcv => s.gcv,
-                    FitMode::DegreesOfFreedom(_) => (s.residual_dof - val).abs(),
-                    _ => 0.0,
-                }
-            }
-        }
+        let (stat, criterion) = statistics(esn, trace, dp, reported, n as usize, mode);
+        self.stat = stat;
+        criterion
     }
 
     /// `B` (`BASIS`): row `l` holds the values at `x_l` of the spline basis

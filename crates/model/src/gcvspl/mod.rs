@@ -22,6 +22,8 @@
 mod band;
 mod eval;
 mod fit;
+mod lanes;
+mod search;
 mod set;
 
 pub use fit::{FitMode, FitStats, Fitter};

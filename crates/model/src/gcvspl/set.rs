@@ -3,6 +3,7 @@
 //! coordinates (`OpenSim/Common/GCVSplineSet.cpp`): each column is fitted on
 //! its own (GCVSPL with one data set, unit weights), never jointly.
 
+use super::lanes::{Lanes, LANES};
 use super::{FitMode, Fitter, GcvError, Spline};
 
 /// Splines of one degree on shared knots, one per data column.
@@ -23,17 +24,23 @@ impl GcvSplineSet {
     where
         I: IntoIterator<Item = &'a [f64]>,
     {
-        let mut fitter = Fitter::new(degree, times, None)?;
-        let splines = columns
-            .into_iter()
-            .enumerate()
-            .map(|(column, y)| {
-                fitter.fit(y, mode).map_err(|e| GcvError::InColumn {
-                    column,
-                    source: Box::new(e),
-                })
-            })
-            .collect::<Result<Vec<_>, _>>()?;
+        let fitter = Fitter::new(degree, times, None)?;
+        let columns: Vec<&[f64]> = columns.into_iter().collect();
+        for (column, y) in columns.iter().enumerate() {
+            fitter.check(y, mode).map_err(|e| GcvError::InColumn {
+                column,
+                source: Box::new(e),
+            })?;
+        }
+        let mut lanes = Lanes::new(fitter.half_order(), times.len());
+        let mut out: Vec<Vec<f64>> = vec![Vec::new(); LANES];
+        let mut splines = Vec::with_capacity(columns.len());
+        for chunk in columns.chunks(LANES) {
+            let stats = lanes.fit(&fitter, chunk, mode, &mut out);
+            for (coefficients, stats) in out.iter_mut().zip(stats).take(chunk.len()) {
+                splines.push(fitter.spline(std::mem::take(coefficients), stats));
+            }
+        }
         Ok(Self { splines })
     }
 
