@@ -3,7 +3,7 @@
 //! coordinates (`OpenSim/Common/GCVSplineSet.cpp`): each column is fitted on
 //! its own (GCVSPL with one data set, unit weights), never jointly.
 
-use super::lanes::{Lanes, LANES};
+use super::lanes::Lanes;
 use super::{FitMode, Fitter, GcvError, Spline};
 
 /// Splines of one degree on shared knots, one per data column.
@@ -32,15 +32,12 @@ impl GcvSplineSet {
                 source: Box::new(e),
             })?;
         }
-        let mut lanes = Lanes::new(fitter.half_order(), times.len());
-        let mut out: Vec<Vec<f64>> = vec![Vec::new(); LANES];
-        let mut splines = Vec::with_capacity(columns.len());
-        for chunk in columns.chunks(LANES) {
-            let stats = lanes.fit(&fitter, chunk, mode, &mut out);
-            for (coefficients, stats) in out.iter_mut().zip(stats).take(chunk.len()) {
-                splines.push(fitter.spline(std::mem::take(coefficients), stats));
-            }
-        }
+        let mut lanes = Lanes::new(&fitter);
+        let splines = lanes
+            .fit(fitter.el(), &columns, mode)
+            .into_iter()
+            .map(|(coefficients, stats)| fitter.spline(coefficients, stats))
+            .collect();
         Ok(Self { splines })
     }
 
