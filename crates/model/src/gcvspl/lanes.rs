@@ -1,30 +1,21 @@
-//! GCVSPL trials for several data columns at once, one column per lane.
+//! GCVSPL's searches for several data columns at once, one column per lane
+//! of the kernels in [`super::kernels`].
 //!
-//! Each trial of GCVSPL's search factors `B + p W E`, a chain of dependent
+//! Each trial of GCVSPL's search factors `B + p W E`: a chain of dependent
 //! divisions down the band, so one column at a time runs at the latency of
-//! the divider. Columns sharing their knots are independent, so their trials
-//! run side by side: every band entry holds one value per lane, and each
-//! lane sees exactly the scalar kernels' operations ([`super::band`]) in the
-//! same order (elementwise IEEE arithmetic, no fused multiply-add), hence the
-//! same bits. Every lane keeps its own [`Search`], so lanes may ask for
-//! different `p`. The half order is a const parameter so that the band loops
-//! unroll; rows are 0-based here, band offsets `l` sit at index `l + M`.
+//! the divider and the trials dominate (about 80 per interpolated column).
+//! Columns sharing their knots are independent, so their trials run side by
+//! side, each lane with its own [`Search`]. Two savings keep every lane's
+//! sequence of trials and results exactly GCVSPL's:
+//! - while all lanes ask for the same effective `p` (the halving bracket,
+//!   which every column starts with), the matrix is factored once for all;
+//! - a lane that asks again for a `p` it has tried (the expanding bracket
+//!   revisits the halving points) reuses the criterion it got, which is what
+//!   recomputing it would give.
 
 use super::fit::{statistics, FitMode, FitStats, Fitter};
+use super::kernels::{backward, factor_and_forward, residuals, trace, Basis, LANES, V};
 use super::search::{effective, Request, Search};
-
-/// Columns fitted side by side.
-pub(crate) const LANES: usize = 8;
-
-type V = [f64; LANES];
-
-/// `acc -= a * b`, lane by lane.
-#[inline(always)]
-fn sub_mul(acc: &mut V, a: &V, b: &V) {
-    for j in 0..LANES {
-        acc[j] -= a[j] * b[j];
-    }
-}
 
 /// The lane kernels for one of the supported half orders.
 #[derive(Debug, Clone)]
@@ -70,15 +61,15 @@ impl Lanes {
 /// Workspace for half order `M` (`W = 2M + 1` bands).
 #[derive(Debug, Clone)]
 pub(crate) struct Kernel<const M: usize, const W: usize> {
-    /// `B` by rows, zero in its unused outer bands and corners.
-    b: Vec<[f64; W]>,
-    /// `W E` by rows.
-    we: Vec<[f64; W]>,
-    w: Vec<f64>,
+    basis: Basis<W>,
     /// `B + p W E` per lane, factored in place.
     e: Vec<[V; W]>,
+    /// `B + p W E` for all lanes at once.
+    shared: Vec<[f64; W]>,
     y: Vec<V>,
     c: Vec<V>,
+    /// Per lane, the criteria already computed, by the bits of `dp`.
+    tried: [Vec<(u64, f64)>; LANES],
 }
 
 impl<const M: usize, const W: usize> Kernel<M, W> {
@@ -99,12 +90,16 @@ impl<const M: usize, const W: usize> Kernel<M, W> {
             }
         }
         Self {
-            b,
-            we,
-            w: fitter.w().to_vec(),
+            basis: Basis {
+                b,
+                we,
+                w: fitter.w().to_vec(),
+            },
             e: vec![[[0.0; LANES]; W]; n],
+            shared: vec![[0.0; W]; n],
             y: vec![[0.0; LANES]; n],
             c: vec![[0.0; LANES]; n],
+            tried: std::array::from_fn(|_| Vec::with_capacity(128)),
         }
     }
 
@@ -125,7 +120,15 @@ impl<const M: usize, const W: usize> Kernel<M, W> {
                 next += 1;
             }
         }
-        while let Some(active) = column.iter().position(Option::is_some) {
+        loop {
+            for k in 0..LANES {
+                if column[k].is_some() {
+                    request[k] = self.settle(k, &mut search[k], request[k], el);
+                }
+            }
+            let Some(active) = column.iter().position(Option::is_some) else {
+                break;
+            };
             let mut dp = [0.0; LANES];
             let mut reported = [0.0; LANES];
             let mut any_final = false;
@@ -143,17 +146,26 @@ impl<const M: usize, const W: usize> Kernel<M, W> {
             // GCVSPL's interpolation criterion `esn - 0 * (2 trn - 1)` is
             // `esn` for any finite trace, so those trials skip the trace.
             let need_trace = any_final || mode != FitMode::ErrorVariance(0.0);
-            self.factor_and_forward(dp);
-            self.backward();
-            let trace = if need_trace {
-                self.trace()
+            let trace = if dp.iter().all(|d| d.to_bits() == dp[0].to_bits()) {
+                factor_and_forward::<f64, M, W>(
+                    &mut self.shared,
+                    &self.basis,
+                    dp[0],
+                    &self.y,
+                    &mut self.c,
+                );
+                backward::<f64, M, W>(&self.shared, &mut self.c);
+                need_trace.then(|| trace::<f64, M, W>(&mut self.shared, &self.basis))
             } else {
-                [0.0; LANES]
+                factor_and_forward::<V, M, W>(&mut self.e, &self.basis, dp, &self.y, &mut self.c);
+                backward::<V, M, W>(&self.e, &mut self.c);
+                need_trace.then(|| trace::<V, M, W>(&mut self.e, &self.basis))
             };
-            let esn = self.residuals();
+            let esn = residuals::<M, W>(&self.basis, &self.y, &self.c);
             for k in 0..LANES {
                 let Some(col) = column[k] else { continue };
-                let (st, criterion) = statistics(esn[k], trace[k], dp[k], reported[k], n, mode);
+                let tr = trace.map_or(0.0, |t| t[k]);
+                let (st, criterion) = statistics(esn[k], tr, dp[k], reported[k], n, mode);
                 match request[k] {
                     Request::Trial(_) => {
                         let gf = if need_trace {
@@ -161,6 +173,7 @@ impl<const M: usize, const W: usize> Kernel<M, W> {
                         } else {
                             st.mean_squared_residual
                         };
+                        self.tried[k].push((dp[k].to_bits(), gf));
                         request[k] = search[k].advance(gf);
                     }
                     Request::Final(_) => {
@@ -179,184 +192,23 @@ impl<const M: usize, const W: usize> Kernel<M, W> {
         results
     }
 
-    /// Put the samples `y` in lane `k`.
+    /// Answer lane `k`'s requests for trials it has already made.
+    fn settle(&self, k: usize, search: &mut Search, mut request: Request, el: f64) -> Request {
+        while let Request::Trial(p) = request {
+            let bits = effective(p, el).0.to_bits();
+            match self.tried[k].iter().find(|(b, _)| *b == bits) {
+                Some(&(_, gf)) => request = search.advance(gf),
+                None => break,
+            }
+        }
+        request
+    }
+
+    /// Put the samples `y` in lane `k`, forgetting its earlier trials.
     fn load(&mut self, k: usize, y: &[f64]) {
         for (row, &v) in self.y.iter_mut().zip(y) {
             row[k] = v;
         }
-    }
-
-    /// Row `i` of `B + dp W E` per lane; outer bands carry no `B` term,
-    /// as in `SPLC`.
-    #[inline(always)]
-    fn build(&mut self, i: usize, dp: &V) {
-        let (e, b, we) = (&mut self.e[i], &self.b[i], &self.we[i]);
-        for t in 0..W {
-            for j in 0..LANES {
-                e[t][j] = if t == 0 || t == W - 1 {
-                    dp[j] * we[t]
-                } else {
-                    b[t] + dp[j] * we[t]
-                };
-            }
-        }
-    }
-
-    /// Build `B + dp W E`, factor it (`BANDET`) and run the forward half of
-    /// `BANSOL`, in one pass down the rows: row `i` is final once factored.
-    fn factor_and_forward(&mut self, dp: V) {
-        let n = self.e.len();
-        for i in 0..M.min(n) {
-            self.build(i, &dp);
-        }
-        for i in 0..n {
-            if i + M < n {
-                self.build(i + M, &dp);
-            }
-            let (mi, lm) = (M.min(i), M.min(n - 1 - i));
-            if mi == M && lm == M {
-                self.factor_row(i, M, M);
-            } else {
-                self.factor_row(i, mi, lm);
-            }
-            let mut d = self.y[i];
-            for l in 1..=mi {
-                sub_mul(&mut d, &self.e[i][M - l], &self.c[i - l]);
-            }
-            self.c[i] = d;
-        }
-    }
-
-    /// One row of `BANDET`: `mi` rows above, `lm` below are in the band.
-    #[inline(always)]
-    fn factor_row(&mut self, i: usize, mi: usize, lm: usize) {
-        let e = &mut self.e;
-        let mut di = e[i][M];
-        if mi >= 1 {
-            for k in 1..=mi {
-                let (a, b) = (e[i][M - k], e[i - k][M + k]);
-                sub_mul(&mut di, &a, &b);
-            }
-            e[i][M] = di;
-        }
-        for l in 1..=lm {
-            let mut dl = e[i + l][M - l];
-            let km = (M - l).min(i);
-            if km >= 1 {
-                let mut du = e[i][M + l];
-                for k in 1..=km {
-                    let (a, b) = (e[i][M - k], e[i - k][M + l + k]);
-                    sub_mul(&mut du, &a, &b);
-                    let (c, d) = (e[i + l][M - l - k], e[i - k][M + k]);
-                    sub_mul(&mut dl, &c, &d);
-                }
-                e[i][M + l] = du;
-            }
-            for j in 0..LANES {
-                e[i + l][M - l][j] = dl[j] / di[j];
-            }
-        }
-    }
-
-    /// The backward half of `BANSOL`.
-    fn backward(&mut self) {
-        let (e, c) = (&self.e, &mut self.c);
-        let n = e.len();
-        for j in 0..LANES {
-            c[n - 1][j] /= e[n - 1][M][j];
-        }
-        for i in (0..n - 1).rev() {
-            let mut d = c[i];
-            for l in 1..=M.min(n - 1 - i) {
-                sub_mul(&mut d, &e[i][M + l], &c[i + l]);
-            }
-            for j in 0..LANES {
-                c[i][j] = d[j] / e[i][M][j];
-            }
-        }
-    }
-
-    /// Trace of `W E (B + dp W E)^-1` per lane (`TRINV`); destroys the
-    /// factors. The unused corners `(k, n)` and `(-k, 1)` serve as scratch.
-    fn trace(&mut self) -> V {
-        let e = &mut self.e;
-        let n = e.len();
-        let last = n - 1;
-        for j in 0..LANES {
-            e[last][M][j] = 1.0 / e[last][M][j];
-        }
-        for i in (0..last).rev() {
-            let mi = M.min(last - i);
-            let mut dd = e[i][M];
-            for v in dd.iter_mut() {
-                *v = 1.0 / *v;
-            }
-            for k in 1..=mi {
-                for j in 0..LANES {
-                    e[last][M + k][j] = e[i][M + k][j] * dd[j];
-                }
-                e[0][M - k] = e[i + k][M - k];
-            }
-            for v in dd.iter_mut() {
-                *v += *v;
-            }
-            for jb in (1..=mi).rev() {
-                let mut du = [0.0; LANES];
-                let mut dl = [0.0; LANES];
-                for k in 1..=mi {
-                    // (j - k, i + k) and (k - j, i + j) in GCVSPL's indices.
-                    let b = e[i + k][M + jb - k];
-                    sub_mul(&mut du, &e[last][M + k], &b);
-                    let d = e[i + jb][M + k - jb];
-                    sub_mul(&mut dl, &e[0][M - k], &d);
-                }
-                e[i][M + jb] = du;
-                e[i + jb][M - jb] = dl;
-                let (a, c) = (e[last][M + jb], e[0][M - jb]);
-                for j in 0..LANES {
-                    dd[j] -= a[j] * dl[j] + c[j] * du[j];
-                }
-            }
-            for j in 0..LANES {
-                e[i][M][j] = dd[j] / 2.0;
-            }
-        }
-        let mut dd = [0.0; LANES];
-        for i in 0..n {
-            for t in (M - M.min(i))..=(M + M.min(last - i)) {
-                // B(k, i) * E^-1(-k, k + i) with k = t - M.
-                let bv = self.we[i][t];
-                let inv = e[i + t - M][W - 1 - t];
-                for j in 0..LANES {
-                    dd[j] += bv * inv[j];
-                }
-            }
-        }
-        dd
-    }
-
-    /// Weighted residual sum of squares `sum w_i (B c - y)_i^2` per lane.
-    fn residuals(&self) -> V {
-        let n = self.c.len();
-        let mut esn = [0.0; LANES];
-        for i in 0..n {
-            let mut dt = self.y[i];
-            for v in dt.iter_mut() {
-                *v = -*v;
-            }
-            let (lo, hi) = ((M - 1).min(i), (M - 1).min(n - 1 - i));
-            for t in (M - lo)..=(M + hi) {
-                let bv = self.b[i][t];
-                let c = &self.c[i + t - M];
-                for j in 0..LANES {
-                    dt[j] += bv * c[j];
-                }
-            }
-            let wi = self.w[i];
-            for j in 0..LANES {
-                esn[j] += dt[j] * dt[j] * wi;
-            }
-        }
-        esn
+        self.tried[k].clear();
     }
 }

@@ -22,6 +22,7 @@
 mod band;
 mod eval;
 mod fit;
+mod kernels;
 mod lanes;
 mod search;
 mod set;
