@@ -127,6 +127,45 @@ pub(crate) fn factor_and_forward<T: Entry, const M: usize, const W: usize>(
     }
 }
 
+/// Build `B + dp W E` into `e` and factor it (`BANDET`).
+pub(crate) fn factor<T: Entry, const M: usize, const W: usize>(
+    e: &mut [[T; W]],
+    basis: &Basis<W>,
+    dp: T,
+) {
+    let n = e.len();
+    for i in 0..M.min(n) {
+        build(&mut e[i], &basis.b[i], &basis.we[i], dp);
+    }
+    for i in 0..n {
+        if i + M < n {
+            build(&mut e[i + M], &basis.b[i + M], &basis.we[i + M], dp);
+        }
+        let (mi, lm) = (M.min(i), M.min(n - 1 - i));
+        if mi == M && lm == M {
+            factor_row::<T, M, W>(e, i, M, M);
+        } else {
+            factor_row::<T, M, W>(e, i, mi, lm);
+        }
+    }
+}
+
+/// The forward half of `BANSOL` on `y` into `c`, with the factors `e`.
+pub(crate) fn forward<T: Entry, const M: usize, const W: usize>(
+    e: &[[T; W]],
+    y: &[V],
+    c: &mut [V],
+) {
+    c[0] = y[0];
+    for i in 1..e.len() {
+        let mut d = y[i];
+        for l in 1..=M.min(i) {
+            d = sub_mul(d, e[i][M - l].lanes(), c[i - l]);
+        }
+        c[i] = d;
+    }
+}
+
 /// One row of `BANDET`: `mi` rows above and `lm` below are in the band.
 #[inline(always)]
 fn factor_row<T: Entry, const M: usize, const W: usize>(

@@ -14,7 +14,9 @@
 //!   recomputing it would give.
 
 use super::fit::{statistics, FitMode, FitStats, Fitter};
-use super::kernels::{backward, factor_and_forward, residuals, trace, Basis, LANES, V};
+use super::kernels::{
+    backward, factor, factor_and_forward, forward, residuals, trace, Basis, LANES, V,
+};
 use super::search::{effective, Request, Search};
 
 /// The lane kernels for one of the supported half orders.
@@ -68,8 +70,8 @@ pub(crate) struct Kernel<const M: usize, const W: usize> {
     shared: Vec<[f64; W]>,
     y: Vec<V>,
     c: Vec<V>,
-    /// Per lane, the criteria already computed, by the bits of `dp`.
-    tried: [Vec<(u64, f64)>; LANES],
+    /// Per column, the criteria already computed, by the bits of `dp`.
+    tried: Vec<Vec<(u64, f64)>>,
 }
 
 impl<const M: usize, const W: usize> Kernel<M, W> {
@@ -99,42 +101,117 @@ impl<const M: usize, const W: usize> Kernel<M, W> {
             shared: vec![[0.0; W]; n],
             y: vec![[0.0; LANES]; n],
             c: vec![[0.0; LANES]; n],
-            tried: std::array::from_fn(|_| Vec::with_capacity(128)),
+            tried: Vec::new(),
         }
     }
 
     fn fit(&mut self, el: f64, columns: &[&[f64]], mode: FitMode) -> Vec<(Vec<f64>, FitStats)> {
+        let count = columns.len();
+        let (start, first) = Search::start(mode, el);
+        let mut search = vec![start; count];
+        let mut request = vec![first; count];
+        self.tried.resize_with(count, Vec::new);
+        for t in &mut self.tried {
+            t.clear();
+        }
+        self.sweep(el, columns, mode, &mut search, &mut request);
+        self.each_on_its_own(el, columns, mode, &mut search, &mut request)
+    }
+
+    /// Phase 1: the halving bracket `p = 2 / el, 1 / el, 1 / 2el, ...` that
+    /// every search starts with, factored once per step for all columns
+    /// still in it. A column leaves when it asks for anything else.
+    fn sweep(
+        &mut self,
+        el: f64,
+        columns: &[&[f64]],
+        mode: FitMode,
+        search: &mut [Search],
+        request: &mut [Request],
+    ) {
+        let (n, count) = (self.y.len(), columns.len());
+        let Request::Trial(mut p) = request[0] else {
+            return;
+        };
+        let groups = count.div_ceil(LANES);
+        let ys: Vec<Vec<V>> = (0..groups)
+            .map(|g| {
+                let mut y = vec![[0.0; LANES]; n];
+                for k in 0..LANES {
+                    let col = columns[(g * LANES + k).min(count - 1)];
+                    for (row, &v) in y.iter_mut().zip(col) {
+                        row[k] = v;
+                    }
+                }
+                y
+            })
+            .collect();
+        let mut esn = vec![[0.0; LANES]; groups];
+        let need_trace = mode != FitMode::ErrorVariance(0.0);
+        while request.contains(&Request::Trial(p)) {
+            let (dp, reported) = effective(p, el);
+            factor::<f64, M, W>(&mut self.shared, &self.basis, dp);
+            for (g, y) in ys.iter().enumerate() {
+                let cols = g * LANES..((g + 1) * LANES).min(count);
+                if !request[cols].contains(&Request::Trial(p)) {
+                    continue;
+                }
+                forward::<f64, M, W>(&self.shared, y, &mut self.c);
+                backward::<f64, M, W>(&self.shared, &mut self.c);
+                esn[g] = residuals::<M, W>(&self.basis, y, &self.c);
+            }
+            let tr = if need_trace {
+                trace::<f64, M, W>(&mut self.shared, &self.basis)[0]
+            } else {
+                0.0
+            };
+            for col in 0..count {
+                if request[col] != Request::Trial(p) {
+                    continue;
+                }
+                let (st, criterion) =
+                    statistics(esn[col / LANES][col % LANES], tr, dp, reported, n, mode);
+                let gf = if need_trace {
+                    criterion
+                } else {
+                    st.mean_squared_residual
+                };
+                self.tried[col].push((dp.to_bits(), gf));
+                let r = search[col].advance(gf);
+                request[col] = self.settle(col, &mut search[col], r, el);
+            }
+            p /= 2.0;
+        }
+    }
+
+    /// Phase 2: every column's remaining trials and its final fit, each lane
+    /// at its own `p`; a lane takes the next column as soon as its own is
+    /// done, so no lane idles while columns remain.
+    fn each_on_its_own(
+        &mut self,
+        el: f64,
+        columns: &[&[f64]],
+        mode: FitMode,
+        search: &mut [Search],
+        request: &mut [Request],
+    ) -> Vec<(Vec<f64>, FitStats)> {
         let n = self.y.len();
         let mut results = vec![(Vec::new(), FitStats::default()); columns.len()];
-        let (start, first) = Search::start(mode, el);
-        let mut search = [start; LANES];
-        let mut request = [first; LANES];
-        // The column each lane works on; a lane takes the next column as
-        // soon as its own is done, so no lane idles while columns remain.
         let mut column: [Option<usize>; LANES] = [None; LANES];
         let mut next = 0;
-        for k in 0..LANES {
+        for (k, slot) in column.iter_mut().enumerate() {
             if next < columns.len() {
                 self.load(k, columns[next]);
-                column[k] = Some(next);
+                *slot = Some(next);
                 next += 1;
             }
         }
-        loop {
-            for k in 0..LANES {
-                if column[k].is_some() {
-                    request[k] = self.settle(k, &mut search[k], request[k], el);
-                }
-            }
-            let Some(active) = column.iter().position(Option::is_some) else {
-                break;
-            };
+        while let Some(active) = column.iter().flatten().next().copied() {
             let mut dp = [0.0; LANES];
             let mut reported = [0.0; LANES];
             let mut any_final = false;
             for k in 0..LANES {
-                let lane = if column[k].is_some() { k } else { active };
-                let p = match request[lane] {
+                let p = match request[column[k].unwrap_or(active)] {
                     Request::Trial(p) => p,
                     Request::Final(p) => {
                         any_final = true;
@@ -147,13 +224,8 @@ impl<const M: usize, const W: usize> Kernel<M, W> {
             // `esn` for any finite trace, so those trials skip the trace.
             let need_trace = any_final || mode != FitMode::ErrorVariance(0.0);
             let trace = if dp.iter().all(|d| d.to_bits() == dp[0].to_bits()) {
-                factor_and_forward::<f64, M, W>(
-                    &mut self.shared,
-                    &self.basis,
-                    dp[0],
-                    &self.y,
-                    &mut self.c,
-                );
+                factor::<f64, M, W>(&mut self.shared, &self.basis, dp[0]);
+                forward::<f64, M, W>(&self.shared, &self.y, &mut self.c);
                 backward::<f64, M, W>(&self.shared, &mut self.c);
                 need_trace.then(|| trace::<f64, M, W>(&mut self.shared, &self.basis))
             } else {
@@ -166,22 +238,22 @@ impl<const M: usize, const W: usize> Kernel<M, W> {
                 let Some(col) = column[k] else { continue };
                 let tr = trace.map_or(0.0, |t| t[k]);
                 let (st, criterion) = statistics(esn[k], tr, dp[k], reported[k], n, mode);
-                match request[k] {
+                match request[col] {
                     Request::Trial(_) => {
                         let gf = if need_trace {
                             criterion
                         } else {
                             st.mean_squared_residual
                         };
-                        self.tried[k].push((dp[k].to_bits(), gf));
-                        request[k] = search[k].advance(gf);
+                        self.tried[col].push((dp[k].to_bits(), gf));
+                        let r = search[col].advance(gf);
+                        request[col] = self.settle(col, &mut search[col], r, el);
                     }
                     Request::Final(_) => {
                         results[col] = (self.c.iter().map(|c| c[k]).collect(), st);
                         column[k] = None;
                         if next < columns.len() {
                             self.load(k, columns[next]);
-                            (search[k], request[k]) = Search::start(mode, el);
                             column[k] = Some(next);
                             next += 1;
                         }
@@ -192,11 +264,11 @@ impl<const M: usize, const W: usize> Kernel<M, W> {
         results
     }
 
-    /// Answer lane `k`'s requests for trials it has already made.
-    fn settle(&self, k: usize, search: &mut Search, mut request: Request, el: f64) -> Request {
+    /// Answer column `col`'s requests for trials it has already made.
+    fn settle(&self, col: usize, search: &mut Search, mut request: Request, el: f64) -> Request {
         while let Request::Trial(p) = request {
             let bits = effective(p, el).0.to_bits();
-            match self.tried[k].iter().find(|(b, _)| *b == bits) {
+            match self.tried[col].iter().find(|(b, _)| *b == bits) {
                 Some(&(_, gf)) => request = search.advance(gf),
                 None => break,
             }
@@ -204,11 +276,10 @@ impl<const M: usize, const W: usize> Kernel<M, W> {
         request
     }
 
-    /// Put the samples `y` in lane `k`, forgetting its earlier trials.
+    /// Put the samples `y` in lane `k`.
     fn load(&mut self, k: usize, y: &[f64]) {
         for (row, &v) in self.y.iter_mut().zip(y) {
             row[k] = v;
         }
-        self.tried[k].clear();
     }
 }
