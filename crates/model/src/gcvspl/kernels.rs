@@ -106,8 +106,8 @@ pub(crate) fn factor_and_forward<T: Entry, const M: usize, const W: usize>(
     c: &mut [V],
 ) {
     let n = e.len();
-    for i in 0..M.min(n) {
-        build(&mut e[i], &basis.b[i], &basis.we[i], dp);
+    for ((row, b), we) in e.iter_mut().zip(&basis.b).zip(&basis.we).take(M) {
+        build(row, b, we, dp);
     }
     for i in 0..n {
         if i + M < n {
@@ -134,8 +134,8 @@ pub(crate) fn factor<T: Entry, const M: usize, const W: usize>(
     dp: T,
 ) {
     let n = e.len();
-    for i in 0..M.min(n) {
-        build(&mut e[i], &basis.b[i], &basis.we[i], dp);
+    for ((row, b), we) in e.iter_mut().zip(&basis.b).zip(&basis.we).take(M) {
+        build(row, b, we, dp);
     }
     for i in 0..n {
         if i + M < n {

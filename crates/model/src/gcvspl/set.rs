@@ -14,7 +14,9 @@ pub struct GcvSplineSet {
 
 impl GcvSplineSet {
     /// Fit every column of `columns` (each one value per time) on `times`.
-    /// The knot-dependent part of the fit is computed once for all columns.
+    /// The knot-dependent part of the fit is computed once for all columns,
+    /// and the columns' searches run side by side (see `lanes.rs`); each
+    /// column comes out bit for bit as [`Fitter::fit`] alone would fit it.
     pub fn fit<'a, I>(
         degree: usize,
         times: &[f64],
