@@ -3,6 +3,7 @@
 //! coordinates (`OpenSim/Common/GCVSplineSet.cpp`): each column is fitted on
 //! its own (GCVSPL with one data set, unit weights), never jointly.
 
+use super::lanes::Lanes;
 use super::{FitMode, Fitter, GcvError, Spline};
 
 /// Splines of one degree on shared knots, one per data column.
@@ -13,7 +14,9 @@ pub struct GcvSplineSet {
 
 impl GcvSplineSet {
     /// Fit every column of `columns` (each one value per time) on `times`.
-    /// The knot-dependent part of the fit is computed once for all columns.
+    /// The knot-dependent part of the fit is computed once for all columns,
+    /// and the columns' searches run side by side (see `lanes.rs`); each
+    /// column comes out bit for bit as [`Fitter::fit`] alone would fit it.
     pub fn fit<'a, I>(
         degree: usize,
         times: &[f64],
@@ -23,17 +26,20 @@ impl GcvSplineSet {
     where
         I: IntoIterator<Item = &'a [f64]>,
     {
-        let mut fitter = Fitter::new(degree, times, None)?;
-        let splines = columns
+        let fitter = Fitter::new(degree, times, None)?;
+        let columns: Vec<&[f64]> = columns.into_iter().collect();
+        for (column, y) in columns.iter().enumerate() {
+            fitter.check(y, mode).map_err(|e| GcvError::InColumn {
+                column,
+                source: Box::new(e),
+            })?;
+        }
+        let mut lanes = Lanes::new(&fitter);
+        let splines = lanes
+            .fit(fitter.el(), &columns, mode)
             .into_iter()
-            .enumerate()
-            .map(|(column, y)| {
-                fitter.fit(y, mode).map_err(|e| GcvError::InColumn {
-                    column,
-                    source: Box::new(e),
-                })
-            })
-            .collect::<Result<Vec<_>, _>>()?;
+            .map(|(coefficients, stats)| fitter.spline(coefficients, stats))
+            .collect();
         Ok(Self { splines })
     }
 
