@@ -8,6 +8,8 @@
 //!   the load starts and stops moving, from hand accelerations crossing a
 //!   threshold (0.6 m/s^2), and the pre-handling, handling and
 //!   post-handling phases.
+//! - [`onset`]: load on and off refined by a hinge model of the start
+//!   from rest fitted to the raw hand markers (no smoothing bias).
 //! - [`approach1`]: a gravity-oriented half-load on each hand during
 //!   handling, as ExternalLoads merged with the force plates (4.3.4.1).
 //! - [`approach2`]: half the box mass added to each hand (4.3.4.2) and the
@@ -30,6 +32,7 @@ pub mod boxspec;
 pub mod cycle;
 pub mod handles;
 pub mod loads;
+pub mod onset;
 pub mod welded;
 
 use std::path::PathBuf;

@@ -41,6 +41,10 @@ struct Common {
     /// Marker noise SD (m) for the hand-marker smoothing spline (default: GCV).
     #[arg(long)]
     noise_sd: Option<f64>,
+    /// Keep the smoothed-spline crossings for load on and off instead of
+    /// refining them with the hinge model of the start from rest.
+    #[arg(long)]
+    no_onset_fit: bool,
     /// One-handed lift with this hand (r or l).
     #[arg(long)]
     one_hand: Option<char>,
@@ -141,6 +145,17 @@ fn load(c: &Common) -> Result<Loaded, EhfmError> {
     };
     let signal = cycle::hand_signal_from_markers(&markers, &up, &opts, &c.markers)?;
     let cycle = cycle::detect(&signal, &opts, &c.markers)?;
+    let cycle = if c.no_onset_fit {
+        cycle
+    } else {
+        msk_ehfm::onset::refine(
+            &markers,
+            &cycle,
+            &opts,
+            msk_ehfm::onset::OnsetWindow::default(),
+            &c.markers,
+        )?
+    };
     Ok(Loaded {
         model,
         markers,

@@ -7,6 +7,7 @@ mod support;
 use std::path::Path;
 
 use msk_ehfm::cycle::{detect, hand_signal_from_markers, CycleOptions};
+use msk_ehfm::onset::{refine, OnsetWindow};
 use msk_model::formats::read_trc;
 use nalgebra::Vector3;
 
@@ -55,11 +56,9 @@ fn noise_free_cycle_within_one_frame() {
     assert!(worst < 1.0, "{worst} frames");
 }
 
-// Open: the fast trials reach 2.8 frames with the fixtures' 1 mm noise
-// (the smoothing spline spreads the sharp acceleration onset: load on is
-// found early, load off late); slow and natural are within 1.7 frames.
+// The smoothed crossings alone are 2.8 frames off on the fast trials (the
+// spline spreads the sharp onset); the hinge refinement removes that bias.
 #[test]
-#[ignore = "acceptance 6 with noise not met on the fast trials (2.8 frames)"]
 fn noisy_fixture_cycle_within_two_frames() {
     let mut worst = 0.0f64;
     for noise_sd in [None, Some(0.001)] {
@@ -72,6 +71,7 @@ fn noisy_fixture_cycle_within_two_frames() {
             let table = read_trc(&path).unwrap();
             let s = hand_signal_from_markers(&table, &Vector3::y(), &opts, &path).unwrap();
             let c = detect(&s, &opts, &path).unwrap();
+            let c = refine(&table, &c, &opts, OnsetWindow::default(), &path).unwrap();
             let (on, _, _, off) = truth(name);
             let errs = [c.load_on - on, c.load_off - off];
             eprintln!(
