@@ -249,9 +249,10 @@ impl TrackedBox {
         let rt = s.rotation.transpose();
         let h = solve(&(rt * f), &(rt * m), &self.spec.handle_r, &self.spec.handle_l, bounds).ok_or_else(|| {
             EhfmError::Computation(format!(
-                "t = {t}: no centres of pressure within +-{:?} m of the handles balance the box moment {:?} N m",
+                "t = {t}: no centres of pressure within +-{:?} m of the handles balance the box moment {:?} N m with the force {:?} N (box frame)",
                 bounds.delta.as_slice(),
-                (rt * m).as_slice()
+                (rt * m).as_slice(),
+                (rt * f).as_slice()
             ))
         })?;
         Ok((
