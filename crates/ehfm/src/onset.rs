@@ -12,9 +12,9 @@
 //! each hand marker's raw positions over a window from `before` frames
 //! before to `after` frames after the smoothed crossing: for a given onset
 //! `t0` the model is linear in `p0, v, w` (solved by least squares per
-//! coordinate), and `t0` is the minimizer of the residual over a grid of
-//! tenth-frame steps (the profile least squares). The refined instant is
-//! where the mean of the fitted hands' `|a|` reaches the threshold. Load
+//! coordinate), and `t0` is the minimizer of the residual (the profile
+//! least squares: a tenth-frame grid, then golden-section search). The
+//! refined instant is where the mean of the fitted hands' `|a|` reaches the threshold. Load
 //! off is the same in reversed time (`s = t0 - t`).
 //!
 //! The window runs from `before` frames ahead of the fitted onset to
@@ -24,7 +24,7 @@
 //! grasp pause of at least `before` frames); the smoothed instant is kept
 //! when a fit is degenerate or the refined one is more than `before`
 //! frames from it. On the fixtures (1 mm noise, 120 Hz, 18-frame grasp)
-//! the worst error falls from 2.8 frames to 0.5 with the default window
+//! the worst error falls from 2.8 frames to 0.48 with the default window
 //! (10, 30), and 0.44 to 0.76 frames for windows from (6, 30) to (14, 30)
 //! and (10, 24).
 
@@ -93,17 +93,38 @@ fn fit_at(time: &[f64], p: &[Vector3<f64>], t0: f64, dir: f64) -> Option<(f64, H
     ss.is_finite().then_some((ss, Hinge { t0, v, w }))
 }
 
-/// Profile least squares over `t0` on a tenth-frame grid of the window.
+/// Profile least squares over `t0`: a tenth-frame grid of the window,
+/// then golden-section search within one grid step of the best point.
 fn fit_hand(time: &[f64], p: &[Vector3<f64>], dir: f64) -> Option<Hinge> {
     let (first, last) = (*time.first()?, *time.last()?);
     let dt = (last - first) / (time.len() - 1) as f64;
     // Keep a few samples on each side so both parts are determined.
     let (lo, hi) = (first + 2.0 * dt, last - 4.0 * dt);
     let steps = ((hi - lo) / (0.1 * dt)).ceil() as usize;
-    (0..=steps)
-        .filter_map(|k| fit_at(time, p, lo + (hi - lo) * k as f64 / steps as f64, dir))
-        .min_by(|a, b| a.0.total_cmp(&b.0))
-        .map(|(_, h)| h)
+    let h = (hi - lo) / steps as f64;
+    let (_, best) = (0..=steps)
+        .filter_map(|k| fit_at(time, p, lo + h * k as f64, dir))
+        .min_by(|a, b| a.0.total_cmp(&b.0))?;
+    let ss = |t: f64| fit_at(time, p, t, dir).map_or(f64::INFINITY, |f| f.0);
+    let g = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut a, mut b) = ((best.t0 - h).max(lo), (best.t0 + h).min(hi));
+    let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+    let (mut fc, mut fd) = (ss(c), ss(d));
+    for _ in 0..60 {
+        if fc < fd {
+            (b, d, fd) = (d, c, fc);
+            c = b - g * (b - a);
+            fc = ss(c);
+        } else {
+            (a, c, fc) = (c, d, fd);
+            d = a + g * (b - a);
+            fd = ss(d);
+        }
+    }
+    match fit_at(time, p, 0.5 * (a + b), dir) {
+        Some((s, refined)) if s <= ss(best.t0) => Some(refined),
+        _ => Some(best),
+    }
 }
 
 /// Where the mean fitted `|a|` of the hands reaches `thr`, searched from
@@ -234,4 +255,79 @@ pub fn refine(
         l[1] = out.load_off;
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use msk_model::formats::LengthUnit;
+
+    /// Hands at rest, then `a = v s` from `t0` (and mirrored into rest at
+    /// `t3`): the refined instants are the analytic crossings, whatever
+    /// the (deliberately wrong) starting instants.
+    #[test]
+    fn exact_hinge_recovers_the_analytic_crossings() {
+        let rate = 120.0;
+        let n = 240;
+        let time: Vec<f64> = (0..n).map(|i| i as f64 / rate).collect();
+        let (t0, t3) = (0.5037, 1.4321);
+        let v = [Vector3::new(3.0, 40.0, 0.0), Vector3::new(-2.0, 36.0, 1.0)];
+        let positions = time
+            .iter()
+            .flat_map(|&t| {
+                (0..2).map(move |h| {
+                    let on = (t - t0).max(0.0).powi(3) / 6.0;
+                    let off = (t3 - t).max(0.0).powi(3) / 6.0;
+                    // Rest on both sides, moving in between (the two
+                    // hinges never overlap in a fit window).
+                    if t < 0.97 {
+                        v[h] * on
+                    } else {
+                        v[h] * off
+                    }
+                })
+            })
+            .collect();
+        let markers = MarkerTable {
+            marker_names: vec!["RMC3".into(), "LMC3".into()],
+            frame_numbers: (1..=n as i64).collect(),
+            time: time.clone(),
+            positions,
+            data_rate: rate,
+            camera_rate: rate,
+            units: LengthUnit::Meters,
+            orig_data_rate: rate,
+            orig_data_start_frame: 1,
+            orig_num_frames: n as i64,
+        };
+        let options = CycleOptions::default();
+        let mean = (v[0].norm() + v[1].norm()) / 2.0;
+        let (on, off) = (t0 + options.threshold / mean, t3 - options.threshold / mean);
+        let guess = Cycle {
+            start: 0.0,
+            load_on: on - 2.5 / rate,
+            load_off: off + 2.5 / rate,
+            end: time[n - 1],
+            lift: None,
+            lowering: None,
+        };
+        let c = refine(
+            &markers,
+            &guess,
+            &options,
+            OnsetWindow::default(),
+            Path::new("t"),
+        )
+        .unwrap();
+        assert!(
+            (c.load_on - on).abs() < 1e-3 / rate,
+            "{} vs {on}",
+            c.load_on
+        );
+        assert!(
+            (c.load_off - off).abs() < 1e-3 / rate,
+            "{} vs {off}",
+            c.load_off
+        );
+    }
 }
