@@ -9,13 +9,12 @@
 //! jerk has, to second order in `s = t - t0`, the acceleration
 //! `a(s) = v s + w s^2 / 2` for `s > 0` and zero before, hence the position
 //! `p(t) = p0 + v s+^3 / 6 + w s+^4 / 24`. This hinge model is fitted to
-//! each hand marker's raw positions over a window from `before` frames
-//! before to `after` frames after the smoothed crossing: for a given onset
-//! `t0` the model is linear in `p0, v, w` (solved by least squares per
-//! coordinate), and `t0` is the minimizer of the residual (the profile
+//! each hand marker's raw positions over a window (below): for a given
+//! onset `t0` the model is linear in `p0, v, w` (solved by least squares
+//! per coordinate), and `t0` is the minimizer of the residual (the profile
 //! least squares: a tenth-frame grid, then golden-section search). The
-//! refined instant is where the mean of the fitted hands' `|a|` reaches the threshold. Load
-//! off is the same in reversed time (`s = t0 - t`).
+//! refined instant is where the mean of the fitted hands' `|a|` reaches
+//! the threshold. Load off is the same in reversed time (`s = t0 - t`).
 //!
 //! The window runs from `before` frames ahead of the fitted onset to
 //! `after` frames past the fitted crossing; it starts at the smoothed
