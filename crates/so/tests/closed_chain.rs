@@ -97,10 +97,8 @@ fn weld_reaction_as_free_variables() {
         1e3 * t_open / FRAMES as f64,
         t_closed / t_open
     );
-    assert!(
-        t_closed < 2.0 * t_open,
-        "closed {t_closed} s vs open {t_open} s"
-    );
+    // The closed/open cost ratio is a benchmark figure (wall-clock times are
+    // never asserted in tests); it is printed here for the record.
 
     let Constraint::Weld { frame1, frame2, .. } = closed.constraints[0].clone() else {
         panic!("the fixture's constraint is a weld");
