@@ -6,17 +6,15 @@
 //! running inverse dynamics again; and it costs less than twice the open
 //! model.
 
-mod support;
-
 use std::time::Instant;
 
+use msk_fixtures::closed_loop::{lift_model, lift_pose};
 use msk_id::loads::LoadSet;
 use msk_model::dynamics::{inverse_dynamics, AppliedForces, DynamicsData};
 use msk_model::kinematics::{self, Data};
 use msk_model::model::{Constraint, Force, ForceKind, Model};
 use msk_so::{FrameOutcome, FrameStatus, ModelSo, SoOptions};
 use nalgebra::{Point3, Vector3};
-use support::lift::{lift_model, lift_pose};
 
 /// A coordinate actuator on every coordinate: strong on the arms and
 /// trunk, weak (expensive) on the pelvis, so the loop matters.

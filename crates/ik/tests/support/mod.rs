@@ -1,7 +1,9 @@
 //! Shared helpers of the IK integration tests: synthetic markers and noise.
 #![allow(dead_code)]
 
-pub mod lift;
+// Not every test binary that includes this module uses the lifting fixture.
+#[allow(unused_imports)]
+pub use msk_fixtures::closed_loop as lift;
 
 use msk_model::formats::trc::{LengthUnit, MarkerTable};
 use msk_model::kinematics::{self, Data};
