@@ -99,6 +99,31 @@ pub struct Config {
     pub precision: usize,
 }
 
+impl Args {
+    /// The arguments of `msk-so --setup SETUP --out-dir OUT_DIR` with every
+    /// other flag at its default (what a lab running its own setup types).
+    pub fn for_setup(setup: &std::path::Path, out_dir: &std::path::Path) -> Self {
+        Self {
+            setup: Some(setup.to_path_buf()),
+            model: None,
+            coordinates: None,
+            external_loads: None,
+            actuators: Vec::new(),
+            replace_force_set: false,
+            exponent: None,
+            no_physiology: false,
+            time: None,
+            lowpass: None,
+            step_interval: None,
+            direct_accelerations: false,
+            clarabel: false,
+            prefix: None,
+            allow_infeasible: false,
+            out_dir: out_dir.to_path_buf(),
+        }
+    }
+}
+
 fn usage(message: String) -> SoError {
     SoError::Problem(message)
 }

@@ -11,24 +11,7 @@ use msk_model::reference::reference_file;
 use msk_so::cli::{config, run, Args};
 
 fn args(setup: &Path, out: &Path) -> Args {
-    Args {
-        setup: Some(setup.to_path_buf()),
-        model: None,
-        coordinates: None,
-        external_loads: None,
-        actuators: Vec::new(),
-        replace_force_set: false,
-        exponent: None,
-        no_physiology: false,
-        time: None,
-        lowpass: None,
-        step_interval: None,
-        direct_accelerations: false,
-        clarabel: false,
-        prefix: None,
-        allow_infeasible: false,
-        out_dir: out.to_path_buf(),
-    }
+    Args::for_setup(setup, out)
 }
 
 fn worst(result: &Path, standard: &Path, expected: usize) -> f64 {
