@@ -23,7 +23,7 @@ use msk_model::path::Coupling;
 use msk_model::reference::reference_file;
 use msk_scso::geometry::Axis;
 use msk_scso::system::DEFAULT_PENALTY;
-use msk_scso::{ScsoSystem, StabilitySpec, Workspace};
+use msk_scso::{PartTimes, ScsoSystem, StabilitySpec, Workspace};
 use msk_so::{FrameOutcome, Frames, ModelSo, SoOptions};
 
 struct Case {
@@ -167,9 +167,18 @@ fn bench_case(c: &mut Criterion, case: &Case) {
     let mut iterations = 0;
     let mut stable_so = 0;
     let mut infeasible = (0, 0.0);
+    let t_so_fill = time(&mut |f| {
+        let (q, qd, qdd) = case.frames.state(f);
+        so.fill(&mut so_ws, case.frames.time[f], q, qd, qdd)
+            .expect("SO fill");
+    });
+    ws.profile = true;
     ws.so_reference = false;
+    ws.times = PartTimes::default();
     let t_alone = time(&mut |f| scso_frame(&mut ws, f));
+    let parts_alone = ws.times;
     ws.so_reference = true;
+    ws.times = PartTimes::default();
     let t_scso = time(&mut |f| {
         let t0 = Instant::now();
         scso_frame(&mut ws, f);
@@ -205,6 +214,21 @@ fn bench_case(c: &mut Criterion, case: &Case) {
         ws.clarabel_solves,
         so_iterations as f64 / (4 * nf) as f64
     );
+    let ms = |x: f64, p: &PartTimes| 1e3 * x / p.frames.max(1) as f64;
+    for (label, p) in [("with SO reference", &ws.times), ("alone", &parts_alone)] {
+        println!(
+            "  SCSO {label}, ms/frame: SO fill {:.3}, geometry {:.3}, EW {:.3}, SO solve {:.3}, \
+             SCSO solve {:.3} (SO's own frame: fill {:.3}, solve {:.3})",
+            ms(p.so_fill, p),
+            ms(p.geometry, p),
+            ms(p.external_work, p),
+            ms(p.so_solve, p),
+            ms(p.scso_solve, p),
+            1e3 * t_so_fill,
+            1e3 * (t_so - t_so_fill),
+        );
+    }
+    ws.profile = false;
     let mut g = c.benchmark_group(case.label);
     g.sample_size(10)
         .measurement_time(std::time::Duration::from_secs(3));

@@ -7,12 +7,13 @@
 //! once: it is SCSO's solution when stability can be met and the
 //! least-violating one when it cannot.
 
-use msk_model::path::{evaluate_path, PathWorkspace};
+use msk_model::kinematics::Data;
 use msk_so::{
     ClarabelSolver, Factorization, FrameData, FrameOutcome, FrameSolver, FrameStatus, IpmSettings,
     Problem, SoWorkspace, Solver, SolverChoice, SolverStatus, StructuredIpm,
 };
 use nalgebra::{Point3, Vector3};
+use std::time::Instant;
 
 use crate::error::ScsoError;
 use crate::geometry::{crossing, external_work, geometric_stability, joint_axes, InclusionSets};
@@ -48,7 +49,6 @@ impl ScsoStatus {
 /// Per-thread workspace and the results of the last frame.
 pub struct Workspace {
     so_ws: SoWorkspace,
-    paths: PathWorkspace,
     incl: InclusionSets,
     centre: Vec<Vector3<f64>>,
     axis: Vec<Vector3<f64>>,
@@ -93,6 +93,49 @@ pub struct Workspace {
     /// Relaxed problems the structured interior point did not finish
     /// (solved by clarabel instead), since the workspace was made.
     pub clarabel_solves: usize,
+    /// Accumulate [`Workspace::times`] (off by default: a clock read per
+    /// part and frame).
+    pub profile: bool,
+    /// Where the frames' time went while [`Workspace::profile`] was on.
+    pub times: PartTimes,
+}
+
+/// Wall time (s) of each part of SCSO's frames, summed over frames.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PartTimes {
+    /// msk-so's fill (kinematics, inverse dynamics, paths, moment arms).
+    pub so_fill: f64,
+    /// Joint axes, the stability paths and GS.
+    pub geometry: f64,
+    /// The inclusion sets and EW.
+    pub external_work: f64,
+    /// SO's reference solve.
+    pub so_solve: f64,
+    /// The SCSO (relaxed, then possibly SCSO) solve and the copies around
+    /// it.
+    pub scso_solve: f64,
+    /// Frames filled.
+    pub frames: usize,
+}
+
+/// Each stability row's joint centre and axis (in ground) at the state in
+/// `kin`.
+fn set_axes(
+    system: &ScsoSystem<'_>,
+    kin: &Data,
+    centre: &mut [Vector3<f64>],
+    axis: &mut [Vector3<f64>],
+) {
+    for (k, row) in system.spec.rows.iter().enumerate() {
+        let (c, axes) = joint_axes(kin, row.joint, system.spec.axis_frame);
+        centre[k] = c;
+        axis[k] = axes.column(row.axis.index()).into_owned();
+    }
+}
+
+/// Seconds since `t0` when profiling, else 0 (no clock read).
+fn lap(t0: Option<Instant>) -> f64 {
+    t0.map_or(0.0, |t| t.elapsed().as_secs_f64())
 }
 
 /// The structured interior point for the SCSO problem, msk-so's tolerance
@@ -136,7 +179,6 @@ impl Workspace {
         let structured = solver != SolverChoice::Clarabel && system.scso.exponent == 2.0;
         Ok(Self {
             so_ws: system.so.workspace()?,
-            paths: PathWorkspace::new(system.model()),
             incl: InclusionSets::new(system.model()),
             centre: vec![Vector3::zeros(); nrows],
             axis: vec![Vector3::zeros(); nrows],
@@ -171,11 +213,15 @@ impl Workspace {
             so_reference: true,
             time: 0.0,
             clarabel_solves: 0,
+            profile: false,
+            times: PartTimes::default(),
         })
     }
 
     /// Fill the SO and SCSO frames (and EW) at time `t` and state
-    /// `q, qdot, qddot`.
+    /// `q, qdot, qddot`. GS is computed from the paths msk-so evaluates for
+    /// its moment arms ([`msk_so::ModelSo::fill_with`]): one path
+    /// evaluation per muscle and frame.
     pub fn fill(
         &mut self,
         system: &ScsoSystem<'_>,
@@ -185,43 +231,68 @@ impl Workspace {
         qddot: &[f64],
     ) -> Result<(), ScsoError> {
         self.time = t;
-        system.so.fill(&mut self.so_ws, t, q, qdot, qddot)?;
-        system.scso_frame(&self.so_ws.frame, &mut self.frame);
-        let model = system.model();
-        let kin = self.so_ws.kinematics();
-        for (k, row) in system.spec.rows.iter().enumerate() {
-            let (c, axes) = joint_axes(kin, row.joint, system.spec.axis_frame);
-            self.centre[k] = c;
-            self.axis[k] = axes.column(row.axis.index()).into_owned();
+        let profile = self.profile;
+        let t0 = profile.then(Instant::now);
+        let mut geometry = 0.0;
+        let mut axes_ready = false;
+        let Self {
+            so_ws,
+            centre,
+            axis,
+            frame,
+            ..
+        } = self;
+        system
+            .so
+            .fill_with(so_ws, t, q, qdot, qddot, |i, kin, state| {
+                let Some(slot) = system.muscle_slot[i] else {
+                    return;
+                };
+                let t1 = profile.then(Instant::now);
+                if !axes_ready {
+                    set_axes(system, kin, centre, axis);
+                    axes_ready = true;
+                }
+                for &(k, e) in &system.muscle_entries[slot].1 {
+                    let side = &system.topology.child_side[system.spec.rows[k].joint];
+                    let gs = match crossing(state.points, state.bodies, side) {
+                        Some(x) => geometric_stability(
+                            &x,
+                            &centre[k],
+                            &axis[k],
+                            system.spec.q[i],
+                            state.length,
+                        ),
+                        None => 0.0,
+                    };
+                    // Coincident path points give NaN directions; such a
+                    // muscle stores nothing about the axis. The optimal force
+                    // is known once msk-so has the path: applied below.
+                    frame.set_ineq(e, if gs.is_finite() { -gs } else { 0.0 });
+                }
+                geometry += lap(t1);
+            })?;
+        let t1 = profile.then(Instant::now);
+        if !axes_ready {
+            set_axes(system, so_ws.kinematics(), centre, axis);
         }
         for (i, entries) in &system.muscle_entries {
-            let Some(p) = system.actuator_path[*i] else {
-                continue;
-            };
-            let state = evaluate_path(model, kin, &system.paths.paths[p], &mut self.paths);
-            let f_opt = self.so_ws.optimal_force[*i];
-            for &(k, e) in entries {
-                let side = &system.topology.child_side[system.spec.rows[k].joint];
-                let gs = match crossing(state.points, state.bodies, side) {
-                    Some(x) => geometric_stability(
-                        &x,
-                        &self.centre[k],
-                        &self.axis[k],
-                        system.spec.q[*i],
-                        state.length,
-                    ),
-                    None => 0.0,
-                };
-                // Coincident path points give NaN directions; such a
-                // muscle stores nothing about the axis.
-                let gs = if gs.is_finite() { gs } else { 0.0 };
-                self.frame.set_ineq(e, -gs * f_opt);
+            let f_opt = so_ws.optimal_force[*i];
+            for &(_, e) in entries {
+                frame.ineq[e.0] *= f_opt;
             }
         }
+        system.scso_frame(&so_ws.frame, frame);
+        geometry += lap(t1);
+        self.times.so_fill += lap(t0) - geometry;
+        self.times.geometry += geometry;
+        let t0 = profile.then(Instant::now);
         self.external_work(system);
         for (k, row) in system.spec.rows.iter().enumerate() {
             self.frame.h[k] = -(self.ew[k] + row.level);
         }
+        self.times.external_work += lap(t0);
+        self.times.frames += 1;
         Ok(())
     }
 
@@ -264,6 +335,7 @@ impl Workspace {
     /// itself.
     pub fn solve(&mut self, system: &ScsoSystem<'_>) -> Result<(), ScsoError> {
         let sys = system.so.system();
+        let t0 = self.profile.then(Instant::now);
         if self.so_reference {
             self.so_solver.solve(&self.so_ws.frame, &mut self.so)?;
             system.margins(
@@ -285,6 +357,8 @@ impl Workspace {
                 .iter()
                 .zip(self.so_margin.iter().zip(&self.ew))
                 .all(|(r, (&s, ew))| s >= r.level - ROW_TOLERANCE * (1.0 + ew.abs()));
+        self.times.so_solve += lap(t0);
+        let t0 = self.profile.then(Instant::now);
         if self.reuse_stable_so && so_stable {
             self.status = ScsoStatus::Solved;
             let (sc, so) = (&mut self.scso, &self.so);
@@ -354,6 +428,7 @@ impl Workspace {
         for (k, row) in system.spec.rows.iter().enumerate() {
             self.deficit[k] = (row.level - self.scso_margin[k]).max(0.0);
         }
+        self.times.scso_solve += lap(t0);
         Ok(())
     }
 

@@ -76,7 +76,7 @@ pub mod spec;
 pub mod system;
 
 pub use error::ScsoError;
-pub use evaluate::{ScsoStatus, Workspace};
+pub use evaluate::{PartTimes, ScsoStatus, Workspace};
 pub use geometry::{Axis, AxisFrame};
 pub use spec::{StabilityRow, StabilitySpec};
 pub use system::ScsoSystem;

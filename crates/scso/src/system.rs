@@ -52,6 +52,8 @@ pub struct ScsoSystem<'m> {
     /// Per muscle in some stability row: `(actuator, [(row, entry)])`, so
     /// each path is evaluated once per frame whatever the number of rows.
     pub muscle_entries: Vec<(usize, Vec<(usize, Entry)>)>,
+    /// Per actuator: its index in `muscle_entries`, if any.
+    pub muscle_slot: Vec<Option<usize>>,
     /// Variable index of each stability row's slack in `relaxed`.
     pub slack_vars: Vec<usize>,
     /// Number of stability entries in `scso` (the slack entries follow).
@@ -165,6 +167,10 @@ impl<'m> ScsoSystem<'m> {
                 muscle_entries.push((i, rows));
             }
         }
+        let mut muscle_slot = vec![None; so.actuators.len()];
+        for (slot, (i, _)) in muscle_entries.iter().enumerate() {
+            muscle_slot[*i] = Some(slot);
+        }
         let mut rb = b.clone();
         let scso = b.build()?;
         let n_stability_entries = scso.ineq.rowval.len();
@@ -193,6 +199,7 @@ impl<'m> ScsoSystem<'m> {
             relaxed,
             row_entries,
             muscle_entries,
+            muscle_slot,
             slack_vars,
             n_stability_entries,
         })

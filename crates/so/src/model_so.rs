@@ -23,7 +23,9 @@ use msk_model::dynamics::{
 use msk_model::kinematics::{self, frame_jacobian, Data};
 use msk_model::loads::LoadSet;
 use msk_model::model::{BodyFrame, Constraint, ForceKind, Model};
-use msk_model::path::{evaluate_path, Coupling, PathSet, PathWorkspace, SparseMomentArms};
+use msk_model::path::{
+    evaluate_path, Coupling, PathSet, PathState, PathWorkspace, SparseMomentArms,
+};
 use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 
@@ -301,6 +303,25 @@ impl<'m> ModelSo<'m> {
         qdot: &[f64],
         qddot: &[f64],
     ) -> Result<(), SoError> {
+        self.fill_with(ws, t, q, qdot, qddot, |_, _, _| {})
+    }
+
+    /// [`ModelSo::fill`], handing each muscle's evaluated path to
+    /// `on_path(actuator, kinematics, path)` as it goes, so an extension
+    /// (scso's stability geometry) reads the path points without
+    /// evaluating every path a second time.
+    pub fn fill_with<F>(
+        &self,
+        ws: &mut SoWorkspace,
+        t: f64,
+        q: &[f64],
+        qdot: &[f64],
+        qddot: &[f64],
+        mut on_path: F,
+    ) -> Result<(), SoError>
+    where
+        F: FnMut(usize, &Data, &PathState<'_>),
+    {
         let model = self.model;
         let rows = &self.structure.rows;
         kinematics::update(model, &mut ws.kin, q, qdot, qddot);
@@ -325,6 +346,7 @@ impl<'m> ModelSo<'m> {
                 ActuatorKind::Muscle(_) => {
                     let p = &self.paths.paths[self.path_of[i].unwrap_or(0)];
                     let state = evaluate_path(model, &ws.kin, p, &mut ws.path);
+                    on_path(i, &ws.kin, &state);
                     let (length, speed) = (state.length, state.lengthening_speed);
                     let column = &mut ws.column[..act_rows.len()];
                     self.sparse.compute(
