@@ -3,14 +3,17 @@
 //! which rows are violated and by how much.
 
 use crate::clarabel_qp::ClarabelSolver;
+use crate::dual::{DualActiveSet, DualSettings};
 use crate::error::SoError;
 use crate::ipm::{Factorization, IpmSettings, StructuredIpm};
-use crate::problem::{FrameData, Problem, Solution, Solver, SolverStatus};
+use crate::problem::{FrameData, Problem, Solution, Solver, SolverStatus, VarKind};
 
 /// Which solver handles the frames.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum SolverChoice {
-    /// The structured interior point for p = 2, clarabel otherwise.
+    /// For p = 2 the dual active-set solver where it applies (equality
+    /// rows, activations and free variables) and the structured interior
+    /// point otherwise; clarabel for other p.
     #[default]
     Auto,
     /// Always clarabel.
@@ -20,28 +23,45 @@ pub enum SolverChoice {
     /// The structured interior point with a dense factorization in the
     /// rows' own order: the baseline the benchmarks compare against.
     StructuredDense,
+    /// The dual active-set solver (p = 2, no inequality rows or slacks),
+    /// warm-started from the previous frame.
+    Dual,
 }
 
 impl SolverChoice {
     fn make(self, problem: &Problem) -> Result<Box<dyn Solver>, SoError> {
-        let structured = match self {
-            Self::Auto => problem.exponent == 2.0,
-            Self::Clarabel => false,
-            Self::Structured | Self::StructuredDense => true,
-        };
-        Ok(if structured {
-            let settings = IpmSettings {
-                factorization: if self == Self::StructuredDense {
-                    Factorization::Dense
-                } else {
-                    Factorization::Envelope
-                },
-                ..IpmSettings::default()
-            };
-            Box::new(StructuredIpm::new(problem, settings)?)
-        } else {
-            Box::new(ClarabelSolver::new(problem)?)
+        let quadratic = problem.exponent == 2.0;
+        let dual_fits = quadratic
+            && problem.ineq_rows.is_empty()
+            && problem.vars.iter().all(|v| v.kind != VarKind::Slack);
+        Ok(match self {
+            Self::Auto if dual_fits => {
+                Box::new(DualActiveSet::new(problem, DualSettings::default())?)
+            }
+            Self::Dual => Box::new(DualActiveSet::new(problem, DualSettings::default())?),
+            Self::Clarabel => Box::new(ClarabelSolver::new(problem)?),
+            Self::Auto if !quadratic => Box::new(ClarabelSolver::new(problem)?),
+            _ => {
+                let settings = IpmSettings {
+                    factorization: if self == Self::StructuredDense {
+                        Factorization::Dense
+                    } else {
+                        Factorization::Envelope
+                    },
+                    ..IpmSettings::default()
+                };
+                Box::new(StructuredIpm::new(problem, settings)?)
+            }
         })
+    }
+
+    /// The choice for the least-violating problem (slacks on every row):
+    /// the dual solver does not take slacks, the interior point does.
+    fn for_relaxed(self) -> Self {
+        match self {
+            Self::Dual => Self::Structured,
+            other => other,
+        }
     }
 }
 
@@ -159,6 +179,17 @@ impl FrameSolver {
         &self.problem
     }
 
+    /// Forget the warm start: the next frame starts cold.
+    pub fn reset(&mut self) {
+        self.main.reset();
+    }
+
+    /// Start the next frame's solve from these multipliers (see
+    /// [`Solver::warm_start`]).
+    pub fn warm_start(&mut self, y: &[f64], v: &[f64]) {
+        self.main.warm_start(y, v);
+    }
+
     /// Solve one frame into `out`.
     pub fn solve(&mut self, frame: &FrameData, out: &mut FrameOutcome) -> Result<(), SoError> {
         self.main.solve(frame, &mut out.solution)?;
@@ -177,7 +208,7 @@ impl FrameSolver {
             // kind first, as infeasible frames come in runs and clarabel
             // costs several times more; clarabel's homogeneous embedding
             // takes the frames the structured solver does not finish.
-            self.fallback = Some(self.choice.make(&self.relaxed)?);
+            self.fallback = Some(self.choice.for_relaxed().make(&self.relaxed)?);
         }
         let rf = &mut self.relaxed_frame;
         rf.eq[..self.n_eq_entries].copy_from_slice(&frame.eq);

@@ -21,16 +21,10 @@
 // Index loops mirror the algebra (several arrays share an index).
 #![allow(clippy::needless_range_loop)]
 
-use crate::envelope::{self, Envelope};
+use crate::envelope::Envelope;
 use crate::error::SoError;
+use crate::normal::Normal;
 use crate::problem::{FrameData, Problem, Solution, Solver, SolverStatus, VarKind};
-
-/// Source of a stored value of `C`.
-#[derive(Debug, Clone, Copy)]
-enum Src {
-    Eq(usize),
-    Ineq(usize),
-}
 
 /// Consecutive steps shorter than 1e-3 after which the solver gives up.
 const SHORT_STEPS_TO_GIVE_UP: u32 = 6;
@@ -79,21 +73,11 @@ pub struct StructuredIpm {
     ub: Vec<f64>,
     has_l: Vec<bool>,
     has_u: Vec<bool>,
-    free: Vec<usize>,
-    colptr: Vec<usize>,
-    crow: Vec<usize>,
-    csrc: Vec<Src>,
-    cval: Vec<f64>,
+    /// `C = [A; G]`, its ordering and the normal matrix's factor.
+    nm: Normal,
     rhs_b: Vec<f64>,
-    gamma: f64,
-    env: Envelope,
-    /// Permuted normal-matrix row of each stored value of `C`.
-    prow: Vec<usize>,
-    groups: Groups,
-    /// Runs of consecutive permuted rows of each free column (see
-    /// [`Groups`]), with their starts (length free + 1).
-    free_runs: Vec<(usize, usize)>,
-    free_run_ptr: Vec<usize>,
+    /// `W / V` on the inequality rows (0 on the equality rows).
+    row_diag: Vec<f64>,
     ws: Work,
 }
 
@@ -129,74 +113,10 @@ struct Work {
     dv_a: Vec<f64>,
     dzl_a: Vec<f64>,
     dzu_a: Vec<f64>,
-    nmat: Vec<f64>,
     r: Vec<f64>,
     t: Vec<f64>,
-    /// Right-hand side in the factor's (permuted) order.
-    tp: Vec<f64>,
-    /// A group's dense block of the normal matrix.
-    block: Vec<f64>,
-}
-
-/// Columns of `C` with identical row patterns (muscles crossing the same
-/// joints), whose contributions to the normal matrix are summed in a
-/// small dense block and scattered once: the per-column work becomes
-/// contiguous and vectorisable.
-#[derive(Debug, Clone, Default)]
-struct Groups {
-    /// Columns, group after group.
-    cols: Vec<usize>,
-    /// Start of each group in `cols` (length groups + 1).
-    ptr: Vec<usize>,
-    /// Column whose (permuted) rows are the group's pattern.
-    lead: Vec<usize>,
-    /// Runs of consecutive permuted rows in each pattern, as (first
-    /// index in the pattern, length): the normal-matrix updates become
-    /// contiguous AXPYs over these runs instead of indexed scatters.
-    runs: Vec<(usize, usize)>,
-    /// Start of each group's runs in `runs` (length groups + 1).
-    run_ptr: Vec<usize>,
-}
-
-impl Groups {
-    fn new(n: usize, colptr: &[usize], prow: &[usize]) -> Self {
-        let mut index: std::collections::HashMap<&[usize], usize> = Default::default();
-        let mut members: Vec<Vec<usize>> = Vec::new();
-        for j in 0..n {
-            let rows = &prow[colptr[j]..colptr[j + 1]];
-            if rows.is_empty() {
-                continue;
-            }
-            let g = *index.entry(rows).or_insert_with(|| {
-                members.push(Vec::new());
-                members.len() - 1
-            });
-            members[g].push(j);
-        }
-        let mut out = Self {
-            ptr: vec![0],
-            run_ptr: vec![0],
-            ..Self::default()
-        };
-        for m in members {
-            let rows = &prow[colptr[m[0]]..colptr[m[0] + 1]];
-            out.runs.extend(runs(rows));
-            out.run_ptr.push(out.runs.len());
-            out.lead.push(m[0]);
-            out.cols.extend(m);
-            out.ptr.push(out.cols.len());
-        }
-        out
-    }
-
-    /// Rows of the largest pattern.
-    fn max_rows(&self, colptr: &[usize]) -> usize {
-        self.lead
-            .iter()
-            .map(|&j| colptr[j + 1] - colptr[j])
-            .max()
-            .unwrap_or(0)
-    }
+    /// The free variables' part of the saddle-point right-hand side.
+    tf: Vec<f64>,
 }
 
 impl StructuredIpm {
@@ -228,20 +148,6 @@ impl StructuredIpm {
         let free: Vec<usize> = (0..n)
             .filter(|&j| d[j] == 0.0 && !has_l[j] && !has_u[j])
             .collect();
-        let mut colptr = vec![0];
-        let mut crow = Vec::new();
-        let mut csrc = Vec::new();
-        for j in 0..n {
-            for (r, e) in problem.eq.column(j) {
-                crow.push(r);
-                csrc.push(Src::Eq(e));
-            }
-            for (r, e) in problem.ineq.column(j) {
-                crow.push(me + r);
-                csrc.push(Src::Ineq(e));
-            }
-            colptr.push(crow.len());
-        }
         let nf = free.len();
         let mi = m - me;
         let z = |k: usize| vec![0.0; k];
@@ -272,69 +178,11 @@ impl StructuredIpm {
             dv_a: z(mi),
             dzl_a: z(n),
             dzu_a: z(n),
-            nmat: z((m + nf) * (m + nf)),
             r: z(m),
             t: z(m),
-            tp: z(m + nf),
-            block: Vec::new(),
+            tf: z(nf),
         };
-        // Every column couples its rows (gamma adds the free columns' own
-        // cliques); inequality rows also get W/V on the diagonal.
-        let mut adjacency = vec![Vec::new(); m];
-        for j in 0..n {
-            let rows = &crow[colptr[j]..colptr[j + 1]];
-            for &a in rows {
-                adjacency[a].extend(rows.iter().copied().filter(|&b| b != a));
-            }
-        }
-        for a in adjacency.iter_mut() {
-            a.sort_unstable();
-            a.dedup();
-        }
-        // The free variables' rows [C_f' 0] go last, after the ordered
-        // normal-matrix rows (see `factor`).
-        let env = match settings.factorization {
-            Factorization::Envelope => {
-                let rows = Envelope::new(&adjacency);
-                let mut perm = rows.perm;
-                perm.extend(m..m + nf);
-                adjacency.resize(m + nf, Vec::new());
-                for (f, &j) in free.iter().enumerate() {
-                    for &r in &crow[colptr[j]..colptr[j + 1]] {
-                        adjacency[m + f].push(r);
-                        adjacency[r].push(m + f);
-                    }
-                }
-                Envelope::with_order(&adjacency, perm)
-            }
-            Factorization::Dense => Envelope::dense(m + nf),
-        };
-        // Within a column, stored values go by increasing permuted row, so
-        // that the normal-matrix update visits only the lower triangle.
-        for j in 0..n {
-            let r = colptr[j]..colptr[j + 1];
-            let mut pairs: Vec<(usize, Src)> = crow[r.clone()]
-                .iter()
-                .copied()
-                .zip(csrc[r.clone()].iter().copied())
-                .collect();
-            pairs.sort_by_key(|&(row, _)| env.inv[row]);
-            for (k, (row, src)) in r.zip(pairs) {
-                crow[k] = row;
-                csrc[k] = src;
-            }
-        }
-        let prow: Vec<usize> = crow.iter().map(|&r| env.inv[r]).collect();
-        let groups = Groups::new(n, &colptr, &prow);
-        let mut free_runs = Vec::new();
-        let mut free_run_ptr = vec![0];
-        for &j in &free {
-            free_runs.extend(runs(&prow[colptr[j]..colptr[j + 1]]));
-            free_run_ptr.push(free_runs.len());
-        }
-        let mut ws = ws;
-        let r = groups.max_rows(&colptr);
-        ws.block = vec![0.0; r * r];
+        let nm = Normal::new(problem, free, settings.factorization);
         Ok(Self {
             n,
             me,
@@ -346,25 +194,16 @@ impl StructuredIpm {
             ub,
             has_l,
             has_u,
-            free,
-            cval: vec![0.0; crow.len()],
-            colptr,
-            crow,
-            csrc,
+            nm,
             rhs_b: vec![0.0; m],
-            gamma: 0.0,
-            env,
-            prow,
-            groups,
-            free_runs,
-            free_run_ptr,
+            row_diag: vec![0.0; m],
             ws,
         })
     }
 
     /// The ordering and envelope of the normal matrix.
     pub fn envelope(&self) -> &Envelope {
-        &self.env
+        self.nm.envelope()
     }
 
     /// Starting point: strictly inside the bounds, unit multipliers.
@@ -401,8 +240,8 @@ impl StructuredIpm {
         let mut gx = std::mem::take(&mut ws.t);
         gx.fill(0.0);
         for j in 0..self.n {
-            for k in self.colptr[j]..self.colptr[j + 1] {
-                gx[self.crow[k]] += self.cval[k] * ws.x[j];
+            for k in self.nm.colptr[j]..self.nm.colptr[j + 1] {
+                gx[self.nm.crow[k]] += self.nm.cval[k] * ws.x[j];
             }
         }
         for i in 0..self.m - me {
@@ -423,11 +262,11 @@ impl StructuredIpm {
         let mut rd_max: f64 = 0.0;
         for j in 0..self.n {
             let mut cty = 0.0;
-            for k in self.colptr[j]..self.colptr[j + 1] {
-                let r = self.crow[k];
-                ws.rp[r] += self.cval[k] * ws.x[j];
+            for k in self.nm.colptr[j]..self.nm.colptr[j + 1] {
+                let r = self.nm.crow[k];
+                ws.rp[r] += self.nm.cval[k] * ws.x[j];
                 // yh = [y; -v]: C' yh = A'y - G'v.
-                cty += self.cval[k] * if r < me { ws.yh[r] } else { -ws.v[r - me] };
+                cty += self.nm.cval[k] * if r < me { ws.yh[r] } else { -ws.v[r - me] };
             }
             ws.rd[j] = self.d[j] * ws.x[j] + self.q[j] - cty - ws.zl[j] + ws.zu[j];
             rd_max = rd_max.max(ws.rd[j].abs());
@@ -436,17 +275,10 @@ impl StructuredIpm {
         (rp_max, rd_max)
     }
 
-    /// Factor the normal matrix for the current iterate (H and W/V).
-    ///
-    /// Free variables (no Hessian, no bounds) are not eliminated: the
-    /// factored matrix is the saddle-point `[M C_f; C_f' 0]` of size
-    /// `m + nf`, with `M` augmented by `gamma C_f C_f'`, factored as
-    /// `L S L'` with negative signs on the free rows (last in the order).
+    /// Factor the normal matrix for the current iterate (H and W/V; free
+    /// variables as saddle-point rows, see [`crate::normal`]).
     fn factor(&mut self) {
-        let (m, me) = (self.m, self.me);
-        let mf = m + self.free.len();
         let ws = &mut self.ws;
-        ws.nmat.fill(0.0);
         for j in 0..self.n {
             ws.isl[j] = if self.has_l[j] {
                 1.0 / (ws.x[j] - self.lb[j])
@@ -459,149 +291,12 @@ impl StructuredIpm {
                 0.0
             };
             let h = self.d[j] + ws.zl[j] * ws.isl[j] + ws.zu[j] * ws.isu[j];
-            if h == 0.0 {
-                ws.hinv[j] = 0.0;
-                continue;
-            }
-            ws.hinv[j] = 1.0 / h;
+            ws.hinv[j] = if h == 0.0 { 0.0 } else { 1.0 / h };
         }
-        let g = &self.groups;
-        for k in 0..g.lead.len() {
-            let cols = &g.cols[g.ptr[k]..g.ptr[k + 1]];
-            let lead = g.lead[k];
-            let rows = &self.prow[self.colptr[lead]..self.colptr[lead + 1]];
-            let runs = &g.runs[g.run_ptr[k]..g.run_ptr[k + 1]];
-            if let [j] = *cols {
-                if ws.hinv[j] != 0.0 {
-                    let vals = &self.cval[self.colptr[j]..self.colptr[j + 1]];
-                    accumulate(&mut ws.nmat, mf, rows, runs, vals, ws.hinv[j]);
-                }
-                continue;
-            }
-            let r = rows.len();
-            let block = &mut ws.block[..r * r];
-            block.fill(0.0);
-            for &j in cols {
-                let hi = ws.hinv[j];
-                if hi == 0.0 {
-                    continue;
-                }
-                let vals = &self.cval[self.colptr[j]..self.colptr[j + 1]];
-                for a in 0..r {
-                    let ca = vals[a] * hi;
-                    let row = &mut block[a * r..a * r + a + 1];
-                    for (x, vb) in row.iter_mut().zip(&vals[..=a]) {
-                        *x += ca * vb;
-                    }
-                }
-            }
-            for a in 0..r {
-                let src = &block[a * r..a * r + a + 1];
-                add_row(&mut ws.nmat, rows[a] * mf, rows, runs, a, src, 1.0);
-            }
+        for i in 0..self.m - self.me {
+            self.row_diag[self.me + i] = ws.w[i] / ws.v[i];
         }
-        for i in 0..m - me {
-            let p = self.env.inv[me + i];
-            ws.nmat[p * mf + p] += ws.w[i] / ws.v[i];
-        }
-        let nf = self.free.len();
-        if nf > 0 {
-            // The trace does not depend on the order (the free rows, last,
-            // have no diagonal).
-            let tr_n: f64 = (0..m).map(|i| ws.nmat[i * mf + i]).sum();
-            let mut tr_f = 0.0;
-            for &j in &self.free {
-                tr_f += self.cval[self.colptr[j]..self.colptr[j + 1]]
-                    .iter()
-                    .map(|c| c * c)
-                    .sum::<f64>();
-            }
-            let gamma = if tr_f > 0.0 {
-                (tr_n / tr_f).max(1e-8)
-            } else {
-                1.0
-            };
-            self.gamma_apply(gamma);
-        }
-        let ws = &mut self.ws;
-        for (f, &j) in self.free.iter().enumerate() {
-            let base = (m + f) * mf;
-            for k in self.colptr[j]..self.colptr[j + 1] {
-                ws.nmat[base + self.prow[k]] = self.cval[k];
-            }
-        }
-        envelope::factor_signed(&mut ws.nmat, mf, &self.env.first, m);
-    }
-
-    fn gamma_apply(&mut self, gamma: f64) {
-        let mf = self.m + self.free.len();
-        for (f, &j) in self.free.iter().enumerate() {
-            let r = self.colptr[j]..self.colptr[j + 1];
-            let runs = &self.free_runs[self.free_run_ptr[f]..self.free_run_ptr[f + 1]];
-            accumulate(
-                &mut self.ws.nmat,
-                mf,
-                &self.prow[r.clone()],
-                runs,
-                &self.cval[r],
-                gamma,
-            );
-        }
-        self.gamma = gamma;
-    }
-}
-
-/// Runs of consecutive values in the increasing `rows`, as (first index,
-/// length).
-fn runs(rows: &[usize]) -> Vec<(usize, usize)> {
-    let mut out: Vec<(usize, usize)> = Vec::new();
-    for (k, &r) in rows.iter().enumerate() {
-        match out.last_mut() {
-            Some((s, len)) if rows[*s] + *len == r => *len += 1,
-            _ => out.push((k, 1)),
-        }
-    }
-    out
-}
-
-/// Add `scale * c c'` (the column's values `vals` on the increasing
-/// permuted rows `rows`, whose consecutive runs are `runs`) to the lower
-/// triangle of the row-major `m x m` matrix `nmat`.
-fn accumulate(
-    nmat: &mut [f64],
-    m: usize,
-    rows: &[usize],
-    runs: &[(usize, usize)],
-    vals: &[f64],
-    scale: f64,
-) {
-    for a in 0..rows.len() {
-        let base = rows[a] * m;
-        add_row(nmat, base, rows, runs, a, &vals[..=a], vals[a] * scale);
-    }
-}
-
-/// `nmat[base + rows[b]] += scale * src[b]` for `b <= a`, run by run.
-#[inline]
-fn add_row(
-    nmat: &mut [f64],
-    base: usize,
-    rows: &[usize],
-    runs: &[(usize, usize)],
-    a: usize,
-    src: &[f64],
-    scale: f64,
-) {
-    for &(s, len) in runs {
-        if s > a {
-            break;
-        }
-        let e = (s + len).min(a + 1);
-        let start = base + rows[s];
-        let dst = &mut nmat[start..start + (e - s)];
-        for (x, v) in dst.iter_mut().zip(&src[s..e]) {
-            *x += scale * v;
-        }
+        self.nm.factor(&ws.hinv, &self.row_diag);
     }
 }
 
@@ -626,28 +321,22 @@ impl StructuredIpm {
                 ws.hinv[j] * ws.rho_x[j]
             } else {
                 // Free variable: its own equation enters through gamma.
-                self.gamma * ws.rho_x[j]
+                self.nm.gamma * ws.rho_x[j]
             };
             if c != 0.0 {
-                for k in self.colptr[j]..self.colptr[j + 1] {
-                    ws.r[self.crow[k]] -= self.cval[k] * c;
+                for k in self.nm.colptr[j]..self.nm.colptr[j + 1] {
+                    ws.r[self.nm.crow[k]] -= self.nm.cval[k] * c;
                 }
             }
         }
         // [M C_f; C_f' 0] [dyh; dx_f] = [r; -rho_f].
-        let mf = m + self.free.len();
-        for (p, &o) in self.env.perm[..m].iter().enumerate() {
-            ws.tp[p] = ws.r[o];
+        for (f, &j) in self.nm.free.iter().enumerate() {
+            ws.tf[f] = -ws.rho_x[j];
         }
-        for (f, &j) in self.free.iter().enumerate() {
-            ws.tp[m + f] = -ws.rho_x[j];
-        }
-        envelope::solve_signed(&ws.nmat, mf, &self.env.first, m, &mut ws.tp);
-        for (p, &o) in self.env.perm[..m].iter().enumerate() {
-            ws.t[o] = ws.tp[p];
-        }
-        for (f, &j) in self.free.iter().enumerate() {
-            ws.dx[j] = ws.tp[m + f];
+        self.nm.solve(&mut ws.r, &mut ws.tf);
+        ws.t.copy_from_slice(&ws.r);
+        for (f, &j) in self.nm.free.iter().enumerate() {
+            ws.dx[j] = ws.tf[f];
         }
         ws.dyh.copy_from_slice(&ws.t);
         for j in 0..n {
@@ -655,8 +344,8 @@ impl StructuredIpm {
                 continue;
             }
             let mut cty = 0.0;
-            for k in self.colptr[j]..self.colptr[j + 1] {
-                cty += self.cval[k] * ws.dyh[self.crow[k]];
+            for k in self.nm.colptr[j]..self.nm.colptr[j + 1] {
+                cty += self.nm.cval[k] * ws.dyh[self.nm.crow[k]];
             }
             ws.dx[j] = ws.hinv[j] * (ws.rho_x[j] + cty);
         }
@@ -752,12 +441,7 @@ impl StructuredIpm {
 
 impl Solver for StructuredIpm {
     fn solve(&mut self, frame: &FrameData, out: &mut Solution) -> Result<(), SoError> {
-        for (dst, s) in self.cval.iter_mut().zip(&self.csrc) {
-            *dst = match *s {
-                Src::Eq(e) => frame.eq[e],
-                Src::Ineq(e) => frame.ineq[e],
-            };
-        }
+        self.nm.load(frame);
         self.rhs_b[..self.me].copy_from_slice(&frame.b);
         self.rhs_b[self.me..].copy_from_slice(&frame.h);
         let b_scale = 1.0 + self.rhs_b.iter().fold(0.0f64, |a, b| a.max(b.abs()));

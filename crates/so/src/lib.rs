@@ -10,6 +10,8 @@
 //!   inequality rows.
 //! - [`clarabel_qp`]: clarabel (QP for p = 2, power cones for other p).
 //! - [`ipm`]: a structured interior-point solver for p = 2.
+//! - [`dual`]: a dual active-set (semismooth Newton) solver for p = 2,
+//!   warm-started from the previous frame (the default where it applies).
 //! - [`barrier`]: the central-path point at a fixed barrier parameter
 //!   (where IPOPT stops, for reproducing OpenSim's results).
 //! - [`dense`], [`envelope`]: the Cholesky factorizations of its normal
@@ -34,11 +36,13 @@ pub mod barrier;
 pub mod clarabel_qp;
 pub mod cli;
 pub mod dense;
+pub mod dual;
 pub mod envelope;
 pub mod error;
 pub mod frame;
 pub mod ipm;
 pub mod model_so;
+pub(crate) mod normal;
 pub mod output;
 pub mod problem;
 pub mod states;
@@ -48,6 +52,7 @@ pub mod system;
 pub use actuators::{actuators, load_model, Actuator, ActuatorKind};
 pub use barrier::{BarrierSettings, BarrierSolver, IPOPT_MU_PER_TOLERANCE};
 pub use clarabel_qp::ClarabelSolver;
+pub use dual::{DualActiveSet, DualSettings};
 pub use error::SoError;
 pub use frame::{FrameOutcome, FrameSolver, FrameStatus, SolverChoice};
 pub use ipm::{Factorization, IpmSettings, StructuredIpm};

@@ -396,4 +396,13 @@ impl Solution {
 pub trait Solver {
     /// Solve one frame into `out` (sized by [`Solution::new`]).
     fn solve(&mut self, frame: &FrameData, out: &mut Solution) -> Result<(), SoError>;
+
+    /// Forget any start kept from earlier frames: the next solve starts
+    /// cold (solvers without warm starts ignore this).
+    fn reset(&mut self) {}
+
+    /// Start the next solve from these equality (`y`) and inequality
+    /// (`v`) multipliers, e.g. another problem's solution of the same
+    /// frame (solvers without warm starts ignore this).
+    fn warm_start(&mut self, _y: &[f64], _v: &[f64]) {}
 }

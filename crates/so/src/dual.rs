@@ -1,0 +1,466 @@
+//! A dual active-set (semismooth Newton) solver for p = 2, warm-started
+//! from the previous frame.
+//!
+//! The problem `min sum w_i a_i^2  s.t.  A_a a + A_f f = b, lo <= a <= hi`
+//! (activations `a`, free variables `f`) has the concave, once
+//! continuously differentiable, piecewise-quadratic dual
+//!
+//! ```text
+//! g(y) = sum_i (w_i a_i^2 - r_i a_i) + b'y,   r = A_a'y,   subject to A_f'y = 0,
+//! a_i(y) = clamp(r_i / (2 w_i), lo_i, hi_i),  grad g = b - A_a a(y).
+//! ```
+//!
+//! Its generalized Hessian is `-A_F D A_F'` over the activations `F`
+//! strictly inside their bounds, `D = diag(1 / 2w)`: the normal matrix of
+//! the interior point ([`crate::normal`]), with the free variables as the
+//! saddle-point rows of the dual equality `A_f'y = 0`, whose multipliers
+//! are the free variables' values. Each iteration factors it once and
+//! steps by an exact line search on `g` (piecewise quadratic along a
+//! line: the breakpoints are where activations reach a bound). Once the
+//! active set is right the Newton step is exact, so the equality rows
+//! hold to rounding; consecutive frames share nearly the same active set
+//! and `y`, so a warm start takes one or two iterations.
+//!
+//! An infeasible frame (no activations within bounds balance the rows)
+//! makes the dual unbounded: `y` grows along a ray without the residual
+//! falling. The solver stops when `|y|` passes a limit and reports
+//! `Failed`, leaving the least-violating problem to the caller.
+//!
+//! Refused at construction ([`SoError::Solver`]): p != 2, inequality rows,
+//! slack variables (the least-violating and scso problems), which the
+//! interior point handles.
+
+// Index loops mirror the algebra (several arrays share an index).
+#![allow(clippy::needless_range_loop)]
+
+use crate::envelope::Envelope;
+use crate::error::SoError;
+use crate::ipm::Factorization;
+use crate::normal::Normal;
+use crate::problem::{FrameData, Problem, Solution, Solver, SolverStatus, VarKind};
+
+/// Settings of the dual active-set solver.
+#[derive(Debug, Clone, Copy)]
+pub struct DualSettings {
+    /// Relative tolerance on the equality rows: `max |b - A x| <=
+    /// tolerance * max(1, max |b|)`.
+    pub tolerance: f64,
+    /// Newton iterations (factorizations) before giving up.
+    pub max_iterations: u32,
+    /// `max |y|` beyond which the frame is taken as infeasible (the dual
+    /// grows without bound); well above the least-violating problem's
+    /// penalty (1e6), above which its answer differs anyway.
+    pub multiplier_limit: f64,
+}
+
+impl Default for DualSettings {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-12,
+            max_iterations: 30,
+            multiplier_limit: 1e9,
+        }
+    }
+}
+
+/// Relative size (to the mean diagonal) under which a row of the normal
+/// matrix counts as empty (no activation inside its bounds crosses it)
+/// and gets [`EMPTY_ROW_REGULARIZATION`] on its diagonal.
+const EMPTY_ROW: f64 = 1e-12;
+
+/// Diagonal given to empty rows, relative to the mean diagonal: their
+/// multiplier then moves along the residual, far, and the line search
+/// stops it where the first activation enters.
+const EMPTY_ROW_REGULARIZATION: f64 = 1e-8;
+
+/// The first block of a Newton right-hand side.
+#[derive(Debug, Clone, Copy)]
+enum Rows {
+    Grad,
+    B,
+    Zero,
+}
+
+/// The dual active-set solver for one problem pattern (one per thread:
+/// it keeps the last frame's multipliers as the next start).
+pub struct DualActiveSet {
+    nm: Normal,
+    settings: DualSettings,
+    /// `2 w` of each activation, 0 for the free variables.
+    w2: Vec<f64>,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    /// Activation columns.
+    act: Vec<usize>,
+    /// Whether `y` and `f` hold a start for the next frame.
+    warm: bool,
+    y: Vec<f64>,
+    dy: Vec<f64>,
+    /// The free variables' values (the dual equality's multipliers).
+    f: Vec<f64>,
+    df: Vec<f64>,
+    b: Vec<f64>,
+    /// `A'y` and `A'dy` per column.
+    r: Vec<f64>,
+    s: Vec<f64>,
+    x: Vec<f64>,
+    grad: Vec<f64>,
+    /// Row scratch.
+    rows: Vec<f64>,
+    weights: Vec<f64>,
+    row_diag: Vec<f64>,
+    /// The weights of the current factor.
+    factored: Vec<f64>,
+    /// Whether the factor is of this frame's values.
+    fresh: bool,
+    /// Line-search breakpoints: (step, change of the slope of g').
+    events: Vec<(f64, f64)>,
+}
+
+impl DualActiveSet {
+    /// Prepare the solver for `problem` (p = 2, equality rows,
+    /// activations and free variables only).
+    pub fn new(problem: &Problem, settings: DualSettings) -> Result<Self, SoError> {
+        let has_act = problem.vars.iter().any(|v| v.kind == VarKind::Activation);
+        if has_act && problem.exponent != 2.0 {
+            return Err(SoError::Solver(format!(
+                "the dual active-set solver handles p = 2 only (got p = {})",
+                problem.exponent
+            )));
+        }
+        if !problem.ineq_rows.is_empty() {
+            return Err(SoError::Solver(format!(
+                "the dual active-set solver handles equality rows only ({} inequality rows)",
+                problem.ineq_rows.len()
+            )));
+        }
+        if let Some(v) = problem.vars.iter().find(|v| v.kind == VarKind::Slack) {
+            return Err(SoError::Solver(format!(
+                "the dual active-set solver takes no slack variables ({:?})",
+                v.name
+            )));
+        }
+        let n = problem.n();
+        let m = problem.eq_rows.len();
+        let mut w2 = vec![0.0; n];
+        let mut act = Vec::new();
+        let mut free = Vec::new();
+        for (j, v) in problem.vars.iter().enumerate() {
+            match v.kind {
+                VarKind::Activation => {
+                    w2[j] = 2.0 * v.cost;
+                    act.push(j);
+                }
+                _ => free.push(j),
+            }
+        }
+        let nf = free.len();
+        let z = |k: usize| vec![0.0; k];
+        Ok(Self {
+            nm: Normal::new(problem, free, Factorization::Envelope),
+            settings,
+            w2,
+            lo: problem.vars.iter().map(|v| v.lower).collect(),
+            hi: problem.vars.iter().map(|v| v.upper).collect(),
+            events: Vec::with_capacity(2 * act.len()),
+            factored: z(n),
+            fresh: false,
+            act,
+            warm: false,
+            y: z(m),
+            dy: z(m),
+            f: z(nf),
+            df: z(nf),
+            b: z(m),
+            r: z(n),
+            s: z(n),
+            x: z(n),
+            grad: z(m),
+            rows: z(m),
+            weights: z(n),
+            row_diag: z(m),
+        })
+    }
+
+    /// The ordering and envelope of the normal matrix.
+    pub fn envelope(&self) -> &Envelope {
+        self.nm.envelope()
+    }
+
+    /// `r = A'y`, the activations `a(y)`, the interior set as `weights`
+    /// (`1 / 2w` inside the bounds, 0 at one) and `grad = b - A_a a`.
+    /// With `all`, every activation counts as inside (the least-norm
+    /// start).
+    fn primal(&mut self, all: bool) {
+        let nm = &self.nm;
+        self.grad.copy_from_slice(&self.b);
+        for &j in &self.act {
+            let mut r = 0.0;
+            for (row, c) in nm.column(j) {
+                r += c * self.y[row];
+            }
+            self.r[j] = r;
+            let u = r / self.w2[j];
+            let (lo, hi) = (self.lo[j], self.hi[j]);
+            let x = u.clamp(lo, hi);
+            self.x[j] = x;
+            self.weights[j] = if all || (u > lo && u < hi) {
+                1.0 / self.w2[j]
+            } else {
+                0.0
+            };
+            if x != 0.0 {
+                for (row, c) in nm.column(j) {
+                    self.grad[row] -= c * x;
+                }
+            }
+        }
+    }
+
+    /// `max |grad - A_f f|`: the equality rows' residual at `(a(y), f)`.
+    fn residual(&mut self) -> f64 {
+        self.rows.copy_from_slice(&self.grad);
+        for (f, &j) in self.nm.free.iter().enumerate() {
+            for (row, c) in self.nm.column(j) {
+                self.rows[row] -= c * self.f[f];
+            }
+        }
+        self.rows.iter().fold(0.0, |a, g| a.max(g.abs()))
+    }
+
+    /// Factor the normal matrix with the current weights; empty rows get
+    /// a small diagonal.
+    /// Returns whether it factored (false: the factor of the same
+    /// weights is still there).
+    fn factor(&mut self) -> bool {
+        if self.fresh && self.factored == self.weights {
+            return false;
+        }
+        self.factored.copy_from_slice(&self.weights);
+        self.fresh = true;
+        let m = self.nm.m;
+        // Diagonal of A_F D A_F' row by row, to find the empty rows.
+        self.row_diag.fill(0.0);
+        for &j in &self.act {
+            let wj = self.weights[j];
+            if wj != 0.0 {
+                for (row, c) in self.nm.column(j) {
+                    self.row_diag[row] += wj * c * c;
+                }
+            }
+        }
+        for &j in &self.nm.free {
+            for (row, c) in self.nm.column(j) {
+                self.row_diag[row] += c * c;
+            }
+        }
+        let mean = self.row_diag.iter().sum::<f64>() / m.max(1) as f64;
+        let floor = EMPTY_ROW * mean;
+        let reg = if mean > 0.0 {
+            EMPTY_ROW_REGULARIZATION * mean
+        } else {
+            1.0
+        };
+        for d in self.row_diag.iter_mut() {
+            *d = if *d <= floor { reg } else { 0.0 };
+        }
+        self.nm.factor(&self.weights, &self.row_diag);
+        true
+    }
+
+    /// Solve `[M C_f; C_f' 0] [dy; f] = [rows; -C_f'y]` into `dy`, `df`:
+    /// the Newton step (`rows = grad`), the least-norm start (`rows = b`,
+    /// `y = 0`) or the step back onto `C_f'y = 0` (`rows = 0`).
+    fn newton(&mut self, rows: Rows) {
+        let nm = &self.nm;
+        match rows {
+            Rows::Grad => self.dy.copy_from_slice(&self.grad),
+            Rows::B => self.dy.copy_from_slice(&self.b),
+            Rows::Zero => self.dy.fill(0.0),
+        }
+        // Second block s = -C_f'y, and the gamma augmentation's right-hand
+        // side gamma C_f s on the rows.
+        for (f, &j) in nm.free.iter().enumerate() {
+            let mut s = 0.0;
+            for (row, c) in nm.column(j) {
+                s -= c * self.y[row];
+            }
+            self.df[f] = s;
+            if s != 0.0 {
+                for (row, c) in nm.column(j) {
+                    self.dy[row] += nm.gamma * c * s;
+                }
+            }
+        }
+        self.nm.solve(&mut self.dy, &mut self.df);
+    }
+
+    /// The step in [0, 1] maximizing g along `dy`: g' along the line is
+    /// piecewise linear and decreasing, with breakpoints where an
+    /// activation reaches or leaves a bound.
+    fn line_search(&mut self) -> f64 {
+        let d0: f64 = self.dy.iter().zip(&self.grad).map(|(d, g)| d * g).sum();
+        if !(d0 > 0.0) {
+            return 0.0;
+        }
+        let bdy: f64 = self.dy.iter().zip(&self.b).map(|(d, b)| d * b).sum();
+        let mut d1 = bdy;
+        for &j in &self.act {
+            let mut s = 0.0;
+            for (row, c) in self.nm.column(j) {
+                s += c * self.dy[row];
+            }
+            self.s[j] = s;
+            d1 -= s * ((self.r[j] + s) / self.w2[j]).clamp(self.lo[j], self.hi[j]);
+        }
+        if d1 >= 0.0 {
+            return 1.0;
+        }
+        self.events.clear();
+        let mut slope = 0.0;
+        for &j in &self.act {
+            let s = self.s[j];
+            if s == 0.0 {
+                continue;
+            }
+            let (w2, r) = (self.w2[j], self.r[j]);
+            let c = s * s / w2;
+            let ta = (self.lo[j] * w2 - r) / s;
+            let tb = (self.hi[j] * w2 - r) / s;
+            let (t_in, t_out) = if s > 0.0 { (ta, tb) } else { (tb, ta) };
+            if t_out <= 0.0 || t_in >= 1.0 || t_in >= t_out {
+                continue;
+            }
+            if t_in <= 0.0 {
+                slope -= c;
+            } else {
+                self.events.push((t_in, -c));
+            }
+            if t_out < 1.0 {
+                self.events.push((t_out, c));
+            }
+        }
+        self.events.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        let (mut t, mut d) = (0.0, d0);
+        for &(te, dc) in &self.events {
+            let next = d + slope * (te - t);
+            if next <= 0.0 {
+                return t + d / -slope;
+            }
+            d = next;
+            t = te;
+            slope += dc;
+        }
+        if slope < 0.0 {
+            (t + d / -slope).min(1.0)
+        } else {
+            1.0
+        }
+    }
+
+    /// Copy the answer, with bound multipliers from `2 w a - r`.
+    fn write(&self, out: &mut Solution) {
+        out.x.copy_from_slice(&self.x);
+        for (f, &j) in self.nm.free.iter().enumerate() {
+            out.x[j] = self.f[f];
+        }
+        out.y.copy_from_slice(&self.y);
+        out.z_lower.fill(0.0);
+        out.z_upper.fill(0.0);
+        for &j in &self.act {
+            let g = self.w2[j] * self.x[j] - self.r[j];
+            if self.x[j] == self.lo[j] {
+                out.z_lower[j] = g.max(0.0);
+            } else if self.x[j] == self.hi[j] {
+                out.z_upper[j] = (-g).max(0.0);
+            }
+        }
+    }
+}
+
+impl Solver for DualActiveSet {
+    fn solve(&mut self, frame: &FrameData, out: &mut Solution) -> Result<(), SoError> {
+        self.nm.load(frame);
+        self.fresh = false;
+        self.b.copy_from_slice(&frame.b);
+        let b_scale = self.b.iter().fold(1.0f64, |a, b| a.max(b.abs()));
+        let tol = self.settings.tolerance * b_scale;
+        // Factorizations (reported) and Newton steps (limited).
+        let (mut it, mut steps) = (0, 0);
+        if !self.warm {
+            // Least-norm start: every activation inside its bounds.
+            self.y.fill(0.0);
+            self.primal(true);
+            it += u32::from(self.factor());
+            self.newton(Rows::B);
+            self.y.copy_from_slice(&self.dy);
+            self.f.copy_from_slice(&self.df);
+        } else if !self.nm.free.is_empty() {
+            // The last frame's y is orthogonal to the last frame's free
+            // columns; step back onto this frame's `C_f'y = 0` first, as
+            // the line search follows g on that subspace only.
+            self.primal(false);
+            it += u32::from(self.factor());
+            self.newton(Rows::Zero);
+            for (y, d) in self.y.iter_mut().zip(&self.dy) {
+                *y += d;
+            }
+            self.f.copy_from_slice(&self.df);
+        }
+        out.status = SolverStatus::MaxIterations;
+        loop {
+            self.primal(false);
+            let res = self.residual();
+            if !res.is_finite() {
+                out.status = SolverStatus::Failed;
+                break;
+            }
+            if res <= tol {
+                out.status = SolverStatus::Solved;
+                break;
+            }
+            let y_max = self.y.iter().fold(0.0f64, |a, y| a.max(y.abs()));
+            if y_max > self.settings.multiplier_limit {
+                out.status = SolverStatus::Failed;
+                break;
+            }
+            if steps >= self.settings.max_iterations {
+                break;
+            }
+            steps += 1;
+            it += u32::from(self.factor());
+            self.newton(Rows::Grad);
+            let t = self.line_search();
+            if t <= 0.0 {
+                // No ascent left while the rows are violated: rounding
+                // (or a degenerate frame) stops Newton here.
+                out.status = SolverStatus::Failed;
+                break;
+            }
+            for (y, d) in self.y.iter_mut().zip(&self.dy) {
+                *y += t * d;
+            }
+            // The free values solve the step's system; after a shortened
+            // step they are an estimate the next iteration replaces.
+            self.f.copy_from_slice(&self.df);
+        }
+        out.iterations = it;
+        self.write(out);
+        // A failed frame's multipliers (grown along the infeasible ray)
+        // would be a poor start for the next one.
+        self.warm = out.status == SolverStatus::Solved;
+        Ok(())
+    }
+
+    fn reset(&mut self) {
+        self.warm = false;
+    }
+
+    fn warm_start(&mut self, y: &[f64], _v: &[f64]) {
+        if y.len() == self.y.len() && y.iter().all(|v| v.is_finite()) {
+            self.y.copy_from_slice(y);
+            self.f.fill(0.0);
+            self.warm = true;
+        }
+    }
+}
