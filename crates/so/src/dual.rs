@@ -300,7 +300,8 @@ impl DualActiveSet {
     /// activation reaches or leaves a bound.
     fn line_search(&mut self) -> f64 {
         let d0: f64 = self.dy.iter().zip(&self.grad).map(|(d, g)| d * g).sum();
-        if !(d0 > 0.0) {
+        // Also catches NaN.
+        if d0.is_nan() || d0 <= 0.0 {
             return 0.0;
         }
         let bdy: f64 = self.dy.iter().zip(&self.b).map(|(d, b)| d * b).sum();

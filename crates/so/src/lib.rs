@@ -56,7 +56,7 @@ pub use dual::{DualActiveSet, DualSettings};
 pub use error::SoError;
 pub use frame::{FrameOutcome, FrameSolver, FrameStatus, SolverChoice};
 pub use ipm::{Factorization, IpmSettings, StructuredIpm};
-pub use model_so::{read_loads, ModelSo, SoOptions, SoRun, SoWorkspace};
+pub use model_so::{read_loads, ModelSo, SoOptions, SoRun, SoWorkspace, FRAMES_PER_CHUNK};
 pub use output::SoTables;
 pub use problem::{
     Entry, FrameData, Problem, ProblemBuilder, Solution, Solver, SolverStatus, VarKind,

@@ -66,6 +66,10 @@ impl Default for SoOptions {
     }
 }
 
+/// Consecutive frames solved in order on one thread by [`ModelSo::run`],
+/// each warm-started from the previous one (the first from scratch).
+pub const FRAMES_PER_CHUNK: usize = 16;
+
 /// A WeldConstraint whose reaction is a free variable.
 #[derive(Debug, Clone)]
 struct Weld {
@@ -536,7 +540,11 @@ impl<'m> ModelSo<'m> {
     }
 
     /// Solve every frame, in parallel on rayon's pool; results in frame
-    /// order whatever the scheduling.
+    /// order whatever the scheduling. Frames go in chunks of
+    /// [`FRAMES_PER_CHUNK`] consecutive frames, each chunk on one thread
+    /// in order, each frame warm-started from the one before and the
+    /// start forgotten at a chunk's first frame: the output does not
+    /// depend on the number of threads.
     pub fn run(&self, frames: &Frames) -> Result<SoRun, SoError> {
         let na = self.actuators.len();
         let nf = frames.len();
@@ -544,24 +552,34 @@ impl<'m> ModelSo<'m> {
         let mut activations = vec![0.0; nf * na];
         let mut forces = vec![0.0; nf * na];
         let mut outcomes: Vec<FrameOutcome> = (0..nf).map(|_| FrameOutcome::new(problem)).collect();
+        let per = FRAMES_PER_CHUNK;
         activations
-            .par_chunks_mut(na.max(1))
-            .zip(forces.par_chunks_mut(na.max(1)))
-            .zip(outcomes.par_iter_mut())
+            .par_chunks_mut(per * na.max(1))
+            .zip(forces.par_chunks_mut(per * na.max(1)))
+            .zip(outcomes.par_chunks_mut(per))
             .enumerate()
             .try_for_each_init(
                 || self.workspace(),
-                |ws, (i, ((act, force), out))| -> Result<(), SoError> {
+                |ws, (c, ((act, force), outs))| -> Result<(), SoError> {
                     let ws = match ws {
                         Ok(ws) => ws,
                         Err(e) => return Err(SoError::Problem(e.to_string())),
                     };
-                    let (q, qd, qdd) = frames.state(i);
-                    self.solve_frame(ws, frames.time[i], q, qd, qdd, out)?;
-                    for (k, (a, f)) in act.iter_mut().zip(force.iter_mut()).enumerate() {
-                        let x = out.solution.x[self.system.actuator_var(k)];
-                        *a = x;
-                        *f = x * ws.optimal_force[k];
+                    ws.solver.reset();
+                    for (k, out) in outs.iter_mut().enumerate() {
+                        let i = c * per + k;
+                        let (q, qd, qdd) = frames.state(i);
+                        self.solve_frame(ws, frames.time[i], q, qd, qdd, out)?;
+                        let range = k * na..(k + 1) * na;
+                        for (j, (a, f)) in act[range.clone()]
+                            .iter_mut()
+                            .zip(force[range].iter_mut())
+                            .enumerate()
+                        {
+                            let x = out.solution.x[self.system.actuator_var(j)];
+                            *a = x;
+                            *f = x * ws.optimal_force[j];
+                        }
                     }
                     Ok(())
                 },
