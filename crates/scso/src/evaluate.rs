@@ -12,7 +12,7 @@ use msk_so::{
     ClarabelSolver, Factorization, FrameData, FrameOutcome, FrameSolver, FrameStatus, IpmSettings,
     Problem, SoWorkspace, Solver, SolverChoice, SolverStatus, StructuredIpm,
 };
-use nalgebra::{Point3, Vector3};
+use nalgebra::Vector3;
 use std::time::Instant;
 
 use crate::error::ScsoError;
@@ -296,31 +296,47 @@ impl Workspace {
         Ok(())
     }
 
+    /// EW of every row. Rows come grouped by joint (spec order), and a
+    /// joint's axes share its inclusion set, the included mass `M` and
+    /// mass moment `sum m p` (EW is linear in the load point, so gravity
+    /// on the included bodies is one force `M g` at their mass centre).
     fn external_work(&mut self, system: &ScsoSystem<'_>) {
         let model = system.model();
         let kin = self.so_ws.kinematics();
         self.incl.update_heights(model, kin);
         let g = model.gravity;
-        for (k, row) in system.spec.rows.iter().enumerate() {
-            self.incl.select(model, &system.topology, row.joint);
-            let (c, u) = (&self.centre[k], &self.axis[k]);
-            let mut ew = 0.0;
-            for (b, body) in model.bodies.iter().enumerate() {
-                if self.incl.included[b] && body.mass > 0.0 {
-                    let p = (kin.body_pose[b] * Point3::from(body.mass_center)).coords;
-                    ew += external_work(&(g * body.mass), &p, c, u);
-                }
+        let rows = &system.spec.rows;
+        let mut k0 = 0;
+        while k0 < rows.len() {
+            let joint = rows[k0].joint;
+            let k1 = k0 + rows[k0..].iter().take_while(|r| r.joint == joint).count();
+            self.incl.select(model, &system.topology, joint);
+            let (mass, moment) = self.incl.included_mass();
+            for k in k0..k1 {
+                let (c, u) = (&self.centre[k], &self.axis[k]);
+                self.ew[k] = external_work(&g, &moment, &(c * mass), u);
             }
             let incl = &self.incl.included;
+            let (centre, axis, ew) = (&self.centre, &self.axis, &mut self.ew);
             system
                 .loads
                 .for_each_point_force(self.time, kin, |b, p, f| {
                     if incl[b] {
-                        ew += external_work(f, p, c, u);
+                        for k in k0..k1 {
+                            ew[k] += external_work(f, p, &centre[k], &axis[k]);
+                        }
                     }
                 });
-            self.ew[k] = ew;
+            k0 = k1;
         }
+    }
+
+    /// Forget the solvers' warm starts: the next frame starts cold, as a
+    /// chunk's first frame does in [`msk_so::ModelSo::run`].
+    pub fn reset(&mut self) {
+        self.so_solver.reset();
+        self.scso_solver.reset();
+        self.relaxed_solver.reset();
     }
 
     /// Solve SO and SCSO for the filled frame; fills activations, status,

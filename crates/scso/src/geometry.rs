@@ -210,6 +210,9 @@ pub struct InclusionSets {
     /// `included[b]` for the last joint evaluated.
     pub included: Vec<bool>,
     height: Vec<f64>,
+    /// Mass-centre positions in ground.
+    position: Vec<V3>,
+    mass: Vec<f64>,
 }
 
 impl InclusionSets {
@@ -218,6 +221,8 @@ impl InclusionSets {
         Self {
             included: vec![false; model.bodies.len()],
             height: vec![0.0; model.bodies.len()],
+            position: vec![V3::zeros(); model.bodies.len()],
+            mass: model.bodies.iter().map(|b| b.mass).collect(),
         }
     }
 
@@ -232,7 +237,22 @@ impl InclusionSets {
         for (b, body) in model.bodies.iter().enumerate() {
             let p = kin.body_pose[b] * Point3::from(body.mass_center);
             self.height[b] = up.dot(&p.coords);
+            self.position[b] = p.coords;
         }
+    }
+
+    /// Total mass and mass moment `sum m p` (p the mass centres, after
+    /// [`InclusionSets::update_heights`]) of the included bodies.
+    pub fn included_mass(&self) -> (f64, V3) {
+        let mut mass = 0.0;
+        let mut moment = V3::zeros();
+        for (b, &m) in self.mass.iter().enumerate() {
+            if self.included[b] && m > 0.0 {
+                mass += m;
+                moment += self.position[b] * m;
+            }
+        }
+        (mass, moment)
     }
 
     /// Height of body `b` (after [`InclusionSets::update_heights`]).

@@ -2,7 +2,7 @@
 //! tables (for the SCSO solution) and the stability table.
 
 use msk_model::formats::{write_storage, Precision, Table, WriteOptions};
-use msk_so::{FrameStatus, Frames, SoTables};
+use msk_so::{FrameStatus, Frames, SoTables, FRAMES_PER_CHUNK};
 use std::path::{Path, PathBuf};
 
 use crate::error::ScsoError;
@@ -80,6 +80,12 @@ pub fn run_trial(
     let mut so_violating_frames = 0;
     for f in 0..frames.len() {
         let t = frames.time[f];
+        if f % FRAMES_PER_CHUNK == 0 {
+            // SO's frames as ModelSo::run solves them (each chunk's first
+            // frame cold, the others warm-started from the one before):
+            // the reference and SO's own output are the same solves.
+            ws.reset();
+        }
         let (q, qd, qdd) = frames.state(f);
         ws.fill(system, t, q, qd, qdd)?;
         ws.solve(system)?;
