@@ -23,7 +23,7 @@ use msk_model::path::Coupling;
 use msk_model::reference::reference_file;
 use msk_scso::geometry::Axis;
 use msk_scso::system::DEFAULT_PENALTY;
-use msk_scso::{PartTimes, ScsoSystem, StabilitySpec, Workspace};
+use msk_scso::{PartTimes, ScsoSystem, StabilitySpec, WarmStart, Workspace};
 use msk_so::{FrameOutcome, Frames, ModelSo, SoOptions};
 
 struct Case {
@@ -163,72 +163,74 @@ fn bench_case(c: &mut Criterion, case: &Case) {
         so_frame(&mut so_ws, &mut out, f);
         so_iterations += out.iterations;
     });
-    let mut solved_by_scso = 0;
-    let mut iterations = 0;
-    let mut stable_so = 0;
-    let mut infeasible = (0, 0.0);
     let t_so_fill = time(&mut |f| {
         let (q, qd, qdd) = case.frames.state(f);
         so.fill(&mut so_ws, case.frames.time[f], q, qd, qdd)
             .expect("SO fill");
     });
-    ws.profile = true;
-    ws.so_reference = false;
-    ws.times = PartTimes::default();
-    let t_alone = time(&mut |f| scso_frame(&mut ws, f));
-    let parts_alone = ws.times;
-    ws.so_reference = true;
-    ws.times = PartTimes::default();
-    let t_scso = time(&mut |f| {
-        let t0 = Instant::now();
-        scso_frame(&mut ws, f);
-        if ws.status != msk_scso::ScsoStatus::Solved {
-            infeasible.0 += 1;
-            infeasible.1 += t0.elapsed().as_secs_f64();
-        }
-        iterations += ws.scso.iterations;
-        if ws.scso.iterations > 0 {
-            solved_by_scso += 1;
-        } else {
-            stable_so += 1;
-        }
-    });
     println!(
-        "{} ({} frames, {} actuators, {} stability rows): SO {:.3} ms/frame, SCSO {:.3} ms/frame, \
-         ratio {:.2}; SCSO without the SO reference solve {:.3} ms/frame, ratio {:.2} (over 4 passes: SCSO solves {}, SO reused {}; {} stability-infeasible \
-         frames at {:.3} ms/frame; {:.1} iterations per solved frame, clarabel on {} frames; SO {:.1} iterations per frame)",
+        "{} ({} frames, {} actuators, {} stability rows): SO {:.3} ms/frame \
+         (fill {:.3}, solve {:.3}; {:.1} solver iterations per frame)",
         case.label,
         nf,
         so.actuators.len(),
         system.spec.rows.len(),
         1e3 * t_so,
-        1e3 * t_scso,
-        t_scso / t_so,
-        1e3 * t_alone,
-        t_alone / t_so,
-        solved_by_scso,
-        stable_so,
-        infeasible.0,
-        1e3 * infeasible.1 / infeasible.0.max(1) as f64,
-        iterations as f64 / solved_by_scso.max(1) as f64,
-        ws.clarabel_solves,
+        1e3 * t_so_fill,
+        1e3 * (t_so - t_so_fill),
         so_iterations as f64 / (4 * nf) as f64
     );
-    let ms = |x: f64, p: &PartTimes| 1e3 * x / p.frames.max(1) as f64;
-    for (label, p) in [("with SO reference", &ws.times), ("alone", &parts_alone)] {
+    ws.profile = true;
+    for (so_reference, warm) in [
+        (true, WarmStart::So),
+        (true, WarmStart::Previous),
+        (false, WarmStart::Previous),
+    ] {
+        ws.so_reference = so_reference;
+        ws.warm_start = warm;
+        ws.times = PartTimes::default();
+        ws.reset();
+        let clarabel = ws.clarabel_solves;
+        let (mut solved, mut reused, mut iterations) = (0, 0, 0);
+        let mut infeasible = (0, 0.0);
+        let t = time(&mut |f| {
+            let t0 = Instant::now();
+            scso_frame(&mut ws, f);
+            if ws.status != msk_scso::ScsoStatus::Solved {
+                infeasible.0 += 1;
+                infeasible.1 += t0.elapsed().as_secs_f64();
+            }
+            iterations += ws.scso.iterations;
+            if ws.scso.iterations > 0 {
+                solved += 1;
+            } else {
+                reused += 1;
+            }
+        });
+        let p = &ws.times;
+        let ms = |x: f64| 1e3 * x / p.frames.max(1) as f64;
         println!(
-            "  SCSO {label}, ms/frame: SO fill {:.3}, geometry {:.3}, EW {:.3}, SO solve {:.3}, \
-             SCSO solve {:.3} (SO's own frame: fill {:.3}, solve {:.3})",
-            ms(p.so_fill, p),
-            ms(p.geometry, p),
-            ms(p.external_work, p),
-            ms(p.so_solve, p),
-            ms(p.scso_solve, p),
-            1e3 * t_so_fill,
-            1e3 * (t_so - t_so_fill),
+            "  SCSO {}, warm start {warm:?}: {:.3} ms/frame, ratio {:.2}; parts (ms/frame): \
+             SO fill {:.3}, geometry {:.3}, EW {:.3}, SO solve {:.3}, SCSO solve {:.3}; \
+             over 4 passes: {solved} solved, {reused} SO reused, {} stability-infeasible at \
+             {:.3} ms/frame, {:.1} iterations per solved frame, clarabel on {} frames",
+            if so_reference { "with SO's reference solve" } else { "alone" },
+            1e3 * t,
+            t / t_so,
+            ms(p.so_fill),
+            ms(p.geometry),
+            ms(p.external_work),
+            ms(p.so_solve),
+            ms(p.scso_solve),
+            infeasible.0,
+            1e3 * infeasible.1 / infeasible.0.max(1) as f64,
+            iterations as f64 / solved.max(1) as f64,
+            ws.clarabel_solves - clarabel,
         );
     }
     ws.profile = false;
+    ws.so_reference = true;
+    ws.warm_start = WarmStart::default();
     let mut g = c.benchmark_group(case.label);
     g.sample_size(10)
         .measurement_time(std::time::Duration::from_secs(3));
@@ -247,6 +249,7 @@ fn bench_case(c: &mut Criterion, case: &Case) {
         })
     });
     ws.so_reference = false;
+    ws.warm_start = WarmStart::Previous;
     let mut k = 0;
     g.bench_function("scso_alone", |b| {
         b.iter(|| {

@@ -9,14 +9,15 @@
 
 use msk_model::kinematics::Data;
 use msk_so::{
-    ClarabelSolver, Factorization, FrameData, FrameOutcome, FrameSolver, FrameStatus, IpmSettings,
-    Problem, SoWorkspace, Solver, SolverChoice, SolverStatus, StructuredIpm,
+    FrameData, FrameOutcome, FrameSolver, FrameStatus, Problem, SoWorkspace, Solver, SolverChoice,
+    SolverStatus,
 };
 use nalgebra::Vector3;
 use std::time::Instant;
 
 use crate::error::ScsoError;
 use crate::geometry::{crossing, external_work, geometric_stability, joint_axes, InclusionSets};
+use crate::solvers::{relaxed_solver, scso_solver, WarmStart};
 use crate::system::ScsoSystem;
 
 /// Status of a frame's SCSO solution (the stability file's status column).
@@ -54,7 +55,7 @@ pub struct Workspace {
     axis: Vec<Vector3<f64>>,
     so_solver: FrameSolver,
     scso_solver: Box<dyn Solver>,
-    relaxed_ipm: Option<StructuredIpm>,
+    relaxed_main: Option<Box<dyn Solver>>,
     relaxed_solver: FrameSolver,
     /// The SCSO frame of the last evaluation.
     pub frame: FrameData,
@@ -93,6 +94,10 @@ pub struct Workspace {
     /// Relaxed problems the structured interior point did not finish
     /// (solved by clarabel instead), since the workspace was made.
     pub clarabel_solves: usize,
+    /// Where the relaxed solve starts (solvers with warm starts only).
+    pub warm_start: WarmStart,
+    /// Zero stability multipliers (SO's start has none).
+    zero_v: Vec<f64>,
     /// Accumulate [`Workspace::times`] (off by default: a clock read per
     /// part and frame).
     pub profile: bool,
@@ -138,25 +143,6 @@ fn lap(t0: Option<Instant>) -> f64 {
     t0.map_or(0.0, |t| t.elapsed().as_secs_f64())
 }
 
-/// The structured interior point for the SCSO problem, msk-so's tolerance
-/// with fewer iterations: feasible frames of gait2392 converge in 12 to 19;
-/// an infeasible one would spend all of msk-so's 60 before the relaxed
-/// problem is tried.
-const SCSO_IPM: IpmSettings = IpmSettings {
-    tolerance: 1e-12,
-    max_iterations: 30,
-    factorization: Factorization::Envelope,
-};
-
-/// The structured interior point for the relaxed problem: msk-so's
-/// settings (its penalized slacks start with multipliers at their cost;
-/// an infeasible equilibrium stops it after a few short steps).
-const RELAXED_IPM: IpmSettings = IpmSettings {
-    tolerance: 1e-12,
-    max_iterations: 60,
-    factorization: Factorization::Envelope,
-};
-
 /// Relative size (of `1 + |EW|`) above which a stability slack of the
 /// relaxed problem is a deficit rather than rounding.
 pub const SLACK_TOLERANCE: f64 = 1e-6;
@@ -176,23 +162,14 @@ impl Workspace {
         let nrows = system.spec.rows.len();
         let n = system.n_actuators();
         let so_p = system.so.system().problem();
-        let structured = solver != SolverChoice::Clarabel && system.scso.exponent == 2.0;
         Ok(Self {
             so_ws: system.so.workspace()?,
             incl: InclusionSets::new(system.model()),
             centre: vec![Vector3::zeros(); nrows],
             axis: vec![Vector3::zeros(); nrows],
             so_solver: FrameSolver::new(so_p, solver, penalty)?,
-            scso_solver: if structured {
-                Box::new(StructuredIpm::new(&system.scso, SCSO_IPM)?)
-            } else {
-                Box::new(ClarabelSolver::new(&system.scso)?)
-            },
-            relaxed_ipm: if structured {
-                Some(StructuredIpm::new(&system.relaxed, RELAXED_IPM)?)
-            } else {
-                None
-            },
+            scso_solver: scso_solver(&system.scso, solver)?,
+            relaxed_main: relaxed_solver(&system.relaxed, solver)?,
             // Clarabel's homogeneous embedding takes the frames the
             // structured solver does not finish (and the equilibrium
             // fallback when equilibrium itself cannot be met).
@@ -213,6 +190,8 @@ impl Workspace {
             so_reference: true,
             time: 0.0,
             clarabel_solves: 0,
+            warm_start: WarmStart::default(),
+            zero_v: vec![0.0; nrows],
             profile: false,
             times: PartTimes::default(),
         })
@@ -336,6 +315,9 @@ impl Workspace {
     pub fn reset(&mut self) {
         self.so_solver.reset();
         self.scso_solver.reset();
+        if let Some(s) = self.relaxed_main.as_mut() {
+            s.reset();
+        }
         self.relaxed_solver.reset();
     }
 
@@ -453,7 +435,10 @@ impl Workspace {
     /// equilibrium fallback) when that does not finish.
     fn solve_relaxed(&mut self, system: &ScsoSystem<'_>) -> Result<(), ScsoError> {
         system.relax_frame(&self.frame, &mut self.relaxed_frame);
-        if let Some(ipm) = self.relaxed_ipm.as_mut() {
+        if let Some(ipm) = self.relaxed_main.as_mut() {
+            if self.warm_start == WarmStart::So && self.so.status == FrameStatus::Solved {
+                ipm.warm_start(&self.so.solution.y, &self.zero_v);
+            }
             let out = &mut self.relaxed;
             let solved = ipm.solve(&self.relaxed_frame, &mut out.solution).is_ok()
                 && out.solution.status == SolverStatus::Solved;
@@ -486,6 +471,9 @@ impl Workspace {
     /// The SCSO problem with the frame's solver alone (no fallback);
     /// whether it solved.
     fn solve_scso(&mut self, system: &ScsoSystem<'_>) -> bool {
+        // The relaxed solution of the same frame is the nearest start.
+        let rel = &self.relaxed.solution;
+        self.scso_solver.warm_start(&rel.y, &rel.v);
         let sc = &mut self.scso;
         if self
             .scso_solver

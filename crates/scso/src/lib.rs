@@ -72,11 +72,13 @@ pub mod error;
 pub mod evaluate;
 pub mod geometry;
 pub mod run;
+pub mod solvers;
 pub mod spec;
 pub mod system;
 
 pub use error::ScsoError;
 pub use evaluate::{PartTimes, ScsoStatus, Workspace};
 pub use geometry::{Axis, AxisFrame};
+pub use solvers::WarmStart;
 pub use spec::{StabilityRow, StabilitySpec};
 pub use system::ScsoSystem;

@@ -1,0 +1,94 @@
+//! Which solver takes SCSO's problems, and where it starts.
+//!
+//! For p = 2 the SCSO and relaxed problems go to msk-so's dual active-set
+//! solver when it takes them (inequality rows, penalized slacks), warm
+//! started ([`WarmStart`]); otherwise, or when the user chose the interior
+//! point, to the structured interior point; clarabel for other p and as the
+//! relaxed problem's last resort.
+
+use msk_so::{
+    ClarabelSolver, DualActiveSet, DualSettings, Factorization, IpmSettings, Problem, Solver,
+    SolverChoice, StructuredIpm,
+};
+
+use crate::error::ScsoError;
+
+/// Where a frame's SCSO solve starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum WarmStart {
+    /// From SO's multipliers of the same frame (stability multipliers 0)
+    /// when SO was solved there; otherwise from the previous frame.
+    #[default]
+    So,
+    /// From the SCSO solver's own previous frame.
+    Previous,
+}
+
+/// The structured interior point for the SCSO problem, msk-so's tolerance
+/// with fewer iterations: feasible frames of gait2392 converge in 12 to 19;
+/// an infeasible one would spend all of msk-so's 60 before the relaxed
+/// problem is tried.
+const SCSO_IPM: IpmSettings = IpmSettings {
+    tolerance: 1e-12,
+    max_iterations: 30,
+    factorization: Factorization::Envelope,
+};
+
+/// The structured interior point for the relaxed problem: msk-so's
+/// settings (its penalized slacks start with multipliers at their cost;
+/// an infeasible equilibrium stops it after a few short steps).
+const RELAXED_IPM: IpmSettings = IpmSettings {
+    tolerance: 1e-12,
+    max_iterations: 60,
+    factorization: Factorization::Envelope,
+};
+
+/// Whether `choice` asks for the dual active-set solver where it applies.
+fn wants_dual(choice: SolverChoice) -> bool {
+    matches!(choice, SolverChoice::Auto | SolverChoice::Dual)
+}
+
+/// The dual solver for `problem`, if msk-so's takes it.
+fn dual(problem: &Problem, choice: SolverChoice) -> Option<Box<dyn Solver>> {
+    if !wants_dual(choice) || problem.exponent != 2.0 {
+        return None;
+    }
+    DualActiveSet::new(problem, DualSettings::default())
+        .ok()
+        .map(|d| Box::new(d) as Box<dyn Solver>)
+}
+
+/// The solver of the SCSO problem (no fallback: the relaxed problem is
+/// the fallback).
+pub(crate) fn scso_solver(
+    problem: &Problem,
+    choice: SolverChoice,
+) -> Result<Box<dyn Solver>, ScsoError> {
+    if let Some(d) = dual(problem, choice) {
+        return Ok(d);
+    }
+    Ok(
+        if choice != SolverChoice::Clarabel && problem.exponent == 2.0 {
+            Box::new(StructuredIpm::new(problem, SCSO_IPM)?)
+        } else {
+            Box::new(ClarabelSolver::new(problem)?)
+        },
+    )
+}
+
+/// The first solver of the relaxed problem (None: clarabel alone).
+pub(crate) fn relaxed_solver(
+    problem: &Problem,
+    choice: SolverChoice,
+) -> Result<Option<Box<dyn Solver>>, ScsoError> {
+    if let Some(d) = dual(problem, choice) {
+        return Ok(Some(d));
+    }
+    Ok(
+        if choice != SolverChoice::Clarabel && problem.exponent == 2.0 {
+            Some(Box::new(StructuredIpm::new(problem, RELAXED_IPM)?))
+        } else {
+            None
+        },
+    )
+}
