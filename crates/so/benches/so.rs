@@ -9,9 +9,11 @@
 //!
 //! `real_models` prints a table per model (CPU milliseconds per frame:
 //! fill = kinematics, inverse dynamics, paths, moment arms; solve with the
-//! default solver, with the structured solver's dense factorization as the
-//! baseline, and with clarabel; frames that needed the least-violating
-//! fallback) and the closed-chain / open-chain ratio of the lifting fixture.
+//! default solver (the dual active set for these problems) warm-started
+//! frame to frame as `ModelSo::run` does and cold, with the structured
+//! interior point, its dense factorization as the baseline, and clarabel;
+//! frames that needed the least-violating fallback) and the closed-chain /
+//! open-chain ratio of the lifting fixture.
 //! `SO_BENCH_ONLY=cyclist,gait2392` restricts the table to those rows.
 //!
 //! Each iteration solves the next of 16 frames (values perturbed by a few
@@ -116,6 +118,7 @@ fn run(c: &mut Criterion, group: &str, label: &str, sys: &SoSystem, frames: &[Fr
         .measurement_time(std::time::Duration::from_secs(4));
     for (name, choice) in [
         ("clarabel", SolverChoice::Clarabel),
+        ("dual", SolverChoice::Dual),
         ("structured", SolverChoice::Structured),
         ("structured_dense", SolverChoice::StructuredDense),
     ] {
@@ -355,9 +358,9 @@ fn real_models(c: &mut Criterion) {
         cases.push((name, m, f, None));
     }
     eprintln!(
-        "| model | muscles | actuators | rows | fill ms | solve ms | total ms | dense-IPM solve ms | clarabel solve ms | clarabel / structured | fallbacks | infeasible |"
+        "| model | muscles | actuators | rows | fill ms | dual warm solve ms | dual cold solve ms | total ms (fill + warm) | IPM solve ms | dense-IPM solve ms | clarabel solve ms | fallbacks | infeasible |"
     );
-    eprintln!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    eprintln!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let mut per_frame = std::collections::HashMap::new();
     let mut group = c.benchmark_group("model_frame");
     group.sample_size(10);
@@ -402,25 +405,38 @@ fn real_models(c: &mut Criterion) {
             let (q, qd, qdd) = frames.state(k);
             so.fill(&mut ws, frames.time[k], q, qd, qdd).expect("frame");
         });
-        let mut solve_with = |choice: SolverChoice| {
+        // Warm: the frames in order, the start forgotten at the first
+        // one (a chunk of `ModelSo::run`); cold: forgotten before every
+        // frame. Returns CPU s per frame and main-solver iterations.
+        let mut solve_with = |choice: SolverChoice, cold: bool| {
             let mut fs = FrameSolver::new(problem, choice, 1e6).expect("solver");
-            cpu_per_call(filled.len(), |k| {
-                fs.solve(&filled[k], &mut out).expect("solve")
-            })
+            let (mut it, mut calls) = (0u64, 0u64);
+            let t = cpu_per_call(filled.len(), |k| {
+                if cold || k == 0 {
+                    fs.reset();
+                }
+                fs.solve(&filled[k], &mut out).expect("solve");
+                it += u64::from(out.main_iterations);
+                calls += 1;
+            });
+            (t, it as f64 / calls as f64)
         };
-        let solve = solve_with(SolverChoice::Auto);
-        let dense = solve_with(SolverChoice::StructuredDense);
-        let clarabel = solve_with(SolverChoice::Clarabel);
+        let (solve, it_warm) = solve_with(SolverChoice::Auto, false);
+        let (cold, it_cold) = solve_with(SolverChoice::Auto, true);
+        let (ipm, it_ipm) = solve_with(SolverChoice::Structured, false);
+        let (dense, _) = solve_with(SolverChoice::StructuredDense, false);
+        let (clarabel, _) = solve_with(SolverChoice::Clarabel, false);
         eprintln!(
-            "| {name} | {muscles} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.1} | {fallbacks}/{} | {infeasible} |",
+            "| {name} | {muscles} | {} | {} | {:.3} | {:.3} ({it_warm:.1} it) | {:.3} ({it_cold:.1} it) | {:.3} | {:.3} ({it_ipm:.1} it) | {:.3} | {:.3} | {fallbacks}/{} | {infeasible} |",
             so.actuators.len(),
             so.structure.rows.len(),
             1e3 * fill,
             1e3 * solve,
+            1e3 * cold,
             1e3 * (fill + solve),
+            1e3 * ipm,
             1e3 * dense,
             1e3 * clarabel,
-            clarabel / solve,
             frames.len()
         );
         per_frame.insert(*name, fill + solve);

@@ -64,14 +64,20 @@ impl Default for DualSettings {
 }
 
 /// Relative size (to the mean diagonal) under which a row of the normal
-/// matrix counts as empty (no activation inside its bounds crosses it)
-/// and gets [`EMPTY_ROW_REGULARIZATION`] on its diagonal.
+/// matrix counts as empty (no activation inside its bounds crosses it):
+/// its regularization is relative to the mean instead of its own.
 const EMPTY_ROW: f64 = 1e-12;
 
-/// Diagonal given to empty rows, relative to the mean diagonal: their
-/// multiplier then moves along the residual, far, and the line search
-/// stops it where the first activation enters.
-const EMPTY_ROW_REGULARIZATION: f64 = 1e-8;
+/// Bounds of the relative regularization `rho` of the normal matrix
+/// (`rho * diag` added to its diagonal), which follows the relative
+/// residual between them. Without it, rows that the interior columns
+/// leave empty or dependent (two coordinates crossed by the same muscles
+/// in proportion) get a zero Newton component and the iteration stalls
+/// with the rows violated; with it, the multiplier moves far along them
+/// and the line search stops it where the next activation enters. Near
+/// the solution it shrinks with the residual, and a step on the right
+/// active set leaves `rho * |dy|` of it, gone in one more step.
+const REGULARIZATION: [f64; 2] = [1e-11, 1e-8];
 
 /// The first block of a Newton right-hand side.
 #[derive(Debug, Clone, Copy)]
@@ -228,11 +234,11 @@ impl DualActiveSet {
         self.rows.iter().fold(0.0, |a, g| a.max(g.abs()))
     }
 
-    /// Factor the normal matrix with the current weights; empty rows get
-    /// a small diagonal.
-    /// Returns whether it factored (false: the factor of the same
-    /// weights is still there).
-    fn factor(&mut self) -> bool {
+    /// Factor the normal matrix with the current weights, regularized by
+    /// `rho` from the relative residual `res_rel` (see
+    /// [`REGULARIZATION`]). Returns whether it factored (false: the factor
+    /// of the same weights is still there).
+    fn factor(&mut self, res_rel: f64) -> bool {
         if self.fresh && self.factored == self.weights {
             return false;
         }
@@ -256,13 +262,10 @@ impl DualActiveSet {
         }
         let mean = self.row_diag.iter().sum::<f64>() / m.max(1) as f64;
         let floor = EMPTY_ROW * mean;
-        let reg = if mean > 0.0 {
-            EMPTY_ROW_REGULARIZATION * mean
-        } else {
-            1.0
-        };
+        let rho = res_rel.clamp(REGULARIZATION[0], REGULARIZATION[1]);
+        let empty = if mean > 0.0 { rho * mean } else { 1.0 };
         for d in self.row_diag.iter_mut() {
-            *d = if *d <= floor { reg } else { 0.0 };
+            *d = if *d <= floor { empty } else { rho * *d };
         }
         self.nm.factor(&self.weights, &self.row_diag);
         true
@@ -298,14 +301,24 @@ impl DualActiveSet {
     /// The step in [0, 1] maximizing g along `dy`: g' along the line is
     /// piecewise linear and decreasing, with breakpoints where an
     /// activation reaches or leaves a bound.
+    ///
+    /// With free variables the function followed is the Lagrangian
+    /// `g(y) - f'C_f'y` at the step's free values `f`: `dy` leaves
+    /// `C_f'y` unchanged up to rounding, which near the solution is what
+    /// g's own slope is made of.
     fn line_search(&mut self) -> f64 {
-        let d0: f64 = self.dy.iter().zip(&self.grad).map(|(d, g)| d * g).sum();
+        let mut sf = 0.0;
+        for (f, &j) in self.nm.free.iter().enumerate() {
+            let s: f64 = self.nm.column(j).map(|(row, c)| c * self.dy[row]).sum();
+            sf += s * self.df[f];
+        }
+        let d0: f64 = self.dy.iter().zip(&self.grad).map(|(d, g)| d * g).sum::<f64>() - sf;
         // Also catches NaN.
         if d0.is_nan() || d0 <= 0.0 {
             return 0.0;
         }
         let bdy: f64 = self.dy.iter().zip(&self.b).map(|(d, b)| d * b).sum();
-        let mut d1 = bdy;
+        let mut d1 = bdy - sf;
         for &j in &self.act {
             let mut s = 0.0;
             for (row, c) in self.nm.column(j) {
@@ -387,12 +400,12 @@ impl Solver for DualActiveSet {
         let b_scale = self.b.iter().fold(1.0f64, |a, b| a.max(b.abs()));
         let tol = self.settings.tolerance * b_scale;
         // Factorizations (reported) and Newton steps (limited).
-        let (mut it, mut steps) = (0, 0);
+        let (mut it, mut steps, mut polished) = (0, 0, 0);
         if !self.warm {
             // Least-norm start: every activation inside its bounds.
             self.y.fill(0.0);
             self.primal(true);
-            it += u32::from(self.factor());
+            it += u32::from(self.factor(REGULARIZATION[0]));
             self.newton(Rows::B);
             self.y.copy_from_slice(&self.dy);
             self.f.copy_from_slice(&self.df);
@@ -401,7 +414,7 @@ impl Solver for DualActiveSet {
             // columns; step back onto this frame's `C_f'y = 0` first, as
             // the line search follows g on that subspace only.
             self.primal(false);
-            it += u32::from(self.factor());
+            it += u32::from(self.factor(REGULARIZATION[1]));
             self.newton(Rows::Zero);
             for (y, d) in self.y.iter_mut().zip(&self.dy) {
                 *y += d;
@@ -417,8 +430,16 @@ impl Solver for DualActiveSet {
                 break;
             }
             if res <= tol {
-                out.status = SolverStatus::Solved;
-                break;
+                // Polish while the factor still fits (a solve, no
+                // factorization): the step's leftover is quadratic in the
+                // residual, so warm and cold starts end at the same
+                // rounding-level point instead of anywhere below `tol`.
+                let reusable = self.fresh && self.factored == self.weights;
+                if !(reusable && res > 1e-3 * tol && polished < 2) {
+                    out.status = SolverStatus::Solved;
+                    break;
+                }
+                polished += 1;
             }
             let y_max = self.y.iter().fold(0.0f64, |a, y| a.max(y.abs()));
             if y_max > self.settings.multiplier_limit {
@@ -429,9 +450,15 @@ impl Solver for DualActiveSet {
                 break;
             }
             steps += 1;
-            it += u32::from(self.factor());
+            it += u32::from(self.factor(res / b_scale));
             self.newton(Rows::Grad);
             let t = self.line_search();
+            if std::env::var("SO_DUAL_DEBUG").is_ok() {
+                let nint = self.weights.iter().filter(|w| **w != 0.0).count();
+                let nreg = self.row_diag.iter().filter(|w| **w != 0.0).count();
+                let dmax = self.dy.iter().fold(0.0f64, |a, y| a.max(y.abs()));
+                eprintln!("  step {steps}: res {res:e} tol {tol:e} t {t:e} interior {nint} reg rows {nreg} |dy| {dmax:e} y_max {y_max:e}");
+            }
             if t <= 0.0 {
                 // No ascent left while the rows are violated: rounding
                 // (or a degenerate frame) stops Newton here.
