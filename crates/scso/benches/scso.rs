@@ -34,6 +34,8 @@ struct Case {
     options: SoOptions,
     joints: Vec<String>,
     q: f64,
+    /// Also measured by criterion (the timed pass always runs).
+    criterion: bool,
 }
 
 fn gait2392() -> Option<Case> {
@@ -55,15 +57,108 @@ fn gait2392() -> Option<Case> {
         options: c.options,
         joints: vec!["hip_r".into(), "hip_l".into()],
         q: 15.0,
+        criterion: true,
     })
 }
 
-fn cyclist() -> Option<Case> {
+/// The cyclist's lumbar joints, L5/S1 to T12/L1.
+const LUMBAR: [&str; 6] = [
+    "L5_S1_IVDjnt",
+    "L4_L5_IVDjnt",
+    "L3_L4_IVDjnt",
+    "L2_L3_IVDjnt",
+    "L1_L2_IVDjnt",
+    "T12_L1_IVDjnt",
+];
+
+fn cyclist_model() -> Option<Model> {
     let path = reference_file(
         "bench_scso_cyclist",
         "spine-models/fatls_cyclist/cyclistFullBodyMuscle.osim",
     )?;
-    let model = msk_model::osim::read(&path).ok()?.model;
+    Some(msk_model::osim::read(&path).ok()?.model)
+}
+
+/// Reserves (optimal force 100, unbounded) on every free coordinate no
+/// muscle crosses (the pelvis's six among them), as msk-so's bench gives
+/// the spine models: without them no activation balances a floating
+/// pelvis and every frame is the least-violating problem.
+fn add_reserves(model: &mut Model) -> Option<()> {
+    let acts = msk_so::actuators(model).ok()?;
+    let st = msk_so::structure(model, &acts);
+    let mut crossed = vec![false; st.rows.len()];
+    for (a, rows) in acts.iter().zip(&st.actuator_rows) {
+        if matches!(a.kind, msk_so::ActuatorKind::Muscle(_)) {
+            rows.iter().for_each(|&r| crossed[r] = true);
+        }
+    }
+    for (r, &k) in st.rows.iter().enumerate() {
+        if !crossed[r] {
+            model.forces.push(msk_model::model::Force {
+                name: format!("{}_reserve", model.coordinates[k].name),
+                class: "CoordinateActuator".into(),
+                applies_force: true,
+                kind: msk_model::model::ForceKind::CoordinateActuator {
+                    coordinate: k,
+                    optimal_force: 100.0,
+                    control: [f64::NEG_INFINITY, f64::INFINITY],
+                },
+                extra: Vec::new(),
+            });
+        }
+    }
+    Some(())
+}
+
+/// 16 consecutive frames near the default pose (msk-so's bench frames:
+/// each coordinate moved by a few hundredths, rates and accelerations
+/// consistent with it).
+fn consecutive_frames(model: &Model) -> Frames {
+    let n = model.coordinates.len();
+    let mut f = Frames {
+        time: Vec::new(),
+        n,
+        q: Vec::new(),
+        qdot: Vec::new(),
+        qddot: Vec::new(),
+    };
+    for i in 0..16 {
+        let t = i as f64 * 0.01;
+        f.time.push(t);
+        for (k, c) in model.coordinates.iter().enumerate() {
+            let w = 1.0 + 0.1 * k as f64;
+            let on = if c.locked { 0.0 } else { 1.0 };
+            f.q.push(c.default_value + on * 0.02 * (w * t).sin());
+            f.qdot.push(on * 0.02 * w * (w * t).cos());
+            f.qddot.push(-on * 0.02 * w * w * (w * t).sin());
+        }
+    }
+    f
+}
+
+/// The cyclist with reserves over 16 consecutive frames (SO feasible).
+fn cyclist() -> Option<Case> {
+    let mut model = cyclist_model()?;
+    add_reserves(&mut model)?;
+    let frames = consecutive_frames(&model);
+    Some(Case {
+        label: "cyclist lumbar",
+        model,
+        loads: LoadSet::default(),
+        frames,
+        options: SoOptions::default(),
+        joints: LUMBAR.iter().map(|s| s.to_string()).collect(),
+        q: 5.0,
+        criterion: true,
+    })
+}
+
+/// The cyclist as earlier sessions benched it: no reserves, 16 static
+/// postures far apart. No activations balance the floating pelvis, so SO
+/// and SCSO both solve the least-violating problem every frame (timed
+/// pass only).
+fn cyclist_static() -> Option<Case> {
+    let model = cyclist_model()?;
     let coupling = Coupling::new(&model).ok()?;
     let n = model.coordinates.len();
     let mut frames = Frames {
@@ -90,16 +185,8 @@ fn cyclist() -> Option<Case> {
     }
     frames.qdot = vec![0.0; frames.q.len()];
     frames.qddot = vec![0.0; frames.q.len()];
-    let joints = [
-        "L5_S1_IVDjnt",
-        "L4_L5_IVDjnt",
-        "L3_L4_IVDjnt",
-        "L2_L3_IVDjnt",
-        "L1_L2_IVDjnt",
-        "T12_L1_IVDjnt",
-    ];
     Some(Case {
-        label: "cyclist lumbar",
+        label: "cyclist lumbar, static postures without reserves",
         model,
         loads: LoadSet::default(),
         frames,
@@ -108,8 +195,9 @@ fn cyclist() -> Option<Case> {
             physiology: false,
             ..Default::default()
         },
-        joints: joints.iter().map(|s| s.to_string()).collect(),
+        joints: LUMBAR.iter().map(|s| s.to_string()).collect(),
         q: 5.0,
+        criterion: false,
     })
 }
 
@@ -214,7 +302,11 @@ fn bench_case(c: &mut Criterion, case: &Case) {
              SO fill {:.3}, geometry {:.3}, EW {:.3}, SO solve {:.3}, SCSO solve {:.3}; \
              over 4 passes: {solved} solved, {reused} SO reused, {} stability-infeasible at \
              {:.3} ms/frame, {:.1} iterations per solved frame, clarabel on {} frames",
-            if so_reference { "with SO's reference solve" } else { "alone" },
+            if so_reference {
+                "with SO's reference solve"
+            } else {
+                "alone"
+            },
             1e3 * t,
             t / t_so,
             ms(p.so_fill),
@@ -231,6 +323,9 @@ fn bench_case(c: &mut Criterion, case: &Case) {
     ws.profile = false;
     ws.so_reference = true;
     ws.warm_start = WarmStart::default();
+    if !case.criterion {
+        return;
+    }
     let mut g = c.benchmark_group(case.label);
     g.sample_size(10)
         .measurement_time(std::time::Duration::from_secs(3));
@@ -261,7 +356,10 @@ fn bench_case(c: &mut Criterion, case: &Case) {
 }
 
 fn benches(c: &mut Criterion) {
-    for case in [gait2392(), cyclist()].into_iter().flatten() {
+    for case in [gait2392(), cyclist(), cyclist_static()]
+        .into_iter()
+        .flatten()
+    {
         bench_case(c, &case);
     }
 }

@@ -312,7 +312,13 @@ impl DualActiveSet {
             let s: f64 = self.nm.column(j).map(|(row, c)| c * self.dy[row]).sum();
             sf += s * self.df[f];
         }
-        let d0: f64 = self.dy.iter().zip(&self.grad).map(|(d, g)| d * g).sum::<f64>() - sf;
+        let d0: f64 = self
+            .dy
+            .iter()
+            .zip(&self.grad)
+            .map(|(d, g)| d * g)
+            .sum::<f64>()
+            - sf;
         // Also catches NaN.
         if d0.is_nan() || d0 <= 0.0 {
             return 0.0;

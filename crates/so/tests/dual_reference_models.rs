@@ -34,7 +34,10 @@ fn gait2392_frames_solve_without_fallback() {
         let (q, qd, qdd) = states.state(i);
         so.solve_frame(&mut ws, states.time[i], q, qd, qdd, &mut out)
             .unwrap();
-        eprintln!("{i}: {:?} {:?} {} it residual {:e}", out.status, out.main_status, out.main_iterations, out.residual);
+        eprintln!(
+            "{i}: {:?} {:?} {} it residual {:e}",
+            out.status, out.main_status, out.main_iterations, out.residual
+        );
     }
     let _ = SolverChoice::Auto;
 }
