@@ -268,6 +268,41 @@ fn bench_case(c: &mut Criterion, case: &Case) {
         1e3 * (t_so - t_so_fill),
         so_iterations as f64 / (4 * nf) as f64
     );
+    // Whole trials the way the CLIs run them, on one thread: msk-so's
+    // ModelSo::run (chunks of 16 frames, each warm-started from the one
+    // before) and msk-scso's run_trial (the same chunks; SO's reference,
+    // then SCSO warm-started from it), tables included.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("pool");
+    let trials = |f: &mut dyn FnMut()| {
+        f();
+        let t0 = Instant::now();
+        for _ in 0..3 {
+            f();
+        }
+        t0.elapsed().as_secs_f64() / (3 * nf) as f64
+    };
+    let t_so_run = trials(&mut || {
+        pool.install(|| so.run(&case.frames)).expect("SO run");
+    });
+    let mut cli = |so_reference: bool| {
+        ws.so_reference = so_reference;
+        trials(&mut || {
+            msk_scso::run::run_trial(&system, &mut ws, &case.frames).expect("SCSO run");
+        })
+    };
+    let (t_cli, t_cli_alone) = (cli(true), cli(false));
+    println!(
+        "  as the CLIs run a trial (one thread): SO {:.3} ms/frame, SCSO {:.3} (ratio {:.2}), \
+         SCSO alone {:.3} (ratio {:.2})",
+        1e3 * t_so_run,
+        1e3 * t_cli,
+        t_cli / t_so_run,
+        1e3 * t_cli_alone,
+        t_cli_alone / t_so_run
+    );
     ws.profile = true;
     for (so_reference, warm) in [
         (true, WarmStart::So),
