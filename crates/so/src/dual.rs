@@ -79,6 +79,15 @@ const EMPTY_ROW: f64 = 1e-12;
 /// active set leaves `rho * |dy|` of it, gone in one more step.
 const REGULARIZATION: [f64; 2] = [1e-11, 1e-8];
 
+/// Regularization of empty rows relative to the mean diagonal: their
+/// Newton component is only a direction, the line search finds how far.
+const EMPTY_ROW_REGULARIZATION: f64 = 1e-8;
+
+/// Newton steps without halving the residual after which the solver
+/// reports `MaxIterations` (a stall: degenerate frames where a multiplier
+/// drifts along a nearly flat direction of g).
+const STALL_STEPS: u32 = 8;
+
 /// The first block of a Newton right-hand side.
 #[derive(Debug, Clone, Copy)]
 enum Rows {
@@ -106,9 +115,8 @@ pub struct DualActiveSet {
     f: Vec<f64>,
     df: Vec<f64>,
     b: Vec<f64>,
-    /// `A'y` and `A'dy` per column.
+    /// `A'y` per column.
     r: Vec<f64>,
-    s: Vec<f64>,
     x: Vec<f64>,
     grad: Vec<f64>,
     /// Row scratch.
@@ -179,7 +187,6 @@ impl DualActiveSet {
             df: z(nf),
             b: z(m),
             r: z(n),
-            s: z(n),
             x: z(n),
             grad: z(m),
             rows: z(m),
@@ -263,7 +270,11 @@ impl DualActiveSet {
         let mean = self.row_diag.iter().sum::<f64>() / m.max(1) as f64;
         let floor = EMPTY_ROW * mean;
         let rho = res_rel.clamp(REGULARIZATION[0], REGULARIZATION[1]);
-        let empty = if mean > 0.0 { rho * mean } else { 1.0 };
+        let empty = if mean > 0.0 {
+            EMPTY_ROW_REGULARIZATION * mean
+        } else {
+            1.0
+        };
         for d in self.row_diag.iter_mut() {
             *d = if *d <= floor { empty } else { rho * *d };
         }
@@ -300,7 +311,11 @@ impl DualActiveSet {
 
     /// The step in [0, 1] maximizing g along `dy`: g' along the line is
     /// piecewise linear and decreasing, with breakpoints where an
-    /// activation reaches or leaves a bound.
+    /// activation reaches or leaves a bound. Returns 0 without ascent and
+    /// infinity when g rises without bound along `dy` (no activation ever
+    /// enters: the frame is infeasible). Steps beyond 1 were tried: along
+    /// directions the regularization shortens they help, but mixed with
+    /// the others they zigzag (cyclist frames stalled at 1e-5).
     ///
     /// With free variables the function followed is the Lagrangian
     /// `g(y) - f'C_f'y` at the step's free values `f`: `dy` leaves
@@ -312,28 +327,21 @@ impl DualActiveSet {
             let s: f64 = self.nm.column(j).map(|(row, c)| c * self.dy[row]).sum();
             sf += s * self.df[f];
         }
-        let d0: f64 = self.dy.iter().zip(&self.grad).map(|(d, g)| d * g).sum::<f64>() - sf;
+        let d0: f64 = self
+            .dy
+            .iter()
+            .zip(&self.grad)
+            .map(|(d, g)| d * g)
+            .sum::<f64>()
+            - sf;
         // Also catches NaN.
         if d0.is_nan() || d0 <= 0.0 {
             return 0.0;
         }
-        let bdy: f64 = self.dy.iter().zip(&self.b).map(|(d, b)| d * b).sum();
-        let mut d1 = bdy - sf;
-        for &j in &self.act {
-            let mut s = 0.0;
-            for (row, c) in self.nm.column(j) {
-                s += c * self.dy[row];
-            }
-            self.s[j] = s;
-            d1 -= s * ((self.r[j] + s) / self.w2[j]).clamp(self.lo[j], self.hi[j]);
-        }
-        if d1 >= 0.0 {
-            return 1.0;
-        }
         self.events.clear();
         let mut slope = 0.0;
         for &j in &self.act {
-            let s = self.s[j];
+            let s: f64 = self.nm.column(j).map(|(row, c)| c * self.dy[row]).sum();
             if s == 0.0 {
                 continue;
             }
@@ -342,7 +350,7 @@ impl DualActiveSet {
             let ta = (self.lo[j] * w2 - r) / s;
             let tb = (self.hi[j] * w2 - r) / s;
             let (t_in, t_out) = if s > 0.0 { (ta, tb) } else { (tb, ta) };
-            if t_out <= 0.0 || t_in >= 1.0 || t_in >= t_out {
+            if t_out <= 0.0 || t_in >= t_out {
                 continue;
             }
             if t_in <= 0.0 {
@@ -350,7 +358,7 @@ impl DualActiveSet {
             } else {
                 self.events.push((t_in, -c));
             }
-            if t_out < 1.0 {
+            if t_out.is_finite() {
                 self.events.push((t_out, c));
             }
         }
@@ -359,7 +367,7 @@ impl DualActiveSet {
         for &(te, dc) in &self.events {
             let next = d + slope * (te - t);
             if next <= 0.0 {
-                return t + d / -slope;
+                return (t + d / -slope).min(1.0);
             }
             d = next;
             t = te;
@@ -368,7 +376,7 @@ impl DualActiveSet {
         if slope < 0.0 {
             (t + d / -slope).min(1.0)
         } else {
-            1.0
+            f64::INFINITY
         }
     }
 
@@ -401,6 +409,7 @@ impl Solver for DualActiveSet {
         let tol = self.settings.tolerance * b_scale;
         // Factorizations (reported) and Newton steps (limited).
         let (mut it, mut steps, mut polished) = (0, 0, 0);
+        let (mut best, mut since_best) = (f64::INFINITY, 0);
         if !self.warm {
             // Least-norm start: every activation inside its bounds.
             self.y.fill(0.0);
@@ -441,6 +450,16 @@ impl Solver for DualActiveSet {
                 }
                 polished += 1;
             }
+            // Stalled: no halving of the residual in STALL_STEPS steps.
+            if res < 0.5 * best {
+                best = res;
+                since_best = 0;
+            } else {
+                since_best += 1;
+                if since_best >= STALL_STEPS {
+                    break;
+                }
+            }
             let y_max = self.y.iter().fold(0.0f64, |a, y| a.max(y.abs()));
             if y_max > self.settings.multiplier_limit {
                 out.status = SolverStatus::Failed;
@@ -453,15 +472,9 @@ impl Solver for DualActiveSet {
             it += u32::from(self.factor(res / b_scale));
             self.newton(Rows::Grad);
             let t = self.line_search();
-            if std::env::var("SO_DUAL_DEBUG").is_ok() {
-                let nint = self.weights.iter().filter(|w| **w != 0.0).count();
-                let nreg = self.row_diag.iter().filter(|w| **w != 0.0).count();
-                let dmax = self.dy.iter().fold(0.0f64, |a, y| a.max(y.abs()));
-                eprintln!("  step {steps}: res {res:e} tol {tol:e} t {t:e} interior {nint} reg rows {nreg} |dy| {dmax:e} y_max {y_max:e}");
-            }
-            if t <= 0.0 {
-                // No ascent left while the rows are violated: rounding
-                // (or a degenerate frame) stops Newton here.
+            if t <= 0.0 || !t.is_finite() {
+                // No ascent left while the rows are violated (rounding, or
+                // a degenerate frame), or an unbounded dual (infeasible).
                 out.status = SolverStatus::Failed;
                 break;
             }

@@ -29,11 +29,17 @@ pub enum SolverChoice {
 }
 
 impl SolverChoice {
-    fn make(self, problem: &Problem) -> Result<Box<dyn Solver>, SoError> {
-        let quadratic = problem.exponent == 2.0;
-        let dual_fits = quadratic
+    /// Whether this choice solves `problem` with the dual active set.
+    fn is_dual(self, problem: &Problem) -> bool {
+        let fits = problem.exponent == 2.0
             && problem.ineq_rows.is_empty()
             && problem.vars.iter().all(|v| v.kind != VarKind::Slack);
+        self == Self::Dual || (self == Self::Auto && fits)
+    }
+
+    fn make(self, problem: &Problem) -> Result<Box<dyn Solver>, SoError> {
+        let quadratic = problem.exponent == 2.0;
+        let dual_fits = self.is_dual(problem);
         Ok(match self {
             Self::Auto if dual_fits => {
                 Box::new(DualActiveSet::new(problem, DualSettings::default())?)
@@ -140,6 +146,9 @@ pub struct FrameSolver {
     relaxed: Problem,
     choice: SolverChoice,
     main: Box<dyn Solver>,
+    /// The interior point for the frames the dual solver stalls on.
+    secondary: Option<Box<dyn Solver>>,
+    dual: bool,
     fallback: Option<Box<dyn Solver>>,
     reference: Option<Box<dyn Solver>>,
     relaxed_frame: FrameData,
@@ -167,6 +176,8 @@ impl FrameSolver {
             problem: problem.clone(),
             relaxed,
             choice,
+            secondary: None,
+            dual: choice.is_dual(problem),
             fallback: None,
             reference: None,
             relaxed_frame,
@@ -193,6 +204,23 @@ impl FrameSolver {
     /// Solve one frame into `out`.
     pub fn solve(&mut self, frame: &FrameData, out: &mut FrameOutcome) -> Result<(), SoError> {
         self.main.solve(frame, &mut out.solution)?;
+        if self.dual && out.solution.status == SolverStatus::MaxIterations {
+            // The dual solver stalls on some degenerate frames (a
+            // multiplier drifting along a nearly flat direction); the
+            // interior point solves them, and its multipliers restart the
+            // dual solver on the next frame.
+            if self.secondary.is_none() {
+                self.secondary = Some(SolverChoice::Structured.make(&self.problem)?);
+            }
+            let dual_iterations = out.solution.iterations;
+            if let Some(s) = self.secondary.as_mut() {
+                s.solve(frame, &mut out.solution)?;
+            }
+            out.solution.iterations += dual_iterations;
+            if out.solution.status == SolverStatus::Solved {
+                self.main.warm_start(&out.solution.y, &out.solution.v);
+            }
+        }
         out.iterations = out.solution.iterations;
         out.main_status = out.solution.status;
         out.main_iterations = out.solution.iterations;
