@@ -63,9 +63,14 @@ pub struct Args {
     /// instead of OpenSim's re-spline of the speeds.
     #[arg(long)]
     pub direct_accelerations: bool,
-    /// Always use clarabel (default: structured interior point for p = 2).
+    /// Always use clarabel (the same as `--solver clarabel`).
     #[arg(long)]
     pub clarabel: bool,
+    /// Solver: `auto` (default: the dual active set for p = 2 where it
+    /// applies, the structured interior point for other p = 2 problems,
+    /// clarabel otherwise), `dual`, `ipm`, `ipm-dense` or `clarabel`.
+    #[arg(long, value_name = "NAME", conflicts_with = "clarabel")]
+    pub solver: Option<String>,
     /// Report the central-path point of the log-barrier problem at this
     /// barrier parameter instead of the exact optimum (approximates where
     /// OpenSim's IPOPT stops; p >= 2).
@@ -131,6 +136,7 @@ impl Args {
             step_interval: None,
             direct_accelerations: false,
             clarabel: false,
+            solver: None,
             barrier_mu: None,
             match_ipopt: false,
             prefix: None,
@@ -238,6 +244,20 @@ pub fn config(args: &Args) -> Result<Config, SoError> {
     }
     if args.clarabel {
         c.options.solver = SolverChoice::Clarabel;
+    }
+    if let Some(name) = &args.solver {
+        c.options.solver = match name.as_str() {
+            "auto" => SolverChoice::Auto,
+            "dual" => SolverChoice::Dual,
+            "ipm" => SolverChoice::Structured,
+            "ipm-dense" => SolverChoice::StructuredDense,
+            "clarabel" => SolverChoice::Clarabel,
+            other => {
+                return Err(usage(format!(
+                    "--solver {other:?}: expected auto, dual, ipm, ipm-dense or clarabel"
+                )))
+            }
+        };
     }
     if let Some(mu) = args.barrier_mu {
         if !(mu > 0.0 && mu.is_finite()) {
