@@ -1,18 +1,24 @@
 //! Acceptance 6: the cost of SCSO over SO per frame, in one run, on
 //! - gait2392 (opensim-models gait2392_so_jra setup: its walk every 10th
 //!   frame, 92 muscles and the weak residuals), hips x and z, q = 15;
-//! - the 520-muscle cyclist (spine-models fatls_cyclist) in 16 static
-//!   postures around its default pose, all lumbar joints (L5/S1 to T12/L1)
-//!   x and z, q = 5.
+//! - the 520-muscle cyclist (spine-models fatls_cyclist) with reserves on
+//!   the coordinates no muscle crosses, over msk-so's bench frames (16
+//!   consecutive frames near the default pose), all lumbar joints (L5/S1
+//!   to T12/L1) x and z, q = 5;
+//! - the cyclist as earlier sessions benched it (no reserves, 16 static
+//!   postures far apart: every frame is the least-violating problem for
+//!   SO and SCSO alike), timed pass only.
 //!
 //! `so` is msk-so's frame (ModelSo::solve_frame: kinematics, inverse
-//! dynamics, moment arms, solve); `scso` is msk-scso's (the same SO frame,
-//! the stability rows, and the SCSO solve unless SO's solution already
-//! meets every row); `scso_alone` skips SO's reference solve. Besides
-//! criterion's figures, a timed pass over the
-//! frames prints both per-frame times and their ratio (target at most 1.5;
-//! never asserted), and SCSO's without the SO reference solve
-//! (`Workspace::so_reference` off: SCSO alone, as the thesis timed it).
+//! dynamics, moment arms, solve, warm-started from the previous frame);
+//! `scso` is msk-scso's (the same SO frame, the stability rows, and the
+//! SCSO solve unless SO's solution already meets every row);
+//! `scso_alone` skips SO's reference solve (`Workspace::so_reference`
+//! off: SCSO alone, as the thesis timed it). Besides criterion's figures,
+//! the timed passes print per-frame times and ratios (target at most 1.5;
+//! never asserted): whole trials as the CLIs run them on one thread
+//! (ModelSo::run against run_trial), and frame by frame with SCSO's parts
+//! (`Workspace::profile`) for each warm start of the SCSO solve.
 
 use std::time::Instant;
 

@@ -17,10 +17,21 @@
 //! - [`system`]: msk-so's [`msk_so::ModelSo`] (SO's rows, actuators,
 //!   constraint forces) and the SCSO and least-violating problems that
 //!   extend its pattern without reordering it.
-//! - [`evaluate`]: one frame: msk-so fills the SO rows, then GS, EW from
-//!   the same kinematics, and the solves (SO's solution is reused when it
-//!   already meets every row: exact, SO's optimum is then SCSO's).
-//! - [`run`]: whole trials and the result tables.
+//! - [`evaluate`]: one frame: msk-so fills the SO rows and hands each
+//!   evaluated muscle path to the GS computation
+//!   ([`msk_so::ModelSo::fill_with`]: one path evaluation per muscle), EW
+//!   from the same kinematics, and the solves (SO's solution is reused
+//!   when it already meets every row: exact, SO's optimum is then SCSO's).
+//!   [`Workspace::profile`] times each part ([`PartTimes`]).
+//! - [`solvers`]: which solver takes the SCSO and relaxed problems (msk-so's
+//!   dual active-set solver when it takes them, else the structured
+//!   interior point, clarabel last) and where the solve starts
+//!   ([`WarmStart`]: SO's multipliers of the same frame, or the previous
+//!   frame).
+//! - [`run`]: whole trials and the result tables. The solvers' warm starts
+//!   are reset at the frames where msk-so's `ModelSo::run` starts a chunk
+//!   (every `FRAMES_PER_CHUNK`), so SO's reference solves are msk-so's own
+//!   (acceptance 1 exact with warm-started SO).
 //! - [`cli`]: the `msk-scso` command (msk-so's options, `--setup`
 //!   included, plus the stability options).
 //!
