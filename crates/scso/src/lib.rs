@@ -55,24 +55,31 @@
 //!   adductors (iliacus_r 0.148 -> 0.680, psoas_r 0.162 -> 0.658,
 //!   rect_fem_r 0.035 -> 0.499, add_long_r 0.032 -> 0.466); the sum of
 //!   mean muscle activations goes 7.54 -> 22.13.
-//! - Acceptance 6 (`cargo bench -p msk-scso`, shared 2-core machine:
-//!   figures vary by 20-40% between runs). A frame whose SO solution
-//!   violates a row costs one structured solve of the stability-relaxed
+//! - Acceptance 6 (`cargo bench -p msk-scso`, shared 2-core machine,
+//!   load 4 to 7: figures vary by 20-40% between runs). A frame whose SO
+//!   solution violates a row costs one solve of the stability-relaxed
 //!   problem (exact penalty; see [`system::ScsoSystem::penalty_bound`]
 //!   for why a slack above `max cost / penalty` proves infeasibility),
-//!   clarabel only when that does not finish. SCSO alone
-//!   (`Workspace::so_reference` off) over SO per frame, two runs (timed
-//!   pass / criterion): gait2392 hips 1.46 / 2.75 and 2.02 / 2.06,
-//!   cyclist lumbar 1.33 / 1.65 and 1.32 / 1.31 (before this solve flow
-//!   SCSO, which then had no way to skip SO's solve, was 3.45 / 3.5 and
-//!   2.29 / 2.1). With SO's reference solve (the stability file's SO
-//!   columns): gait2392 1.98 / 3.6 and 2.60 / 2.64, cyclist 2.25 / 2.77
-//!   and 2.29 / 2.30, since that solve is most of an SO frame. The
-//!   relaxed solve takes 25 iterations on gait2392 against SO's 12.6
-//!   (stability-infeasible frames, hip z in stance, cost about twice the
-//!   others); on the cyclist the structured solver does not finish the
-//!   relaxed problem and clarabel solves it. The 1.5 target is met only
-//!   by SCSO alone on the cyclist (and on gait2392 in some runs).
+//!   clarabel only when that does not finish. Where the time goes
+//!   (`Workspace::profile`, ms per frame, gait2392 / cyclist with
+//!   reserves): SO fill 0.076 / 2.1-2.9, stability geometry 0.009 / 0.22-0.32
+//!   (0.020 / 0.20 when SCSO evaluated every crossing path a second
+//!   time), EW 0.005 / 0.004 (0.008 before EW was taken once per joint),
+//!   SO's reference solve 0.031 / 8.3, the relaxed solve 0.36 / 16-24
+//!   (structured interior point, 25 / 26 iterations). msk-so's dual
+//!   active-set solver made SO's own frame 0.10 / 11 ms (from 0.23 / 29
+//!   with the interior point), so the ratios rose: SCSO over SO, timed
+//!   pass / criterion, gait2392 hips 4.7 / 4.7, cyclist lumbar 3.2 / 2.3;
+//!   SCSO alone (`Workspace::so_reference` off) 4.4 / 5.8 and 1.8 / 1.9;
+//!   whole trials as the CLIs run them, one thread: 4.7 and 2.9 (alone
+//!   4.3 and 2.3). Meeting 1.5 needs the relaxed solve at about SO's own
+//!   solve cost: msk-so's dual solver with inequality rows and penalized
+//!   slacks (its phase 2), which [`solvers`] takes as soon as
+//!   `DualActiveSet::new` accepts these problems, warm-started from SO's
+//!   multipliers ([`WarmStart::So`]) or the previous frame. The cyclist
+//!   without reserves (every frame the least-violating problem: no
+//!   activations balance its floating pelvis) is kept as a third bench
+//!   case: 2.2 (alone 1.4-1.75).
 //!
 //! - `tools/bench/bench.sh` lifting row (stoop_natural, 697 frames, L5/S1
 //!   to L1/L2 x and z, q = 5): SO violates stability in 576 frames, SCSO

@@ -81,9 +81,9 @@ fn check(name: &str, folder: &str, setup: &str) {
     assert!(d1 < 1e-8, "{d1}");
     // Through the solver the inactive rows change the interior-point
     // path, so the activations agree to the solver's precision, not 1e-8:
-    // on gait2392 3.4e-6 (glut_min1_r, a = 0.0100 at t = 1.7), where SO's
-    // own structured IPM and clarabel differ by 2.0e-6 (same muscle and
-    // frame); arm26 6.4e-11.
+    // on gait2392 2.8e-6 against SO's dual active-set solution (flex_hal_l
+    // at a = 0.0101; 3.4e-6 against SO's interior point before, where SO's
+    // own structured IPM and clarabel differ by 2.0e-6); arm26 3.8e-11.
     assert!(d2 < 1e-5, "{d2}");
     for r in [&none, &low, &solved] {
         assert!(r.infeasible.is_empty());
