@@ -372,15 +372,22 @@ impl Workspace {
             sc.iterations = 0;
         } else {
             self.solve_relaxed(system)?;
-            let short =
-                system.slack_vars.iter().zip(&self.ew).any(|(&s, ew)| {
-                    self.relaxed.solution.x[s] > SLACK_TOLERANCE * (1.0 + ew.abs())
-                });
-            let total: f64 = system
-                .slack_vars
-                .iter()
-                .map(|&s| self.relaxed.solution.x[s].max(0.0))
-                .sum();
+            // Deficits from the rows themselves rather than the slack
+            // values (equal at the optimum, `s = max(0, level - S)`), so
+            // a solver that reports the slacks loosely, or a dual solver
+            // that only caps their multipliers, decides the same way.
+            system.margins(
+                &self.frame,
+                &self.ew,
+                &self.relaxed.solution.x,
+                &mut self.scso_margin,
+            );
+            let (mut short, mut total) = (false, 0.0);
+            for (k, row) in system.spec.rows.iter().enumerate() {
+                let d = (row.level - self.scso_margin[k]).max(0.0);
+                short |= d > SLACK_TOLERANCE * (1.0 + self.ew[k].abs());
+                total += d;
+            }
             let ambiguous = short
                 && self.relaxed.status == FrameStatus::Solved
                 && total <= system.penalty_bound;
