@@ -55,7 +55,8 @@ pub struct Workspace {
     axis: Vec<Vector3<f64>>,
     so_solver: FrameSolver,
     scso_solver: Box<dyn Solver>,
-    relaxed_main: Option<Box<dyn Solver>>,
+    /// The relaxed problem's solvers, tried in order (clarabel after).
+    relaxed_main: Vec<Box<dyn Solver>>,
     relaxed_solver: FrameSolver,
     /// The SCSO frame of the last evaluation.
     pub frame: FrameData,
@@ -315,7 +316,7 @@ impl Workspace {
     pub fn reset(&mut self) {
         self.so_solver.reset();
         self.scso_solver.reset();
-        if let Some(s) = self.relaxed_main.as_mut() {
+        for s in self.relaxed_main.iter_mut() {
             s.reset();
         }
         self.relaxed_solver.reset();
@@ -442,14 +443,15 @@ impl Workspace {
     /// equilibrium fallback) when that does not finish.
     fn solve_relaxed(&mut self, system: &ScsoSystem<'_>) -> Result<(), ScsoError> {
         system.relax_frame(&self.frame, &mut self.relaxed_frame);
-        if let Some(ipm) = self.relaxed_main.as_mut() {
-            if self.warm_start == WarmStart::So && self.so.status == FrameStatus::Solved {
-                ipm.warm_start(&self.so.solution.y, &self.zero_v);
+        let mut spent = 0;
+        for (i, solver) in self.relaxed_main.iter_mut().enumerate() {
+            if i == 0 && self.warm_start == WarmStart::So && self.so.status == FrameStatus::Solved {
+                solver.warm_start(&self.so.solution.y, &self.zero_v);
             }
             let out = &mut self.relaxed;
-            let solved = ipm.solve(&self.relaxed_frame, &mut out.solution).is_ok()
+            let solved = solver.solve(&self.relaxed_frame, &mut out.solution).is_ok()
                 && out.solution.status == SolverStatus::Solved;
-            let spent = out.solution.iterations;
+            spent += out.solution.iterations;
             if solved {
                 let res = equality_residual(
                     &system.relaxed,
@@ -464,14 +466,13 @@ impl Workspace {
                 out.main_iterations = spent;
                 return Ok(());
             }
+        }
+        if !self.relaxed_main.is_empty() {
             self.clarabel_solves += 1;
-            self.relaxed_solver
-                .solve(&self.relaxed_frame, &mut self.relaxed)?;
-            self.relaxed.iterations += spent;
-            return Ok(());
         }
         self.relaxed_solver
             .solve(&self.relaxed_frame, &mut self.relaxed)?;
+        self.relaxed.iterations += spent;
         Ok(())
     }
 

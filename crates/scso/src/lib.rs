@@ -86,6 +86,7 @@
 //!   meets every row in every frame.
 
 pub mod cli;
+pub mod dual_box;
 pub mod error;
 pub mod evaluate;
 pub mod geometry;

@@ -2,15 +2,18 @@
 //!
 //! For p = 2 the SCSO and relaxed problems go to msk-so's dual active-set
 //! solver when it takes them (inequality rows, penalized slacks), warm
-//! started ([`WarmStart`]); otherwise, or when the user chose the interior
-//! point, to the structured interior point; clarabel for other p and as the
-//! relaxed problem's last resort.
+//! started ([`WarmStart`]); with `--solver dual` and an msk-so that does
+//! not take them, to [`crate::dual_box::BoxDual`]; otherwise, or when the
+//! user chose the interior point, to the structured interior point (also
+//! the relaxed problem's second try after a dual solver); clarabel for
+//! other p and as the relaxed problem's last resort.
 
 use msk_so::{
     ClarabelSolver, DualActiveSet, DualSettings, Factorization, IpmSettings, Problem, Solver,
     SolverChoice, StructuredIpm,
 };
 
+use crate::dual_box::BoxDual;
 use crate::error::ScsoError;
 
 /// Where a frame's SCSO solve starts.
@@ -48,12 +51,25 @@ fn wants_dual(choice: SolverChoice) -> bool {
     matches!(choice, SolverChoice::Auto | SolverChoice::Dual)
 }
 
-/// The dual solver for `problem`, if msk-so's takes it.
+/// The dual solver for `problem`: msk-so's if it takes it, else, when
+/// the user chose the dual solver, [`BoxDual`] (inequality rows and
+/// penalized slacks) if that takes it.
 fn dual(problem: &Problem, choice: SolverChoice) -> Option<Box<dyn Solver>> {
     if !wants_dual(choice) || problem.exponent != 2.0 {
         return None;
     }
-    DualActiveSet::new(problem, DualSettings::default())
+    if let Ok(d) = DualActiveSet::new(problem, DualSettings::default()) {
+        return Some(Box::new(d));
+    }
+    // Opt-in only: on gait2392 it solves the stable frames in 4 to 9
+    // iterations from SO's multipliers, exactly, but stability-infeasible
+    // frames (multipliers at their cap) exhaust it and go on to the
+    // interior point, and on the cyclist it needs 28 to 37 iterations of a
+    // dense 129-row factorization: no faster than the interior point.
+    if choice != SolverChoice::Dual {
+        return None;
+    }
+    BoxDual::new(problem)
         .ok()
         .map(|d| Box::new(d) as Box<dyn Solver>)
 }
@@ -76,19 +92,20 @@ pub(crate) fn scso_solver(
     )
 }
 
-/// The first solver of the relaxed problem (None: clarabel alone).
+/// The solvers of the relaxed problem, in the order to try them (empty:
+/// clarabel alone): the dual solver when one takes the problem, then the
+/// structured interior point (a stability-infeasible frame, multipliers at
+/// their cap, can take the dual more iterations than it is allowed).
 pub(crate) fn relaxed_solver(
     problem: &Problem,
     choice: SolverChoice,
-) -> Result<Option<Box<dyn Solver>>, ScsoError> {
+) -> Result<Vec<Box<dyn Solver>>, ScsoError> {
+    let mut out = Vec::new();
     if let Some(d) = dual(problem, choice) {
-        return Ok(Some(d));
+        out.push(d);
     }
-    Ok(
-        if choice != SolverChoice::Clarabel && problem.exponent == 2.0 {
-            Some(Box::new(StructuredIpm::new(problem, RELAXED_IPM)?))
-        } else {
-            None
-        },
-    )
+    if choice != SolverChoice::Clarabel && problem.exponent == 2.0 {
+        out.push(Box::new(StructuredIpm::new(problem, RELAXED_IPM)?));
+    }
+    Ok(out)
 }

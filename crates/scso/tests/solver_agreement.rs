@@ -1,6 +1,6 @@
-//! The SCSO solve by the default solver (warm-started from SO's
-//! multipliers, or from the previous frame) against clarabel cold on
-//! every frame, on hip stability over gait2392's walk (x and z at both
+//! The SCSO solve by the default solver and by the dual one
+//! (`msk_scso::dual_box::BoxDual`, warm-started from SO's multipliers or
+//! from the previous frame) against clarabel cold on every frame, on hip stability over gait2392's walk (x and z at both
 //! hips, q = 15; 44 of 151 frames stability-infeasible): the same status
 //! per frame; on the stable frames the default solver's solution meets
 //! every row and costs no more than clarabel's (the objective is strictly
@@ -73,8 +73,13 @@ fn default_solver_is_no_worse_than_clarabel_on_the_walk() {
         infeasible > 0 && infeasible < reference.len(),
         "{infeasible}"
     );
-    for warm in [WarmStart::So, WarmStart::Previous] {
-        let got = frames(&run(&p, SolverChoice::Auto, warm));
+    for (solver, warm) in [
+        (SolverChoice::Auto, WarmStart::So),
+        (SolverChoice::Auto, WarmStart::Previous),
+        (SolverChoice::Dual, WarmStart::So),
+        (SolverChoice::Dual, WarmStart::Previous),
+    ] {
+        let got = frames(&run(&p, solver, warm));
         let (mut gap, mut worst_margin): (f64, f64) = (0.0, 0.0);
         for (f, (g, c)) in got.iter().zip(&reference).enumerate() {
             assert_eq!(g.0, c.0, "{warm:?} frame {f}: status");
@@ -98,7 +103,7 @@ fn default_solver_is_no_worse_than_clarabel_on_the_walk() {
             }
         }
         println!(
-            "{warm:?}: {} frames ({infeasible} stability-infeasible, same status); stable frames: \
+            "{solver:?} from {warm:?}: {} frames ({infeasible} stability-infeasible, same status); stable frames: \
              clarabel's cost above ours by up to {gap:.2e}, our smallest relative margin {worst_margin:.1e}",
             got.len()
         );
