@@ -12,7 +12,7 @@
 //!
 //! Its generalized Hessian is `-A_F D A_F'` over the activations `F`
 //! strictly inside their bounds, `D = diag(1 / 2w)`: the normal matrix of
-//! the interior point ([`crate::normal`]), with the free variables as the
+//! the interior point (shared with it: `normal.rs`), with the free variables as the
 //! saddle-point rows of the dual equality `A_f'y = 0`, whose multipliers
 //! are the free variables' values. Each iteration factors it once and
 //! steps by an exact line search on `g` (piecewise quadratic along a

@@ -7,7 +7,8 @@
 //! `m = m_eq + m_ineq` (the normal matrix `C H^-1 C' + diag(0, W/V)`,
 //! `C = [A; G]`), accumulated from the sparse columns in
 //! `O(sum nnz_col^2)` and factored inside its envelope after an ordering
-//! chosen once per pattern ([`crate::envelope`]). Free variables (zero cost, no bounds: constraint
+//! chosen once per pattern ([`crate::envelope`]); the assembly and the
+//! factor are shared with the dual active-set solver (`normal.rs`). Free variables (zero cost, no bounds: constraint
 //! forces) have `H = 0` and cannot be eliminated; they are kept as a small
 //! saddle-point block and solved by a Schur complement after augmenting
 //! the normal matrix with `gamma C_f C_f'` (exact: it adds `gamma C_f` times
