@@ -26,9 +26,14 @@
 //! falling. The solver stops when `|y|` passes a limit and reports
 //! `Failed`, leaving the least-violating problem to the caller.
 //!
-//! Refused at construction ([`SoError::Solver`]): p != 2, inequality rows,
-//! slack variables (the least-violating and scso problems), which the
-//! interior point handles.
+//! Inequality rows `g x <= h` become equality rows `g x + w = h` with a
+//! slack `w >= 0` costing `1e-12` times the mean activation weight per
+//! unit squared: one more clamped column, so `v = -y_row >= 0` up to
+//! `2 eps w` (1e-12 relative).
+//!
+//! Refused at construction ([`SoError::Solver`]): p != 2 and the caller's
+//! own slack variables (the least-violating problem, scso's relaxed one),
+//! which the interior point handles.
 
 // Index loops mirror the algebra (several arrays share an index).
 #![allow(clippy::needless_range_loop)]
@@ -37,7 +42,7 @@ use crate::envelope::Envelope;
 use crate::error::SoError;
 use crate::ipm::Factorization;
 use crate::normal::Normal;
-use crate::problem::{FrameData, Problem, Solution, Solver, SolverStatus, VarKind};
+use crate::problem::{FrameData, Problem, ProblemBuilder, Solution, Solver, SolverStatus, VarKind};
 
 /// Settings of the dual active-set solver.
 #[derive(Debug, Clone, Copy)]
@@ -88,6 +93,16 @@ const EMPTY_ROW_REGULARIZATION: f64 = 1e-8;
 /// drifts along a nearly flat direction of g).
 const STALL_STEPS: u32 = 8;
 
+/// Quadratic weight of the inequality rows' slacks relative to the mean
+/// activation weight: a slack is then one more clamped column,
+/// `w = clamp(y_row / (2 eps w), 0, inf)`, and the multipliers move by
+/// `2 eps w` times it (1e-12 relative).
+const SLACK_WEIGHT: f64 = 1e-12;
+
+/// Relative residual above which no stall is declared (far from the
+/// solution the residual is not monotone; the iteration limit stops).
+const STALL_RESIDUAL: f64 = 1e-6;
+
 /// The first block of a Newton right-hand side.
 #[derive(Debug, Clone, Copy)]
 enum Rows {
@@ -129,6 +144,57 @@ pub struct DualActiveSet {
     fresh: bool,
     /// Line-search breakpoints: (step, change of the slope of g').
     events: Vec<(f64, f64)>,
+    /// Linear cost of each column (the slacks').
+    q: Vec<f64>,
+    /// Whether a column is a slack (its quadratic term is ours).
+    slack: Vec<bool>,
+    /// Variables of the caller's problem (the first ones here).
+    n_orig: usize,
+    /// Equality rows of the caller's problem (its inequality rows follow).
+    me: usize,
+    /// With inequality rows: the frame of the problem where they are
+    /// equality rows with a slack each (see [`augmented`]).
+    aug_frame: Option<FrameData>,
+}
+
+/// The problem with every inequality row `g x <= h` turned into the
+/// equality row `g x + w = h` with a slack `w >= 0` of zero cost
+/// (entries declared after the original ones: the caller's equality
+/// entries, its inequality entries, then the slacks' ones), and a frame
+/// of it with the slacks' entries set; `None` without inequality rows.
+fn augmented(problem: &Problem) -> Result<(Option<Problem>, Option<FrameData>), SoError> {
+    if problem.ineq_rows.is_empty() {
+        return Ok((None, None));
+    }
+    let me = problem.eq_rows.len();
+    let mut b = ProblemBuilder::new(problem.exponent);
+    for r in problem.eq_rows.iter().chain(&problem.ineq_rows) {
+        b.add_eq_row(r.clone());
+    }
+    for v in &problem.vars {
+        match v.kind {
+            VarKind::Activation => {
+                b.add_weighted_activation(v.name.clone(), [v.lower, v.upper], v.cost)
+            }
+            VarKind::Slack => b.add_slack(v.name.clone(), [v.lower, v.upper], v.cost),
+            VarKind::Free => b.add_free(v.name.clone()),
+        };
+    }
+    for (r, j) in problem.eq.entries() {
+        b.eq_entry(r, j);
+    }
+    for (r, j) in problem.ineq.entries() {
+        b.eq_entry(me + r, j);
+    }
+    for (i, name) in problem.ineq_rows.iter().enumerate() {
+        let w = b.add_slack(format!("{name}_slack"), [0.0, f64::INFINITY], 0.0);
+        b.eq_entry(me + i, w);
+    }
+    let aug = b.build()?;
+    let mut frame = aug.frame();
+    let first = problem.eq.rowval.len() + problem.ineq.rowval.len();
+    frame.eq[first..].fill(1.0);
+    Ok((Some(aug), Some(frame)))
 }
 
 impl DualActiveSet {
@@ -142,21 +208,37 @@ impl DualActiveSet {
                 problem.exponent
             )));
         }
-        if !problem.ineq_rows.is_empty() {
-            return Err(SoError::Solver(format!(
-                "the dual active-set solver handles equality rows only ({} inequality rows)",
-                problem.ineq_rows.len()
-            )));
-        }
         if let Some(v) = problem.vars.iter().find(|v| v.kind == VarKind::Slack) {
+            // A slack's linear cost bounds a multiplier (`sigma y <= c`);
+            // with a small quadratic term instead, rounding of y near c
+            // (1e6 in the least-violating problem) is amplified by
+            // 1 / eps into the slack: tried, a 1e-3 residual floor.
             return Err(SoError::Solver(format!(
-                "the dual active-set solver takes no slack variables ({:?})",
+                "the dual active-set solver takes no slack variables ({:?}); use the interior point",
                 v.name
             )));
         }
+        let n_orig = problem.n();
+        let me = problem.eq_rows.len();
+        let (aug, aug_frame) = augmented(problem)?;
+        let problem = aug.as_ref().unwrap_or(problem);
         let n = problem.n();
         let m = problem.eq_rows.len();
+        // Slacks cost SLACK_WEIGHT x the mean activation weight per unit
+        // squared on top of their linear cost.
+        let acts: Vec<f64> = problem
+            .vars
+            .iter()
+            .filter(|v| v.kind == VarKind::Activation)
+            .map(|v| v.cost)
+            .collect();
+        let mean_w = if acts.is_empty() {
+            1.0
+        } else {
+            acts.iter().sum::<f64>() / acts.len() as f64
+        };
         let mut w2 = vec![0.0; n];
+        let mut q = vec![0.0; n];
         let mut act = Vec::new();
         let mut free = Vec::new();
         for (j, v) in problem.vars.iter().enumerate() {
@@ -165,7 +247,12 @@ impl DualActiveSet {
                     w2[j] = 2.0 * v.cost;
                     act.push(j);
                 }
-                _ => free.push(j),
+                VarKind::Slack => {
+                    w2[j] = 2.0 * SLACK_WEIGHT * mean_w;
+                    q[j] = v.cost;
+                    act.push(j);
+                }
+                VarKind::Free => free.push(j),
             }
         }
         let nf = free.len();
@@ -174,6 +261,15 @@ impl DualActiveSet {
             nm: Normal::new(problem, free, Factorization::Envelope),
             settings,
             w2,
+            slack: problem
+                .vars
+                .iter()
+                .map(|v| v.kind == VarKind::Slack)
+                .collect(),
+            q,
+            n_orig,
+            me,
+            aug_frame,
             lo: problem.vars.iter().map(|v| v.lower).collect(),
             hi: problem.vars.iter().map(|v| v.upper).collect(),
             events: Vec::with_capacity(2 * act.len()),
@@ -213,7 +309,7 @@ impl DualActiveSet {
                 r += c * self.y[row];
             }
             self.r[j] = r;
-            let u = r / self.w2[j];
+            let u = (r - self.q[j]) / self.w2[j];
             let (lo, hi) = (self.lo[j], self.hi[j]);
             let x = u.clamp(lo, hi);
             self.x[j] = x;
@@ -254,7 +350,9 @@ impl DualActiveSet {
         let m = self.nm.m;
         // Diagonal of A_F D A_F' row by row, to find the empty rows.
         self.row_diag.fill(0.0);
-        for &j in &self.act {
+        // Slacks (weight 1 / 2 eps) left out: their rows are never empty,
+        // and their size would swamp the mean.
+        for &j in self.act.iter().filter(|&&j| !self.slack[j]) {
             let wj = self.weights[j];
             if wj != 0.0 {
                 for (row, c) in self.nm.column(j) {
@@ -276,6 +374,8 @@ impl DualActiveSet {
             1.0
         };
         for d in self.row_diag.iter_mut() {
+            // A row crossed by interior slacks only gets `empty` too, next
+            // to their far larger diagonal: harmless.
             *d = if *d <= floor { empty } else { rho * *d };
         }
         self.nm.factor(&self.weights, &self.row_diag);
@@ -345,7 +445,7 @@ impl DualActiveSet {
             if s == 0.0 {
                 continue;
             }
-            let (w2, r) = (self.w2[j], self.r[j]);
+            let (w2, r) = (self.w2[j], self.r[j] - self.q[j]);
             let c = s * s / w2;
             let ta = (self.lo[j] * w2 - r) / s;
             let tb = (self.hi[j] * w2 - r) / s;
@@ -382,15 +482,27 @@ impl DualActiveSet {
 
     /// Copy the answer, with bound multipliers from `2 w a - r`.
     fn write(&self, out: &mut Solution) {
-        out.x.copy_from_slice(&self.x);
+        let (n, me) = (self.n_orig, self.me);
+        out.x.copy_from_slice(&self.x[..n]);
         for (f, &j) in self.nm.free.iter().enumerate() {
             out.x[j] = self.f[f];
         }
-        out.y.copy_from_slice(&self.y);
+        out.y.copy_from_slice(&self.y[..me]);
+        // v = -mu of the augmented rows; a loose row's mu is 2 eps w > 0.
+        for (v, mu) in out.v.iter_mut().zip(&self.y[me..]) {
+            *v = (-mu).max(0.0);
+        }
         out.z_lower.fill(0.0);
         out.z_upper.fill(0.0);
-        for &j in &self.act {
-            let g = self.w2[j] * self.x[j] - self.r[j];
+        for &j in self.act.iter().filter(|&&j| j < n) {
+            // The slacks' own quadratic term is left out: it is what the
+            // caller's problem does not have.
+            let quad = if self.slack[j] {
+                0.0
+            } else {
+                self.w2[j] * self.x[j]
+            };
+            let g = quad + self.q[j] - self.r[j];
             if self.x[j] == self.lo[j] {
                 out.z_lower[j] = g.max(0.0);
             } else if self.x[j] == self.hi[j] {
@@ -402,6 +514,14 @@ impl DualActiveSet {
 
 impl Solver for DualActiveSet {
     fn solve(&mut self, frame: &FrameData, out: &mut Solution) -> Result<(), SoError> {
+        if let Some(af) = self.aug_frame.as_mut() {
+            let ne = frame.eq.len();
+            af.eq[..ne].copy_from_slice(&frame.eq);
+            af.eq[ne..ne + frame.ineq.len()].copy_from_slice(&frame.ineq);
+            af.b[..frame.b.len()].copy_from_slice(&frame.b);
+            af.b[frame.b.len()..].copy_from_slice(&frame.h);
+        }
+        let frame = self.aug_frame.as_ref().unwrap_or(frame);
         self.nm.load(frame);
         self.fresh = false;
         self.b.copy_from_slice(&frame.b);
@@ -451,7 +571,7 @@ impl Solver for DualActiveSet {
                 polished += 1;
             }
             // Stalled: no halving of the residual in STALL_STEPS steps.
-            if res < 0.5 * best {
+            if res < 0.5 * best || res > STALL_RESIDUAL * b_scale {
                 best = res;
                 since_best = 0;
             } else {
@@ -497,9 +617,14 @@ impl Solver for DualActiveSet {
         self.warm = false;
     }
 
-    fn warm_start(&mut self, y: &[f64], _v: &[f64]) {
-        if y.len() == self.y.len() && y.iter().all(|v| v.is_finite()) {
-            self.y.copy_from_slice(y);
+    fn warm_start(&mut self, y: &[f64], v: &[f64]) {
+        let me = self.me;
+        let fits = y.len() == me && v.len() == self.y.len() - me;
+        if fits && y.iter().chain(v).all(|x| x.is_finite()) {
+            self.y[..me].copy_from_slice(y);
+            for (mu, v) in self.y[me..].iter_mut().zip(v) {
+                *mu = -v;
+            }
             self.f.fill(0.0);
             self.warm = true;
         }

@@ -30,6 +30,8 @@ pub enum SolverChoice {
 
 impl SolverChoice {
     /// Whether this choice solves `problem` with the dual active set.
+    /// `Auto` keeps problems with inequality rows (scso's) on the interior
+    /// point; slacks are the dual solver's limit.
     fn is_dual(self, problem: &Problem) -> bool {
         let fits = problem.exponent == 2.0
             && problem.ineq_rows.is_empty()

@@ -306,7 +306,7 @@ impl Problem {
 
 impl Pattern {
     /// `(row, column)` of every entry in declaration order.
-    fn entries(&self) -> Vec<(usize, usize)> {
+    pub(crate) fn entries(&self) -> Vec<(usize, usize)> {
         let mut out = vec![(0, 0); self.rowval.len()];
         for j in 0..self.colptr.len().saturating_sub(1) {
             for (r, e) in self.column(j) {

@@ -289,31 +289,165 @@ fn infeasible_frame_is_reported_and_relaxed() {
     assert!((out.solution.x[m1] - 0.6).abs() < 1e-12);
 }
 
-/// Problems outside the dual solver's form are refused, and the frame
-/// solver's automatic choice still solves them (interior point).
+/// p != 2 and slack variables are refused; inequality rows are taken (as
+/// equality rows with a slack each) and solved exactly.
 #[test]
-fn refuses_inequality_rows_and_other_exponents() {
+fn refuses_other_exponents_takes_inequality_rows() {
     let mut b = ProblemBuilder::new(2.0);
     b.add_eq_row("q");
     b.add_ineq_row("g");
     let m0 = b.add_activation("m0", [0.0, 1.0]);
-    let e = b.eq_entry(0, m0);
-    let g = b.ineq_entry(0, m0);
+    let m1 = b.add_activation("m1", [0.0, 1.0]);
+    let e0 = b.eq_entry(0, m0);
+    let e1 = b.eq_entry(0, m1);
+    let g = b.ineq_entry(0, m1);
     let p = b.build().unwrap();
-    assert!(DualActiveSet::new(&p, DualSettings::default()).is_err());
     let mut f = p.frame();
-    f.set_eq(e, 2.0);
+    f.set_eq(e0, 1.0);
+    f.set_eq(e1, 1.0);
     f.set_ineq(g, 1.0);
     f.b[0] = 1.0;
-    f.h[0] = 1.0;
-    let mut fs = FrameSolver::new(&p, SolverChoice::Auto, 1e6).unwrap();
-    let mut out = FrameOutcome::new(&p);
-    fs.solve(&f, &mut out).unwrap();
-    assert_eq!(out.status, FrameStatus::Solved);
-    assert!((out.solution.x[m0] - 0.5).abs() < 1e-9);
+    // a0 + a1 = 1 with a1 <= 0.2: a = (0.8, 0.2), v = 2 a0 - 2 a1 = 1.2.
+    f.h[0] = 0.2;
+    let mut dual = DualActiveSet::new(&p, DualSettings::default()).unwrap();
+    let mut s = Solution::new(&p);
+    dual.solve(&f, &mut s).unwrap();
+    assert_eq!(s.status, SolverStatus::Solved);
+    assert!(
+        (s.x[m0] - 0.8).abs() < 1e-12 && (s.x[m1] - 0.2).abs() < 1e-12,
+        "{:?}",
+        s.x
+    );
+    assert!((s.v[0] - 1.2).abs() < 1e-9, "{:?}", s.v);
     let mut b = ProblemBuilder::new(3.0);
     b.add_eq_row("q");
     let m0 = b.add_activation("m0", [0.0, 1.0]);
     b.eq_entry(0, m0);
     assert!(DualActiveSet::new(&b.build().unwrap(), DualSettings::default()).is_err());
+    // Slacks (the least-violating problem) are the interior point's.
+    let (relaxed, _) = p.relaxed(1e6).unwrap();
+    assert!(DualActiveSet::new(&relaxed, DualSettings::default()).is_err());
+}
+
+/// The cost of a solution of `p` (activations and slacks).
+fn total_cost(p: &Problem, x: &[f64]) -> f64 {
+    p.vars
+        .iter()
+        .zip(x)
+        .map(|(v, x)| match v.kind {
+            msk_so::VarKind::Activation => v.cost * x * x,
+            msk_so::VarKind::Slack => v.cost * x,
+            msk_so::VarKind::Free => 0.0,
+        })
+        .sum()
+}
+
+/// Inequality rows (`v >= 0`, three rows binding at 60 % of x0's value):
+/// the same optimum as clarabel (activations within 1e-6), at a cost not
+/// above clarabel's (1e-10 relative), KKT to 1e-10 (the rows' slacks'
+/// 1e-12 quadratic term moves the multipliers by that much).
+#[test]
+fn inequality_rows_match_clarabel() {
+    let shape = Shape {
+        muscles: 60,
+        reserves: 0,
+        free: 0,
+        rows: 12,
+        load: 0.6,
+    };
+    for seed in 300..310 {
+        let mut rng = Rng(seed);
+        let case = random_case(&shape, &mut rng);
+        // The same pattern plus three inequality rows on the muscles.
+        let p0 = &case.problem;
+        let mut b = ProblemBuilder::new(2.0);
+        for r in &p0.eq_rows {
+            b.add_eq_row(r.clone());
+        }
+        for v in &p0.vars {
+            b.add_weighted_activation(v.name.clone(), [v.lower, v.upper], v.cost);
+        }
+        for j in 0..p0.n() {
+            for (r, _) in p0.eq.column(j) {
+                b.eq_entry(r, j);
+            }
+        }
+        let mut ineq = Vec::new();
+        for r in 0..3 {
+            b.add_ineq_row(format!("g{r}"));
+            for j in 0..p0.n() {
+                if rng.uniform() < 0.2 {
+                    b.ineq_entry(r, j);
+                    ineq.push((r, j, rng.range(0.0, 1.0)));
+                }
+            }
+        }
+        let p = b.build().unwrap();
+        let f0 = frame(&case, 0.0, 0.0);
+        let mut f = p.frame();
+        // Entries were declared column by column as in the original.
+        let mut k = 0;
+        for j in 0..p0.n() {
+            for (_, e) in p0.eq.column(j) {
+                f.eq[k] = f0.eq[e];
+                k += 1;
+            }
+        }
+        f.b.copy_from_slice(&f0.b);
+        let x0: Vec<f64> = p0
+            .vars
+            .iter()
+            .zip(&case.x0)
+            .map(|(v, x)| x.clamp(v.lower, v.upper))
+            .collect();
+        let mut gx = [0.0; 3];
+        for (e, &(r, j, v)) in ineq.iter().enumerate() {
+            f.ineq[e] = v;
+            gx[r] += v * x0[j];
+        }
+        // Rows at 60 % of x0's value: they bind.
+        for r in 0..3 {
+            f.h[r] = 0.6 * gx[r];
+        }
+        check_against_clarabel(&p, &f, &format!("inequalities seed {seed}"));
+    }
+}
+
+fn check_against_clarabel(p: &Problem, f: &FrameData, what: &str) {
+    let mut clarabel = ClarabelSolver::with_tolerance(p, 1e-12).unwrap();
+    let mut dual = DualActiveSet::new(p, DualSettings::default()).unwrap();
+    let (mut sc, mut sd) = (Solution::new(p), Solution::new(p));
+    clarabel.solve(f, &mut sc).unwrap();
+    assert_eq!(sc.status, SolverStatus::Solved, "{what}");
+    dual.solve(f, &mut sd).unwrap();
+    assert_eq!(
+        sd.status,
+        SolverStatus::Solved,
+        "{what}: {} it",
+        sd.iterations
+    );
+    let (cd, cc) = (total_cost(p, &sd.x), total_cost(p, &sc.x));
+    assert!(cd <= cc + 1e-10 * (1.0 + cc), "{what}: cost {cd} vs {cc}");
+    for (j, v) in p.vars.iter().enumerate() {
+        if v.kind == msk_so::VarKind::Activation {
+            assert!(
+                (sd.x[j] - sc.x[j]).abs() < 1e-6,
+                "{what} {}: dual {} clarabel {}",
+                v.name,
+                sd.x[j],
+                sc.x[j]
+            );
+        }
+    }
+    let (st, co, fe) = kkt_violation(p, f, &sd);
+    assert!(
+        st < 1e-10 && co < 1e-10 && fe < 1e-10,
+        "{what}: KKT {st:e} {co:e} {fe:e}"
+    );
+    if std::env::var("SO_DEBUG").is_ok() {
+        eprintln!(
+            "{what}: {} iterations, cost {cd} (clarabel {cc})",
+            sd.iterations
+        );
+    }
 }
