@@ -19,7 +19,7 @@ use msk_model::gcvspl::GcvSplineSet;
 use msk_model::model::MotionType;
 use msk_model::Model;
 
-use crate::filter::{min_time_step, needs_resampling, pad, resample, Butterworth3};
+use crate::filter::lowpass_padded;
 use crate::IdError;
 
 /// How the coordinates are processed.
@@ -144,38 +144,15 @@ impl CoordinateTrajectories {
         let mut cutoff_used = None;
         let mut resampled = false;
         if let Some(fc) = options.lowpass {
-            let n_pad = time.len() / 2;
-            time = pad(&time, n_pad);
-            for c in &mut columns {
-                *c = pad(c, n_pad);
-            }
-            let mut dt = min_time_step(&time);
-            if dt < f64::EPSILON {
-                return Err(input(format!(
-                    "times repeat (smallest step {dt}); the data cannot be resampled for filtering"
-                )));
-            }
-            if needs_resampling(&time) {
-                let (t, c) =
-                    resample(&time, &columns, dt).map_err(|e| input(format!("resampling: {e}")))?;
-                time = t;
-                columns = c;
-                resampled = true;
-                // Resampling may have widened the step (100000-sample cap).
-                dt = min_time_step(&time);
-            }
-            if time.len() >= 4 {
-                let filter = Butterworth3::new(dt, fc);
-                cutoff_used = Some(filter.cutoff);
-                if filter.cutoff != fc {
-                    warnings.push(format!(
-                        "cutoff {fc} Hz is not below half the sampling rate; {} Hz used, as OpenSim does",
-                        filter.cutoff
-                    ));
-                }
-                for c in &mut columns {
-                    *c = filter.filtfilt(c);
-                }
+            let filtered = lowpass_padded(&time, &columns, fc).map_err(|e| input(e.to_string()))?;
+            time = filtered.time;
+            columns = filtered.columns;
+            resampled = filtered.resampled;
+            cutoff_used = filtered.cutoff;
+            if let Some(used) = cutoff_used.filter(|&c| c != fc) {
+                warnings.push(format!(
+                    "cutoff {fc} Hz is not below half the sampling rate; {used} Hz used, as OpenSim does"
+                ));
             }
         }
         if table.in_degrees {

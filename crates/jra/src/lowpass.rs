@@ -10,7 +10,7 @@
 
 use std::path::Path;
 
-use msk_model::filter::{min_time_step, needs_resampling, pad, resample, Butterworth3};
+use msk_model::filter::lowpass_padded;
 use msk_model::formats::Table;
 use msk_model::gcvspl::GcvSplineSet;
 
@@ -39,40 +39,22 @@ pub fn lowpass(table: &Table, path: &Path, fc: f64) -> Result<Table, JraError> {
             ),
         ));
     }
-    let n_pad = table.nrows() / 2;
-    let padded_time = pad(&table.time, n_pad);
-    let mut time = padded_time.clone();
-    let mut columns: Vec<Vec<f64>> = (0..table.ncols())
-        .map(|j| pad(&table.column(j).collect::<Vec<_>>(), n_pad))
+    let columns: Vec<Vec<f64>> = (0..table.ncols())
+        .map(|j| table.column(j).collect())
         .collect();
-    let dt = min_time_step(&time);
-    if dt < f64::EPSILON {
-        return Err(input(
-            path,
-            format!("times repeat (smallest step {dt}); expected increasing times to filter"),
-        ));
-    }
-    let resampled = needs_resampling(&time);
-    if resampled {
-        let (t, c) =
-            resample(&time, &columns, dt).map_err(|e| input(path, format!("resampling: {e}")))?;
-        time = t;
-        columns = c;
-    }
-    let filter = Butterworth3::new(min_time_step(&time), fc);
-    for c in &mut columns {
-        *c = filter.filtfilt(c);
-    }
-    if resampled {
+    let filtered =
+        lowpass_padded(&table.time, &columns, fc).map_err(|e| input(path, e.to_string()))?;
+    let (mut time, mut columns) = (filtered.time, filtered.columns);
+    if filtered.resampled {
         // Back onto the file's own times, so the frames are its rows.
         let set = GcvSplineSet::interpolate(5, &time, columns.iter().map(Vec::as_slice))
             .map_err(|e| input(path, format!("resampling back: {e}")))?;
         columns = set
             .splines()
             .iter()
-            .map(|s| padded_time.iter().map(|&t| s.eval(t)).collect())
+            .map(|s| filtered.padded_time.iter().map(|&t| s.eval(t)).collect())
             .collect();
-        time = padded_time;
+        time = filtered.padded_time;
     }
     let mut out = Table::new(table.name.clone(), table.labels.clone());
     out.in_degrees = table.in_degrees;

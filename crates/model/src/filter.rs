@@ -167,9 +167,112 @@ pub fn resample(
     Ok((new_time, new_columns))
 }
 
+/// Why [`lowpass_padded`] cannot filter.
+#[derive(Debug, thiserror::Error)]
+pub enum FilterError {
+    /// Two rows share a time (no step to filter with).
+    #[error("times repeat (smallest step {0}); expected increasing times to filter")]
+    RepeatedTimes(f64),
+    /// The resampling spline could not be fitted.
+    #[error("resampling: {0}")]
+    Resample(#[from] GcvError),
+}
+
+/// Columns padded, resampled and low-passed the way every OpenSim tool
+/// does before splining coordinates (`Storage::pad`, then
+/// `Storage::lowpassIIR`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Padded {
+    /// The padded times (resampled to the smallest step when the steps
+    /// were uneven).
+    pub time: Vec<f64>,
+    /// The filtered columns at those times.
+    pub columns: Vec<Vec<f64>>,
+    /// The padded times before resampling (the file's rows extended by
+    /// the padding).
+    pub padded_time: Vec<f64>,
+    /// Whether the columns were resampled.
+    pub resampled: bool,
+    /// The cutoff the filter used (lowered to 0.49 fs when needed);
+    /// `None` when fewer than 4 samples left nothing to filter.
+    pub cutoff: Option<f64>,
+}
+
+/// Pad `columns` (sampled at `time`) by half their length each side,
+/// resample them to the smallest step when the steps are uneven, and run
+/// the forward-backward 3rd-order Butterworth filter at `fc` Hz, as
+/// OpenSim's AnalyzeTool, InverseDynamicsTool and JointReaction do.
+/// Fewer than 4 samples are returned padded but unfiltered, as OpenSim's
+/// `Signal::LowpassIIR` leaves them.
+pub fn lowpass_padded(time: &[f64], columns: &[Vec<f64>], fc: f64) -> Result<Padded, FilterError> {
+    let n_pad = time.len() / 2;
+    let padded_time = pad(time, n_pad);
+    let mut columns: Vec<Vec<f64>> = columns.iter().map(|c| pad(c, n_pad)).collect();
+    let mut time = padded_time.clone();
+    let mut dt = min_time_step(&time);
+    if dt < f64::EPSILON {
+        return Err(FilterError::RepeatedTimes(dt));
+    }
+    let resampled = needs_resampling(&time);
+    if resampled {
+        let (t, c) = resample(&time, &columns, dt)?;
+        time = t;
+        columns = c;
+        // Resampling may have widened the step (the 100000-sample cap).
+        dt = min_time_step(&time);
+    }
+    let mut cutoff = None;
+    if time.len() >= 4 {
+        let filter = Butterworth3::new(dt, fc);
+        cutoff = Some(filter.cutoff);
+        for c in &mut columns {
+            *c = filter.filtfilt(c);
+        }
+    }
+    Ok(Padded {
+        time,
+        columns,
+        padded_time,
+        resampled,
+        cutoff,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn lowpass_padded_pads_resamples_uneven_steps_and_reports_the_cutoff() {
+        let time: Vec<f64> = (0..40).map(|i| i as f64 * 0.01).collect();
+        let col: Vec<f64> = time.iter().map(|t| t * t).collect();
+        let even = lowpass_padded(&time, &[col.clone()], 6.0).unwrap();
+        assert!(!even.resampled);
+        assert_eq!(even.time.len(), 40 + 2 * 20);
+        assert_eq!(even.padded_time, even.time);
+        assert_eq!(even.cutoff, Some(6.0));
+        // 80 Hz is above half of 100 Hz: lowered as OpenSim lowers it.
+        let lowered = lowpass_padded(&time, &[col.clone()], 80.0).unwrap().cutoff;
+        assert!(
+            lowered.is_some_and(|c| (c - 49.0).abs() < 1e-9),
+            "{lowered:?}"
+        );
+        let mut uneven = time.clone();
+        uneven[7] += 0.004;
+        let u = lowpass_padded(&uneven, &[col.clone()], 6.0).unwrap();
+        assert!(u.resampled);
+        assert_eq!(u.padded_time.len(), 80);
+        assert!(u
+            .time
+            .windows(2)
+            .all(|w| (w[1] - w[0] - 0.006).abs() < 1e-12));
+        let mut repeated = time.clone();
+        repeated[5] = repeated[4];
+        assert!(matches!(
+            lowpass_padded(&repeated, &[col], 6.0),
+            Err(FilterError::RepeatedTimes(_))
+        ));
+    }
 
     #[test]
     fn pad_reflects_and_negates() {

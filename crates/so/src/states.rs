@@ -20,7 +20,7 @@
 
 use std::path::Path;
 
-use msk_model::filter::{min_time_step, needs_resampling, pad, resample, Butterworth3};
+use msk_model::filter::{lowpass_padded, min_time_step};
 use msk_model::formats::Table;
 use msk_model::gcvspl::GcvSplineSet;
 use msk_model::motion::{Motion, MotionOptions};
@@ -102,38 +102,20 @@ fn input(path: &Path, message: String) -> SoError {
     }
 }
 
-/// Filter the table's columns as the tools do (time padded too).
+/// Filter the table's columns as the tools do (time padded too, and
+/// resampled when the steps were uneven: OpenSim's AnalyzeTool keeps the
+/// resampled times).
 fn lowpass(table: &Table, path: &Path, fc: f64) -> Result<Table, SoError> {
-    let n_pad = table.nrows() / 2;
-    let mut time = pad(&table.time, n_pad);
-    let mut columns: Vec<Vec<f64>> = (0..table.ncols())
-        .map(|j| pad(&table.column(j).collect::<Vec<_>>(), n_pad))
+    let columns: Vec<Vec<f64>> = (0..table.ncols())
+        .map(|j| table.column(j).collect())
         .collect();
-    let mut dt = min_time_step(&time);
-    if dt < f64::EPSILON {
-        return Err(input(
-            path,
-            format!("times repeat (smallest step {dt}); the data cannot be filtered"),
-        ));
-    }
-    if needs_resampling(&time) {
-        let (t, c) =
-            resample(&time, &columns, dt).map_err(|e| input(path, format!("resampling: {e}")))?;
-        time = t;
-        columns = c;
-        dt = min_time_step(&time);
-    }
-    if time.len() >= 4 {
-        let filter = Butterworth3::new(dt, fc);
-        for c in &mut columns {
-            *c = filter.filtfilt(c);
-        }
-    }
+    let filtered =
+        lowpass_padded(&table.time, &columns, fc).map_err(|e| input(path, e.to_string()))?;
     let mut out = Table::new(table.name.clone(), table.labels.clone());
     out.in_degrees = table.in_degrees;
-    let mut row = vec![0.0; columns.len()];
-    for (i, &t) in time.iter().enumerate() {
-        for (r, c) in row.iter_mut().zip(&columns) {
+    let mut row = vec![0.0; filtered.columns.len()];
+    for (i, &t) in filtered.time.iter().enumerate() {
+        for (r, c) in row.iter_mut().zip(&filtered.columns) {
             *r = c[i];
         }
         out.push_row(t, &row)?;
