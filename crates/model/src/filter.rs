@@ -245,21 +245,21 @@ mod tests {
     #[test]
     fn lowpass_padded_pads_resamples_uneven_steps_and_reports_the_cutoff() {
         let time: Vec<f64> = (0..40).map(|i| i as f64 * 0.01).collect();
-        let col: Vec<f64> = time.iter().map(|t| t * t).collect();
-        let even = lowpass_padded(&time, &[col.clone()], 6.0).unwrap();
+        let cols = vec![time.iter().map(|t| t * t).collect::<Vec<f64>>()];
+        let even = lowpass_padded(&time, &cols, 6.0).unwrap();
         assert!(!even.resampled);
         assert_eq!(even.time.len(), 40 + 2 * 20);
         assert_eq!(even.padded_time, even.time);
         assert_eq!(even.cutoff, Some(6.0));
         // 80 Hz is above half of 100 Hz: lowered as OpenSim lowers it.
-        let lowered = lowpass_padded(&time, &[col.clone()], 80.0).unwrap().cutoff;
+        let lowered = lowpass_padded(&time, &cols, 80.0).unwrap().cutoff;
         assert!(
             lowered.is_some_and(|c| (c - 49.0).abs() < 1e-9),
             "{lowered:?}"
         );
         let mut uneven = time.clone();
         uneven[7] += 0.004;
-        let u = lowpass_padded(&uneven, &[col.clone()], 6.0).unwrap();
+        let u = lowpass_padded(&uneven, &cols, 6.0).unwrap();
         assert!(u.resampled);
         assert_eq!(u.padded_time.len(), 80);
         assert!(u
@@ -269,7 +269,7 @@ mod tests {
         let mut repeated = time.clone();
         repeated[5] = repeated[4];
         assert!(matches!(
-            lowpass_padded(&repeated, &[col], 6.0),
+            lowpass_padded(&repeated, &cols, 6.0),
             Err(FilterError::RepeatedTimes(_))
         ));
     }
