@@ -140,6 +140,12 @@ impl LineCounter {
     }
 }
 
+/// Deepest element nesting accepted. OpenSim documents nest about 15
+/// levels; the tree's readers, writer and drop recurse, so a hostile or
+/// corrupt file nested thousands deep must be refused rather than
+/// overflow the stack.
+pub const MAX_DEPTH: usize = 256;
+
 fn parse_tree(text: &str, path: &Path) -> Result<Element, XmlError> {
     // quick-xml skips a BOM and counts positions after it; strip it so
     // positions index `text`.
@@ -167,6 +173,15 @@ fn parse_tree(text: &str, path: &Path) -> Result<Element, XmlError> {
             }
             Event::Start(ref e) | Event::Empty(ref e) => {
                 let is_empty = matches!(event, Event::Empty(_));
+                if stack.len() >= MAX_DEPTH {
+                    return Err(syntax(
+                        start,
+                        format!(
+                            "<{}> nested deeper than {MAX_DEPTH} elements; expected an OpenSim document",
+                            e.name().0
+                        ),
+                    ));
+                }
                 let mut attributes = Vec::new();
                 for attr in e.attributes() {
                     let attr = attr.map_err(|err| syntax(start, err.to_string()))?;
@@ -552,6 +567,20 @@ mod tests {
         let _ = Document::parse("\u{feff}1<\u{6}\u{4}|>", Path::new("f.xml"));
         let doc = Document::parse("\u{feff}<A>\n<B/></A>", Path::new("f.xml")).unwrap();
         assert_eq!(doc.root.child("B").unwrap().line, 2);
+    }
+
+    #[test]
+    fn absurd_nesting_is_an_error_not_a_stack_overflow() {
+        let depth = 100_000;
+        let text = format!("{}{}", "<a>".repeat(depth), "</a>".repeat(depth));
+        let e = Document::parse(&text, Path::new("deep.xml")).unwrap_err();
+        let message = e.to_string();
+        assert!(
+            message.contains("deep.xml") && message.contains("nested deeper"),
+            "{message}"
+        );
+        let ok = format!("{}{}", "<a>".repeat(MAX_DEPTH), "</a>".repeat(MAX_DEPTH));
+        assert!(Document::parse(&ok, Path::new("ok.xml")).is_ok());
     }
 
     #[test]
