@@ -75,6 +75,9 @@ fn approach3_ik_keeps_the_box_loop_closed_on_the_fast_trial() {
             .norm();
         worst_gap = worst_gap.max(gap).max(ang);
         worst_rms = worst_rms.max(ik.errors[f][1]);
+        if std::env::var("IK_FRAMES").is_ok() {
+            eprintln!("f {f} {:?} it {} cost {:.6e} rms {:.3e} c {:.1e}", report.status, report.iterations, report.cost, ik.errors[f][1], report.constraint_error);
+        }
     }
     eprintln!(
         "{} frames ({converged} converged): constraint error (solver) {worst_report:.2e}, weld gap (poses) {worst_gap:.2e}, worst marker RMS {worst_rms:.2e} m",

@@ -30,6 +30,7 @@
 //! # Ok(()) }
 //! ```
 
+pub mod basis;
 pub mod cli;
 pub mod constraints;
 pub mod error;

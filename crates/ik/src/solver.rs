@@ -28,10 +28,37 @@ use nalgebra::Vector3;
 use msk_model::kinematics::{self, Data};
 use msk_model::model::Model;
 
+use crate::basis::{symmetric_eigen, RowBasis};
 use crate::constraints::{max_abs, CoordinateMap, LoopConstraints, Role};
 use crate::error::IkError;
 use crate::tasks::{Target, Tasks};
 use msk_model::dense::{cholesky, cholesky_solve};
+
+/// Relative singular value of the loop-constraint Jacobian below which a
+/// constraint direction is degenerate (see [`Solver::linearize`]).
+const WEAK: f64 = 1e-5;
+
+/// Fill the pairs of the `m x m` row-major `a` from its finite-difference
+/// columns: column `j` was computed if `computed[j]`; a pair with both
+/// columns is averaged, with one it is copied, with none it is zero.
+fn symmetrize(a: &mut [f64], m: usize, computed: &[bool]) {
+    for i in 0..m {
+        for j in 0..i {
+            let (lo, up) = (a[i * m + j], a[j * m + i]);
+            let v = match (computed[i], computed[j]) {
+                (true, true) => 0.5 * (lo + up),
+                (false, true) => lo,
+                (true, false) => up,
+                (false, false) => 0.0,
+            };
+            a[i * m + j] = v;
+            a[j * m + i] = v;
+        }
+        if !computed[i] {
+            a[i * m + i] = 0.0;
+        }
+    }
+}
 
 /// Solver settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -116,9 +143,33 @@ pub struct Solver<'m> {
     g: Vec<f64>,
     c: Vec<f64>,
     cz: Vec<f64>,
-    y: Vec<f64>,
-    s: Vec<f64>,
     nu: Vec<f64>,
+    /// Orthonormal basis of the held directions: active bounds, then the
+    /// loop-constraint rows.
+    basis: RowBasis,
+    held: Vec<f64>,
+    rhs_rows: Vec<f64>,
+    w_rows: Vec<f64>,
+    /// `sum_k nu_k d2c_k/dz2` at `z` (row-major `m x m`).
+    curvature: Vec<f64>,
+    computed: Vec<bool>,
+    z_fd: Vec<f64>,
+    c_fd: Vec<f64>,
+    cz_fd: Vec<f64>,
+    t: Vec<f64>,
+    /// The constraint Jacobian without the active columns.
+    cz_free: Vec<f64>,
+    /// `C C^T` (then its eigenvalues) and its eigenvectors, `ncon x ncon`.
+    s_nc: Vec<f64>,
+    u_nc: Vec<f64>,
+    /// Degenerate constraint directions (eigenvector indices) and, per
+    /// such direction `u`, `u . c` at `z` differentiated once (`base`) and
+    /// twice (`weak_hessian`, `m x m` each).
+    weak: Vec<usize>,
+    weak_base: Vec<f64>,
+    weak_hessian: Vec<f64>,
+    mm: Vec<f64>,
+    mm_vectors: Vec<f64>,
     lambda: f64,
     has_solution: bool,
 }
@@ -175,9 +226,25 @@ impl<'m> Solver<'m> {
             g: vec![0.0; m],
             c: vec![0.0; ncon],
             cz: vec![0.0; ncon * m],
-            y: vec![0.0; ncon * m],
-            s: vec![0.0; ncon * ncon],
             nu: vec![0.0; ncon],
+            basis: RowBasis::new(m, 2 * m + ncon),
+            held: vec![0.0; (2 * m + ncon) * m],
+            rhs_rows: vec![0.0; ncon],
+            w_rows: vec![0.0; ncon],
+            curvature: vec![0.0; if ncon > 0 { m * m } else { 0 }],
+            computed: vec![false; m],
+            z_fd: vec![0.0; m],
+            c_fd: vec![0.0; ncon],
+            cz_fd: vec![0.0; ncon * m],
+            t: vec![0.0; m],
+            cz_free: vec![0.0; ncon * m],
+            s_nc: vec![0.0; ncon * ncon],
+            u_nc: vec![0.0; ncon * ncon],
+            weak: Vec::with_capacity(ncon),
+            weak_base: vec![0.0; ncon * m],
+            weak_hessian: vec![0.0; if ncon > 0 { ncon * m * m } else { 0 }],
+            mm: vec![0.0; if ncon > 0 { m * m } else { 0 }],
+            mm_vectors: vec![0.0; if ncon > 0 { m * m } else { 0 }],
             lambda: 1e-3,
             has_solution: false,
         };
@@ -303,7 +370,9 @@ impl<'m> Solver<'m> {
         0.5 * self.r.iter().map(|v| v * v).sum::<f64>()
     }
 
-    /// Project `z_trial` onto the loop constraints. Returns the final error.
+    /// Project `z_trial` onto the loop constraints by Gauss-Newton with
+    /// minimum-norm corrections (from the row basis of the constraint
+    /// Jacobian, not its normal equations). Returns the final error.
     fn project(&mut self) -> f64 {
         let (m, nc) = (self.m, self.ncon);
         let mut err = f64::INFINITY;
@@ -319,30 +388,14 @@ impl<'m> Solver<'m> {
                 return e;
             }
             err = e;
-            // S = C C^T, nu = S^-1 c, z -= C^T nu.
-            let mut trace = 0.0;
-            for i in 0..nc {
-                for j in 0..=i {
-                    let v: f64 = (0..m)
-                        .map(|k| self.cz[i * m + k] * self.cz[j * m + k])
-                        .sum();
-                    self.s[i * nc + j] = v;
-                    self.s[j * nc + i] = v;
-                }
-                trace += self.s[i * nc + i];
+            self.basis.factor(&self.cz, nc);
+            for (b, &c) in self.rhs_rows.iter_mut().zip(&self.c) {
+                *b = -c;
             }
-            let reg = 1e-14 * trace.max(1e-300);
-            for i in 0..nc {
-                self.s[i * nc + i] += reg;
-            }
-            if !cholesky(&mut self.s, nc) {
-                return e;
-            }
-            self.nu.copy_from_slice(&self.c);
-            cholesky_solve(&self.s, nc, &mut self.nu);
+            self.basis
+                .solve_rows(&self.rhs_rows[..nc], &mut self.w_rows[..nc], &mut self.t);
             for k in 0..m {
-                let d: f64 = (0..nc).map(|i| self.cz[i * m + k] * self.nu[i]).sum();
-                self.z_trial[k] -= d;
+                self.z_trial[k] += self.t[k];
             }
         }
         self.map.expand(&self.z_trial, &mut self.q);
@@ -376,10 +429,20 @@ impl<'m> Solver<'m> {
         let step_tol = self.settings.accuracy * 1e-2;
         self.lambda = if self.has_solution { 1e-6 } else { 1e-3 };
         let mut iterations = 0;
+        // The model (normal equations, constraint basis and curvature) is
+        // built once per accepted point; a rejected step only changes the
+        // damping.
+        let mut linearized = false;
         while iterations < self.settings.max_iterations {
             iterations += 1;
-            self.normal_equations();
+            if !linearized {
+                self.linearize();
+                linearized = true;
+            }
             if !self.step() {
+                if std::env::var("IK_TRACE").is_ok() {
+                    eprintln!("  it {iterations} lam {:.1e} not PD", self.lambda);
+                }
                 self.lambda *= 10.0;
                 if self.lambda > 1e12 {
                     break;
@@ -398,6 +461,12 @@ impl<'m> Solver<'m> {
                 .fold(0.0f64, |a, (t, z)| a.max((t - z).abs()));
             let feasible = trial_error <= self.settings.constraint_tolerance
                 || trial_error <= constraint_error;
+            if std::env::var("IK_TRACE").is_ok() {
+                let dn = self.dz.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                let nn = self.weak.len() as f64;
+                let numax = self.nu.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                eprintln!("  it {iterations} lam {:.1e} cost {cost:.6e} trial {trial_cost:.6e} dz {dn:.2e} dzn {nn:.2e} moved {step:.2e} terr {trial_error:.1e} nu {numax:.2e}", self.lambda);
+            }
             if trial_cost.is_finite() && trial_cost <= cost && feasible {
                 std::mem::swap(&mut self.z, &mut self.z_trial);
                 cost = trial_cost;
@@ -408,6 +477,7 @@ impl<'m> Solver<'m> {
                     break;
                 }
                 self.evaluate(false, true);
+                linearized = false;
             } else {
                 if step < step_tol {
                     // No descent left at the resolution asked for.
@@ -478,10 +548,13 @@ impl<'m> Solver<'m> {
         }
     }
 
-    /// Damped (and constrained) Gauss-Newton step into `dz`; false if the
-    /// system could not be factored at this damping.
+    /// Damped step into `dz`; false if the system could not be factored at
+    /// this damping.
     fn step(&mut self) -> bool {
-        let (m, nc) = (self.m, self.ncon);
+        if self.ncon > 0 {
+            return self.constrained_step();
+        }
+        let m = self.m;
         let max_diag = (0..m)
             .map(|i| self.h[i * m + i])
             .fold(0.0f64, f64::max)
@@ -507,42 +580,213 @@ impl<'m> Solver<'m> {
             self.dz[i] = if self.active[i] { 0.0 } else { -self.g[i] };
         }
         cholesky_solve(&self.a, m, &mut self.dz);
+        true
+    }
+
+    /// The normal equations at `z` and, with loop constraints, the held
+    /// directions, the multipliers and the constraint curvature (see
+    /// [`Self::constrained_step`]).
+    ///
+    /// The loop rows are split by the eigen-decomposition of `C C^T` (on
+    /// the unknowns not held at a bound): a direction `u` with singular
+    /// value below [`WEAK`] of the largest is degenerate, `u . c` vanishing
+    /// to second order only. Two mirror-symmetric 5-degree-of-freedom
+    /// arms holding a welded box are like this all along a symmetric
+    /// lift: each arm misses the same relative twist, so the weld's six
+    /// rows have rank five (singular value ratio ~1e-7) and `u . c ~
+    /// kappa x^2` pins the coordinates `x` in the range of its Hessian on
+    /// the null space. Those directions are held (the feasible set is thin
+    /// there, of width `sqrt(tolerance / kappa)`), and `u` gets no
+    /// multiplier (it would be `g . v / sigma`: huge and meaningless).
+    fn linearize(&mut self) {
+        self.normal_equations();
+        let (m, nc) = (self.m, self.ncon);
         if nc == 0 {
-            return true;
+            return;
         }
-        // Y = A^-1 C^T (stored row per constraint), S = C Y, nu = S^-1 (C dz0 + c).
-        for i in 0..nc {
-            let yrow = &mut self.y[i * m..(i + 1) * m];
-            let crow = &self.cz[i * m..(i + 1) * m];
-            for ((y, &c), &active) in yrow.iter_mut().zip(crow).zip(&self.active) {
-                *y = if active { 0.0 } else { c };
+        for (k, row) in self.cz_free.chunks_exact_mut(m).enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                *v = if self.active[j] { 0.0 } else { self.cz[k * m + j] };
             }
-            cholesky_solve(&self.a, m, yrow);
         }
-        let mut trace = 0.0;
         for i in 0..nc {
-            for j in 0..nc {
+            for j in 0..=i {
                 let v: f64 = (0..m)
-                    .filter(|&k| !self.active[k])
-                    .map(|k| self.cz[i * m + k] * self.y[j * m + k])
+                    .map(|k| self.cz_free[i * m + k] * self.cz_free[j * m + k])
                     .sum();
-                self.s[i * nc + j] = v;
+                self.s_nc[i * nc + j] = v;
+                self.s_nc[j * nc + i] = v;
             }
-            trace += self.s[i * nc + i];
         }
+        symmetric_eigen(&mut self.s_nc, nc, &mut self.u_nc);
+        let largest = (0..nc)
+            .map(|i| self.s_nc[i * nc + i])
+            .fold(0.0f64, f64::max);
+        let mut k = 0;
+        for i in 0..m {
+            if self.active[i] {
+                let row = &mut self.held[k * m..(k + 1) * m];
+                row.fill(0.0);
+                row[i] = 1.0;
+                k += 1;
+            }
+        }
+        self.nu.fill(0.0);
+        self.weak.clear();
         for i in 0..nc {
-            self.s[i * nc + i] += 1e-14 * trace.max(1e-300);
-            let cd: f64 = (0..m).map(|k| self.cz[i * m + k] * self.dz[k]).sum();
-            self.nu[i] = cd + self.c[i];
+            let e = self.s_nc[i * nc + i];
+            if !(e > WEAK * WEAK * largest) {
+                self.weak.push(i);
+                continue;
+            }
+            // Row u_i^T C' and the least-squares multiplier along it.
+            let row = &mut self.held[k * m..(k + 1) * m];
+            row.fill(0.0);
+            for r in 0..nc {
+                let u = self.u_nc[r * nc + i];
+                for (x, &c) in row.iter_mut().zip(&self.cz_free[r * m..(r + 1) * m]) {
+                    *x += u * c;
+                }
+            }
+            let mu = -row.iter().zip(&self.g).map(|(a, b)| a * b).sum::<f64>() / e;
+            for r in 0..nc {
+                self.nu[r] += self.u_nc[r * nc + i] * mu;
+            }
+            k += 1;
         }
-        if !cholesky(&mut self.s, nc) {
+        self.constraint_curvature();
+        if !self.weak.is_empty() {
+            self.basis.factor(&self.held, k);
+            let floor = 1e-6 * largest.sqrt();
+            for w in 0..self.weak.len() {
+                self.mm
+                    .copy_from_slice(&self.weak_hessian[w * m * m..(w + 1) * m * m]);
+                self.basis.reduce_matrix(&mut self.mm, 0.0, &mut self.t);
+                symmetric_eigen(&mut self.mm, m, &mut self.mm_vectors);
+                let top = (0..m)
+                    .map(|j| self.mm[j * m + j].abs())
+                    .fold(0.0f64, f64::max);
+                if top <= floor {
+                    continue;
+                }
+                for j in 0..m {
+                    if self.mm[j * m + j].abs() > 1e-4 * top && k < 2 * m + nc {
+                        for i in 0..m {
+                            self.held[k * m + i] = self.mm_vectors[i * m + j];
+                        }
+                        k += 1;
+                    }
+                }
+            }
+        }
+        self.basis.factor(&self.held, k);
+    }
+
+    /// `sum_k nu_k d2c_k/dz2` into `curvature`, and `d2(u . c)/dz2` for
+    /// each degenerate direction `u`, by forward differences of the
+    /// constraint Jacobian along the unknowns that move the loop (columns
+    /// of `C` above `1e-6` of the largest; the others, such as the trunk
+    /// carrying a whole closed chain, change `C` only in proportion to
+    /// `c`, which is zero here). Leaves the pose at `z`.
+    fn constraint_curvature(&mut self) {
+        let (m, nc, nw) = (self.m, self.ncon, self.weak.len());
+        self.curvature.fill(0.0);
+        self.weak_hessian[..nw * m * m].fill(0.0);
+        let column_norm = |cz: &[f64], j: usize| -> f64 {
+            (0..nc)
+                .map(|k| cz[k * m + j] * cz[k * m + j])
+                .sum::<f64>()
+                .sqrt()
+        };
+        let largest = (0..m)
+            .map(|j| column_norm(&self.cz, j))
+            .fold(0.0f64, f64::max);
+        for j in 0..m {
+            self.computed[j] = column_norm(&self.cz, j) > 1e-6 * largest;
+        }
+        let weighted = |cz: &[f64], u: &dyn Fn(usize) -> f64, i: usize| -> f64 {
+            (0..nc).map(|k| u(k) * cz[k * m + i]).sum()
+        };
+        for i in 0..m {
+            self.t[i] = weighted(&self.cz, &|k| self.nu[k], i);
+            for (w, &e) in self.weak.iter().enumerate() {
+                self.weak_base[w * m + i] = weighted(&self.cz, &|k| self.u_nc[k * nc + e], i);
+            }
+        }
+        const H: f64 = 1e-7;
+        for j in 0..m {
+            if !self.computed[j] {
+                continue;
+            }
+            self.z_fd.copy_from_slice(&self.z);
+            self.z_fd[j] += H;
+            self.map.expand(&self.z_fd, &mut self.q);
+            kinematics::update_positions(self.model, &mut self.data, &self.q);
+            self.loops.evaluate(
+                self.model,
+                &self.data,
+                &self.map,
+                &mut self.c_fd,
+                &mut self.cz_fd,
+            );
+            for i in 0..m {
+                let v = weighted(&self.cz_fd, &|k| self.nu[k], i);
+                self.curvature[i * m + j] = (v - self.t[i]) / H;
+                for (w, &e) in self.weak.iter().enumerate() {
+                    let v = weighted(&self.cz_fd, &|k| self.u_nc[k * nc + e], i);
+                    self.weak_hessian[w * m * m + i * m + j] = (v - self.weak_base[w * m + i]) / H;
+                }
+            }
+        }
+        let computed = &self.computed;
+        for w in 0..=nw {
+            let mat = if w == nw {
+                &mut self.curvature[..]
+            } else {
+                &mut self.weak_hessian[w * m * m..(w + 1) * m * m]
+            };
+            symmetrize(mat, m, computed);
+        }
+        self.map.expand(&self.z, &mut self.q);
+        kinematics::update_positions(self.model, &mut self.data, &self.q);
+    }
+
+    /// The damped SQP step on the loop constraints: `dz` in the null space
+    /// of the held directions (active bounds, loop rows, degenerate
+    /// directions) minimising `g.dz + dz.(H_L + lambda D) dz / 2` with
+    /// `H_L = J^T J + sum nu_k d2c_k/dz2`, the Hessian of the Lagrangian
+    /// with the markers' own second derivatives left out (Gauss-Newton).
+    /// The iterate is feasible, so there is no normal step: the
+    /// projection that follows restores `c = 0` to second order. False
+    /// when `H_L + lambda D` is not positive definite on the null space
+    /// (the damping must grow).
+    fn constrained_step(&mut self) -> bool {
+        let m = self.m;
+        let max_diag = (0..m)
+            .map(|i| self.h[i * m + i])
+            .fold(0.0f64, f64::max)
+            .max(1e-12);
+        for ((a, &h), &k) in self.a.iter_mut().zip(&self.h).zip(&self.curvature) {
+            *a = h + k;
+        }
+        for i in 0..m {
+            let d = self.h[i * m + i].max(1e-6 * max_diag);
+            self.a[i * m + i] += self.lambda * d + 1e-12 * max_diag;
+        }
+        for (d, &g) in self.dz.iter_mut().zip(&self.g) {
+            *d = -g;
+        }
+        self.basis.project_out(&mut self.dz);
+        let scale = (0..m)
+            .map(|i| self.a[i * m + i].abs())
+            .fold(0.0f64, f64::max)
+            .max(1e-12);
+        self.basis.reduce_matrix(&mut self.a, scale, &mut self.t);
+        if !cholesky(&mut self.a, m) {
             return false;
         }
-        cholesky_solve(&self.s, nc, &mut self.nu);
-        for k in 0..m {
-            let d: f64 = (0..nc).map(|i| self.y[i * m + k] * self.nu[i]).sum();
-            self.dz[k] -= d;
-        }
+        cholesky_solve(&self.a, m, &mut self.dz);
+        self.basis.project_out(&mut self.dz);
         true
     }
 
