@@ -148,8 +148,6 @@ pub struct Solver<'m> {
     /// loop-constraint rows.
     basis: RowBasis,
     held: Vec<f64>,
-    rhs_rows: Vec<f64>,
-    w_rows: Vec<f64>,
     /// `sum_k nu_k d2c_k/dz2` at `z` (row-major `m x m`).
     curvature: Vec<f64>,
     computed: Vec<bool>,
@@ -170,6 +168,13 @@ pub struct Solver<'m> {
     weak_hessian: Vec<f64>,
     mm: Vec<f64>,
     mm_vectors: Vec<f64>,
+    /// The step along the held degenerate directions onto the centre of
+    /// the feasible band (zero along every other held direction).
+    dz_normal: Vec<f64>,
+    /// Whether the next step includes `dz_normal` (until one is rejected).
+    centre: bool,
+    /// Whether `dz_normal` is non-zero at this linearization.
+    has_centre: bool,
     lambda: f64,
     has_solution: bool,
 }
@@ -229,8 +234,6 @@ impl<'m> Solver<'m> {
             nu: vec![0.0; ncon],
             basis: RowBasis::new(m, 2 * m + ncon),
             held: vec![0.0; (2 * m + ncon) * m],
-            rhs_rows: vec![0.0; ncon],
-            w_rows: vec![0.0; ncon],
             curvature: vec![0.0; if ncon > 0 { m * m } else { 0 }],
             computed: vec![false; m],
             z_fd: vec![0.0; m],
@@ -245,6 +248,9 @@ impl<'m> Solver<'m> {
             weak_hessian: vec![0.0; if ncon > 0 { ncon * m * m } else { 0 }],
             mm: vec![0.0; if ncon > 0 { m * m } else { 0 }],
             mm_vectors: vec![0.0; if ncon > 0 { m * m } else { 0 }],
+            dz_normal: vec![0.0; m],
+            centre: false,
+            has_centre: false,
             lambda: 1e-3,
             has_solution: false,
         };
@@ -371,10 +377,18 @@ impl<'m> Solver<'m> {
     }
 
     /// Project `z_trial` onto the loop constraints by Gauss-Newton with
-    /// minimum-norm corrections (from the row basis of the constraint
-    /// Jacobian, not its normal equations). Returns the final error.
+    /// minimum-norm corrections, `dz = -sum_i a_i (u_i . c) / |a_i|^2`
+    /// over the eigenvectors `u_i` of `C C^T` with `a_i = C^T u_i` (each
+    /// `|a_i|` computed directly, not from the squared eigenvalue, so a
+    /// singular value of 1e-7 keeps its digits). A degenerate direction
+    /// (`|a_i|` below [`WEAK`] of the largest) is corrected only while its
+    /// residual exceeds the tolerance: at the centre of its thin band
+    /// `a_i` vanishes and a Newton step on what is left of `u_i . c`
+    /// (second-order terms of the other directions) would jump far along
+    /// the loop. Returns the final error.
     fn project(&mut self) -> f64 {
         let (m, nc) = (self.m, self.ncon);
+        let tol = self.settings.constraint_tolerance;
         let mut err = f64::INFINITY;
         for _ in 0..50 {
             self.map.expand(&self.z_trial, &mut self.q);
@@ -382,20 +396,47 @@ impl<'m> Solver<'m> {
             self.loops
                 .evaluate(self.model, &self.data, &self.map, &mut self.c, &mut self.cz);
             let e = max_abs(&self.c);
-            if e <= self.settings.constraint_tolerance * 1e-2
-                || (e >= err * 0.9 && e <= self.settings.constraint_tolerance)
-            {
+            if e.is_nan() || (e >= err * 0.9 && e <= tol) {
                 return e;
             }
             err = e;
-            self.basis.factor(&self.cz, nc);
-            for (b, &c) in self.rhs_rows.iter_mut().zip(&self.c) {
-                *b = -c;
+            for i in 0..nc {
+                for j in 0..=i {
+                    let v: f64 = (0..m)
+                        .map(|k| self.cz[i * m + k] * self.cz[j * m + k])
+                        .sum();
+                    self.s_nc[i * nc + j] = v;
+                    self.s_nc[j * nc + i] = v;
+                }
             }
-            self.basis
-                .solve_rows(&self.rhs_rows[..nc], &mut self.w_rows[..nc], &mut self.t);
-            for k in 0..m {
-                self.z_trial[k] += self.t[k];
+            symmetric_eigen(&mut self.s_nc, nc, &mut self.u_nc);
+            let largest = (0..nc)
+                .map(|i| self.s_nc[i * nc + i])
+                .fold(0.0f64, f64::max);
+            let mut moved = false;
+            for i in 0..nc {
+                let uc: f64 = (0..nc).map(|r| self.u_nc[r * nc + i] * self.c[r]).sum();
+                let weak = !(self.s_nc[i * nc + i] > WEAK * WEAK * largest);
+                if uc.abs() <= if weak { tol } else { tol * 1e-2 } {
+                    continue;
+                }
+                for (k, a) in self.t.iter_mut().enumerate() {
+                    *a = (0..nc)
+                        .map(|r| self.u_nc[r * nc + i] * self.cz[r * m + k])
+                        .sum();
+                }
+                let norm2: f64 = self.t.iter().map(|a| a * a).sum();
+                if !(norm2 > 0.0) {
+                    continue;
+                }
+                let f = uc / norm2;
+                for (z, &a) in self.z_trial.iter_mut().zip(&self.t) {
+                    *z -= f * a;
+                }
+                moved = true;
+            }
+            if !moved {
+                return e;
             }
         }
         self.map.expand(&self.z_trial, &mut self.q);
@@ -463,7 +504,7 @@ impl<'m> Solver<'m> {
                 || trial_error <= constraint_error;
             if std::env::var("IK_TRACE").is_ok() {
                 let dn = self.dz.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-                let nn = self.weak.len() as f64;
+                let nn = self.dz_normal.iter().fold(0.0f64, |a, v| a.max(v.abs()));
                 let numax = self.nu.iter().fold(0.0f64, |a, v| a.max(v.abs()));
                 eprintln!("  it {iterations} lam {:.1e} cost {cost:.6e} trial {trial_cost:.6e} dz {dn:.2e} dzn {nn:.2e} moved {step:.2e} terr {trial_error:.1e} nu {numax:.2e}", self.lambda);
             }
@@ -484,6 +525,14 @@ impl<'m> Solver<'m> {
                     status = FrameStatus::Converged;
                     break;
                 }
+                if self.centre {
+                    // Retry at this damping without the move to the
+                    // centre of the thin band: within the band the markers
+                    // may prefer another point, which is as feasible.
+                    self.centre = false;
+                    continue;
+                }
+                self.centre = self.has_centre;
                 self.lambda *= 10.0;
                 if self.lambda > 1e12 {
                     break;
@@ -655,6 +704,9 @@ impl<'m> Solver<'m> {
             k += 1;
         }
         self.constraint_curvature();
+        self.dz_normal.fill(0.0);
+        self.centre = false;
+        self.has_centre = false;
         if !self.weak.is_empty() {
             self.basis.factor(&self.held, k);
             let floor = 1e-6 * largest.sqrt();
@@ -669,11 +721,24 @@ impl<'m> Solver<'m> {
                 if top <= floor {
                     continue;
                 }
+                let gradient = &self.weak_base[w * m..(w + 1) * m];
                 for j in 0..m {
-                    if self.mm[j * m + j].abs() > 1e-4 * top && k < 2 * m + nc {
+                    let curvature = self.mm[j * m + j];
+                    if curvature.abs() > 1e-4 * top && k < 2 * m + nc {
+                        let mut along = 0.0;
                         for i in 0..m {
-                            self.held[k * m + i] = self.mm_vectors[i * m + j];
+                            let e = self.mm_vectors[i * m + j];
+                            self.held[k * m + i] = e;
+                            along += e * gradient[i];
                         }
+                        // Newton on the quadratic model of `u . c` along
+                        // `e` (the doubled step of a double root), capped.
+                        let d = (-along / curvature).clamp(-1e-2, 1e-2);
+                        for i in 0..m {
+                            self.dz_normal[i] += d * self.mm_vectors[i * m + j];
+                        }
+                        self.has_centre |= d != 0.0;
+                        self.centre = self.has_centre;
                         k += 1;
                     }
                 }
@@ -773,8 +838,12 @@ impl<'m> Solver<'m> {
             let d = self.h[i * m + i].max(1e-6 * max_diag);
             self.a[i * m + i] += self.lambda * d + 1e-12 * max_diag;
         }
-        for (d, &g) in self.dz.iter_mut().zip(&self.g) {
-            *d = -g;
+        if !self.centre {
+            self.dz_normal.fill(0.0);
+        }
+        for i in 0..m {
+            let ad: f64 = (0..m).map(|j| self.a[i * m + j] * self.dz_normal[j]).sum();
+            self.dz[i] = -self.g[i] - ad;
         }
         self.basis.project_out(&mut self.dz);
         let scale = (0..m)
@@ -787,6 +856,9 @@ impl<'m> Solver<'m> {
         }
         cholesky_solve(&self.a, m, &mut self.dz);
         self.basis.project_out(&mut self.dz);
+        for (d, &n) in self.dz.iter_mut().zip(&self.dz_normal) {
+            *d += n;
+        }
         true
     }
 
