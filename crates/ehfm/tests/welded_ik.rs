@@ -2,7 +2,14 @@
 //! markers (body and box) through the handling phase with the closed loop
 //! (the WeldConstraint between the half boxes) held below 1e-9 at every
 //! frame, checked both by the solver's report and independently from the
-//! solved poses.
+//! solved poses, and every frame converged.
+//!
+//! The fixture's arms have 5 degrees of freedom and move mirror-
+//! symmetrically, so the weld is degenerate (rank 5, singular value ratio
+//! ~1e-7) at every frame; the solver holds the degenerate directions (see
+//! `msk_ik::solver`). Before that, Gauss-Newton in the first-order null
+//! space stalled: 2 of 216 frames converged, 35.6 iterations per frame on
+//! average (166 at most); now 216 of 216 in 4.1 on average (5 at most).
 
 mod support;
 
@@ -51,12 +58,11 @@ fn approach3_ik_keeps_the_box_loop_closed_on_the_fast_trial() {
     };
     let mut data = Data::new(&w.model);
     let (mut worst_report, mut worst_gap, mut worst_rms) = (0.0f64, 0.0f64, 0.0f64);
-    let mut converged = 0;
+    let (mut converged, mut iterations) = (0, Vec::new());
     for (f, report) in ik.reports.iter().enumerate() {
-        // The solver stops most frames on its step test (IterationLimit
-        // with the 1 mm noise); the loop must be closed whatever the stop.
-        assert_ne!(report.status, FrameStatus::CannotAssemble, "frame {f}");
+        assert_eq!(report.status, FrameStatus::Converged, "frame {f}");
         converged += (report.status == FrameStatus::Converged) as usize;
+        iterations.push(report.iterations);
         worst_report = worst_report.max(report.constraint_error);
         kinematics::update_positions(&w.model, &mut data, &ik.q[f * nq..(f + 1) * nq]);
         let g1 = data.body_pose[frame1.body] * body_frame_transform(frame1);
@@ -75,16 +81,18 @@ fn approach3_ik_keeps_the_box_loop_closed_on_the_fast_trial() {
             .norm();
         worst_gap = worst_gap.max(gap).max(ang);
         worst_rms = worst_rms.max(ik.errors[f][1]);
-        if std::env::var("IK_FRAMES").is_ok() {
-            eprintln!("f {f} {:?} it {} cost {:.6e} rms {:.3e} c {:.1e}", report.status, report.iterations, report.cost, ik.errors[f][1], report.constraint_error);
-        }
     }
+    let mean = iterations.iter().sum::<usize>() as f64 / iterations.len() as f64;
+    let most = iterations.iter().copied().max().unwrap_or(0);
     eprintln!(
-        "{} frames ({converged} converged): constraint error (solver) {worst_report:.2e}, weld gap (poses) {worst_gap:.2e}, worst marker RMS {worst_rms:.2e} m",
+        "{} frames ({converged} converged, {mean:.1} iterations per frame, {most} at most): constraint error (solver) {worst_report:.2e}, weld gap (poses) {worst_gap:.2e}, worst marker RMS {worst_rms:.2e} m",
         ik.times.len()
     );
+    // Warm-started frames converge in a few iterations.
+    assert!(most <= 10, "{most} iterations");
     assert!(worst_report < 1e-9 && worst_gap < 1e-9);
     // The model is the generating one plus a rigid box, so only the 1 mm
-    // noise is left in the markers.
-    assert!(worst_rms < 3e-3, "{worst_rms}");
+    // noise is left in the markers (worst frame RMS 1.87 mm before the
+    // degenerate directions were handled, 1.80 mm now).
+    assert!(worst_rms < 1.85e-3, "{worst_rms}");
 }

@@ -481,9 +481,6 @@ impl<'m> Solver<'m> {
                 linearized = true;
             }
             if !self.step() {
-                if std::env::var("IK_TRACE").is_ok() {
-                    eprintln!("  it {iterations} lam {:.1e} not PD", self.lambda);
-                }
                 self.lambda *= 10.0;
                 if self.lambda > 1e12 {
                     break;
@@ -502,12 +499,6 @@ impl<'m> Solver<'m> {
                 .fold(0.0f64, |a, (t, z)| a.max((t - z).abs()));
             let feasible = trial_error <= self.settings.constraint_tolerance
                 || trial_error <= constraint_error;
-            if std::env::var("IK_TRACE").is_ok() {
-                let dn = self.dz.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-                let nn = self.dz_normal.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-                let numax = self.nu.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-                eprintln!("  it {iterations} lam {:.1e} cost {cost:.6e} trial {trial_cost:.6e} dz {dn:.2e} dzn {nn:.2e} moved {step:.2e} terr {trial_error:.1e} nu {numax:.2e}", self.lambda);
-            }
             if trial_cost.is_finite() && trial_cost <= cost && feasible {
                 std::mem::swap(&mut self.z, &mut self.z_trial);
                 cost = trial_cost;
