@@ -1,15 +1,13 @@
-//! An orthonormal basis of the row space of a constraint matrix, on
-//! caller-sized buffers.
+//! Dense helpers of the closed-loop step, on caller-sized buffers: an
+//! orthonormal basis of the held rows (to project onto their null space
+//! and reduce a matrix to it) and a Jacobi eigensolver for the small
+//! symmetric matrices (`C C^T`, constraint Hessians on the null space).
 //!
-//! Modified Gram-Schmidt (two passes) on the rows `a_i` of a `k x m`
-//! matrix `A` gives orthonormal `y_i` and an upper-triangular `R` with
-//! `a_i = sum_{j <= i} R[j][i] y_j`, i.e. `A^T = Y^T R`. It works on `A`
-//! itself, not on `A A^T`, so a constraint direction with singular value
-//! `sigma` costs `1 / sigma` in the solves, not `1 / sigma^2` (the weld of
-//! two symmetric arms holding a box has `sigma ~ 1e-7`, where the normal
-//! equations lose every digit). A row whose remainder after removing the
-//! earlier directions is below `1e-12` of its norm is dependent: it gets
-//! no direction, no multiplier and no share of the normal step.
+//! [`RowBasis`]: modified Gram-Schmidt (two passes) on the rows `a_i` of
+//! a `k x m` matrix `A` gives orthonormal `y_i` and an upper-triangular
+//! `R` with `a_i = sum_{j <= i} R[j][i] y_j`, i.e. `A^T = Y^T R`. A row
+//! whose remainder after removing the earlier directions is below `1e-12`
+//! of its norm is dependent and gets no direction.
 
 /// The factorisation; everything is sized at construction.
 #[derive(Debug, Clone)]
@@ -78,52 +76,6 @@ impl RowBasis {
     /// Number of independent rows.
     pub fn rank(&self) -> usize {
         self.independent[..self.k].iter().filter(|&&b| b).count()
-    }
-
-    /// The minimum-norm `x` with `A x = b` on the independent rows
-    /// (`b` of length `k`), written into `x` (length `m`); `w` is scratch
-    /// of length `k`.
-    pub fn solve_rows(&self, b: &[f64], w: &mut [f64], x: &mut [f64]) {
-        let (m, n) = (self.m, self.max_rows);
-        // R^T w = b, forward.
-        for i in 0..self.k {
-            if !self.independent[i] {
-                w[i] = 0.0;
-                continue;
-            }
-            let mut s = b[i];
-            for j in 0..i {
-                s -= self.r[j * n + i] * w[j];
-            }
-            w[i] = s / self.r[i * n + i];
-        }
-        x.fill(0.0);
-        for i in 0..self.k {
-            if w[i] != 0.0 {
-                for (xv, &y) in x.iter_mut().zip(&self.y[i * m..(i + 1) * m]) {
-                    *xv += w[i] * y;
-                }
-            }
-        }
-    }
-
-    /// Least-squares multipliers: `mu` (length `k`) minimising
-    /// `|g + A^T mu|` (zero on dependent rows).
-    pub fn multipliers(&self, g: &[f64], mu: &mut [f64]) {
-        let (m, n) = (self.m, self.max_rows);
-        // R mu = -Y g, backward.
-        for i in (0..self.k).rev() {
-            if !self.independent[i] {
-                mu[i] = 0.0;
-                continue;
-            }
-            let y = &self.y[i * m..(i + 1) * m];
-            let mut s = -y.iter().zip(g).map(|(a, b)| a * b).sum::<f64>();
-            for j in i + 1..self.k {
-                s -= self.r[i * n + j] * mu[j];
-            }
-            mu[i] = s / self.r[i * n + i];
-        }
     }
 
     /// Remove the row-space part of `v`: `v <- (I - Y^T Y) v`.
@@ -238,7 +190,7 @@ mod tests {
     }
 
     #[test]
-    fn rows_solve_multipliers_and_projection() {
+    fn dependent_rows_are_skipped_and_projection_removes_the_row_space() {
         // Three rows in R^4, the third a combination of the first two.
         let a = [
             1.0, 2.0, 0.0, -1.0, //
@@ -248,31 +200,19 @@ mod tests {
         let mut basis = RowBasis::new(4, 3);
         basis.factor(&a, 3);
         assert_eq!(basis.rank(), 2);
-        let b = [1.0, -2.0, 0.0];
-        let (mut w, mut x) = ([0.0; 3], [0.0; 4]);
-        basis.solve_rows(&b, &mut w, &mut x);
-        for i in 0..2 {
-            assert!((dot(&a[i * 4..i * 4 + 4], &x) - b[i]).abs() < 1e-14);
-        }
-        // Minimum norm: x is in the row space.
-        let mut p = x;
-        basis.project_out(&mut p);
-        assert!(p.iter().all(|v| v.abs() < 1e-14), "{p:?}");
-        // g in the row space plus a null-space part: the multipliers
-        // remove the row-space part exactly.
-        let g = [3.0, 1.0, -6.0, -4.0];
-        let mut mu = [0.0; 3];
-        basis.multipliers(&g, &mut mu);
-        let mut res = g;
+        // Each row projects to zero; a null-space vector is untouched.
         for i in 0..3 {
-            for k in 0..4 {
-                res[k] += mu[i] * a[i * 4 + k];
-            }
+            let mut r = [a[i * 4], a[i * 4 + 1], a[i * 4 + 2], a[i * 4 + 3]];
+            basis.project_out(&mut r);
+            assert!(r.iter().all(|v| v.abs() < 1e-14), "{r:?}");
         }
-        let mut pg = g;
-        basis.project_out(&mut pg);
+        // (6, -3, 1, 0) . row0 = 0, . row1 = 0.
+        let n = [6.0, -3.0, 1.0, 0.0];
+        assert!(dot(&n, &a[0..4]).abs() < 1e-15 && dot(&n, &a[4..8]).abs() < 1e-15);
+        let mut p = n;
+        basis.project_out(&mut p);
         for k in 0..4 {
-            assert!((res[k] - pg[k]).abs() < 1e-13, "{res:?} {pg:?}");
+            assert!((p[k] - n[k]).abs() < 1e-14);
         }
     }
 
@@ -301,7 +241,9 @@ mod tests {
         symmetric_eigen(&mut a, 4, &mut v);
         for i in 0..4 {
             for j in 0..4 {
-                let r: f64 = (0..4).map(|k| v[i * 4 + k] * a[k * 4 + k] * v[j * 4 + k]).sum();
+                let r: f64 = (0..4)
+                    .map(|k| v[i * 4 + k] * a[k * 4 + k] * v[j * 4 + k])
+                    .sum();
                 assert!((r - a0[i * 4 + j]).abs() < 1e-13, "{i} {j}: {r}");
                 let o: f64 = (0..4).map(|k| v[k * 4 + i] * v[k * 4 + j]).sum();
                 assert!((o - f64::from(u8::from(i == j))).abs() < 1e-13);

@@ -8,7 +8,12 @@
 //!
 //! - [`tasks`]: marker and coordinate tasks resolved against model and data.
 //! - [`constraints`]: coupler elimination and weld/point loop constraints.
-//! - [`solver`]: the per-frame constrained Levenberg-Marquardt solver.
+//! - [`solver`]: the per-frame solver: Levenberg-Marquardt, and on closed
+//!   loops a feasible SQP step with the constraint curvature and the
+//!   degenerate loop directions held (why, and how OpenSim's Simbody
+//!   Assembler differs, in its docs).
+//! - [`basis`]: orthonormal row bases and small symmetric eigenproblems
+//!   for the constraint rows.
 //! - [`tool`]: the frame loop and the output tables.
 //! - [`cli`]: the `msk-ik` command line (setup files, flags, outputs).
 //!

@@ -8,20 +8,64 @@
 //! coordinate goals, so `G` is exactly Simbody's
 //! `sum w_i |p_i - o_i|^2 / (2 W) + sum w_j (q_j - ref_j)^2 / 2`.
 //!
-//! Each iteration solves the damped Gauss-Newton step with the loop
-//! constraints linearised (the KKT system, by its Schur complement):
+//! **Open chains** (no welds or point constraints): each iteration solves
+//! the damped Gauss-Newton step `(J^T J + lambda D) dz = -J^T r`, with
+//! clamped coordinates at a bound whose gradient points out held (active
+//! set) and the step clipped to the bounds.
+//!
+//! **Closed loops** are solved on the constraint manifold, a feasible
+//! reduced-Hessian SQP step with Levenberg-Marquardt damping:
 //!
 //! ```text
-//! (J^T J + lambda D) dz + C^T nu = -J^T r,     C dz = -c
+//! dz = argmin g.dz + dz.(H_L + lambda D) dz / 2   over  E dz = 0
+//! H_L = J^T J + sum_k nu_k d2c_k/dz2,   nu = least-squares multipliers
 //! ```
 //!
-//! Clamped coordinates at a bound whose gradient points out are held
-//! (active set) and the step is clipped to the bounds; the trial point is
-//! then projected back onto `c = 0` by Gauss-Newton on the constraints
-//! (minimum-norm corrections), so every accepted iterate is feasible and
-//! costs compare fairly. A step is accepted when it lowers `G`; `lambda`
-//! shrinks on success and grows on failure. Convergence: an accepted step
-//! smaller than `accuracy / 100` in every unknown (radians or metres).
+//! where `E` holds the active bounds, the loop rows and the degenerate
+//! directions (below). The iterate is feasible, so there is no normal
+//! step; the trial point is projected back onto `c = 0` by Gauss-Newton
+//! with minimum-norm corrections, so every accepted iterate is feasible
+//! and costs compare fairly. The constraint curvature
+//! `sum nu_k d2c_k/dz2` (forward differences of the constraint Jacobian,
+//! one kinematics pass per unknown that moves the loop) is the term plain
+//! Gauss-Newton with projection leaves out: the projection bends every
+//! step along the curved loop and changes `G` by `nu . c''(dz, dz) / 2`,
+//! which the model must predict or the iteration is only linear and
+//! Levenberg-Marquardt's damping fights the projection. The markers' own
+//! second derivatives stay out (Gauss-Newton), as for open chains.
+//!
+//! **Degenerate loop rows.** A weld between two chains that cannot each
+//! produce the same relative twist loses rank: two mirror-symmetric
+//! 5-degree-of-freedom arms (spherical shoulder, parallel elbow and wrist
+//! hinges, the EHF&M lifting model) holding a welded box have a rank-5
+//! weld all along a symmetric lift (singular value ratio ~1e-7). Along
+//! that direction `u`, `u . c ~ kappa x^2`: first-order free, but the
+//! feasible set is a band `|x| < sqrt(tolerance / kappa)` (~1e-6 rad)
+//! and the least-squares multiplier `g . v / sigma` is huge. Gauss-Newton
+//! in the first-order null space then steps along `x`, the projection
+//! throws the point back across the band, and the iteration stalls
+//! (before this: 2 of 216 frames converged on the EHF&M weld test). Here
+//! such a direction (singular value below `WEAK` = 1e-5 of the largest) gets no
+//! multiplier; the directions `x` it pins (the range of `d2(u . c)/dz2` on
+//! the null space of the other held rows) are held, and the step moves
+//! them to the centre of the band by Newton on that quadratic (dropped
+//! for a retry when the markers prefer another point of the band).
+//!
+//! A step is accepted when it lowers `G`; `lambda` shrinks on success and
+//! grows on failure (or when `H_L + lambda D` is not positive definite on
+//! the null space). The model is rebuilt only at accepted points.
+//! Convergence: an accepted (or rejected) step smaller than
+//! `accuracy / 100` in every unknown (radians or metres).
+//!
+//! OpenSim hands the same problem to Simbody's `Assembler`
+//! (`Simbody/src/Assembler.cpp`): the weighted marker error is the goal,
+//! the constraints are equality conditions, and with any constraint the
+//! `Optimizer` is IPOPT's interior point with a limited-memory
+//! quasi-Newton Hessian (history 50, up to 3000 iterations), iterates
+//! infeasible until the end. Our feasible iterates let every frame report
+//! a loop closed to the tolerance whatever the stop, and the exact
+//! constraint curvature (rather than a quasi-Newton estimate) with the
+//! degenerate directions held converges in a few iterations.
 
 use nalgebra::Vector3;
 
@@ -416,7 +460,9 @@ impl<'m> Solver<'m> {
             let mut moved = false;
             for i in 0..nc {
                 let uc: f64 = (0..nc).map(|r| self.u_nc[r * nc + i] * self.c[r]).sum();
-                let weak = !(self.s_nc[i * nc + i] > WEAK * WEAK * largest);
+                // NaN counts as weak: never divided by.
+                let weak = self.s_nc[i * nc + i].partial_cmp(&(WEAK * WEAK * largest))
+                    != Some(std::cmp::Ordering::Greater);
                 if uc.abs() <= if weak { tol } else { tol * 1e-2 } {
                     continue;
                 }
@@ -426,7 +472,7 @@ impl<'m> Solver<'m> {
                         .sum();
                 }
                 let norm2: f64 = self.t.iter().map(|a| a * a).sum();
-                if !(norm2 > 0.0) {
+                if norm2.is_nan() || norm2 <= 0.0 {
                     continue;
                 }
                 let f = uc / norm2;
@@ -646,7 +692,11 @@ impl<'m> Solver<'m> {
         }
         for (k, row) in self.cz_free.chunks_exact_mut(m).enumerate() {
             for (j, v) in row.iter_mut().enumerate() {
-                *v = if self.active[j] { 0.0 } else { self.cz[k * m + j] };
+                *v = if self.active[j] {
+                    0.0
+                } else {
+                    self.cz[k * m + j]
+                };
             }
         }
         for i in 0..nc {
@@ -675,7 +725,7 @@ impl<'m> Solver<'m> {
         self.weak.clear();
         for i in 0..nc {
             let e = self.s_nc[i * nc + i];
-            if !(e > WEAK * WEAK * largest) {
+            if e.is_nan() || e <= WEAK * WEAK * largest {
                 self.weak.push(i);
                 continue;
             }
@@ -717,10 +767,10 @@ impl<'m> Solver<'m> {
                     let curvature = self.mm[j * m + j];
                     if curvature.abs() > 1e-4 * top && k < 2 * m + nc {
                         let mut along = 0.0;
-                        for i in 0..m {
+                        for (i, &gi) in gradient.iter().enumerate() {
                             let e = self.mm_vectors[i * m + j];
                             self.held[k * m + i] = e;
-                            along += e * gradient[i];
+                            along += e * gi;
                         }
                         // Newton on the quadratic model of `u . c` along
                         // `e` (the doubled step of a double root), capped.

@@ -11,11 +11,12 @@
 //! - 5-degree-of-freedom arms (spherical shoulder, elbow and wrist hinges
 //!   about parallel axes, as the EHF&M lifting model) moving mirror-
 //!   symmetrically: each arm misses the same relative twist, so the weld
-//!   has rank 5 at every pose (checked), a degenerate constraint. On
-//!   main (Gauss-Newton in the first-order null space, then projection)
-//!   this stalls: IterationLimit on most frames. Here every frame must
-//!   converge in a few iterations, recover the pose to 1e-8 without
-//!   noise, and with noise no feasible neighbour may be cheaper.
+//!   has rank 5 at every pose (checked), a degenerate constraint. Every
+//!   frame must converge in a few iterations and recover the pose to 1e-8
+//!   without noise; with noise, no feasible neighbour may be cheaper.
+//!   Main's solver (Gauss-Newton in the first-order null space, then
+//!   projection) recovers the noise-free pose (1.4e-10) but with noise
+//!   stalls on the first frame (IterationLimit).
 
 mod support;
 
@@ -197,7 +198,12 @@ fn marker_cost(
 /// Singular values of the weld Jacobian, largest first.
 fn weld_singular_values(model: &Model, q: &[f64]) -> Vec<f64> {
     let (_, jac) = weld(model, &mut Data::new(model), q);
-    let mut s: Vec<f64> = jac.svd(false, false).singular_values.iter().copied().collect();
+    let mut s: Vec<f64> = jac
+        .svd(false, false)
+        .singular_values
+        .iter()
+        .copied()
+        .collect();
     s.sort_by(|a, b| b.total_cmp(a));
     s
 }
@@ -253,7 +259,9 @@ fn start_near(mut model: Model, q: &[f64]) -> Model {
 fn degenerate_symmetric_weld_converges_and_recovers_the_pose() {
     let mut model = five_dof_lift();
     support::add_body_markers(&mut model, 0.1);
-    let truth: Vec<Vec<f64>> = (0..11).map(|i| five_dof_pose(&model, i as f64 * 0.1)).collect();
+    let truth: Vec<Vec<f64>> = (0..11)
+        .map(|i| five_dof_pose(&model, i as f64 * 0.1))
+        .collect();
     let model = start_near(model, &truth[0]);
     let mut data = Data::new(&model);
     for q in &truth {
@@ -273,7 +281,9 @@ fn degenerate_symmetric_weld_converges_and_recovers_the_pose() {
             worst = worst.max((a - b).abs());
         }
     }
-    eprintln!("degenerate weld, no noise: worst coordinate error {worst:.2e}, iterations {iterations:?}");
+    eprintln!(
+        "degenerate weld, no noise: worst coordinate error {worst:.2e}, iterations {iterations:?}"
+    );
     assert!(worst < 1e-8, "{worst}");
     // Warm-started frames take a handful of iterations.
     assert!(iterations[1..].iter().all(|&i| i <= 10), "{iterations:?}");
@@ -283,7 +293,9 @@ fn degenerate_symmetric_weld_converges_and_recovers_the_pose() {
 fn degenerate_symmetric_weld_with_noise_reaches_a_local_minimum() {
     let mut model = five_dof_lift();
     support::add_body_markers(&mut model, 0.1);
-    let truth: Vec<Vec<f64>> = (0..11).map(|i| five_dof_pose(&model, i as f64 * 0.1)).collect();
+    let truth: Vec<Vec<f64>> = (0..11)
+        .map(|i| five_dof_pose(&model, i as f64 * 0.1))
+        .collect();
     let model = start_near(model, &truth[0]);
     let table = markers(&model, &truth, 0.001);
     let result = solve(&model, &table);
@@ -345,16 +357,21 @@ fn regular_weld_solution_is_stationary_on_the_loop() {
     let result = solve(&model, &markers(&model, &truth, 0.0));
     let mut worst = 0.0f64;
     for (f, q_true) in truth.iter().enumerate() {
-        assert_eq!(result.reports[f].status, FrameStatus::Converged, "frame {f}");
+        assert_eq!(
+            result.reports[f].status,
+            FrameStatus::Converged,
+            "frame {f}"
+        );
         for (a, b) in result.q[f * n..(f + 1) * n].iter().zip(q_true) {
             worst = worst.max((a - b).abs());
         }
     }
     // Noise: first-order optimality on the loop.
     let table = markers(&model, &truth, 0.001);
-    // The step test stops at accuracy / 100 per unknown; at the default
+    // The step test stops at accuracy / 100 per unknown: at the default
     // 1e-5 the projected gradient is left at up to 2.7e-8 of the gradient
-    // (the remaining step is below 1e-7 rad), at 1e-9 at up to 1.1e-9.
+    // (the remaining step is below 1e-7 rad); at 1e-9 it is 4.2e-9 here
+    // (main's solver: 7.1e-8, its Gauss-Newton tail is linear).
     let noisy = solve_to(&model, &table, 1e-9);
     let (mut worst_projected, mut iterations) = (0.0f64, Vec::new());
     for f in 0..truth.len() {
@@ -365,7 +382,8 @@ fn regular_weld_solution_is_stationary_on_the_loop() {
         let (_, g) = marker_cost(&model, &mut data, q, observed);
         let (c, jac) = weld(&model, &mut data, q);
         assert!(c.amax() < 1e-9);
-        let projector = DMatrix::identity(n, n) - jac.clone().pseudo_inverse(1e-12).expect("pinv") * &jac;
+        let projector =
+            DMatrix::identity(n, n) - jac.clone().pseudo_inverse(1e-12).expect("pinv") * &jac;
         let pg = (&projector * &g).norm() / g.norm();
         worst_projected = worst_projected.max(pg);
     }
