@@ -187,9 +187,11 @@ pub struct Solver<'m> {
     g: Vec<f64>,
     c: Vec<f64>,
     cz: Vec<f64>,
+    /// Least-squares loop multipliers (zero along degenerate directions).
     nu: Vec<f64>,
-    /// Orthonormal basis of the held directions: active bounds, then the
-    /// loop-constraint rows.
+    /// Orthonormal basis of the held directions: active bounds, the
+    /// non-degenerate loop-constraint directions, then the directions the
+    /// degenerate ones pin.
     basis: RowBasis,
     held: Vec<f64>,
     /// `sum_k nu_k d2c_k/dz2` at `z` (row-major `m x m`).
