@@ -138,6 +138,14 @@ impl Search {
                 if effective(self.r3, self.el).1 >= P_MAX {
                     return self.finish(self.r1);
                 }
+                if self.r3 * self.el * EPS > 1.0 {
+                    // SPLC caps p at 1 / (el EPS), which is below P_MAX
+                    // when el > 1: every later trial is the same fit, the
+                    // criterion never rises and GCVSPL (and Simbody's
+                    // gcvspl.c) would double r3 forever. Stop at the cap,
+                    // where the criterion is lowest.
+                    return self.finish(self.r3);
+                }
                 self.gf2 = gf;
                 self.r3 *= 2.0;
                 Request::Trial(self.r3)
@@ -195,5 +203,39 @@ impl Search {
         self.r1 = p;
         self.phase = Phase::Done;
         Request::Final(p)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Drive a search with a criterion of `p` to its final request.
+    fn run(mode: FitMode, el: f64, criterion: impl Fn(f64) -> f64) -> (f64, usize) {
+        let (mut s, mut req) = Search::start(mode, el);
+        for trials in 0..10_000 {
+            match req {
+                Request::Trial(p) => req = s.advance(criterion(effective(p, el).0)),
+                Request::Final(p) => return (p, trials),
+            }
+        }
+        panic!("the search did not end");
+    }
+
+    #[test]
+    fn a_criterion_falling_up_to_the_cap_of_p_ends_at_the_cap() {
+        // el = 1.57e12 (a box coordinate of the ehfm fixtures) caps p at
+        // 637, far below P_MAX: the capped trials all score the same.
+        let el = 1.57e12;
+        let (p, trials) = run(FitMode::ErrorVariance(1e-6), el, |p| -p);
+        assert!(p * el * EPS > 1.0, "p {p}");
+        assert!(trials < 100, "{trials} trials");
+    }
+
+    #[test]
+    fn a_criterion_with_an_interior_minimum_is_found() {
+        let el = 1.0;
+        let (p, _) = run(FitMode::Gcv, el, |p| (p.ln() - 3.0f64.ln()).powi(2));
+        assert!((p / 3.0 - 1.0).abs() < 1e-3, "p {p}");
     }
 }
