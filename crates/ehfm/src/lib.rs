@@ -24,9 +24,13 @@
 //!   applying the opposite forces to the hands (4.3.4.5).
 //! - [`compare`]: the approaches side by side on a trial: peaks, equation
 //!   4.11 against approach 1, pelvis residual RMS, the spread (4.4).
+//! - [`agreement`]: the approaches across tasks: ICC(A,1) of the maximum
+//!   and mean reaction (4.4.1), y = a x trend lines against a reference
+//!   approach (D-SI.6), table D.2's largest slope and adjusted safe limit.
 //! - [`boxspec`]: the box (mass, size, handles, markers) and its pose from
 //!   markers.
 
+pub mod agreement;
 pub mod approach1;
 pub mod approach2;
 pub mod approach5;

@@ -1,6 +1,9 @@
 //! `msk-ehfm`: the five hand-load approaches of thesis chapter 4.3.4, one
-//! subcommand each, plus the motion cycle (6.3.4.1). Bad input exits 2
+//! subcommand each, plus the motion cycle (6.3.4.1), the comparison on a
+//! trial and the agreement across trials. Bad input exits 2
 //! with a message naming what is missing and writes nothing.
+
+mod cli;
 
 use std::path::{Path, PathBuf};
 
@@ -116,6 +119,8 @@ enum Command {
     },
     /// Compare the approaches on a trial: peaks, eq. 4.11, residual RMS, spread (thesis 4.4, tables 4.1, 4.2, fig. 4.5).
     Compare(CompareArgs),
+    /// The approaches across tasks: ICC(A,1) of the maximum and mean reaction, y = a x trend lines, table D.2's safe limits (thesis 4.4.1, D-SI.6, D-SI.7).
+    Agreement(cli::agreement::AgreementArgs),
 }
 
 #[derive(Args)]
@@ -393,6 +398,7 @@ fn compare_cmd(a: &CompareArgs) -> Result<(), EhfmError> {
 fn run(cli: Cli) -> Result<(), EhfmError> {
     match cli.command {
         Command::Compare(a) => compare_cmd(&a)?,
+        Command::Agreement(a) => cli::agreement::run(&a)?,
         Command::Cycle(c) => {
             let l = load(&c)?;
             print_cycle(&l.cycle);

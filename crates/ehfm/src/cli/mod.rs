@@ -1,0 +1,3 @@
+//! Subcommands of `msk-ehfm` kept out of main.rs.
+
+pub mod agreement;
