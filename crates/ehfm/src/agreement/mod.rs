@@ -7,6 +7,7 @@
 //!   reaction over the handling phase, tasks as subjects and approaches as
 //!   raters, with its confidence interval
 //!   ([`msk_normalize::icc::icc_a1`], checked against pingouin there);
+//!   (and, beside it, the consistency ICC(C,1) of [`icc`]);
 //! - per task, trend lines y = a x through the origin between the time
 //!   series of a reference approach (x, approach 2 in D-SI.7) and each
 //!   other approach (y), over the whole handling phase and its lifting and
@@ -42,7 +43,10 @@ use statrs::distribution::{ContinuousCDF, StudentsT};
 
 use crate::EhfmError;
 
+pub mod icc;
 mod report;
+
+use icc::{IccEstimate, MeanSquares};
 
 /// Two approaches' frames are the same instant when their times differ by
 /// less than this (s); the fixtures' frames are 5 to 10 ms apart.
@@ -290,8 +294,10 @@ pub struct IccResult {
     pub statistic: Statistic,
     /// `values[task][approach]` (N).
     pub values: Vec<Vec<f64>>,
-    /// The ICC, its interval and F test.
+    /// ICC(A,1), its interval and F test (the thesis' statistic).
     pub icc: Icc,
+    /// ICC(C,1), consistency, with its interval.
+    pub consistency: IccEstimate,
 }
 
 /// One trend line of a task.
@@ -589,13 +595,17 @@ pub fn agreement(
                 statistic.name(),
                 o.icc_quantity.name()
             );
-            let i = icc_across_tasks(&values, o.alpha)
-                .map_err(|e| EhfmError::input("--trials", format!("{what}: {e}")))?;
+            let err = |e: NormalizeError| EhfmError::input("--trials", format!("{what}: {e}"));
+            let i = icc_across_tasks(&values, o.alpha).map_err(err)?;
+            let consistency = MeanSquares::new(&values)
+                .map_err(err)?
+                .icc_consistency(o.alpha);
             icc.push(IccResult {
                 joint: joint.clone(),
                 statistic,
                 values,
                 icc: i,
+                consistency,
             });
         }
     }

@@ -40,7 +40,7 @@ impl Agreement {
     /// values they came from (`value_<trial>_a<approach>`).
     pub fn icc_csv(&self) -> String {
         let mut s = String::from(
-            "joint,quantity,statistic,icc,ci_low,ci_high,f,df1,df2,p,tasks,approaches",
+            "joint,quantity,statistic,icc_a1,ci_low,ci_high,f,df1,df2,p,tasks,approaches,icc_c1,icc_c1_ci_low,icc_c1_ci_high",
         );
         for t in &self.trials {
             for a in &self.approaches {
@@ -53,7 +53,7 @@ impl Agreement {
             let i = &r.icc;
             let _ = write!(
                 s,
-                "{},{q},{},{},{},{},{},{},{},{},{},{}",
+                "{},{q},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 r.joint,
                 r.statistic.name(),
                 i.icc,
@@ -64,7 +64,10 @@ impl Agreement {
                 i.df2,
                 i.p,
                 i.n,
-                i.k
+                i.k,
+                r.consistency.icc,
+                r.consistency.ci[0],
+                r.consistency.ci[1]
             );
             for v in r.values.iter().flatten() {
                 let _ = write!(s, ",{v}");
@@ -109,17 +112,17 @@ impl Agreement {
         );
         let _ = writeln!(
             s,
-            "ICC(A,1) (two-way random effects, absolute agreement, single measure; McGraw and Wong 1996) of the frame maximum and the mean {} over the handling phase, tasks as subjects, approaches as raters, {conf:.0} % CI:\n",
+            "ICC(A,1) (two-way random effects, absolute agreement, single measure; McGraw and Wong 1996) of the frame maximum and the mean {} over the handling phase, tasks as subjects, approaches as raters, {conf:.0} % CI; ICC(C,1) is the consistency ICC (Shrout and Fleiss ICC(3,1)), blind to a constant offset between approaches:\n",
             o.icc_quantity.name()
         );
         s.push_str(
-            "| joint | statistic | ICC | CI | F (df1, df2) | p |\n|---|---|---:|---:|---:|---:|\n",
+            "| joint | statistic | ICC(A,1) | CI | F (df1, df2) | p | ICC(C,1) (CI) |\n|---|---|---:|---:|---:|---:|---:|\n",
         );
         for r in &self.icc {
             let i = &r.icc;
             let _ = writeln!(
                 s,
-                "| {} | {} | {:.3} | {:.3} to {:.3} | {:.1} ({}, {}) | {:.2e} |",
+                "| {} | {} | {:.3} | {:.3} to {:.3} | {:.1} ({}, {}) | {:.2e} | {:.3} ({:.3} to {:.3}) |",
                 r.joint,
                 r.statistic.name(),
                 i.icc,
@@ -128,7 +131,10 @@ impl Agreement {
                 i.f,
                 i.df1,
                 i.df2,
-                i.p
+                i.p,
+                r.consistency.icc,
+                r.consistency.ci[0],
+                r.consistency.ci[1]
             );
         }
         let _ = write!(s, "\n| task |");
