@@ -49,9 +49,9 @@ fn mean_squares_of_shrout_and_fleiss_table_2() {
 /// (k - 1) ICC) - k ICC = 10.056693, Satterthwaite v = (n - 1)(k - 1)
 /// (k ICC Fj + c)² / ((n - 1) k² ICC² Fj² + c²) = 4.785144; with the F
 /// quantiles F*_U = F_{0.975}(5, v) = 7.498628 and F*_L = F_{0.975}(v, 5) =
-/// 7.190737 (mpmath, 30 digits), lower = n (BMS - F*_U EMS) / (F*_U (k JMS
-/// + (kn - k - n) EMS) + n BMS) = 0.0187865, upper = n (F*_L BMS - EMS) /
-/// (k JMS + (kn - k - n) EMS + n F*_L BMS) = 0.761084. F = BMS / EMS =
+/// 7.190737 (mpmath, 30 digits) and D = k JMS + (kn - k - n) EMS, lower =
+/// n (BMS - F*_U EMS) / (F*_U D + n BMS) = 0.0187865 and upper =
+/// n (F*_L BMS - EMS) / (D + n F*_L BMS) = 0.761084. F = BMS / EMS =
 /// 11.027248 on (5, 15), p = 1.345665e-4. R psych's ICC() on this table
 /// prints 0.29 [0.019, 0.76], F 11.0, p 0.00013.
 #[test]

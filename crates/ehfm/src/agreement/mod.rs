@@ -637,6 +637,7 @@ pub fn safe_limits(
     for trial in trials {
         for joint in &o.joints {
             for segment in SEGMENTS {
+                // The first of equal slopes (approaches 3 and 4 often tie).
                 let best = trends
                     .iter()
                     .filter(|t| {
@@ -645,7 +646,10 @@ pub fn safe_limits(
                             && t.segment == segment
                             && o.limit_approaches.contains(&t.y)
                     })
-                    .max_by(|a, b| a.line.trend.slope.total_cmp(&b.line.trend.slope));
+                    .fold(None::<&TrendResult>, |best, t| match best {
+                        Some(b) if b.line.trend.slope >= t.line.trend.slope => Some(b),
+                        _ => Some(t),
+                    });
                 let Some(best) = best else { continue };
                 let slope = best.line.trend.slope;
                 let adjusted = uncertainty_limit(o.limit, &[slope]).map_err(|e| {
