@@ -9,6 +9,11 @@
 #   T/aA/...           approach A's inputs, then id.sto, residuals.sto,
 #                      so/so_StaticOptimization_force.sto, jra.sto
 #   T_compare.csv|.md|.svg   msk-ehfm compare of the five approaches
+# Then, over all trials (msk-ehfm agreement, from the T/aN/jra.sto files):
+#   agreement.csv      y = a x trend lines of every approach on REFERENCE
+#   agreement_icc.csv  ICC(A,1) of the max and mean resultant across trials
+#   agreement_limits.csv  table D.2: largest slope of approaches 3-5, LIMIT / a_max
+#   agreement.md       the three tables (printed by `all`)
 #
 # Approach inputs (thesis 4.3.4):
 #   1  ExternalLoads: half the box weight on each hand, merged with the plates
@@ -23,7 +28,7 @@
 # the approaches are compared over the same frames.
 #
 # Variables: TRIALS, APPROACHES, OUT, BIN, MODEL, BOX_MASS, LOWPASS,
-# THRESHOLD, A5_FLAGS, WELD_FLAGS.
+# THRESHOLD, A5_FLAGS, WELD_FLAGS, REFERENCE, LIMIT.
 
 BIN ?= ../../target/release
 FIXTURES ?= ../../fixtures
@@ -36,6 +41,9 @@ MODEL ?= $(FIXTURES)/models/lifting_75kg.osim
 BOX_MASS ?= 10
 LOWPASS ?= 6
 THRESHOLD ?= 0.6
+# Agreement: the trend lines' x approach (D-SI.7) and the safe limit (N).
+REFERENCE ?= 2
+LIMIT ?= 3400
 # With 1 mm marker noise the interpolated box accelerations ask for box
 # moments no grip within +-5 cm balances: GCV-smooth the box coordinates
 # and allow +-10 cm vertically (as crates/ehfm/tests/residuals.rs).
@@ -76,9 +84,10 @@ coords_of = $(if $(filter 3 4,$(call appr_of,$(1))),$(OUT)/$(call trial_of,$(1))
 
 RUNS := $(foreach t,$(TRIALS),$(foreach a,$(APPROACHES),$(t)/a$(a)))
 
-.PHONY: all ik prep id so jra compare clean
-all: compare
+.PHONY: all ik prep id so jra compare agreement clean
+all: compare agreement
 	@for t in $(TRIALS); do echo "== $$t"; cat $(OUT)/$${t}_compare.md; done
+	@echo "== agreement across $(TRIALS)"; cat $(OUT)/agreement.md
 
 ik: $(TRIALS:%=$(OUT)/%_ik.mot)
 prep: $(foreach r,$(RUNS),$(call prep,$(r))) $(TRIALS:%=$(OUT)/%_phases.txt) \
@@ -87,6 +96,7 @@ id: $(RUNS:%=$(OUT)/%/id.sto)
 so: $(RUNS:%=$(OUT)/%/so/so_StaticOptimization_force.sto)
 jra: $(RUNS:%=$(OUT)/%/jra.sto)
 compare: $(TRIALS:%=$(OUT)/%_compare.csv)
+agreement: $(OUT)/agreement.csv
 
 # Every file is named by one of the targets above, so none is an
 # intermediate: a deleted stage output is remade and nothing is removed.
@@ -154,6 +164,16 @@ $(OUT)/%_compare.csv: $$(foreach a,$(APPROACHES),$(OUT)/$$*/a$$(a)/jra.sto $(OUT
 	$(EHFM) compare --trial $* --dir $(OUT)/$* --approaches $(shell echo $(APPROACHES) | tr ' ' ,) \
 	  --phases $(OUT)/$*_phases.txt --out $@ --markdown $(OUT)/$*_compare.md \
 	  --curves $(OUT)/$*_compare_curves.csv --plot $(OUT)/$*_compare.svg
+
+# The approaches across trials (after compare, from the same JRA files).
+empty :=
+comma := ,
+commas = $(subst $(empty) $(empty),$(comma),$(strip $(1)))
+$(OUT)/agreement.csv: $(foreach t,$(TRIALS),$(foreach a,$(APPROACHES),$(OUT)/$(t)/a$(a)/jra.sto)) $(TRIALS:%=$(OUT)/%_compare.csv)
+	$(EHFM) agreement --trials $(call commas,$(TRIALS)) --dir $(OUT) \
+	  --approaches $(call commas,$(APPROACHES)) --reference-approach $(REFERENCE) \
+	  --limit $(LIMIT) --out $@ --icc $(OUT)/agreement_icc.csv --limits $(OUT)/agreement_limits.csv \
+	  --markdown $(OUT)/agreement.md > /dev/null
 
 clean:
 	rm -rf $(OUT)

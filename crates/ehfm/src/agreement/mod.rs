@@ -52,6 +52,9 @@ use icc::{IccEstimate, MeanSquares};
 /// less than this (s); the fixtures' frames are 5 to 10 ms apart.
 const TIME_TOLERANCE: f64 = 1e-6;
 
+/// Relative difference under which two slopes tie in table D.2.
+const SLOPE_TIE: f64 = 1e-9;
+
 /// Which reaction of a joint is compared.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Quantity {
@@ -637,7 +640,9 @@ pub fn safe_limits(
     for trial in trials {
         for joint in &o.joints {
             for segment in SEGMENTS {
-                // The first of equal slopes (approaches 3 and 4 often tie).
+                // The first of equal slopes: approaches 3 and 4 give the
+                // same L5/S1 reaction to 1e-8 N, and which of them wins by
+                // rounding is noise.
                 let best = trends
                     .iter()
                     .filter(|t| {
@@ -647,7 +652,9 @@ pub fn safe_limits(
                             && o.limit_approaches.contains(&t.y)
                     })
                     .fold(None::<&TrendResult>, |best, t| match best {
-                        Some(b) if b.line.trend.slope >= t.line.trend.slope => Some(b),
+                        Some(b) if t.line.trend.slope <= b.line.trend.slope * (1.0 + SLOPE_TIE) => {
+                            Some(b)
+                        }
                         _ => Some(t),
                     });
                 let Some(best) = best else { continue };
