@@ -33,207 +33,27 @@
 //! through the origin (it is not comparable with a centred R² and is close
 //! to 1 whenever the forces are far from zero).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use msk_model::formats::Table;
 use msk_normalize::error::NormalizeError;
-use msk_normalize::icc::{icc_a1, Icc};
-use msk_normalize::stats::{trend_through_origin, uncertainty_limit, Trend};
-use statrs::distribution::{ContinuousCDF, StudentsT};
+use msk_normalize::icc::Icc;
+use msk_normalize::stats::uncertainty_limit;
 
 use crate::EhfmError;
 
 pub mod icc;
 mod report;
+mod series;
+mod stats;
 
 use icc::{IccEstimate, MeanSquares};
-
-/// Two approaches' frames are the same instant when their times differ by
-/// less than this (s); the fixtures' frames are 5 to 10 ms apart.
-const TIME_TOLERANCE: f64 = 1e-6;
+use series::{align, series};
+pub use series::{joints_in, ApproachReactions, Quantity, Segment, TaskReactions, SEGMENTS};
+use stats::check_alpha;
+pub use stats::{icc_across_tasks, trend_line, TrendLine};
 
 /// Relative difference under which two slopes tie in table D.2.
 const SLOPE_TIE: f64 = 1e-9;
-
-/// Which reaction of a joint is compared.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Quantity {
-    /// The force magnitude, `<joint>_on_<body>_in_<frame>_resultant`
-    /// (thesis 4.4.1's "resultant force").
-    Resultant,
-    /// The compression, `<joint>_compression` (the quantity the 3400 N
-    /// limit of D-SI.7 bounds).
-    Compression,
-}
-
-impl Quantity {
-    /// Its name in the tables.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Resultant => "resultant",
-            Self::Compression => "compression",
-        }
-    }
-
-    /// Its column of `table`, which was read from `path`.
-    pub fn column(self, table: &Table, joint: &str, path: &Path) -> Result<Vec<f64>, EhfmError> {
-        let label = match self {
-            Self::Compression => {
-                let name = format!("{joint}_compression");
-                table.labels.iter().find(|l| **l == name).ok_or_else(|| {
-                    EhfmError::input(
-                        path,
-                        format!("no column `{name}` (run msk-jra with --decompose {joint})"),
-                    )
-                })?
-            }
-            Self::Resultant => {
-                let prefix = format!("{joint}_on_");
-                table
-                    .labels
-                    .iter()
-                    .find(|l| l.starts_with(&prefix) && l.ends_with("_resultant"))
-                    .ok_or_else(|| {
-                        EhfmError::input(
-                            path,
-                            format!("no column `{joint}_on_<body>_in_<frame>_resultant` (run msk-jra with --resultant)"),
-                        )
-                    })?
-            }
-        };
-        let j = table
-            .column_index(label)
-            .ok_or_else(|| EhfmError::input(path, format!("no column `{label}`")))?;
-        Ok(table.column(j).collect())
-    }
-}
-
-/// The joints with a resultant column in `table`, in column order.
-pub fn joints_in(table: &Table) -> Vec<String> {
-    table
-        .labels
-        .iter()
-        .filter(|l| l.ends_with("_resultant"))
-        .filter_map(|l| l.split_once("_on_").map(|(j, _)| j.to_owned()))
-        .collect()
-}
-
-/// Part of the handling phase a trend line is fitted over.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Segment {
-    /// The whole window.
-    Cycle,
-    /// Before the window's midpoint.
-    Lifting,
-    /// After the window's midpoint.
-    Lowering,
-}
-
-/// The three segments, in table order.
-pub const SEGMENTS: [Segment; 3] = [Segment::Cycle, Segment::Lifting, Segment::Lowering];
-
-impl Segment {
-    /// Its name in the tables.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Cycle => "cycle",
-            Self::Lifting => "lifting",
-            Self::Lowering => "lowering",
-        }
-    }
-
-    /// Whether time `t` of `window` belongs to it.
-    pub fn contains(self, t: f64, window: [f64; 2]) -> bool {
-        let mid = 0.5 * (window[0] + window[1]);
-        match self {
-            Self::Cycle => true,
-            Self::Lifting => t < mid,
-            Self::Lowering => t > mid,
-        }
-    }
-}
-
-/// A trend line y = a x with the (1 - alpha) interval of its slope.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TrendLine {
-    /// Slope, its standard error (n - 1 df), test against 1, uncentred R².
-    pub trend: Trend,
-    /// `slope -+ t_{1 - alpha/2, n - 1} stderr`.
-    pub ci: [f64; 2],
-    /// Whether the interval excludes 1 (the slope differs from 1).
-    pub differs_from_one: bool,
-}
-
-fn invalid(what: &str, message: String) -> NormalizeError {
-    NormalizeError::InvalidInput {
-        what: what.into(),
-        message,
-    }
-}
-
-fn check_alpha(alpha: f64) -> Result<(), NormalizeError> {
-    if alpha > 0.0 && alpha < 1.0 {
-        Ok(())
-    } else {
-        Err(invalid(
-            "confidence interval",
-            format!("alpha must be in (0, 1), got {alpha}"),
-        ))
-    }
-}
-
-/// Fits y = a x and the slope's (1 - alpha) t interval.
-pub fn trend_line(x: &[f64], y: &[f64], alpha: f64) -> Result<TrendLine, NormalizeError> {
-    check_alpha(alpha)?;
-    let trend = trend_through_origin(x, y)?;
-    // trend_through_origin needs 3 points, so df >= 2 and the quantile exists.
-    let df = (trend.n - 1) as f64;
-    let q = StudentsT::new(0.0, 1.0, df)
-        .map_err(|e| invalid("trend", e.to_string()))?
-        .inverse_cdf(1.0 - 0.5 * alpha);
-    let h = q * trend.slope_stderr;
-    let ci = [trend.slope - h, trend.slope + h];
-    Ok(TrendLine {
-        trend,
-        ci,
-        differs_from_one: ci[0] > 1.0 || ci[1] < 1.0,
-    })
-}
-
-/// ICC(A,1) of `values[task][approach]`: tasks as subjects (rows),
-/// approaches as raters (columns), with a (1 - alpha) interval.
-pub fn icc_across_tasks(values: &[Vec<f64>], alpha: f64) -> Result<Icc, NormalizeError> {
-    let k = values.first().map_or(0, Vec::len);
-    let raters: Vec<Vec<f64>> = (0..k)
-        .map(|j| {
-            values
-                .iter()
-                .map(|row| row.get(j).copied().unwrap_or(f64::NAN))
-                .collect()
-        })
-        .collect();
-    icc_a1(&raters, alpha)
-}
-
-/// One approach's joint reactions on a task.
-#[derive(Debug, Clone)]
-pub struct ApproachReactions {
-    /// Approach number (1 to 5).
-    pub approach: u8,
-    /// Its `msk-jra --resultant --decompose` output.
-    pub jra: Table,
-    /// Where `jra` came from (for errors).
-    pub path: PathBuf,
-}
-
-/// The approaches' joint reactions on one task.
-#[derive(Debug, Clone)]
-pub struct TaskReactions {
-    /// Task (trial) name.
-    pub trial: String,
-    /// One entry per approach, in the same approach order for every task.
-    pub runs: Vec<ApproachReactions>,
-}
 
 /// Settings of [`agreement`].
 #[derive(Debug, Clone, PartialEq)]
@@ -356,100 +176,6 @@ pub struct Agreement {
     pub limits: Vec<SafeLimit>,
 }
 
-/// A task's rows paired across approaches: `rows[run][i]` is the row of
-/// run `run` at `time[i]`.
-struct Aligned {
-    window: [f64; 2],
-    time: Vec<f64>,
-    rows: Vec<Vec<usize>>,
-}
-
-fn align(task: &TaskReactions) -> Result<Aligned, EhfmError> {
-    let (mut start, mut end) = (f64::NEG_INFINITY, f64::INFINITY);
-    for r in &task.runs {
-        let (Some(&t0), Some(&t1)) = (r.jra.time.first(), r.jra.time.last()) else {
-            return Err(EhfmError::input(&r.path, "no rows"));
-        };
-        start = start.max(t0);
-        end = end.min(t1);
-    }
-    let Some(first) = task.runs.first() else {
-        return Err(EhfmError::input(&task.trial, "no approach"));
-    };
-    if start >= end {
-        return Err(EhfmError::input(
-            &first.path,
-            format!(
-                "task `{}`: the approaches' joint reactions share no time span",
-                task.trial
-            ),
-        ));
-    }
-    let inside = |t: f64| t >= start - TIME_TOLERANCE && t <= end + TIME_TOLERANCE;
-    let rows_in = |table: &Table| -> Vec<usize> {
-        (0..table.time.len())
-            .filter(|&i| inside(table.time[i]))
-            .collect()
-    };
-    let reference = rows_in(&first.jra);
-    let time: Vec<f64> = reference.iter().map(|&i| first.jra.time[i]).collect();
-    let mut rows = Vec::with_capacity(task.runs.len());
-    for r in &task.runs {
-        let own = rows_in(&r.jra);
-        if own.len() != time.len() {
-            return Err(EhfmError::input(
-                &r.path,
-                format!(
-                    "{} frames in [{start}, {end}] where {} has {}: the approaches must share their time samples",
-                    own.len(),
-                    first.path.display(),
-                    time.len()
-                ),
-            ));
-        }
-        for (&i, &t) in own.iter().zip(&time) {
-            if (r.jra.time[i] - t).abs() > TIME_TOLERANCE {
-                return Err(EhfmError::input(
-                    &r.path,
-                    format!(
-                        "time {} at row {} where {} has {t}: the approaches must share their time samples",
-                        r.jra.time[i],
-                        i + 1,
-                        first.path.display()
-                    ),
-                ));
-            }
-        }
-        rows.push(own);
-    }
-    Ok(Aligned {
-        window: [start, end],
-        time,
-        rows,
-    })
-}
-
-fn series(
-    run: &ApproachReactions,
-    rows: &[usize],
-    joint: &str,
-    quantity: Quantity,
-) -> Result<Vec<f64>, EhfmError> {
-    let column = quantity.column(&run.jra, joint, &run.path)?;
-    let values: Vec<f64> = rows.iter().map(|&i| column[i]).collect();
-    if let Some(i) = values.iter().position(|v| !v.is_finite()) {
-        return Err(EhfmError::input(
-            &run.path,
-            format!(
-                "{joint} {}: non-finite value at row {}",
-                quantity.name(),
-                rows[i] + 1
-            ),
-        ));
-    }
-    Ok(values)
-}
-
 fn stats_err(path: &Path, what: String) -> impl Fn(NormalizeError) -> EhfmError + '_ {
     move |e| EhfmError::input(path, format!("{what}: {e}"))
 }
@@ -554,8 +280,12 @@ pub fn agreement(
             }
             summaries[j][0].push(maxima);
             summaries[j][1].push(means);
-            let xr = &task.runs[reference];
-            let x_all = series(xr, &a.rows[reference], joint, o.trend_quantity)?;
+            let all: Vec<Vec<f64>> = task
+                .runs
+                .iter()
+                .zip(&a.rows)
+                .map(|(run, rows)| series(run, rows, joint, o.trend_quantity))
+                .collect::<Result<_, _>>()?;
             for segment in SEGMENTS {
                 let pick = |v: &[f64]| -> Vec<f64> {
                     v.iter()
@@ -564,12 +294,12 @@ pub fn agreement(
                         .map(|(v, _)| *v)
                         .collect()
                 };
-                let x = pick(&x_all);
-                for (run, rows) in task.runs.iter().zip(&a.rows) {
+                let x = pick(&all[reference]);
+                for (run, y_all) in task.runs.iter().zip(&all) {
                     if run.approach == o.reference {
                         continue;
                     }
-                    let y = pick(&series(run, rows, joint, o.trend_quantity)?);
+                    let y = pick(y_all);
                     let what = format!(
                         "{joint} {} trend of approach {} on approach {} over the {} segment",
                         o.trend_quantity.name(),
