@@ -223,3 +223,46 @@ pub(super) fn series(
     }
     Ok(values)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(approach: u8, t0: usize, t1: usize) -> ApproachReactions {
+        let mut jra = Table::new("jra", vec!["L5_S1_compression".into()]);
+        for i in t0..=t1 {
+            let t = i as f64 * 0.01;
+            jra.push_row(t, &[1000.0 + t]).unwrap();
+        }
+        ApproachReactions {
+            approach,
+            jra,
+            path: PathBuf::from(format!("a{approach}.sto")),
+        }
+    }
+
+    #[test]
+    fn approaches_covering_different_spans_share_the_common_frames() {
+        // Approach 3 starts a frame later and ends a frame later (its own
+        // IK over the handling window): the window is [0.01, 1.00].
+        let task = TaskReactions {
+            trial: "x".into(),
+            runs: vec![run(1, 0, 100), run(3, 1, 101)],
+        };
+        let a = align(&task).unwrap();
+        assert_eq!(a.time.len(), 100);
+        assert!((a.window[0] - 0.01).abs() < 1e-12 && (a.window[1] - 1.0).abs() < 1e-12);
+        assert_eq!((a.rows[0][0], a.rows[1][0]), (1, 0));
+        let c = series(&task.runs[1], &a.rows[1], "L5_S1", Quantity::Compression).unwrap();
+        assert!((c[0] - 1000.01).abs() < 1e-12);
+        assert!(series(&task.runs[1], &a.rows[1], "L5_S1", Quantity::Resultant).is_err());
+    }
+
+    #[test]
+    fn the_halves_split_the_window_at_its_midpoint() {
+        let w = [1.0, 3.0];
+        assert!(Segment::Lifting.contains(1.99, w) && !Segment::Lifting.contains(2.0, w));
+        assert!(Segment::Lowering.contains(2.01, w) && !Segment::Lowering.contains(2.0, w));
+        assert!(Segment::Cycle.contains(2.0, w));
+    }
+}
