@@ -256,6 +256,31 @@ fn slopes_icc_and_safe_limits_of_generated_tasks() {
 }
 
 #[test]
+fn another_reference_approach_and_joint_selection() {
+    let dir = tempfile::tempdir().unwrap();
+    generate(dir.path());
+    let out = dir.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    command(dir.path(), &out, "t1,t3")
+        .args(["--reference-approach", "1", "--limit-approaches", "5"])
+        .args(["--joint", "L5_S1", "--limit", "3000"])
+        .assert()
+        .success();
+    let trends = rows(&out.join("trends.csv"));
+    // 2 tasks x 1 joint x 3 segments x 4 y approaches, all on approach 1.
+    assert_eq!(trends.len(), 24);
+    assert!(trends
+        .iter()
+        .all(|r| r["x_approach"] == "1" && r["joint"] == "L5_S1"));
+    let limits = rows(&out.join("limits.csv"));
+    let lift = find(&limits, &[("trial", "all"), ("segment", "lifting")]);
+    // Approach 5 lifting over approach 1: 1.08 / 0.9.
+    assert_eq!(lift["approach"], "5");
+    assert!((num(lift, "max_slope") - 1.2).abs() < 1e-12);
+    assert!((num(lift, "adjusted_limit_N") - 2500.0).abs() < 1e-9);
+}
+
+#[test]
 fn bad_input_exits_2_naming_the_file_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     generate(dir.path());
