@@ -30,7 +30,7 @@ use msk_model::reference::reference_file;
 use msk_scso::geometry::Axis;
 use msk_scso::system::DEFAULT_PENALTY;
 use msk_scso::{PartTimes, ScsoSystem, StabilitySpec, WarmStart, Workspace};
-use msk_so::{FrameOutcome, Frames, ModelSo, SoOptions};
+use msk_so::{FrameOutcome, Frames, ModelSo, SoOptions, SolverChoice};
 
 struct Case {
     label: &'static str,
@@ -309,12 +309,18 @@ fn bench_case(c: &mut Criterion, case: &Case) {
         1e3 * t_cli_alone,
         t_cli_alone / t_so_run
     );
-    ws.profile = true;
-    for (so_reference, warm) in [
-        (true, WarmStart::So),
-        (true, WarmStart::Previous),
-        (false, WarmStart::Previous),
+    let mut ws_dual =
+        Workspace::new(&system, SolverChoice::Dual, case.options.penalty).expect("workspace");
+    for (dual, so_reference, warm) in [
+        (false, true, WarmStart::So),
+        (false, true, WarmStart::Previous),
+        (false, false, WarmStart::Previous),
+        (true, true, WarmStart::So),
+        (true, true, WarmStart::Previous),
+        (true, false, WarmStart::Previous),
     ] {
+        let ws = if dual { &mut ws_dual } else { &mut ws };
+        ws.profile = true;
         ws.so_reference = so_reference;
         ws.warm_start = warm;
         ws.times = PartTimes::default();
@@ -324,7 +330,7 @@ fn bench_case(c: &mut Criterion, case: &Case) {
         let mut infeasible = (0, 0.0);
         let t = time(&mut |f| {
             let t0 = Instant::now();
-            scso_frame(&mut ws, f);
+            scso_frame(ws, f);
             if ws.status != msk_scso::ScsoStatus::Solved {
                 infeasible.0 += 1;
                 infeasible.1 += t0.elapsed().as_secs_f64();
@@ -339,7 +345,7 @@ fn bench_case(c: &mut Criterion, case: &Case) {
         let p = &ws.times;
         let ms = |x: f64| 1e3 * x / p.frames.max(1) as f64;
         println!(
-            "  SCSO {}, warm start {warm:?}: {:.3} ms/frame, ratio {:.2}; parts (ms/frame): \
+            "  SCSO {}{}, warm start {warm:?}: {:.3} ms/frame, ratio {:.2}; parts (ms/frame): \
              SO fill {:.3}, geometry {:.3}, EW {:.3}, SO solve {:.3}, SCSO solve {:.3}; \
              over 4 passes: {solved} solved, {reused} SO reused, {} stability-infeasible at \
              {:.3} ms/frame, {:.1} iterations per solved frame, clarabel on {} frames",
@@ -348,6 +354,7 @@ fn bench_case(c: &mut Criterion, case: &Case) {
             } else {
                 "alone"
             },
+            if dual { " (--solver dual)" } else { "" },
             1e3 * t,
             t / t_so,
             ms(p.so_fill),

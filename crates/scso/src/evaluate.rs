@@ -95,6 +95,13 @@ pub struct Workspace {
     /// Relaxed problems the structured interior point did not finish
     /// (solved by clarabel instead), since the workspace was made.
     pub clarabel_solves: usize,
+    /// After a frame where stability was met, solve the SCSO problem
+    /// first (no penalized slacks: msk-so's dual solver takes it) and the
+    /// relaxed problem only when that fails; after a
+    /// stability-infeasible frame the relaxed problem directly (such
+    /// frames come in runs). On with [`SolverChoice::Dual`].
+    pub scso_first: bool,
+    last_solved: bool,
     /// Where the relaxed solve starts (solvers with warm starts only).
     pub warm_start: WarmStart,
     /// Zero stability multipliers (SO's start has none).
@@ -191,6 +198,11 @@ impl Workspace {
             so_reference: true,
             time: 0.0,
             clarabel_solves: 0,
+            // Worth it only with a dual solver (a few warm iterations on
+            // stable frames); the interior point takes as long on SCSO as
+            // on the relaxed problem (gait2392: 25.5 against 25.0 per frame).
+            scso_first: solver == SolverChoice::Dual,
+            last_solved: true,
             warm_start: WarmStart::default(),
             zero_v: vec![0.0; nrows],
             profile: false,
@@ -314,6 +326,7 @@ impl Workspace {
     /// Forget the solvers' warm starts: the next frame starts cold, as a
     /// chunk's first frame does in [`msk_so::ModelSo::run`].
     pub fn reset(&mut self) {
+        self.last_solved = true;
         self.so_solver.reset();
         self.scso_solver.reset();
         for s in self.relaxed_main.iter_mut() {
@@ -371,7 +384,11 @@ impl Workspace {
             sc.violation.copy_from_slice(&so.violation);
             sc.residual = so.residual;
             sc.iterations = 0;
+        } else if self.scso_first && self.last_solved && self.solve_scso_first(system) {
+            self.status = ScsoStatus::Solved;
         } else {
+            let tried = self.scso_first && self.last_solved;
+            let spent = if tried { self.scso.iterations } else { 0 };
             self.solve_relaxed(system)?;
             // Deficits from the rows themselves rather than the slack
             // values (equal at the optimum, `s = max(0, level - S)`), so
@@ -392,7 +409,9 @@ impl Workspace {
             let ambiguous = short
                 && self.relaxed.status == FrameStatus::Solved
                 && total <= system.penalty_bound;
-            let iterations = self.relaxed.iterations;
+            let iterations = spent + self.relaxed.iterations;
+            let rel = &self.relaxed.solution;
+            self.scso_solver.warm_start(&rel.y, &rel.v);
             let scso_solved = ambiguous && self.solve_scso(system);
             let iterations = iterations + if ambiguous { self.scso.iterations } else { 0 };
             if scso_solved {
@@ -434,8 +453,20 @@ impl Workspace {
         for (k, row) in system.spec.rows.iter().enumerate() {
             self.deficit[k] = (row.level - self.scso_margin[k]).max(0.0);
         }
+        self.last_solved = self.status == ScsoStatus::Solved;
         self.times.scso_solve += lap(t0);
         Ok(())
+    }
+
+    /// The SCSO problem alone (after a frame where stability was met),
+    /// started from SO's multipliers as [`Workspace::warm_start`] says;
+    /// whether it solved.
+    fn solve_scso_first(&mut self, system: &ScsoSystem<'_>) -> bool {
+        if self.warm_start == WarmStart::So && self.so.status == FrameStatus::Solved {
+            self.scso_solver
+                .warm_start(&self.so.solution.y, &self.zero_v);
+        }
+        self.solve_scso(system)
     }
 
     /// The relaxed problem into `self.relaxed`: the structured interior
@@ -479,9 +510,6 @@ impl Workspace {
     /// The SCSO problem with the frame's solver alone (no fallback);
     /// whether it solved.
     fn solve_scso(&mut self, system: &ScsoSystem<'_>) -> bool {
-        // The relaxed solution of the same frame is the nearest start.
-        let rel = &self.relaxed.solution;
-        self.scso_solver.warm_start(&rel.y, &rel.v);
         let sc = &mut self.scso;
         if self
             .scso_solver

@@ -10,7 +10,7 @@
 
 use msk_so::{
     ClarabelSolver, DualActiveSet, DualSettings, Factorization, IpmSettings, Problem, Solver,
-    SolverChoice, StructuredIpm,
+    SolverChoice, StructuredIpm, VarKind,
 };
 
 use crate::dual_box::BoxDual;
@@ -51,21 +51,28 @@ fn wants_dual(choice: SolverChoice) -> bool {
     matches!(choice, SolverChoice::Auto | SolverChoice::Dual)
 }
 
-/// The dual solver for `problem`: msk-so's if it takes it, else, when
-/// the user chose the dual solver, [`BoxDual`] (inequality rows and
-/// penalized slacks) if that takes it.
+/// The dual solver for `problem`: msk-so's for equality rows alone (the
+/// default where it applies); with inequality rows or slacks only when the
+/// user chose the dual solver, and then [`BoxDual`], exact on them
+/// (msk-so's dual takes inequality rows as equalities with a lightly
+/// weighted slack, whose error grows with the slack: 9.5e-5 in the
+/// activations of the trunk fixture with every row at level -1e6).
 fn dual(problem: &Problem, choice: SolverChoice) -> Option<Box<dyn Solver>> {
     if !wants_dual(choice) || problem.exponent != 2.0 {
         return None;
     }
-    if let Ok(d) = DualActiveSet::new(problem, DualSettings::default()) {
-        return Some(Box::new(d));
+    let plain =
+        problem.ineq_rows.is_empty() && problem.vars.iter().all(|v| v.kind != VarKind::Slack);
+    if plain {
+        return DualActiveSet::new(problem, DualSettings::default())
+            .ok()
+            .map(|d| Box::new(d) as Box<dyn Solver>);
     }
     // Opt-in only: on gait2392 it solves the stable frames in 4 to 9
     // iterations from SO's multipliers, exactly, but stability-infeasible
     // frames (multipliers at their cap) exhaust it and go on to the
     // interior point, and on the cyclist it needs 28 to 37 iterations of a
-    // dense 129-row factorization: no faster than the interior point.
+    // dense 129-row factorization for the relaxed problem.
     if choice != SolverChoice::Dual {
         return None;
     }
