@@ -23,11 +23,13 @@
 //!   from the same kinematics, and the solves (SO's solution is reused
 //!   when it already meets every row: exact, SO's optimum is then SCSO's).
 //!   [`Workspace::profile`] times each part ([`PartTimes`]).
-//! - [`solvers`]: which solver takes the SCSO and relaxed problems (msk-so's
-//!   dual active-set solver when it takes them, else the structured
-//!   interior point, clarabel last) and where the solve starts
-//!   ([`WarmStart`]: SO's multipliers of the same frame, or the previous
-//!   frame).
+//! - [`solvers`]: which solver takes the SCSO and relaxed problems (the
+//!   structured interior point by default, [`dual_box`] with `--solver
+//!   dual`, clarabel last) and where the solve starts ([`WarmStart`]: SO's
+//!   multipliers of the same frame, or the previous frame).
+//! - [`dual_box`]: a projected semismooth Newton solver on the dual of
+//!   SCSO's problems (inequality rows, multipliers capped by penalized
+//!   slacks).
 //! - [`run`]: whole trials and the result tables. The solvers' warm starts
 //!   are reset at the frames where msk-so's `ModelSo::run` starts a chunk
 //!   (every `FRAMES_PER_CHUNK`), so SO's reference solves are msk-so's own
@@ -40,9 +42,10 @@
 //! - Acceptance 1: with no rows, activations equal msk-so's exactly (0.0)
 //!   on arm26 (61 frames), gait2392 with its residuals (151 frames) and
 //!   the trunk fixture; with every row present at level -1e6 also 0.0
-//!   (SO reused), and forced through the solver 6.4e-11 (arm26), 1.2e-12
-//!   (trunk), 3.4e-6 (gait2392, glut_min1_r at a = 0.010; SO's own IPM and
-//!   clarabel differ by 2.0e-6 there).
+//!   (SO reused), and forced through the solver 3.8e-11 (arm26), 1.2e-12
+//!   (trunk), 2.8e-6 (gait2392, flex_hal_l at a = 0.0101, the interior
+//!   point's precision near a bound against SO's exact dual solution; 0.0
+//!   with `--solver dual`).
 //! - Simulation 1, t = 4 (upright, 10 deg twist) is beyond the trunk
 //!   fixture's muscles for SO itself (Farkas certificate in
 //!   `tests/twisted_upright.rs`; 2.6 N m unbalanced): SCSO reports it
@@ -55,31 +58,35 @@
 //!   adductors (iliacus_r 0.148 -> 0.680, psoas_r 0.162 -> 0.658,
 //!   rect_fem_r 0.035 -> 0.499, add_long_r 0.032 -> 0.466); the sum of
 //!   mean muscle activations goes 7.54 -> 22.13.
-//! - Acceptance 6 (`cargo bench -p msk-scso`, shared 2-core machine,
-//!   load 4 to 7: figures vary by 20-40% between runs). A frame whose SO
-//!   solution violates a row costs one solve of the stability-relaxed
-//!   problem (exact penalty; see [`system::ScsoSystem::penalty_bound`]
-//!   for why a slack above `max cost / penalty` proves infeasibility),
-//!   clarabel only when that does not finish. Where the time goes
-//!   (`Workspace::profile`, ms per frame, gait2392 / cyclist with
-//!   reserves): SO fill 0.076 / 2.1-2.9, stability geometry 0.009 / 0.22-0.32
-//!   (0.020 / 0.20 when SCSO evaluated every crossing path a second
-//!   time), EW 0.005 / 0.004 (0.008 before EW was taken once per joint),
-//!   SO's reference solve 0.031 / 8.3, the relaxed solve 0.36 / 16-24
-//!   (structured interior point, 25 / 26 iterations). msk-so's dual
-//!   active-set solver made SO's own frame 0.10 / 11 ms (from 0.23 / 29
-//!   with the interior point), so the ratios rose: SCSO over SO, timed
-//!   pass / criterion, gait2392 hips 4.7 / 4.7, cyclist lumbar 3.2 / 2.3;
-//!   SCSO alone (`Workspace::so_reference` off) 4.4 / 5.8 and 1.8 / 1.9;
-//!   whole trials as the CLIs run them, one thread: 4.7 and 2.9 (alone
-//!   4.3 and 2.3). Meeting 1.5 needs the relaxed solve at about SO's own
-//!   solve cost: msk-so's dual solver with inequality rows and penalized
-//!   slacks (its phase 2), which [`solvers`] takes as soon as
-//!   `DualActiveSet::new` accepts these problems, warm-started from SO's
-//!   multipliers ([`WarmStart::So`]) or the previous frame. The cyclist
-//!   without reserves (every frame the least-violating problem: no
-//!   activations balance its floating pelvis) is kept as a third bench
-//!   case: 2.2 (alone 1.4-1.75).
+//! - Acceptance 6 (`cargo bench -p msk-scso`, shared 2-core machine;
+//!   figures vary by 20-40% between runs). A frame whose SO solution
+//!   violates a row costs one solve of the stability-relaxed problem
+//!   (exact penalty; see [`system::ScsoSystem::penalty_bound`] for why a
+//!   slack above `max cost / penalty` proves infeasibility), clarabel only
+//!   when that does not finish. Timed pass at load 1.7-2.3, ms per frame,
+//!   gait2392 hips / cyclist lumbar (with reserves, msk-so's bench
+//!   frames): SO 0.100 / 5.06 (msk-so's dual active-set solver, warm; it
+//!   was 0.23 / 29 with the interior point). SCSO's parts
+//!   (`Workspace::profile`): SO fill 0.075 / 1.16, stability geometry
+//!   0.009 / 0.126 (0.020 / 0.20 when SCSO evaluated every crossing path a
+//!   second time), EW 0.005 / 0.003 (0.008 before EW was taken once per
+//!   joint), SO's reference solve 0.032 / 3.9, the relaxed solve 0.369 /
+//!   11.9 (structured interior point, 25 / 26 iterations). Ratios SCSO
+//!   over SO: frame by frame 4.9 / 3.4, SCSO alone
+//!   (`Workspace::so_reference` off) 4.6 / 2.55; whole trials as the
+//!   CLIs run them on one thread 4.6 / 3.2 (alone 4.3 / 2.5). The cyclist
+//!   without reserves (every frame the least-violating problem: nothing
+//!   balances its floating pelvis; the case earlier sessions benched):
+//!   2.3 (alone 1.4). Before this session's changes, with the interior
+//!   point for SO too: 2.5-2.9 / 1.9-2.2 (alone 1.9-2.3 / 1.25-1.6). The
+//!   1.5 target needs the relaxed solve at about SO's own warm solve
+//!   cost. `--solver dual` ([`dual_box`]: exact, 4 to 9 iterations on
+//!   gait2392's stable frames from SO's multipliers) is no faster yet:
+//!   stability-infeasible frames (multipliers at their cap) exhaust it and
+//!   go on to the interior point, and on the cyclist it takes 37
+//!   iterations (ratios 5.1-5.3 / 4.2-4.5). [`solvers`] takes msk-so's
+//!   dual solver for these problems as soon as it handles penalized
+//!   slacks exactly.
 //!
 //! - `tools/bench/bench.sh` lifting row (stoop_natural, 697 frames, L5/S1
 //!   to L1/L2 x and z, q = 5): SO violates stability in 576 frames, SCSO
