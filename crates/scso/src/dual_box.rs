@@ -400,3 +400,65 @@ impl Solver for BoxDual {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use msk_so::ProblemBuilder;
+
+    /// `min a1^2 + a2^2  s.t.  a1 + a2 = 1,  a1 >= 0.8 (- s),  0 <= a <= 1`
+    /// with the row's slack costing `c`: the multiplier of `a1 >= 0.8` is
+    /// 1.2 at the optimum (a = 0.8, 0.2), so a slack costing 10 leaves it
+    /// met, and one costing 0.5 caps the multiplier there: `a1 - a2 =
+    /// 0.25`, a = (0.625, 0.375), s = 0.175.
+    fn solve(c: f64, warm: Option<(&[f64], &[f64])>) -> Solution {
+        let mut b = ProblemBuilder::new(2.0);
+        let a1 = b.add_activation("a1", [0.0, 1.0]);
+        let a2 = b.add_activation("a2", [0.0, 1.0]);
+        let s = b.add_slack("s", [0.0, f64::INFINITY], c);
+        b.add_eq_row("sum");
+        b.add_ineq_row("a1_min");
+        let e = [b.eq_entry(0, a1), b.eq_entry(0, a2)];
+        let g = [b.ineq_entry(0, a1), b.ineq_entry(0, s)];
+        let p = b.build().unwrap();
+        let mut f = p.frame();
+        f.set_eq(e[0], 1.0);
+        f.set_eq(e[1], 1.0);
+        f.b[0] = 1.0;
+        f.set_ineq(g[0], -1.0);
+        f.set_ineq(g[1], -1.0);
+        f.h[0] = -0.8;
+        let mut solver = BoxDual::new(&p).unwrap();
+        if let Some((y, v)) = warm {
+            solver.warm_start(y, v);
+        }
+        let mut out = Solution::new(&p);
+        solver.solve(&f, &mut out).unwrap();
+        assert_eq!(out.status, SolverStatus::Solved);
+        out
+    }
+
+    #[test]
+    fn met_row_and_capped_multiplier_match_closed_form() {
+        // The solver's tolerance is 1e-12 relative (the regularization
+        // leaves about 2e-14 here).
+        let near = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        for warm in [None, Some((&[3.0][..], &[7.0][..]))] {
+            let x = solve(10.0, warm);
+            let ok = near(x.x[0], 0.8) && near(x.x[1], 0.2) && near(x.x[2], 0.0);
+            assert!(ok && near(x.y[0], 0.4) && near(x.v[0], 1.2), "{:?}", x);
+            let x = solve(0.5, warm);
+            let ok = near(x.x[0], 0.625) && near(x.x[1], 0.375) && near(x.x[2], 0.175);
+            assert!(ok && near(x.y[0], 0.75) && near(x.v[0], 0.5), "{:?}", x);
+        }
+    }
+
+    #[test]
+    fn refuses_free_variables() {
+        let mut b = ProblemBuilder::new(2.0);
+        let f = b.add_free("f");
+        b.add_eq_row("r");
+        b.eq_entry(0, f);
+        assert!(BoxDual::new(&b.build().unwrap()).is_err());
+    }
+}
