@@ -306,7 +306,7 @@ impl Problem {
 
 impl Pattern {
     /// `(row, column)` of every entry in declaration order.
-    fn entries(&self) -> Vec<(usize, usize)> {
+    pub(crate) fn entries(&self) -> Vec<(usize, usize)> {
         let mut out = vec![(0, 0); self.rowval.len()];
         for j in 0..self.colptr.len().saturating_sub(1) {
             for (r, e) in self.column(j) {
@@ -396,4 +396,13 @@ impl Solution {
 pub trait Solver {
     /// Solve one frame into `out` (sized by [`Solution::new`]).
     fn solve(&mut self, frame: &FrameData, out: &mut Solution) -> Result<(), SoError>;
+
+    /// Forget any start kept from earlier frames: the next solve starts
+    /// cold (solvers without warm starts ignore this).
+    fn reset(&mut self) {}
+
+    /// Start the next solve from these equality (`y`) and inequality
+    /// (`v`) multipliers, e.g. another problem's solution of the same
+    /// frame (solvers without warm starts ignore this).
+    fn warm_start(&mut self, _y: &[f64], _v: &[f64]) {}
 }

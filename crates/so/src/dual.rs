@@ -1,0 +1,632 @@
+//! A dual active-set (semismooth Newton) solver for p = 2, warm-started
+//! from the previous frame.
+//!
+//! The problem `min sum w_i a_i^2  s.t.  A_a a + A_f f = b, lo <= a <= hi`
+//! (activations `a`, free variables `f`) has the concave, once
+//! continuously differentiable, piecewise-quadratic dual
+//!
+//! ```text
+//! g(y) = sum_i (w_i a_i^2 - r_i a_i) + b'y,   r = A_a'y,   subject to A_f'y = 0,
+//! a_i(y) = clamp(r_i / (2 w_i), lo_i, hi_i),  grad g = b - A_a a(y).
+//! ```
+//!
+//! Its generalized Hessian is `-A_F D A_F'` over the activations `F`
+//! strictly inside their bounds, `D = diag(1 / 2w)`: the normal matrix of
+//! the interior point (shared with it: `normal.rs`), with the free variables as the
+//! saddle-point rows of the dual equality `A_f'y = 0`, whose multipliers
+//! are the free variables' values. Each iteration factors it once and
+//! steps by an exact line search on `g` (piecewise quadratic along a
+//! line: the breakpoints are where activations reach a bound). Once the
+//! active set is right the Newton step is exact, so the equality rows
+//! hold to rounding; consecutive frames share nearly the same active set
+//! and `y`, so a warm start takes one or two iterations.
+//!
+//! An infeasible frame (no activations within bounds balance the rows)
+//! makes the dual unbounded: `y` grows along a ray without the residual
+//! falling. The solver stops when `|y|` passes a limit and reports
+//! `Failed`, leaving the least-violating problem to the caller.
+//!
+//! Inequality rows `g x <= h` become equality rows `g x + w = h` with a
+//! slack `w >= 0` costing `1e-12` times the mean activation weight per
+//! unit squared: one more clamped column, so `v = -y_row >= 0` up to
+//! `2 eps w` (1e-12 relative).
+//!
+//! Refused at construction ([`SoError::Solver`]): p != 2 and the caller's
+//! own slack variables (the least-violating problem, scso's relaxed one),
+//! which the interior point handles.
+
+// Index loops mirror the algebra (several arrays share an index).
+#![allow(clippy::needless_range_loop)]
+
+use crate::envelope::Envelope;
+use crate::error::SoError;
+use crate::ipm::Factorization;
+use crate::normal::Normal;
+use crate::problem::{FrameData, Problem, ProblemBuilder, Solution, Solver, SolverStatus, VarKind};
+
+/// Settings of the dual active-set solver.
+#[derive(Debug, Clone, Copy)]
+pub struct DualSettings {
+    /// Relative tolerance on the equality rows: `max |b - A x| <=
+    /// tolerance * max(1, max |b|)`.
+    pub tolerance: f64,
+    /// Newton iterations (factorizations) before giving up.
+    pub max_iterations: u32,
+    /// `max |y|` beyond which the frame is taken as infeasible (the dual
+    /// grows without bound); well above the least-violating problem's
+    /// penalty (1e6), above which its answer differs anyway.
+    pub multiplier_limit: f64,
+}
+
+impl Default for DualSettings {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-12,
+            max_iterations: 30,
+            multiplier_limit: 1e9,
+        }
+    }
+}
+
+/// Relative size (to the mean diagonal) under which a row of the normal
+/// matrix counts as empty (no activation inside its bounds crosses it):
+/// its regularization is relative to the mean instead of its own.
+const EMPTY_ROW: f64 = 1e-12;
+
+/// Bounds of the relative regularization `rho` of the normal matrix
+/// (`rho * diag` added to its diagonal), which follows the relative
+/// residual between them. Without it, rows that the interior columns
+/// leave empty or dependent (two coordinates crossed by the same muscles
+/// in proportion) get a zero Newton component and the iteration stalls
+/// with the rows violated; with it, the multiplier moves far along them
+/// and the line search stops it where the next activation enters. Near
+/// the solution it shrinks with the residual, and a step on the right
+/// active set leaves `rho * |dy|` of it, gone in one more step.
+const REGULARIZATION: [f64; 2] = [1e-11, 1e-8];
+
+/// Regularization of empty rows relative to the mean diagonal: their
+/// Newton component is only a direction, the line search finds how far.
+const EMPTY_ROW_REGULARIZATION: f64 = 1e-8;
+
+/// Newton steps without halving the residual after which the solver
+/// reports `MaxIterations` (a stall: degenerate frames where a multiplier
+/// drifts along a nearly flat direction of g).
+const STALL_STEPS: u32 = 8;
+
+/// Quadratic weight of the inequality rows' slacks relative to the mean
+/// activation weight: a slack is then one more clamped column,
+/// `w = clamp(y_row / (2 eps w), 0, inf)`, and the multipliers move by
+/// `2 eps w` times it (1e-12 relative).
+const SLACK_WEIGHT: f64 = 1e-12;
+
+/// Relative residual above which no stall is declared (far from the
+/// solution the residual is not monotone; the iteration limit stops).
+const STALL_RESIDUAL: f64 = 1e-6;
+
+/// The first block of a Newton right-hand side.
+#[derive(Debug, Clone, Copy)]
+enum Rows {
+    Grad,
+    B,
+    Zero,
+}
+
+/// The dual active-set solver for one problem pattern (one per thread:
+/// it keeps the last frame's multipliers as the next start).
+pub struct DualActiveSet {
+    nm: Normal,
+    settings: DualSettings,
+    /// `2 w` of each activation, 0 for the free variables.
+    w2: Vec<f64>,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    /// Activation columns.
+    act: Vec<usize>,
+    /// Whether `y` and `f` hold a start for the next frame.
+    warm: bool,
+    y: Vec<f64>,
+    dy: Vec<f64>,
+    /// The free variables' values (the dual equality's multipliers).
+    f: Vec<f64>,
+    df: Vec<f64>,
+    b: Vec<f64>,
+    /// `A'y` per column.
+    r: Vec<f64>,
+    x: Vec<f64>,
+    grad: Vec<f64>,
+    /// Row scratch.
+    rows: Vec<f64>,
+    weights: Vec<f64>,
+    row_diag: Vec<f64>,
+    /// The weights of the current factor.
+    factored: Vec<f64>,
+    /// Whether the factor is of this frame's values.
+    fresh: bool,
+    /// Line-search breakpoints: (step, change of the slope of g').
+    events: Vec<(f64, f64)>,
+    /// Linear cost of each column (the slacks').
+    q: Vec<f64>,
+    /// Whether a column is a slack (its quadratic term is ours).
+    slack: Vec<bool>,
+    /// Variables of the caller's problem (the first ones here).
+    n_orig: usize,
+    /// Equality rows of the caller's problem (its inequality rows follow).
+    me: usize,
+    /// With inequality rows: the frame of the problem where they are
+    /// equality rows with a slack each (see [`augmented`]).
+    aug_frame: Option<FrameData>,
+}
+
+/// The problem with every inequality row `g x <= h` turned into the
+/// equality row `g x + w = h` with a slack `w >= 0` of zero cost
+/// (entries declared after the original ones: the caller's equality
+/// entries, its inequality entries, then the slacks' ones), and a frame
+/// of it with the slacks' entries set; `None` without inequality rows.
+fn augmented(problem: &Problem) -> Result<(Option<Problem>, Option<FrameData>), SoError> {
+    if problem.ineq_rows.is_empty() {
+        return Ok((None, None));
+    }
+    let me = problem.eq_rows.len();
+    let mut b = ProblemBuilder::new(problem.exponent);
+    for r in problem.eq_rows.iter().chain(&problem.ineq_rows) {
+        b.add_eq_row(r.clone());
+    }
+    for v in &problem.vars {
+        match v.kind {
+            VarKind::Activation => {
+                b.add_weighted_activation(v.name.clone(), [v.lower, v.upper], v.cost)
+            }
+            VarKind::Slack => b.add_slack(v.name.clone(), [v.lower, v.upper], v.cost),
+            VarKind::Free => b.add_free(v.name.clone()),
+        };
+    }
+    for (r, j) in problem.eq.entries() {
+        b.eq_entry(r, j);
+    }
+    for (r, j) in problem.ineq.entries() {
+        b.eq_entry(me + r, j);
+    }
+    for (i, name) in problem.ineq_rows.iter().enumerate() {
+        let w = b.add_slack(format!("{name}_slack"), [0.0, f64::INFINITY], 0.0);
+        b.eq_entry(me + i, w);
+    }
+    let aug = b.build()?;
+    let mut frame = aug.frame();
+    let first = problem.eq.rowval.len() + problem.ineq.rowval.len();
+    frame.eq[first..].fill(1.0);
+    Ok((Some(aug), Some(frame)))
+}
+
+impl DualActiveSet {
+    /// Prepare the solver for `problem` (p = 2, equality rows,
+    /// activations and free variables only).
+    pub fn new(problem: &Problem, settings: DualSettings) -> Result<Self, SoError> {
+        let has_act = problem.vars.iter().any(|v| v.kind == VarKind::Activation);
+        if has_act && problem.exponent != 2.0 {
+            return Err(SoError::Solver(format!(
+                "the dual active-set solver handles p = 2 only (got p = {})",
+                problem.exponent
+            )));
+        }
+        if let Some(v) = problem.vars.iter().find(|v| v.kind == VarKind::Slack) {
+            // A slack's linear cost bounds a multiplier (`sigma y <= c`);
+            // with a small quadratic term instead, rounding of y near c
+            // (1e6 in the least-violating problem) is amplified by
+            // 1 / eps into the slack: tried, a 1e-3 residual floor.
+            return Err(SoError::Solver(format!(
+                "the dual active-set solver takes no slack variables ({:?}); use the interior point",
+                v.name
+            )));
+        }
+        let n_orig = problem.n();
+        let me = problem.eq_rows.len();
+        let (aug, aug_frame) = augmented(problem)?;
+        let problem = aug.as_ref().unwrap_or(problem);
+        let n = problem.n();
+        let m = problem.eq_rows.len();
+        // Slacks cost SLACK_WEIGHT x the mean activation weight per unit
+        // squared on top of their linear cost.
+        let acts: Vec<f64> = problem
+            .vars
+            .iter()
+            .filter(|v| v.kind == VarKind::Activation)
+            .map(|v| v.cost)
+            .collect();
+        let mean_w = if acts.is_empty() {
+            1.0
+        } else {
+            acts.iter().sum::<f64>() / acts.len() as f64
+        };
+        let mut w2 = vec![0.0; n];
+        let mut q = vec![0.0; n];
+        let mut act = Vec::new();
+        let mut free = Vec::new();
+        for (j, v) in problem.vars.iter().enumerate() {
+            match v.kind {
+                VarKind::Activation => {
+                    w2[j] = 2.0 * v.cost;
+                    act.push(j);
+                }
+                VarKind::Slack => {
+                    w2[j] = 2.0 * SLACK_WEIGHT * mean_w;
+                    q[j] = v.cost;
+                    act.push(j);
+                }
+                VarKind::Free => free.push(j),
+            }
+        }
+        let nf = free.len();
+        let z = |k: usize| vec![0.0; k];
+        Ok(Self {
+            nm: Normal::new(problem, free, Factorization::Envelope),
+            settings,
+            w2,
+            slack: problem
+                .vars
+                .iter()
+                .map(|v| v.kind == VarKind::Slack)
+                .collect(),
+            q,
+            n_orig,
+            me,
+            aug_frame,
+            lo: problem.vars.iter().map(|v| v.lower).collect(),
+            hi: problem.vars.iter().map(|v| v.upper).collect(),
+            events: Vec::with_capacity(2 * act.len()),
+            factored: z(n),
+            fresh: false,
+            act,
+            warm: false,
+            y: z(m),
+            dy: z(m),
+            f: z(nf),
+            df: z(nf),
+            b: z(m),
+            r: z(n),
+            x: z(n),
+            grad: z(m),
+            rows: z(m),
+            weights: z(n),
+            row_diag: z(m),
+        })
+    }
+
+    /// The ordering and envelope of the normal matrix.
+    pub fn envelope(&self) -> &Envelope {
+        self.nm.envelope()
+    }
+
+    /// `r = A'y`, the activations `a(y)`, the interior set as `weights`
+    /// (`1 / 2w` inside the bounds, 0 at one) and `grad = b - A_a a`.
+    /// With `all`, every activation counts as inside (the least-norm
+    /// start).
+    fn primal(&mut self, all: bool) {
+        let nm = &self.nm;
+        self.grad.copy_from_slice(&self.b);
+        for &j in &self.act {
+            let mut r = 0.0;
+            for (row, c) in nm.column(j) {
+                r += c * self.y[row];
+            }
+            self.r[j] = r;
+            let u = (r - self.q[j]) / self.w2[j];
+            let (lo, hi) = (self.lo[j], self.hi[j]);
+            let x = u.clamp(lo, hi);
+            self.x[j] = x;
+            self.weights[j] = if all || (u > lo && u < hi) {
+                1.0 / self.w2[j]
+            } else {
+                0.0
+            };
+            if x != 0.0 {
+                for (row, c) in nm.column(j) {
+                    self.grad[row] -= c * x;
+                }
+            }
+        }
+    }
+
+    /// `max |grad - A_f f|`: the equality rows' residual at `(a(y), f)`.
+    fn residual(&mut self) -> f64 {
+        self.rows.copy_from_slice(&self.grad);
+        for (f, &j) in self.nm.free.iter().enumerate() {
+            for (row, c) in self.nm.column(j) {
+                self.rows[row] -= c * self.f[f];
+            }
+        }
+        self.rows.iter().fold(0.0, |a, g| a.max(g.abs()))
+    }
+
+    /// Factor the normal matrix with the current weights, regularized by
+    /// `rho` from the relative residual `res_rel` (see
+    /// [`REGULARIZATION`]). Returns whether it factored (false: the factor
+    /// of the same weights is still there).
+    fn factor(&mut self, res_rel: f64) -> bool {
+        if self.fresh && self.factored == self.weights {
+            return false;
+        }
+        self.factored.copy_from_slice(&self.weights);
+        self.fresh = true;
+        let m = self.nm.m;
+        // Diagonal of A_F D A_F' row by row, to find the empty rows.
+        self.row_diag.fill(0.0);
+        // Slacks (weight 1 / 2 eps) left out: their rows are never empty,
+        // and their size would swamp the mean.
+        for &j in self.act.iter().filter(|&&j| !self.slack[j]) {
+            let wj = self.weights[j];
+            if wj != 0.0 {
+                for (row, c) in self.nm.column(j) {
+                    self.row_diag[row] += wj * c * c;
+                }
+            }
+        }
+        for &j in &self.nm.free {
+            for (row, c) in self.nm.column(j) {
+                self.row_diag[row] += c * c;
+            }
+        }
+        let mean = self.row_diag.iter().sum::<f64>() / m.max(1) as f64;
+        let floor = EMPTY_ROW * mean;
+        let rho = res_rel.clamp(REGULARIZATION[0], REGULARIZATION[1]);
+        let empty = if mean > 0.0 {
+            EMPTY_ROW_REGULARIZATION * mean
+        } else {
+            1.0
+        };
+        for d in self.row_diag.iter_mut() {
+            // A row crossed by interior slacks only gets `empty` too, next
+            // to their far larger diagonal: harmless.
+            *d = if *d <= floor { empty } else { rho * *d };
+        }
+        self.nm.factor(&self.weights, &self.row_diag);
+        true
+    }
+
+    /// Solve `[M C_f; C_f' 0] [dy; f] = [rows; -C_f'y]` into `dy`, `df`:
+    /// the Newton step (`rows = grad`), the least-norm start (`rows = b`,
+    /// `y = 0`) or the step back onto `C_f'y = 0` (`rows = 0`).
+    fn newton(&mut self, rows: Rows) {
+        let nm = &self.nm;
+        match rows {
+            Rows::Grad => self.dy.copy_from_slice(&self.grad),
+            Rows::B => self.dy.copy_from_slice(&self.b),
+            Rows::Zero => self.dy.fill(0.0),
+        }
+        // Second block s = -C_f'y, and the gamma augmentation's right-hand
+        // side gamma C_f s on the rows.
+        for (f, &j) in nm.free.iter().enumerate() {
+            let mut s = 0.0;
+            for (row, c) in nm.column(j) {
+                s -= c * self.y[row];
+            }
+            self.df[f] = s;
+            if s != 0.0 {
+                for (row, c) in nm.column(j) {
+                    self.dy[row] += nm.gamma * c * s;
+                }
+            }
+        }
+        self.nm.solve(&mut self.dy, &mut self.df);
+    }
+
+    /// The step in [0, 1] maximizing g along `dy`: g' along the line is
+    /// piecewise linear and decreasing, with breakpoints where an
+    /// activation reaches or leaves a bound. Returns 0 without ascent and
+    /// infinity when g rises without bound along `dy` (no activation ever
+    /// enters: the frame is infeasible). Steps beyond 1 were tried: along
+    /// directions the regularization shortens they help, but mixed with
+    /// the others they zigzag (cyclist frames stalled at 1e-5).
+    ///
+    /// With free variables the function followed is the Lagrangian
+    /// `g(y) - f'C_f'y` at the step's free values `f`: `dy` leaves
+    /// `C_f'y` unchanged up to rounding, which near the solution is what
+    /// g's own slope is made of.
+    fn line_search(&mut self) -> f64 {
+        let mut sf = 0.0;
+        for (f, &j) in self.nm.free.iter().enumerate() {
+            let s: f64 = self.nm.column(j).map(|(row, c)| c * self.dy[row]).sum();
+            sf += s * self.df[f];
+        }
+        let d0: f64 = self
+            .dy
+            .iter()
+            .zip(&self.grad)
+            .map(|(d, g)| d * g)
+            .sum::<f64>()
+            - sf;
+        // Also catches NaN.
+        if d0.is_nan() || d0 <= 0.0 {
+            return 0.0;
+        }
+        self.events.clear();
+        let mut slope = 0.0;
+        for &j in &self.act {
+            let s: f64 = self.nm.column(j).map(|(row, c)| c * self.dy[row]).sum();
+            if s == 0.0 {
+                continue;
+            }
+            let (w2, r) = (self.w2[j], self.r[j] - self.q[j]);
+            let c = s * s / w2;
+            let ta = (self.lo[j] * w2 - r) / s;
+            let tb = (self.hi[j] * w2 - r) / s;
+            let (t_in, t_out) = if s > 0.0 { (ta, tb) } else { (tb, ta) };
+            if t_out <= 0.0 || t_in >= t_out {
+                continue;
+            }
+            if t_in <= 0.0 {
+                slope -= c;
+            } else {
+                self.events.push((t_in, -c));
+            }
+            if t_out.is_finite() {
+                self.events.push((t_out, c));
+            }
+        }
+        self.events.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        let (mut t, mut d) = (0.0, d0);
+        for &(te, dc) in &self.events {
+            let next = d + slope * (te - t);
+            if next <= 0.0 {
+                return (t + d / -slope).min(1.0);
+            }
+            d = next;
+            t = te;
+            slope += dc;
+        }
+        if slope < 0.0 {
+            (t + d / -slope).min(1.0)
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// Copy the answer, with bound multipliers from `2 w a - r`.
+    fn write(&self, out: &mut Solution) {
+        let (n, me) = (self.n_orig, self.me);
+        out.x.copy_from_slice(&self.x[..n]);
+        for (f, &j) in self.nm.free.iter().enumerate() {
+            out.x[j] = self.f[f];
+        }
+        out.y.copy_from_slice(&self.y[..me]);
+        // v = -mu of the augmented rows; a loose row's mu is 2 eps w > 0.
+        for (v, mu) in out.v.iter_mut().zip(&self.y[me..]) {
+            *v = (-mu).max(0.0);
+        }
+        out.z_lower.fill(0.0);
+        out.z_upper.fill(0.0);
+        for &j in self.act.iter().filter(|&&j| j < n) {
+            // The slacks' own quadratic term is left out: it is what the
+            // caller's problem does not have.
+            let quad = if self.slack[j] {
+                0.0
+            } else {
+                self.w2[j] * self.x[j]
+            };
+            let g = quad + self.q[j] - self.r[j];
+            if self.x[j] == self.lo[j] {
+                out.z_lower[j] = g.max(0.0);
+            } else if self.x[j] == self.hi[j] {
+                out.z_upper[j] = (-g).max(0.0);
+            }
+        }
+    }
+}
+
+impl Solver for DualActiveSet {
+    fn solve(&mut self, frame: &FrameData, out: &mut Solution) -> Result<(), SoError> {
+        if let Some(af) = self.aug_frame.as_mut() {
+            let ne = frame.eq.len();
+            af.eq[..ne].copy_from_slice(&frame.eq);
+            af.eq[ne..ne + frame.ineq.len()].copy_from_slice(&frame.ineq);
+            af.b[..frame.b.len()].copy_from_slice(&frame.b);
+            af.b[frame.b.len()..].copy_from_slice(&frame.h);
+        }
+        let frame = self.aug_frame.as_ref().unwrap_or(frame);
+        self.nm.load(frame);
+        self.fresh = false;
+        self.b.copy_from_slice(&frame.b);
+        let b_scale = self.b.iter().fold(1.0f64, |a, b| a.max(b.abs()));
+        let tol = self.settings.tolerance * b_scale;
+        // Factorizations (reported) and Newton steps (limited).
+        let (mut it, mut steps, mut polished) = (0, 0, 0);
+        let (mut best, mut since_best) = (f64::INFINITY, 0);
+        if !self.warm {
+            // Least-norm start: every activation inside its bounds.
+            self.y.fill(0.0);
+            self.primal(true);
+            it += u32::from(self.factor(REGULARIZATION[0]));
+            self.newton(Rows::B);
+            self.y.copy_from_slice(&self.dy);
+            self.f.copy_from_slice(&self.df);
+        } else if !self.nm.free.is_empty() {
+            // The last frame's y is orthogonal to the last frame's free
+            // columns; step back onto this frame's `C_f'y = 0` first, as
+            // the line search follows g on that subspace only.
+            self.primal(false);
+            it += u32::from(self.factor(REGULARIZATION[1]));
+            self.newton(Rows::Zero);
+            for (y, d) in self.y.iter_mut().zip(&self.dy) {
+                *y += d;
+            }
+            self.f.copy_from_slice(&self.df);
+        }
+        out.status = SolverStatus::MaxIterations;
+        loop {
+            self.primal(false);
+            let res = self.residual();
+            if !res.is_finite() {
+                out.status = SolverStatus::Failed;
+                break;
+            }
+            if res <= tol {
+                // Polish while the factor still fits (a solve, no
+                // factorization): the step's leftover is quadratic in the
+                // residual, so warm and cold starts end at the same
+                // rounding-level point instead of anywhere below `tol`.
+                let reusable = self.fresh && self.factored == self.weights;
+                if !(reusable && res > 1e-3 * tol && polished < 2) {
+                    out.status = SolverStatus::Solved;
+                    break;
+                }
+                polished += 1;
+            }
+            // Stalled: no halving of the residual in STALL_STEPS steps.
+            if res < 0.5 * best || res > STALL_RESIDUAL * b_scale {
+                best = res;
+                since_best = 0;
+            } else {
+                since_best += 1;
+                if since_best >= STALL_STEPS {
+                    break;
+                }
+            }
+            let y_max = self.y.iter().fold(0.0f64, |a, y| a.max(y.abs()));
+            if y_max > self.settings.multiplier_limit {
+                out.status = SolverStatus::Failed;
+                break;
+            }
+            if steps >= self.settings.max_iterations {
+                break;
+            }
+            steps += 1;
+            it += u32::from(self.factor(res / b_scale));
+            self.newton(Rows::Grad);
+            let t = self.line_search();
+            if t <= 0.0 || !t.is_finite() {
+                // No ascent left while the rows are violated (rounding, or
+                // a degenerate frame), or an unbounded dual (infeasible).
+                out.status = SolverStatus::Failed;
+                break;
+            }
+            for (y, d) in self.y.iter_mut().zip(&self.dy) {
+                *y += t * d;
+            }
+            // The free values solve the step's system; after a shortened
+            // step they are an estimate the next iteration replaces.
+            self.f.copy_from_slice(&self.df);
+        }
+        out.iterations = it;
+        self.write(out);
+        // A failed frame's multipliers (grown along the infeasible ray)
+        // would be a poor start for the next one.
+        self.warm = out.status == SolverStatus::Solved;
+        Ok(())
+    }
+
+    fn reset(&mut self) {
+        self.warm = false;
+    }
+
+    fn warm_start(&mut self, y: &[f64], v: &[f64]) {
+        let me = self.me;
+        let fits = y.len() == me && v.len() == self.y.len() - me;
+        if fits && y.iter().chain(v).all(|x| x.is_finite()) {
+            self.y[..me].copy_from_slice(y);
+            for (mu, v) in self.y[me..].iter_mut().zip(v) {
+                *mu = -v;
+            }
+            self.f.fill(0.0);
+            self.warm = true;
+        }
+    }
+}
