@@ -93,7 +93,7 @@ pub struct Comparison {
     pub approaches: Vec<ApproachSummary>,
 }
 
-fn column(table: &Table, name: &str, path: &Path) -> Result<Vec<f64>, EhfmError> {
+pub(crate) fn column(table: &Table, name: &str, path: &Path) -> Result<Vec<f64>, EhfmError> {
     let j = table.column_index(name).ok_or_else(|| {
         EhfmError::input(
             path,
@@ -103,7 +103,11 @@ fn column(table: &Table, name: &str, path: &Path) -> Result<Vec<f64>, EhfmError>
     Ok(table.column(j).collect())
 }
 
-fn resultant_column(table: &Table, joint: &str, path: &Path) -> Result<Vec<f64>, EhfmError> {
+pub(crate) fn resultant_column(
+    table: &Table,
+    joint: &str,
+    path: &Path,
+) -> Result<Vec<f64>, EhfmError> {
     let prefix = format!("{joint}_on_");
     let name = table
         .labels

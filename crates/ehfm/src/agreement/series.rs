@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use msk_model::formats::Table;
 
+use crate::compare::{column, resultant_column};
 use crate::EhfmError;
 
 /// Two approaches' frames are the same instant when their times differ by
@@ -34,34 +35,10 @@ impl Quantity {
 
     /// Its column of `table`, which was read from `path`.
     pub fn column(self, table: &Table, joint: &str, path: &Path) -> Result<Vec<f64>, EhfmError> {
-        let label = match self {
-            Self::Compression => {
-                let name = format!("{joint}_compression");
-                table.labels.iter().find(|l| **l == name).ok_or_else(|| {
-                    EhfmError::input(
-                        path,
-                        format!("no column `{name}` (run msk-jra with --decompose {joint})"),
-                    )
-                })?
-            }
-            Self::Resultant => {
-                let prefix = format!("{joint}_on_");
-                table
-                    .labels
-                    .iter()
-                    .find(|l| l.starts_with(&prefix) && l.ends_with("_resultant"))
-                    .ok_or_else(|| {
-                        EhfmError::input(
-                            path,
-                            format!("no column `{joint}_on_<body>_in_<frame>_resultant` (run msk-jra with --resultant)"),
-                        )
-                    })?
-            }
-        };
-        let j = table
-            .column_index(label)
-            .ok_or_else(|| EhfmError::input(path, format!("no column `{label}`")))?;
-        Ok(table.column(j).collect())
+        match self {
+            Self::Compression => column(table, &format!("{joint}_compression"), path),
+            Self::Resultant => resultant_column(table, joint, path),
+        }
     }
 }
 
