@@ -31,7 +31,9 @@ use msk_model::kinematics::{self, Data};
 use msk_model::model::{
     Body, BodyFrame, Constraint, Joint, JointKind, Marker, Model, TransformAxis,
 };
-use nalgebra::{Isometry3, IsometryMatrix3, Matrix3, Vector3};
+use nalgebra::{
+    Isometry3, IsometryMatrix3, Matrix3, Quaternion, Translation3, UnitQuaternion, Vector3, Vector4,
+};
 
 use crate::approach1::Hands;
 use crate::boxspec::BoxSpec;
@@ -102,13 +104,28 @@ pub fn weld_box(
 }
 
 /// Hand poses for [`weld_box_at`] from the whole handling phase instead of
-/// t_1 alone: for every IK frame in `window` the box pose relative to each
-/// hand, `hand^-1 box` (box from its markers), is averaged (mean
-/// translation; normalized sum of sign-aligned quaternions), and each hand
-/// is placed so that the averaged relative pose holds at `box_pose` (the
-/// box at t_1). A single frame carries that frame's IK error of the hand
-/// (with one marker on the hand its orientation is the least determined);
-/// the average over the phase the box is held spreads it out.
+/// t_1 alone.
+///
+/// For every IK frame in `window` the box pose relative to each hand,
+/// `hand^-1 box` (box from its markers), is averaged (mean translation;
+/// normalized sum of sign-aligned quaternions). A single frame carries
+/// that frame's IK error of the hand (with few markers on the hand its
+/// orientation is the least determined); the average over the phase the
+/// box is held spreads it out.
+///
+/// With two hands the averages are not used as they are: each is within a
+/// fraction of a millimetre and a degree of the truth, but together they
+/// fix the pose of one hand relative to the other, `rel_r rel_l^-1`, and
+/// the arms (5 degrees of freedom each, no pronation) reach only a
+/// submanifold of those poses, so a closed loop through the box weld may
+/// not exist: IK then holds the constraint by bending the whole chain
+/// (box markers 4-5 cm off at every frame). Instead the welds come from
+/// one IK configuration, which closes the loop by construction: the frame
+/// of the phase whose hand-to-hand pose is nearest the averaged one
+/// (translation plus 0.2 m times the angle, about the box half-width),
+/// with the box where the two averaged relative poses put it on average
+/// in that frame. Each hand is then placed so that its weld holds at
+/// `box_pose` (the box at t_1).
 #[allow(clippy::too_many_arguments)]
 pub fn handling_hand_poses(
     model: &Model,
@@ -124,8 +141,8 @@ pub fn handling_hand_poses(
     let bodies = hands.body_indices(model, source)?;
     let mut data = Data::new(model);
     let mut translation = vec![Vector3::zeros(); bodies.len()];
-    let mut quaternion = vec![nalgebra::Vector4::zeros(); bodies.len()];
-    let mut first: Vec<Option<nalgebra::Vector4<f64>>> = vec![None; bodies.len()];
+    let mut quaternion = vec![Vector4::zeros(); bodies.len()];
+    let mut first: Vec<Option<Vector4<f64>>> = vec![None; bodies.len()];
     let mut count = 0usize;
     for (i, &t) in motion.time.iter().enumerate() {
         if t < window[0] || t > window[1] {
@@ -138,11 +155,11 @@ pub fn handling_hand_poses(
             continue;
         };
         kinematics::update_positions(model, &mut data, motion.q(i));
+        let b = IsometryMatrix3::from_parts(b.translation, b.rotation.to_rotation_matrix());
         for (h, &hb) in bodies.iter().enumerate() {
-            let b = IsometryMatrix3::from_parts(b.translation, b.rotation.to_rotation_matrix());
             let rel = data.body_pose[hb].inverse() * b;
             translation[h] += rel.translation.vector;
-            let q = nalgebra::UnitQuaternion::from_rotation_matrix(&rel.rotation).coords;
+            let q = UnitQuaternion::from_rotation_matrix(&rel.rotation).coords;
             let reference = *first[h].get_or_insert(q);
             quaternion[h] += if q.dot(&reference) < 0.0 { -q } else { q };
         }
@@ -157,17 +174,73 @@ pub fn handling_hand_poses(
             ),
         ));
     }
-    Ok((0..bodies.len())
+    let averaged: Vec<Isometry3<f64>> = (0..bodies.len())
         .map(|h| {
-            let q = nalgebra::Quaternion::from_vector(quaternion[h]);
-            let rel = Isometry3::from_parts(
-                nalgebra::Translation3::from(translation[h] / count as f64),
-                nalgebra::UnitQuaternion::from_quaternion(q),
-            );
-            let hand = box_pose * rel.inverse();
+            Isometry3::from_parts(
+                Translation3::from(translation[h] / count as f64),
+                UnitQuaternion::from_quaternion(Quaternion::from_vector(quaternion[h])),
+            )
+        })
+        .collect();
+    let rel: Vec<Isometry3<f64>> = if bodies.len() == 2 {
+        closing_welds(model, motion, window, &bodies, &averaged, &mut data)
+    } else {
+        averaged
+    };
+    Ok(rel
+        .iter()
+        .map(|r| {
+            let hand = box_pose * r.inverse();
             IsometryMatrix3::from_parts(hand.translation, hand.rotation.to_rotation_matrix())
         })
         .collect())
+}
+
+/// The two box-in-hand poses of one IK frame of `window` (so that the box
+/// loop closes there) nearest the `averaged` ones; see
+/// [`handling_hand_poses`].
+fn closing_welds(
+    model: &Model,
+    motion: &msk_model::motion::Motion,
+    window: [f64; 2],
+    bodies: &[usize],
+    averaged: &[Isometry3<f64>],
+    data: &mut Data,
+) -> Vec<Isometry3<f64>> {
+    const LEVER: f64 = 0.2;
+    let iso = |p: &IsometryMatrix3<f64>| {
+        Isometry3::from_parts(
+            p.translation,
+            UnitQuaternion::from_rotation_matrix(&p.rotation),
+        )
+    };
+    // hand_r^-1 hand_l implied by the averaged welds.
+    let target = averaged[0] * averaged[1].inverse();
+    let mut best: Option<(f64, usize)> = None;
+    for (i, &t) in motion.time.iter().enumerate() {
+        if t < window[0] || t > window[1] {
+            continue;
+        }
+        kinematics::update_positions(model, data, motion.q(i));
+        let d = target.inverse()
+            * iso(&(data.body_pose[bodies[0]].inverse() * data.body_pose[bodies[1]]));
+        let cost = d.translation.vector.norm() + LEVER * d.rotation.angle();
+        if best.is_none_or(|(c, _)| cost < c) {
+            best = Some((cost, i));
+        }
+    }
+    let Some((_, i)) = best else {
+        return averaged.to_vec();
+    };
+    kinematics::update_positions(model, data, motion.q(i));
+    let hands: Vec<Isometry3<f64>> = bodies.iter().map(|&b| iso(&data.body_pose[b])).collect();
+    // The box where each averaged weld puts it in this frame; their mean.
+    let b0 = hands[0] * averaged[0];
+    let b1 = hands[1] * averaged[1];
+    let centre = (b0.translation.vector + b1.translation.vector) / 2.0;
+    let rotation = b0.rotation.slerp(&b1.rotation, 0.5);
+    let b = Isometry3::from_parts(Translation3::from(centre), rotation);
+    hands.iter().map(|h| h.inverse() * b).collect()
 }
 
 /// [`weld_box`] with the box pose and the hand poses (one per hand, in
