@@ -72,7 +72,9 @@ fn half_boxes_weld_to_the_hands_at_t1_and_reload() {
 /// the box is rigidly held (noise-free generated trial: every frame gives
 /// the same hand-to-box pose), and with 1 mm marker noise on the box it
 /// moves each hand's weld by the noise averaged over the phase's frames
-/// and markers (measured 2.6e-5 m and 1.7e-5 m), well below 0.1 mm.
+/// and markers (measured 3.5e-5 m and 4.0e-5 m with the welds from the
+/// frame nearest the averaged hand-to-hand pose; 2.6e-5 m and 1.7e-5 m
+/// with the per-hand averages alone), well below 0.1 mm.
 #[test]
 fn averaged_weld_equals_t1_weld_for_a_rigid_grip() {
     use msk_ehfm::welded::handling_hand_poses;
