@@ -115,12 +115,12 @@ pub fn weld_box(
 ///
 /// With two hands the averages are not used as they are: each is within a
 /// fraction of a millimetre and a degree of the truth, but together they
-/// fix the pose of one hand relative to the other, `rel_r rel_l^-1`, and
-/// the arms (5 degrees of freedom each, no pronation) reach only a
-/// submanifold of those poses, so a closed loop through the box weld may
-/// not exist: IK then holds the constraint by bending the whole chain
-/// (box markers 4-5 cm off at every frame). Instead the welds come from
-/// one IK configuration, which closes the loop by construction: the frame
+/// fix the pose of one hand relative to the other, `rel_r rel_l^-1`, which
+/// no IK frame realizes, and the arms (5 degrees of freedom each, no
+/// pronation) close such a loop only in postures far from the measured
+/// one: IK held the constraint (1e-12) with the box markers 4-5 cm off at
+/// every frame. Instead the welds come from one IK configuration, which
+/// closes the loop by construction: the frame
 /// of the phase whose hand-to-hand pose is nearest the averaged one
 /// (translation plus 0.2 m times the angle, about the box half-width),
 /// with the box where the two averaged relative poses put it on average

@@ -7,10 +7,12 @@
 //!
 //! Before the welds were taken from one IK configuration, each hand's
 //! average was right on its own (0.2 mm, 0.05 deg on stoop_fast) but the
-//! two together asked for a hand-to-hand pose the 5-degree-of-freedom
-//! arms cannot reach: the box loop had no closed configuration and IK,
-//! holding the constraint, left the markers 4-5 cm off (worst frame RMS
-//! 36.4 mm on stoop_fast's fixture file against 8.2 mm with the t_1 weld).
+//! two together asked for a hand-to-hand pose no IK frame has, which the
+//! 5-degree-of-freedom arms close only far from the measured posture: IK
+//! held the loop with the markers 4-5 cm off (worst frame RMS 29.3 mm
+//! here, 36.4 mm through `msk-ehfm approach3`, against 8.2 mm with the
+//! t_1 weld). The weld fit asserted below (`<=` the t_1 weld, < 5 mm)
+//! measured 4.05 mm against 8.23 mm.
 
 mod support;
 
