@@ -20,107 +20,16 @@
 
 mod support;
 
+use msk_fixtures::closed_loop::{lift_model_with, Arms};
 use msk_ik::{run, FrameStatus, RunOptions, Tasks};
-use msk_model::builder::{AxisSpec, ModelBuilder, Offset};
 use msk_model::formats::trc::{LengthUnit, MarkerTable};
 use msk_model::kinematics::{self, body_frame_transform, Data};
-use msk_model::model::{BodyFrame, Constraint, Model};
+use msk_model::model::{Constraint, Model};
 use nalgebra::{DMatrix, DVector, Vector3};
 
-const HALF_WIDTH: f64 = 0.18;
-
-/// The box lift with 5-degree-of-freedom arms.
+/// The box lift with 5-degree-of-freedom arms (the fixtures' builder).
 fn five_dof_lift() -> Model {
-    let (x, y, z) = (Vector3::x(), Vector3::y(), Vector3::z());
-    let mut b = ModelBuilder::new("box_lift_5dof");
-    let inertia = [0.05, 0.05, 0.05, 0.0, 0.0, 0.0];
-    b.add_body("pelvis", 10.0, Vector3::zeros(), inertia);
-    let free = ["tilt", "list", "rotation", "tx", "ty", "tz"].map(|s| format!("pelvis_{s}"));
-    b.add_free_joint(
-        "ground_pelvis",
-        "ground",
-        Offset::identity(),
-        "pelvis",
-        Offset::identity(),
-        free.each_ref().map(|s| s.as_str()),
-    );
-    b.add_body("torso", 30.0, Vector3::new(0.0, 0.25, 0.0), inertia);
-    b.add_pin_joint(
-        "lumbar",
-        "pelvis",
-        Offset::at(Vector3::new(0.0, 0.1, 0.0)),
-        "torso",
-        Offset::identity(),
-        "lumbar_flexion",
-    );
-    for (side, sz) in [("r", 1.0), ("l", -1.0)] {
-        let (humerus, ulna, hand, half) = (
-            format!("humerus_{side}"),
-            format!("ulna_{side}"),
-            format!("hand_{side}"),
-            format!("box_{side}"),
-        );
-        b.add_body(&humerus, 2.0, Vector3::new(0.0, -0.15, 0.0), inertia);
-        b.add_custom_joint(
-            &format!("shoulder_{side}"),
-            "torso",
-            Offset::at(Vector3::new(0.0, 0.45, sz * HALF_WIDTH)),
-            &humerus,
-            Offset::identity(),
-            [
-                AxisSpec::identity(&format!("arm_flex_{side}"), z),
-                AxisSpec::identity(&format!("arm_add_{side}"), x * sz),
-                AxisSpec::identity(&format!("arm_rot_{side}"), y * sz),
-                AxisSpec::zero(x),
-                AxisSpec::zero(y),
-                AxisSpec::zero(z),
-            ],
-        );
-        b.add_body(&ulna, 1.5, Vector3::new(0.0, -0.13, 0.0), inertia);
-        b.add_pin_joint(
-            &format!("elbow_{side}"),
-            &humerus,
-            Offset::at(Vector3::new(0.0, -0.3, 0.0)),
-            &ulna,
-            Offset::identity(),
-            &format!("elbow_flex_{side}"),
-        );
-        b.add_body(&hand, 0.5, Vector3::new(0.0, -0.06, 0.0), inertia);
-        b.add_pin_joint(
-            &format!("wrist_{side}"),
-            &ulna,
-            Offset::at(Vector3::new(0.0, -0.27, 0.0)),
-            &hand,
-            Offset::identity(),
-            &format!("wrist_dev_{side}"),
-        );
-        b.add_body(&half, 2.5, Vector3::new(0.0, 0.0, -sz * 0.09), inertia);
-        b.add_weld_joint(
-            &format!("grip_{side}"),
-            &hand,
-            Offset::at(Vector3::new(0.0, -0.08, 0.0)),
-            &half,
-            Offset::identity(),
-        );
-    }
-    let mut model = b.build().expect("5-dof lift builds");
-    let frame = |name: &str, body: &str, z: f64| BodyFrame {
-        name: name.into(),
-        body: model.body_index(body).expect("box half"),
-        translation: Vector3::new(0.0, 0.0, z),
-        orientation: Vector3::zeros(),
-    };
-    let (frame1, frame2) = (
-        frame("box_r_face", "box_r", -HALF_WIDTH),
-        frame("box_l_face", "box_l", HALF_WIDTH),
-    );
-    model.constraints.push(Constraint::Weld {
-        name: "box_halves".into(),
-        enforced: true,
-        frame1,
-        frame2,
-    });
-    model
+    lift_model_with(true, Arms::Five)
 }
 
 /// A mirror-symmetric lift of the 5-dof model at `t` in [0, 1].
