@@ -138,6 +138,9 @@ pub struct DualActiveSet {
     rows: Vec<f64>,
     weights: Vec<f64>,
     row_diag: Vec<f64>,
+    /// Rows of the current factor that no interior column crosses (see
+    /// [`DualActiveSet::flat_step`]).
+    empty: Vec<bool>,
     /// The weights of the current factor.
     factored: Vec<f64>,
     /// Whether the factor is of this frame's values.
@@ -288,6 +291,7 @@ impl DualActiveSet {
             rows: z(m),
             weights: z(n),
             row_diag: z(m),
+            empty: vec![false; m],
         })
     }
 
@@ -373,10 +377,19 @@ impl DualActiveSet {
         } else {
             1.0
         };
-        for d in self.row_diag.iter_mut() {
+        for (d, e) in self.row_diag.iter_mut().zip(self.empty.iter_mut()) {
             // A row crossed by interior slacks only gets `empty` too, next
-            // to their far larger diagonal: harmless.
+            // to their far larger diagonal: harmless (not flagged: the
+            // slacks give it curvature).
+            *e = *d == 0.0;
             *d = if *d <= floor { empty } else { rho * *d };
+        }
+        for &j in self.act.iter().filter(|&&j| self.slack[j]) {
+            if self.weights[j] != 0.0 {
+                for (row, _) in self.nm.column(j) {
+                    self.empty[row] = false;
+                }
+            }
         }
         self.nm.factor(&self.weights, &self.row_diag);
         true
@@ -421,7 +434,7 @@ impl DualActiveSet {
     /// `g(y) - f'C_f'y` at the step's free values `f`: `dy` leaves
     /// `C_f'y` unchanged up to rounding, which near the solution is what
     /// g's own slope is made of.
-    fn line_search(&mut self) -> f64 {
+    fn line_search(&mut self, cap: f64) -> f64 {
         let mut sf = 0.0;
         for (f, &j) in self.nm.free.iter().enumerate() {
             let s: f64 = self.nm.column(j).map(|(row, c)| c * self.dy[row]).sum();
@@ -467,17 +480,56 @@ impl DualActiveSet {
         for &(te, dc) in &self.events {
             let next = d + slope * (te - t);
             if next <= 0.0 {
-                return (t + d / -slope).min(1.0);
+                return (t + d / -slope).min(cap);
             }
             d = next;
             t = te;
             slope += dc;
         }
         if slope < 0.0 {
-            (t + d / -slope).min(1.0)
+            (t + d / -slope).min(cap)
         } else {
             f64::INFINITY
         }
+    }
+
+    /// Move the multipliers of the factor's empty rows (no interior
+    /// column crosses them) to the maximizer of g along their Newton
+    /// components. On such a row g is linear in `y_r` up to the next
+    /// breakpoint, with slope the row's residual; the regularized Newton
+    /// step there is `residual / (regularization)`, only a direction, and
+    /// the step cap of 1 made the multiplier crawl by that much per
+    /// iteration (cyclist frames: a row crossed by 19 saturated muscles
+    /// with a 2e-5 residual, 0.02 per step, never reaching the breakpoint
+    /// 0.4 away: a stall). The rows are decoupled from the others in the
+    /// generalized Hessian (no interior column links them), so the exact
+    /// search along them alone, uncapped, ends at or past the breakpoint
+    /// where a column enters and the row gains curvature; no free column
+    /// crosses them (it would count in their diagonal), so `C_f'y` stays.
+    /// Returns false when g rises without bound along them (no crossing
+    /// column ever enters: the frame is infeasible).
+    fn flat_step(&mut self) -> bool {
+        let mut any = false;
+        for (d, &e) in self.dy.iter_mut().zip(&self.empty) {
+            if !e {
+                *d = 0.0;
+            } else if *d != 0.0 {
+                any = true;
+            }
+        }
+        if !any {
+            return true;
+        }
+        self.primal(false);
+        self.df.fill(0.0);
+        let t = self.line_search(f64::INFINITY);
+        if !t.is_finite() {
+            return false;
+        }
+        for (y, d) in self.y.iter_mut().zip(&self.dy) {
+            *y += t * d;
+        }
+        true
     }
 
     /// Copy the answer, with bound multipliers from `2 w a - r`.
@@ -591,7 +643,7 @@ impl Solver for DualActiveSet {
             steps += 1;
             it += u32::from(self.factor(res / b_scale));
             self.newton(Rows::Grad);
-            let t = self.line_search();
+            let t = self.line_search(1.0);
             if t <= 0.0 || !t.is_finite() {
                 // No ascent left while the rows are violated (rounding, or
                 // a degenerate frame), or an unbounded dual (infeasible).
@@ -604,6 +656,10 @@ impl Solver for DualActiveSet {
             // The free values solve the step's system; after a shortened
             // step they are an estimate the next iteration replaces.
             self.f.copy_from_slice(&self.df);
+            if !self.flat_step() {
+                out.status = SolverStatus::Failed;
+                break;
+            }
         }
         out.iterations = it;
         self.write(out);
