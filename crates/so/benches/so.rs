@@ -12,8 +12,10 @@
 //! default solver (the dual active set for these problems) warm-started
 //! frame to frame as `ModelSo::run` does and cold, with the structured
 //! interior point, its dense factorization as the baseline, and clarabel;
-//! frames that needed the least-violating fallback) and the closed-chain /
-//! open-chain ratio of the lifting fixture.
+//! frames that needed the least-violating fallback; frames the dual
+//! solver alone, warm, does not converge on, the stalls the frame solver
+//! hands to the interior point) and the closed-chain / open-chain ratio
+//! of the lifting fixture.
 //! `SO_BENCH_ONLY=cyclist,gait2392` restricts the table to those rows.
 //!
 //! Each iteration solves the next of 16 frames (values perturbed by a few
@@ -358,9 +360,9 @@ fn real_models(c: &mut Criterion) {
         cases.push((name, m, f, None));
     }
     eprintln!(
-        "| model | muscles | actuators | rows | fill ms | dual warm solve ms | dual cold solve ms | total ms (fill + warm) | IPM solve ms | dense-IPM solve ms | clarabel solve ms | fallbacks | infeasible |"
+        "| model | muscles | actuators | rows | fill ms | dual warm solve ms | dual cold solve ms | total ms (fill + warm) | IPM solve ms | dense-IPM solve ms | clarabel solve ms | fallbacks | infeasible | dual stalls |"
     );
-    eprintln!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    eprintln!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let mut per_frame = std::collections::HashMap::new();
     let mut group = c.benchmark_group("model_frame");
     group.sample_size(10);
@@ -421,13 +423,14 @@ fn real_models(c: &mut Criterion) {
             });
             (t, it as f64 / calls as f64)
         };
+        let stalls = dual_stalls(problem, &filled);
         let (solve, it_warm) = solve_with(SolverChoice::Auto, false);
         let (cold, it_cold) = solve_with(SolverChoice::Auto, true);
         let (ipm, it_ipm) = solve_with(SolverChoice::Structured, false);
         let (dense, _) = solve_with(SolverChoice::StructuredDense, false);
         let (clarabel, _) = solve_with(SolverChoice::Clarabel, false);
         eprintln!(
-            "| {name} | {muscles} | {} | {} | {:.3} | {:.3} ({it_warm:.1} it) | {:.3} ({it_cold:.1} it) | {:.3} | {:.3} ({it_ipm:.1} it) | {:.3} | {:.3} | {fallbacks}/{} | {infeasible} |",
+            "| {name} | {muscles} | {} | {} | {:.3} | {:.3} ({it_warm:.1} it) | {:.3} ({it_cold:.1} it) | {:.3} | {:.3} ({it_ipm:.1} it) | {:.3} | {:.3} | {fallbacks}/{} | {infeasible} | {stalls} |",
             so.actuators.len(),
             so.structure.rows.len(),
             1e3 * fill,
@@ -461,6 +464,31 @@ fn real_models(c: &mut Criterion) {
             );
         }
     }
+}
+
+/// Frames on which the dual active-set solver, warm-started frame to
+/// frame, ends without converging (`MaxIterations`: the frame solver
+/// hands them to the interior point, whose multipliers restart it, as
+/// here); "-" when the dual solver does not take the problem.
+fn dual_stalls(problem: &msk_so::Problem, frames: &[FrameData]) -> String {
+    use msk_so::{DualActiveSet, DualSettings, Solution, Solver, SolverStatus, StructuredIpm};
+    let Ok(mut dual) = DualActiveSet::new(problem, DualSettings::default()) else {
+        return "-".into();
+    };
+    let mut ipm = StructuredIpm::new(problem, Default::default()).expect("ipm");
+    let (mut out, mut restart) = (Solution::new(problem), Solution::new(problem));
+    let mut stalls = 0;
+    for f in frames {
+        dual.solve(f, &mut out).expect("dual");
+        if out.status == SolverStatus::MaxIterations {
+            stalls += 1;
+            ipm.solve(f, &mut restart).expect("ipm");
+            if restart.status == SolverStatus::Solved {
+                dual.warm_start(&restart.y, &restart.v);
+            }
+        }
+    }
+    format!("{stalls}/{}", frames.len())
 }
 
 /// This thread's CPU time in seconds (`/proc/thread-self/schedstat`): the

@@ -21,6 +21,12 @@
 //! hold to rounding; consecutive frames share nearly the same active set
 //! and `y`, so a warm start takes one or two iterations.
 //!
+//! Rows that no activation inside its bounds crosses (every muscle on
+//! them saturated) are flat directions of g: linear up to the next
+//! breakpoint. The Newton step only gives their direction; after each
+//! step an exact, uncapped line search along them alone moves their
+//! multipliers to where a muscle enters ([`DualActiveSet::flat_step`]).
+//!
 //! An infeasible frame (no activations within bounds balance the rows)
 //! makes the dual unbounded: `y` grows along a ray without the residual
 //! falling. The solver stops when `|y|` passes a limit and reports
@@ -89,8 +95,10 @@ const REGULARIZATION: [f64; 2] = [1e-11, 1e-8];
 const EMPTY_ROW_REGULARIZATION: f64 = 1e-8;
 
 /// Newton steps without halving the residual after which the solver
-/// reports `MaxIterations` (a stall: degenerate frames where a multiplier
-/// drifts along a nearly flat direction of g).
+/// reports `MaxIterations` (a stall; the frame solver hands the frame to
+/// the interior point). A safeguard: the stalls seen (cyclist frames, a
+/// multiplier crawling along a row with no interior column) are gone
+/// with the flat-row search, and none of the benchmark frames stalls.
 const STALL_STEPS: u32 = 8;
 
 /// Quadratic weight of the inequality rows' slacks relative to the mean

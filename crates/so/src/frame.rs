@@ -207,10 +207,10 @@ impl FrameSolver {
     pub fn solve(&mut self, frame: &FrameData, out: &mut FrameOutcome) -> Result<(), SoError> {
         self.main.solve(frame, &mut out.solution)?;
         if self.dual && out.solution.status == SolverStatus::MaxIterations {
-            // The dual solver stalls on some degenerate frames (a
-            // multiplier drifting along a nearly flat direction); the
-            // interior point solves them, and its multipliers restart the
-            // dual solver on the next frame.
+            // A safeguard: should the dual solver stall (none of the
+            // benchmark frames does since its flat-row search), the
+            // interior point solves the frame, and its multipliers
+            // restart the dual solver on the next frame.
             if self.secondary.is_none() {
                 self.secondary = Some(SolverChoice::Structured.make(&self.problem)?);
             }
