@@ -1,18 +1,24 @@
 //! Acceptance 6: the cost of SCSO over SO per frame, in one run, on
 //! - gait2392 (opensim-models gait2392_so_jra setup: its walk every 10th
 //!   frame, 92 muscles and the weak residuals), hips x and z, q = 15;
-//! - the 520-muscle cyclist (spine-models fatls_cyclist) in 16 static
-//!   postures around its default pose, all lumbar joints (L5/S1 to T12/L1)
-//!   x and z, q = 5.
+//! - the 520-muscle cyclist (spine-models fatls_cyclist) with reserves on
+//!   the coordinates no muscle crosses, over msk-so's bench frames (16
+//!   consecutive frames near the default pose), all lumbar joints (L5/S1
+//!   to T12/L1) x and z, q = 5;
+//! - the cyclist as earlier sessions benched it (no reserves, 16 static
+//!   postures far apart: every frame is the least-violating problem for
+//!   SO and SCSO alike), timed pass only.
 //!
 //! `so` is msk-so's frame (ModelSo::solve_frame: kinematics, inverse
-//! dynamics, moment arms, solve); `scso` is msk-scso's (the same SO frame,
-//! the stability rows, and the SCSO solve unless SO's solution already
-//! meets every row); `scso_alone` skips SO's reference solve. Besides
-//! criterion's figures, a timed pass over the
-//! frames prints both per-frame times and their ratio (target at most 1.5;
-//! never asserted), and SCSO's without the SO reference solve
-//! (`Workspace::so_reference` off: SCSO alone, as the thesis timed it).
+//! dynamics, moment arms, solve, warm-started from the previous frame);
+//! `scso` is msk-scso's (the same SO frame, the stability rows, and the
+//! SCSO solve unless SO's solution already meets every row);
+//! `scso_alone` skips SO's reference solve (`Workspace::so_reference`
+//! off: SCSO alone, as the thesis timed it). Besides criterion's figures,
+//! the timed passes print per-frame times and ratios (target at most 1.5;
+//! never asserted): whole trials as the CLIs run them on one thread
+//! (ModelSo::run against run_trial), and frame by frame with SCSO's parts
+//! (`Workspace::profile`) for each warm start of the SCSO solve.
 
 use std::time::Instant;
 
@@ -23,8 +29,8 @@ use msk_model::path::Coupling;
 use msk_model::reference::reference_file;
 use msk_scso::geometry::Axis;
 use msk_scso::system::DEFAULT_PENALTY;
-use msk_scso::{ScsoSystem, StabilitySpec, Workspace};
-use msk_so::{FrameOutcome, Frames, ModelSo, SoOptions};
+use msk_scso::{PartTimes, ScsoSystem, StabilitySpec, WarmStart, Workspace};
+use msk_so::{FrameOutcome, Frames, ModelSo, SoOptions, SolverChoice};
 
 struct Case {
     label: &'static str,
@@ -34,6 +40,8 @@ struct Case {
     options: SoOptions,
     joints: Vec<String>,
     q: f64,
+    /// Also measured by criterion (the timed pass always runs).
+    criterion: bool,
 }
 
 fn gait2392() -> Option<Case> {
@@ -55,15 +63,108 @@ fn gait2392() -> Option<Case> {
         options: c.options,
         joints: vec!["hip_r".into(), "hip_l".into()],
         q: 15.0,
+        criterion: true,
     })
 }
 
-fn cyclist() -> Option<Case> {
+/// The cyclist's lumbar joints, L5/S1 to T12/L1.
+const LUMBAR: [&str; 6] = [
+    "L5_S1_IVDjnt",
+    "L4_L5_IVDjnt",
+    "L3_L4_IVDjnt",
+    "L2_L3_IVDjnt",
+    "L1_L2_IVDjnt",
+    "T12_L1_IVDjnt",
+];
+
+fn cyclist_model() -> Option<Model> {
     let path = reference_file(
         "bench_scso_cyclist",
         "spine-models/fatls_cyclist/cyclistFullBodyMuscle.osim",
     )?;
-    let model = msk_model::osim::read(&path).ok()?.model;
+    Some(msk_model::osim::read(&path).ok()?.model)
+}
+
+/// Reserves (optimal force 100, unbounded) on every free coordinate no
+/// muscle crosses (the pelvis's six among them), as msk-so's bench gives
+/// the spine models: without them no activation balances a floating
+/// pelvis and every frame is the least-violating problem.
+fn add_reserves(model: &mut Model) -> Option<()> {
+    let acts = msk_so::actuators(model).ok()?;
+    let st = msk_so::structure(model, &acts);
+    let mut crossed = vec![false; st.rows.len()];
+    for (a, rows) in acts.iter().zip(&st.actuator_rows) {
+        if matches!(a.kind, msk_so::ActuatorKind::Muscle(_)) {
+            rows.iter().for_each(|&r| crossed[r] = true);
+        }
+    }
+    for (r, &k) in st.rows.iter().enumerate() {
+        if !crossed[r] {
+            model.forces.push(msk_model::model::Force {
+                name: format!("{}_reserve", model.coordinates[k].name),
+                class: "CoordinateActuator".into(),
+                applies_force: true,
+                kind: msk_model::model::ForceKind::CoordinateActuator {
+                    coordinate: k,
+                    optimal_force: 100.0,
+                    control: [f64::NEG_INFINITY, f64::INFINITY],
+                },
+                extra: Vec::new(),
+            });
+        }
+    }
+    Some(())
+}
+
+/// 16 consecutive frames near the default pose (msk-so's bench frames:
+/// each coordinate moved by a few hundredths, rates and accelerations
+/// consistent with it).
+fn consecutive_frames(model: &Model) -> Frames {
+    let n = model.coordinates.len();
+    let mut f = Frames {
+        time: Vec::new(),
+        n,
+        q: Vec::new(),
+        qdot: Vec::new(),
+        qddot: Vec::new(),
+    };
+    for i in 0..16 {
+        let t = i as f64 * 0.01;
+        f.time.push(t);
+        for (k, c) in model.coordinates.iter().enumerate() {
+            let w = 1.0 + 0.1 * k as f64;
+            let on = if c.locked { 0.0 } else { 1.0 };
+            f.q.push(c.default_value + on * 0.02 * (w * t).sin());
+            f.qdot.push(on * 0.02 * w * (w * t).cos());
+            f.qddot.push(-on * 0.02 * w * w * (w * t).sin());
+        }
+    }
+    f
+}
+
+/// The cyclist with reserves over 16 consecutive frames (SO feasible).
+fn cyclist() -> Option<Case> {
+    let mut model = cyclist_model()?;
+    add_reserves(&mut model)?;
+    let frames = consecutive_frames(&model);
+    Some(Case {
+        label: "cyclist lumbar",
+        model,
+        loads: LoadSet::default(),
+        frames,
+        options: SoOptions::default(),
+        joints: LUMBAR.iter().map(|s| s.to_string()).collect(),
+        q: 5.0,
+        criterion: true,
+    })
+}
+
+/// The cyclist as earlier sessions benched it: no reserves, 16 static
+/// postures far apart. No activations balance the floating pelvis, so SO
+/// and SCSO both solve the least-violating problem every frame (timed
+/// pass only).
+fn cyclist_static() -> Option<Case> {
+    let model = cyclist_model()?;
     let coupling = Coupling::new(&model).ok()?;
     let n = model.coordinates.len();
     let mut frames = Frames {
@@ -90,16 +191,8 @@ fn cyclist() -> Option<Case> {
     }
     frames.qdot = vec![0.0; frames.q.len()];
     frames.qddot = vec![0.0; frames.q.len()];
-    let joints = [
-        "L5_S1_IVDjnt",
-        "L4_L5_IVDjnt",
-        "L3_L4_IVDjnt",
-        "L2_L3_IVDjnt",
-        "L1_L2_IVDjnt",
-        "T12_L1_IVDjnt",
-    ];
     Some(Case {
-        label: "cyclist lumbar",
+        label: "cyclist lumbar, static postures without reserves",
         model,
         loads: LoadSet::default(),
         frames,
@@ -108,8 +201,9 @@ fn cyclist() -> Option<Case> {
             physiology: false,
             ..Default::default()
         },
-        joints: joints.iter().map(|s| s.to_string()).collect(),
+        joints: LUMBAR.iter().map(|s| s.to_string()).collect(),
         q: 5.0,
+        criterion: false,
     })
 }
 
@@ -163,48 +257,123 @@ fn bench_case(c: &mut Criterion, case: &Case) {
         so_frame(&mut so_ws, &mut out, f);
         so_iterations += out.iterations;
     });
-    let mut solved_by_scso = 0;
-    let mut iterations = 0;
-    let mut stable_so = 0;
-    let mut infeasible = (0, 0.0);
-    ws.so_reference = false;
-    let t_alone = time(&mut |f| scso_frame(&mut ws, f));
-    ws.so_reference = true;
-    let t_scso = time(&mut |f| {
-        let t0 = Instant::now();
-        scso_frame(&mut ws, f);
-        if ws.status != msk_scso::ScsoStatus::Solved {
-            infeasible.0 += 1;
-            infeasible.1 += t0.elapsed().as_secs_f64();
-        }
-        iterations += ws.scso.iterations;
-        if ws.scso.iterations > 0 {
-            solved_by_scso += 1;
-        } else {
-            stable_so += 1;
-        }
+    let t_so_fill = time(&mut |f| {
+        let (q, qd, qdd) = case.frames.state(f);
+        so.fill(&mut so_ws, case.frames.time[f], q, qd, qdd)
+            .expect("SO fill");
     });
     println!(
-        "{} ({} frames, {} actuators, {} stability rows): SO {:.3} ms/frame, SCSO {:.3} ms/frame, \
-         ratio {:.2}; SCSO without the SO reference solve {:.3} ms/frame, ratio {:.2} (over 4 passes: SCSO solves {}, SO reused {}; {} stability-infeasible \
-         frames at {:.3} ms/frame; {:.1} iterations per solved frame, clarabel on {} frames; SO {:.1} iterations per frame)",
+        "{} ({} frames, {} actuators, {} stability rows): SO {:.3} ms/frame \
+         (fill {:.3}, solve {:.3}; {:.1} solver iterations per frame)",
         case.label,
         nf,
         so.actuators.len(),
         system.spec.rows.len(),
         1e3 * t_so,
-        1e3 * t_scso,
-        t_scso / t_so,
-        1e3 * t_alone,
-        t_alone / t_so,
-        solved_by_scso,
-        stable_so,
-        infeasible.0,
-        1e3 * infeasible.1 / infeasible.0.max(1) as f64,
-        iterations as f64 / solved_by_scso.max(1) as f64,
-        ws.clarabel_solves,
+        1e3 * t_so_fill,
+        1e3 * (t_so - t_so_fill),
         so_iterations as f64 / (4 * nf) as f64
     );
+    // Whole trials the way the CLIs run them, on one thread: msk-so's
+    // ModelSo::run (chunks of 16 frames, each warm-started from the one
+    // before) and msk-scso's run_trial (the same chunks; SO's reference,
+    // then SCSO warm-started from it), tables included.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("pool");
+    let trials = |f: &mut dyn FnMut()| {
+        f();
+        let t0 = Instant::now();
+        for _ in 0..3 {
+            f();
+        }
+        t0.elapsed().as_secs_f64() / (3 * nf) as f64
+    };
+    let t_so_run = trials(&mut || {
+        pool.install(|| so.run(&case.frames)).expect("SO run");
+    });
+    let mut cli = |so_reference: bool| {
+        ws.so_reference = so_reference;
+        trials(&mut || {
+            msk_scso::run::run_trial(&system, &mut ws, &case.frames).expect("SCSO run");
+        })
+    };
+    let (t_cli, t_cli_alone) = (cli(true), cli(false));
+    println!(
+        "  as the CLIs run a trial (one thread): SO {:.3} ms/frame, SCSO {:.3} (ratio {:.2}), \
+         SCSO alone {:.3} (ratio {:.2})",
+        1e3 * t_so_run,
+        1e3 * t_cli,
+        t_cli / t_so_run,
+        1e3 * t_cli_alone,
+        t_cli_alone / t_so_run
+    );
+    let mut ws_dual =
+        Workspace::new(&system, SolverChoice::Dual, case.options.penalty).expect("workspace");
+    for (dual, so_reference, warm) in [
+        (false, true, WarmStart::So),
+        (false, true, WarmStart::Previous),
+        (false, false, WarmStart::Previous),
+        (true, true, WarmStart::So),
+        (true, true, WarmStart::Previous),
+        (true, false, WarmStart::Previous),
+    ] {
+        let ws = if dual { &mut ws_dual } else { &mut ws };
+        ws.profile = true;
+        ws.so_reference = so_reference;
+        ws.warm_start = warm;
+        ws.times = PartTimes::default();
+        ws.reset();
+        let clarabel = ws.clarabel_solves;
+        let (mut solved, mut reused, mut iterations) = (0, 0, 0);
+        let mut infeasible = (0, 0.0);
+        let t = time(&mut |f| {
+            let t0 = Instant::now();
+            scso_frame(ws, f);
+            if ws.status != msk_scso::ScsoStatus::Solved {
+                infeasible.0 += 1;
+                infeasible.1 += t0.elapsed().as_secs_f64();
+            }
+            iterations += ws.scso.iterations;
+            if ws.scso.iterations > 0 {
+                solved += 1;
+            } else {
+                reused += 1;
+            }
+        });
+        let p = &ws.times;
+        let ms = |x: f64| 1e3 * x / p.frames.max(1) as f64;
+        println!(
+            "  SCSO {}{}, warm start {warm:?}: {:.3} ms/frame, ratio {:.2}; parts (ms/frame): \
+             SO fill {:.3}, geometry {:.3}, EW {:.3}, SO solve {:.3}, SCSO solve {:.3}; \
+             over 4 passes: {solved} solved, {reused} SO reused, {} stability-infeasible at \
+             {:.3} ms/frame, {:.1} iterations per solved frame, clarabel on {} frames",
+            if so_reference {
+                "with SO's reference solve"
+            } else {
+                "alone"
+            },
+            if dual { " (--solver dual)" } else { "" },
+            1e3 * t,
+            t / t_so,
+            ms(p.so_fill),
+            ms(p.geometry),
+            ms(p.external_work),
+            ms(p.so_solve),
+            ms(p.scso_solve),
+            infeasible.0,
+            1e3 * infeasible.1 / infeasible.0.max(1) as f64,
+            iterations as f64 / solved.max(1) as f64,
+            ws.clarabel_solves - clarabel,
+        );
+    }
+    ws.profile = false;
+    ws.so_reference = true;
+    ws.warm_start = WarmStart::default();
+    if !case.criterion {
+        return;
+    }
     let mut g = c.benchmark_group(case.label);
     g.sample_size(10)
         .measurement_time(std::time::Duration::from_secs(3));
@@ -223,6 +392,7 @@ fn bench_case(c: &mut Criterion, case: &Case) {
         })
     });
     ws.so_reference = false;
+    ws.warm_start = WarmStart::Previous;
     let mut k = 0;
     g.bench_function("scso_alone", |b| {
         b.iter(|| {
@@ -234,7 +404,10 @@ fn bench_case(c: &mut Criterion, case: &Case) {
 }
 
 fn benches(c: &mut Criterion) {
-    for case in [gait2392(), cyclist()].into_iter().flatten() {
+    for case in [gait2392(), cyclist(), cyclist_static()]
+        .into_iter()
+        .flatten()
+    {
         bench_case(c, &case);
     }
 }

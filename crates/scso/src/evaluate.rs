@@ -7,15 +7,17 @@
 //! once: it is SCSO's solution when stability can be met and the
 //! least-violating one when it cannot.
 
-use msk_model::path::{evaluate_path, PathWorkspace};
+use msk_model::kinematics::Data;
 use msk_so::{
-    ClarabelSolver, Factorization, FrameData, FrameOutcome, FrameSolver, FrameStatus, IpmSettings,
-    Problem, SoWorkspace, Solver, SolverChoice, SolverStatus, StructuredIpm,
+    FrameData, FrameOutcome, FrameSolver, FrameStatus, Problem, SoWorkspace, Solver, SolverChoice,
+    SolverStatus,
 };
-use nalgebra::{Point3, Vector3};
+use nalgebra::Vector3;
+use std::time::Instant;
 
 use crate::error::ScsoError;
 use crate::geometry::{crossing, external_work, geometric_stability, joint_axes, InclusionSets};
+use crate::solvers::{relaxed_solver, scso_solver, WarmStart};
 use crate::system::ScsoSystem;
 
 /// Status of a frame's SCSO solution (the stability file's status column).
@@ -48,13 +50,13 @@ impl ScsoStatus {
 /// Per-thread workspace and the results of the last frame.
 pub struct Workspace {
     so_ws: SoWorkspace,
-    paths: PathWorkspace,
     incl: InclusionSets,
     centre: Vec<Vector3<f64>>,
     axis: Vec<Vector3<f64>>,
     so_solver: FrameSolver,
     scso_solver: Box<dyn Solver>,
-    relaxed_ipm: Option<StructuredIpm>,
+    /// The relaxed problem's solvers, tried in order (clarabel after).
+    relaxed_main: Vec<Box<dyn Solver>>,
     relaxed_solver: FrameSolver,
     /// The SCSO frame of the last evaluation.
     pub frame: FrameData,
@@ -93,26 +95,61 @@ pub struct Workspace {
     /// Relaxed problems the structured interior point did not finish
     /// (solved by clarabel instead), since the workspace was made.
     pub clarabel_solves: usize,
+    /// After a frame where stability was met, solve the SCSO problem
+    /// first (no penalized slacks: msk-so's dual solver takes it) and the
+    /// relaxed problem only when that fails; after a
+    /// stability-infeasible frame the relaxed problem directly (such
+    /// frames come in runs). On with [`SolverChoice::Dual`].
+    pub scso_first: bool,
+    last_solved: bool,
+    /// Where the relaxed solve starts (solvers with warm starts only).
+    pub warm_start: WarmStart,
+    /// Zero stability multipliers (SO's start has none).
+    zero_v: Vec<f64>,
+    /// Accumulate [`Workspace::times`] (off by default: a clock read per
+    /// part and frame).
+    pub profile: bool,
+    /// Where the frames' time went while [`Workspace::profile`] was on.
+    pub times: PartTimes,
 }
 
-/// The structured interior point for the SCSO problem, msk-so's tolerance
-/// with fewer iterations: feasible frames of gait2392 converge in 12 to 19;
-/// an infeasible one would spend all of msk-so's 60 before the relaxed
-/// problem is tried.
-const SCSO_IPM: IpmSettings = IpmSettings {
-    tolerance: 1e-12,
-    max_iterations: 30,
-    factorization: Factorization::Envelope,
-};
+/// Wall time (s) of each part of SCSO's frames, summed over frames.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PartTimes {
+    /// msk-so's fill (kinematics, inverse dynamics, paths, moment arms).
+    pub so_fill: f64,
+    /// Joint axes, the stability paths and GS.
+    pub geometry: f64,
+    /// The inclusion sets and EW.
+    pub external_work: f64,
+    /// SO's reference solve.
+    pub so_solve: f64,
+    /// The SCSO (relaxed, then possibly SCSO) solve and the copies around
+    /// it.
+    pub scso_solve: f64,
+    /// Frames filled.
+    pub frames: usize,
+}
 
-/// The structured interior point for the relaxed problem: msk-so's
-/// settings (its penalized slacks start with multipliers at their cost;
-/// an infeasible equilibrium stops it after a few short steps).
-const RELAXED_IPM: IpmSettings = IpmSettings {
-    tolerance: 1e-12,
-    max_iterations: 60,
-    factorization: Factorization::Envelope,
-};
+/// Each stability row's joint centre and axis (in ground) at the state in
+/// `kin`.
+fn set_axes(
+    system: &ScsoSystem<'_>,
+    kin: &Data,
+    centre: &mut [Vector3<f64>],
+    axis: &mut [Vector3<f64>],
+) {
+    for (k, row) in system.spec.rows.iter().enumerate() {
+        let (c, axes) = joint_axes(kin, row.joint, system.spec.axis_frame);
+        centre[k] = c;
+        axis[k] = axes.column(row.axis.index()).into_owned();
+    }
+}
+
+/// Seconds since `t0` when profiling, else 0 (no clock read).
+fn lap(t0: Option<Instant>) -> f64 {
+    t0.map_or(0.0, |t| t.elapsed().as_secs_f64())
+}
 
 /// Relative size (of `1 + |EW|`) above which a stability slack of the
 /// relaxed problem is a deficit rather than rounding.
@@ -133,24 +170,14 @@ impl Workspace {
         let nrows = system.spec.rows.len();
         let n = system.n_actuators();
         let so_p = system.so.system().problem();
-        let structured = solver != SolverChoice::Clarabel && system.scso.exponent == 2.0;
         Ok(Self {
             so_ws: system.so.workspace()?,
-            paths: PathWorkspace::new(system.model()),
             incl: InclusionSets::new(system.model()),
             centre: vec![Vector3::zeros(); nrows],
             axis: vec![Vector3::zeros(); nrows],
             so_solver: FrameSolver::new(so_p, solver, penalty)?,
-            scso_solver: if structured {
-                Box::new(StructuredIpm::new(&system.scso, SCSO_IPM)?)
-            } else {
-                Box::new(ClarabelSolver::new(&system.scso)?)
-            },
-            relaxed_ipm: if structured {
-                Some(StructuredIpm::new(&system.relaxed, RELAXED_IPM)?)
-            } else {
-                None
-            },
+            scso_solver: scso_solver(&system.scso, solver)?,
+            relaxed_main: relaxed_solver(&system.relaxed, solver)?,
             // Clarabel's homogeneous embedding takes the frames the
             // structured solver does not finish (and the equilibrium
             // fallback when equilibrium itself cannot be met).
@@ -171,11 +198,22 @@ impl Workspace {
             so_reference: true,
             time: 0.0,
             clarabel_solves: 0,
+            // Worth it only with a dual solver (a few warm iterations on
+            // stable frames); the interior point takes as long on SCSO as
+            // on the relaxed problem (gait2392: 25.5 against 25.0 per frame).
+            scso_first: solver == SolverChoice::Dual,
+            last_solved: true,
+            warm_start: WarmStart::default(),
+            zero_v: vec![0.0; nrows],
+            profile: false,
+            times: PartTimes::default(),
         })
     }
 
     /// Fill the SO and SCSO frames (and EW) at time `t` and state
-    /// `q, qdot, qddot`.
+    /// `q, qdot, qddot`. GS is computed from the paths msk-so evaluates for
+    /// its moment arms ([`msk_so::ModelSo::fill_with`]): one path
+    /// evaluation per muscle and frame.
     pub fn fill(
         &mut self,
         system: &ScsoSystem<'_>,
@@ -185,71 +223,116 @@ impl Workspace {
         qddot: &[f64],
     ) -> Result<(), ScsoError> {
         self.time = t;
-        system.so.fill(&mut self.so_ws, t, q, qdot, qddot)?;
-        system.scso_frame(&self.so_ws.frame, &mut self.frame);
-        let model = system.model();
-        let kin = self.so_ws.kinematics();
-        for (k, row) in system.spec.rows.iter().enumerate() {
-            let (c, axes) = joint_axes(kin, row.joint, system.spec.axis_frame);
-            self.centre[k] = c;
-            self.axis[k] = axes.column(row.axis.index()).into_owned();
+        let profile = self.profile;
+        let t0 = profile.then(Instant::now);
+        let mut geometry = 0.0;
+        let mut axes_ready = false;
+        let Self {
+            so_ws,
+            centre,
+            axis,
+            frame,
+            ..
+        } = self;
+        system
+            .so
+            .fill_with(so_ws, t, q, qdot, qddot, |i, kin, state| {
+                let Some(slot) = system.muscle_slot[i] else {
+                    return;
+                };
+                let t1 = profile.then(Instant::now);
+                if !axes_ready {
+                    set_axes(system, kin, centre, axis);
+                    axes_ready = true;
+                }
+                for &(k, e) in &system.muscle_entries[slot].1 {
+                    let side = &system.topology.child_side[system.spec.rows[k].joint];
+                    let gs = match crossing(state.points, state.bodies, side) {
+                        Some(x) => geometric_stability(
+                            &x,
+                            &centre[k],
+                            &axis[k],
+                            system.spec.q[i],
+                            state.length,
+                        ),
+                        None => 0.0,
+                    };
+                    // Coincident path points give NaN directions; such a
+                    // muscle stores nothing about the axis. The optimal force
+                    // is known once msk-so has the path: applied below.
+                    frame.set_ineq(e, if gs.is_finite() { -gs } else { 0.0 });
+                }
+                geometry += lap(t1);
+            })?;
+        let t1 = profile.then(Instant::now);
+        if !axes_ready {
+            set_axes(system, so_ws.kinematics(), centre, axis);
         }
         for (i, entries) in &system.muscle_entries {
-            let Some(p) = system.actuator_path[*i] else {
-                continue;
-            };
-            let state = evaluate_path(model, kin, &system.paths.paths[p], &mut self.paths);
-            let f_opt = self.so_ws.optimal_force[*i];
-            for &(k, e) in entries {
-                let side = &system.topology.child_side[system.spec.rows[k].joint];
-                let gs = match crossing(state.points, state.bodies, side) {
-                    Some(x) => geometric_stability(
-                        &x,
-                        &self.centre[k],
-                        &self.axis[k],
-                        system.spec.q[*i],
-                        state.length,
-                    ),
-                    None => 0.0,
-                };
-                // Coincident path points give NaN directions; such a
-                // muscle stores nothing about the axis.
-                let gs = if gs.is_finite() { gs } else { 0.0 };
-                self.frame.set_ineq(e, -gs * f_opt);
+            let f_opt = so_ws.optimal_force[*i];
+            for &(_, e) in entries {
+                frame.ineq[e.0] *= f_opt;
             }
         }
+        system.scso_frame(&so_ws.frame, frame);
+        geometry += lap(t1);
+        self.times.so_fill += lap(t0) - geometry;
+        self.times.geometry += geometry;
+        let t0 = profile.then(Instant::now);
         self.external_work(system);
         for (k, row) in system.spec.rows.iter().enumerate() {
             self.frame.h[k] = -(self.ew[k] + row.level);
         }
+        self.times.external_work += lap(t0);
+        self.times.frames += 1;
         Ok(())
     }
 
+    /// EW of every row. Rows come grouped by joint (spec order), and a
+    /// joint's axes share its inclusion set, the included mass `M` and
+    /// mass moment `sum m p` (EW is linear in the load point, so gravity
+    /// on the included bodies is one force `M g` at their mass centre).
     fn external_work(&mut self, system: &ScsoSystem<'_>) {
         let model = system.model();
         let kin = self.so_ws.kinematics();
         self.incl.update_heights(model, kin);
         let g = model.gravity;
-        for (k, row) in system.spec.rows.iter().enumerate() {
-            self.incl.select(model, &system.topology, row.joint);
-            let (c, u) = (&self.centre[k], &self.axis[k]);
-            let mut ew = 0.0;
-            for (b, body) in model.bodies.iter().enumerate() {
-                if self.incl.included[b] && body.mass > 0.0 {
-                    let p = (kin.body_pose[b] * Point3::from(body.mass_center)).coords;
-                    ew += external_work(&(g * body.mass), &p, c, u);
-                }
+        let rows = &system.spec.rows;
+        let mut k0 = 0;
+        while k0 < rows.len() {
+            let joint = rows[k0].joint;
+            let k1 = k0 + rows[k0..].iter().take_while(|r| r.joint == joint).count();
+            self.incl.select(model, &system.topology, joint);
+            let (mass, moment) = self.incl.included_mass();
+            for k in k0..k1 {
+                let (c, u) = (&self.centre[k], &self.axis[k]);
+                self.ew[k] = external_work(&g, &moment, &(c * mass), u);
             }
             let incl = &self.incl.included;
+            let (centre, axis, ew) = (&self.centre, &self.axis, &mut self.ew);
             system
                 .loads
                 .for_each_point_force(self.time, kin, |b, p, f| {
                     if incl[b] {
-                        ew += external_work(f, p, c, u);
+                        for k in k0..k1 {
+                            ew[k] += external_work(f, p, &centre[k], &axis[k]);
+                        }
                     }
                 });
-            self.ew[k] = ew;
+            k0 = k1;
         }
+    }
+
+    /// Forget the solvers' warm starts: the next frame starts cold, as a
+    /// chunk's first frame does in [`msk_so::ModelSo::run`].
+    pub fn reset(&mut self) {
+        self.last_solved = true;
+        self.so_solver.reset();
+        self.scso_solver.reset();
+        for s in self.relaxed_main.iter_mut() {
+            s.reset();
+        }
+        self.relaxed_solver.reset();
     }
 
     /// Solve SO and SCSO for the filled frame; fills activations, status,
@@ -264,6 +347,7 @@ impl Workspace {
     /// itself.
     pub fn solve(&mut self, system: &ScsoSystem<'_>) -> Result<(), ScsoError> {
         let sys = system.so.system();
+        let t0 = self.profile.then(Instant::now);
         if self.so_reference {
             self.so_solver.solve(&self.so_ws.frame, &mut self.so)?;
             system.margins(
@@ -285,6 +369,8 @@ impl Workspace {
                 .iter()
                 .zip(self.so_margin.iter().zip(&self.ew))
                 .all(|(r, (&s, ew))| s >= r.level - ROW_TOLERANCE * (1.0 + ew.abs()));
+        self.times.so_solve += lap(t0);
+        let t0 = self.profile.then(Instant::now);
         if self.reuse_stable_so && so_stable {
             self.status = ScsoStatus::Solved;
             let (sc, so) = (&mut self.scso, &self.so);
@@ -298,21 +384,34 @@ impl Workspace {
             sc.violation.copy_from_slice(&so.violation);
             sc.residual = so.residual;
             sc.iterations = 0;
+        } else if self.scso_first && self.last_solved && self.solve_scso_first(system) {
+            self.status = ScsoStatus::Solved;
         } else {
+            let tried = self.scso_first && self.last_solved;
+            let spent = if tried { self.scso.iterations } else { 0 };
             self.solve_relaxed(system)?;
-            let short =
-                system.slack_vars.iter().zip(&self.ew).any(|(&s, ew)| {
-                    self.relaxed.solution.x[s] > SLACK_TOLERANCE * (1.0 + ew.abs())
-                });
-            let total: f64 = system
-                .slack_vars
-                .iter()
-                .map(|&s| self.relaxed.solution.x[s].max(0.0))
-                .sum();
+            // Deficits from the rows themselves rather than the slack
+            // values (equal at the optimum, `s = max(0, level - S)`), so
+            // a solver that reports the slacks loosely, or a dual solver
+            // that only caps their multipliers, decides the same way.
+            system.margins(
+                &self.frame,
+                &self.ew,
+                &self.relaxed.solution.x,
+                &mut self.scso_margin,
+            );
+            let (mut short, mut total) = (false, 0.0);
+            for (k, row) in system.spec.rows.iter().enumerate() {
+                let d = (row.level - self.scso_margin[k]).max(0.0);
+                short |= d > SLACK_TOLERANCE * (1.0 + self.ew[k].abs());
+                total += d;
+            }
             let ambiguous = short
                 && self.relaxed.status == FrameStatus::Solved
                 && total <= system.penalty_bound;
-            let iterations = self.relaxed.iterations;
+            let iterations = spent + self.relaxed.iterations;
+            let rel = &self.relaxed.solution;
+            self.scso_solver.warm_start(&rel.y, &rel.v);
             let scso_solved = ambiguous && self.solve_scso(system);
             let iterations = iterations + if ambiguous { self.scso.iterations } else { 0 };
             if scso_solved {
@@ -354,7 +453,20 @@ impl Workspace {
         for (k, row) in system.spec.rows.iter().enumerate() {
             self.deficit[k] = (row.level - self.scso_margin[k]).max(0.0);
         }
+        self.last_solved = self.status == ScsoStatus::Solved;
+        self.times.scso_solve += lap(t0);
         Ok(())
+    }
+
+    /// The SCSO problem alone (after a frame where stability was met),
+    /// started from SO's multipliers as [`Workspace::warm_start`] says;
+    /// whether it solved.
+    fn solve_scso_first(&mut self, system: &ScsoSystem<'_>) -> bool {
+        if self.warm_start == WarmStart::So && self.so.status == FrameStatus::Solved {
+            self.scso_solver
+                .warm_start(&self.so.solution.y, &self.zero_v);
+        }
+        self.solve_scso(system)
     }
 
     /// The relaxed problem into `self.relaxed`: the structured interior
@@ -362,11 +474,15 @@ impl Workspace {
     /// equilibrium fallback) when that does not finish.
     fn solve_relaxed(&mut self, system: &ScsoSystem<'_>) -> Result<(), ScsoError> {
         system.relax_frame(&self.frame, &mut self.relaxed_frame);
-        if let Some(ipm) = self.relaxed_ipm.as_mut() {
+        let mut spent = 0;
+        for (i, solver) in self.relaxed_main.iter_mut().enumerate() {
+            if i == 0 && self.warm_start == WarmStart::So && self.so.status == FrameStatus::Solved {
+                solver.warm_start(&self.so.solution.y, &self.zero_v);
+            }
             let out = &mut self.relaxed;
-            let solved = ipm.solve(&self.relaxed_frame, &mut out.solution).is_ok()
+            let solved = solver.solve(&self.relaxed_frame, &mut out.solution).is_ok()
                 && out.solution.status == SolverStatus::Solved;
-            let spent = out.solution.iterations;
+            spent += out.solution.iterations;
             if solved {
                 let res = equality_residual(
                     &system.relaxed,
@@ -381,14 +497,13 @@ impl Workspace {
                 out.main_iterations = spent;
                 return Ok(());
             }
+        }
+        if !self.relaxed_main.is_empty() {
             self.clarabel_solves += 1;
-            self.relaxed_solver
-                .solve(&self.relaxed_frame, &mut self.relaxed)?;
-            self.relaxed.iterations += spent;
-            return Ok(());
         }
         self.relaxed_solver
             .solve(&self.relaxed_frame, &mut self.relaxed)?;
+        self.relaxed.iterations += spent;
         Ok(())
     }
 

@@ -17,10 +17,23 @@
 //! - [`system`]: msk-so's [`msk_so::ModelSo`] (SO's rows, actuators,
 //!   constraint forces) and the SCSO and least-violating problems that
 //!   extend its pattern without reordering it.
-//! - [`evaluate`]: one frame: msk-so fills the SO rows, then GS, EW from
-//!   the same kinematics, and the solves (SO's solution is reused when it
-//!   already meets every row: exact, SO's optimum is then SCSO's).
-//! - [`run`]: whole trials and the result tables.
+//! - [`evaluate`]: one frame: msk-so fills the SO rows and hands each
+//!   evaluated muscle path to the GS computation
+//!   ([`msk_so::ModelSo::fill_with`]: one path evaluation per muscle), EW
+//!   from the same kinematics, and the solves (SO's solution is reused
+//!   when it already meets every row: exact, SO's optimum is then SCSO's).
+//!   [`Workspace::profile`] times each part ([`PartTimes`]).
+//! - [`solvers`]: which solver takes the SCSO and relaxed problems (the
+//!   structured interior point by default, [`dual_box`] with `--solver
+//!   dual`, clarabel last) and where the solve starts ([`WarmStart`]: SO's
+//!   multipliers of the same frame, or the previous frame).
+//! - [`dual_box`]: a projected semismooth Newton solver on the dual of
+//!   SCSO's problems (inequality rows, multipliers capped by penalized
+//!   slacks).
+//! - [`run`]: whole trials and the result tables. The solvers' warm starts
+//!   are reset at the frames where msk-so's `ModelSo::run` starts a chunk
+//!   (every `FRAMES_PER_CHUNK`), so SO's reference solves are msk-so's own
+//!   (acceptance 1 exact with warm-started SO).
 //! - [`cli`]: the `msk-scso` command (msk-so's options, `--setup`
 //!   included, plus the stability options).
 //!
@@ -29,9 +42,10 @@
 //! - Acceptance 1: with no rows, activations equal msk-so's exactly (0.0)
 //!   on arm26 (61 frames), gait2392 with its residuals (151 frames) and
 //!   the trunk fixture; with every row present at level -1e6 also 0.0
-//!   (SO reused), and forced through the solver 6.4e-11 (arm26), 1.2e-12
-//!   (trunk), 3.4e-6 (gait2392, glut_min1_r at a = 0.010; SO's own IPM and
-//!   clarabel differ by 2.0e-6 there).
+//!   (SO reused), and forced through the solver 3.8e-11 (arm26), 1.2e-12
+//!   (trunk), 2.8e-6 (gait2392, flex_hal_l at a = 0.0101, the interior
+//!   point's precision near a bound against SO's exact dual solution; 0.0
+//!   with `--solver dual`).
 //! - Simulation 1, t = 4 (upright, 10 deg twist) is beyond the trunk
 //!   fixture's muscles for SO itself (Farkas certificate in
 //!   `tests/twisted_upright.rs`; 2.6 N m unbalanced): SCSO reports it
@@ -44,39 +58,53 @@
 //!   adductors (iliacus_r 0.148 -> 0.680, psoas_r 0.162 -> 0.658,
 //!   rect_fem_r 0.035 -> 0.499, add_long_r 0.032 -> 0.466); the sum of
 //!   mean muscle activations goes 7.54 -> 22.13.
-//! - Acceptance 6 (`cargo bench -p msk-scso`, shared 2-core machine:
+//! - Acceptance 6 (`cargo bench -p msk-scso`, shared 2-core machine;
 //!   figures vary by 20-40% between runs). A frame whose SO solution
-//!   violates a row costs one structured solve of the stability-relaxed
-//!   problem (exact penalty; see [`system::ScsoSystem::penalty_bound`]
-//!   for why a slack above `max cost / penalty` proves infeasibility),
-//!   clarabel only when that does not finish. SCSO alone
-//!   (`Workspace::so_reference` off) over SO per frame, two runs (timed
-//!   pass / criterion): gait2392 hips 1.46 / 2.75 and 2.02 / 2.06,
-//!   cyclist lumbar 1.33 / 1.65 and 1.32 / 1.31 (before this solve flow
-//!   SCSO, which then had no way to skip SO's solve, was 3.45 / 3.5 and
-//!   2.29 / 2.1). With SO's reference solve (the stability file's SO
-//!   columns): gait2392 1.98 / 3.6 and 2.60 / 2.64, cyclist 2.25 / 2.77
-//!   and 2.29 / 2.30, since that solve is most of an SO frame. The
-//!   relaxed solve takes 25 iterations on gait2392 against SO's 12.6
-//!   (stability-infeasible frames, hip z in stance, cost about twice the
-//!   others); on the cyclist the structured solver does not finish the
-//!   relaxed problem and clarabel solves it. The 1.5 target is met only
-//!   by SCSO alone on the cyclist (and on gait2392 in some runs).
+//!   violates a row costs one solve of the stability-relaxed problem
+//!   (exact penalty; see [`system::ScsoSystem::penalty_bound`] for why a
+//!   slack above `max cost / penalty` proves infeasibility), clarabel only
+//!   when that does not finish. Timed pass at load 1.7-2.3, ms per frame,
+//!   gait2392 hips / cyclist lumbar (with reserves, msk-so's bench
+//!   frames): SO 0.100 / 5.06 (msk-so's dual active-set solver, warm; it
+//!   was 0.23 / 29 with the interior point). SCSO's parts
+//!   (`Workspace::profile`): SO fill 0.075 / 1.16, stability geometry
+//!   0.009 / 0.126 (0.020 / 0.20 when SCSO evaluated every crossing path a
+//!   second time), EW 0.005 / 0.003 (0.008 before EW was taken once per
+//!   joint), SO's reference solve 0.032 / 3.9, the relaxed solve 0.369 /
+//!   11.9 (structured interior point, 25 / 26 iterations). Ratios SCSO
+//!   over SO: frame by frame 4.9 / 3.4, SCSO alone
+//!   (`Workspace::so_reference` off) 4.6 / 2.55; whole trials as the
+//!   CLIs run them on one thread 4.6 / 3.2 (alone 4.3 / 2.5). The cyclist
+//!   without reserves (every frame the least-violating problem: nothing
+//!   balances its floating pelvis; the case earlier sessions benched):
+//!   2.3 (alone 1.4). Before this session's changes, with the interior
+//!   point for SO too: 2.5-2.9 / 1.9-2.2 (alone 1.9-2.3 / 1.25-1.6). The
+//!   1.5 target needs the relaxed solve at about SO's own warm solve
+//!   cost. `--solver dual` ([`dual_box`]: exact, 4 to 9 iterations on
+//!   gait2392's stable frames from SO's multipliers) is no faster yet:
+//!   stability-infeasible frames (multipliers at their cap) exhaust it and
+//!   go on to the interior point, and on the cyclist it takes 37
+//!   iterations (ratios 5.1-5.3 / 4.2-4.5). [`solvers`] takes msk-so's
+//!   dual solver for these problems as soon as it handles penalized
+//!   slacks exactly.
 //!
 //! - `tools/bench/bench.sh` lifting row (stoop_natural, 697 frames, L5/S1
 //!   to L1/L2 x and z, q = 5): SO violates stability in 576 frames, SCSO
 //!   meets every row in every frame.
 
 pub mod cli;
+pub mod dual_box;
 pub mod error;
 pub mod evaluate;
 pub mod geometry;
 pub mod run;
+pub mod solvers;
 pub mod spec;
 pub mod system;
 
 pub use error::ScsoError;
-pub use evaluate::{ScsoStatus, Workspace};
+pub use evaluate::{PartTimes, ScsoStatus, Workspace};
 pub use geometry::{Axis, AxisFrame};
+pub use solvers::WarmStart;
 pub use spec::{StabilityRow, StabilitySpec};
 pub use system::ScsoSystem;
