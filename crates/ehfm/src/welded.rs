@@ -35,6 +35,8 @@ use nalgebra::{
     Isometry3, IsometryMatrix3, Matrix3, Quaternion, Translation3, UnitQuaternion, Vector3, Vector4,
 };
 
+use msk_ik::{run, FrameStatus, RunOptions, Settings, Solver, Tasks};
+
 use crate::approach1::Hands;
 use crate::boxspec::BoxSpec;
 use crate::EhfmError;
@@ -182,65 +184,236 @@ pub fn handling_hand_poses(
             )
         })
         .collect();
-    let rel: Vec<Isometry3<f64>> = if bodies.len() == 2 {
-        closing_welds(model, motion, window, &bodies, &averaged, &mut data)
-    } else {
-        averaged
+    if bodies.len() != 2 {
+        return Ok(averaged.iter().map(|r| hand_pose(box_pose, r)).collect());
+    }
+    let fit = WeldFit {
+        model,
+        motion,
+        markers,
+        spec,
+        hands,
+        box_pose,
+        bodies: &bodies,
+        averaged: &averaged,
+        source,
     };
-    Ok(rel
-        .iter()
-        .map(|r| {
-            let hand = box_pose * r.inverse();
-            IsometryMatrix3::from_parts(hand.translation, hand.rotation.to_rotation_matrix())
-        })
-        .collect())
+    let rel = fit.best(window, &mut data)?;
+    Ok(rel.iter().map(|r| hand_pose(box_pose, r)).collect())
 }
 
-/// The two box-in-hand poses of one IK frame of `window` (so that the box
-/// loop closes there) nearest the `averaged` ones; see
-/// [`handling_hand_poses`].
-fn closing_welds(
-    model: &Model,
-    motion: &msk_model::motion::Motion,
-    window: [f64; 2],
-    bodies: &[usize],
-    averaged: &[Isometry3<f64>],
-    data: &mut Data,
-) -> Vec<Isometry3<f64>> {
-    const LEVER: f64 = 0.2;
-    let iso = |p: &IsometryMatrix3<f64>| {
-        Isometry3::from_parts(
-            p.translation,
-            UnitQuaternion::from_rotation_matrix(&p.rotation),
-        )
-    };
-    // hand_r^-1 hand_l implied by the averaged welds.
-    let target = averaged[0] * averaged[1].inverse();
-    let mut best: Option<(f64, usize)> = None;
-    for (i, &t) in motion.time.iter().enumerate() {
-        if t < window[0] || t > window[1] {
-            continue;
+/// The hand in ground that puts the box at `box_pose` through weld `rel`.
+fn hand_pose(box_pose: &Isometry3<f64>, rel: &Isometry3<f64>) -> IsometryMatrix3<f64> {
+    let hand = box_pose * rel.inverse();
+    IsometryMatrix3::from_parts(hand.translation, hand.rotation.to_rotation_matrix())
+}
+
+fn iso(p: &IsometryMatrix3<f64>) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        p.translation,
+        UnitQuaternion::from_rotation_matrix(&p.rotation),
+    )
+}
+
+/// Candidate weld frames tried, spread evenly over handling.
+const CANDIDATES: usize = 48;
+/// Handling frames each candidate's approach-3 IK is scored on.
+const PROBES: usize = 8;
+/// Best-scoring candidates scored again on more frames.
+const FINALISTS: usize = 4;
+
+/// Chooses the IK frame the two welds come from by what they are for:
+/// the approach-3 IK marker fit.
+///
+/// Welds from any one IK frame close the box loop there, but the arms
+/// (5 degrees of freedom each) make the loop degenerate, so sub-degree
+/// differences between frames' welds move the closed postures by
+/// centimetres elsewhere in the lift, and no cheap kinematic measure
+/// (the hand-to-hand pose nearest the averaged one) predicted which
+/// frame fits: on stoop_natural it picked an 18.7 mm weld where others
+/// give 5.6 mm. So each candidate (an even subsample of the handling
+/// frames, plus the nearest-hand-to-hand frame) is scored by the worst
+/// marker RMS of approach-3 IK on an even subsample of handling frames,
+/// each started from the body IK solution, and the lowest wins.
+struct WeldFit<'a> {
+    model: &'a Model,
+    motion: &'a msk_model::motion::Motion,
+    markers: &'a msk_model::formats::MarkerTable,
+    spec: &'a BoxSpec,
+    hands: &'a Hands,
+    box_pose: &'a Isometry3<f64>,
+    bodies: &'a [usize],
+    averaged: &'a [Isometry3<f64>],
+    source: &'a Path,
+}
+
+impl WeldFit<'_> {
+    fn best(&self, window: [f64; 2], data: &mut Data) -> Result<Vec<Isometry3<f64>>, EhfmError> {
+        let inside: Vec<(usize, usize)> = self
+            .motion
+            .time
+            .iter()
+            .enumerate()
+            .filter(|(_, &t)| t >= window[0] && t <= window[1])
+            .filter_map(|(i, &t)| self.markers.nearest_row(t).map(|row| (i, row)))
+            .collect();
+        let Some(nearest) = self.nearest_frame(&inside, data) else {
+            return Ok(self.averaged.to_vec());
+        };
+        let mut candidates = spread(&inside, CANDIDATES);
+        candidates.push(nearest);
+        let probes = spread(&inside, PROBES);
+        let mut scored = Vec::with_capacity(candidates.len());
+        for &i in &candidates {
+            let rel = self.welds_at(i, data);
+            scored.push((self.score(i, &rel, &probes)?, i, rel));
         }
-        kinematics::update_positions(model, data, motion.q(i));
-        let d = target.inverse()
-            * iso(&(data.body_pose[bodies[0]].inverse() * data.body_pose[bodies[1]]));
-        let cost = d.translation.vector.norm() + LEVER * d.rotation.angle();
-        if best.is_none_or(|(c, _)| cost < c) {
-            best = Some((cost, i));
+        // The worst of a few probes started from the body IK can miss a
+        // candidate's worst frame, or find a closed posture IK tracking
+        // frame to frame does not reach: the best few are scored by the
+        // approach-3 IK itself over the whole window, from t_1.
+        scored.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let q1 = self.motion.q(inside[0].0);
+        let mut best: Option<((usize, f64), Vec<Isometry3<f64>>)> = None;
+        for (_, _, rel) in scored.into_iter().take(FINALISTS) {
+            let cost = self.track(q1, &rel, window)?;
+            if best
+                .as_ref()
+                .is_none_or(|(c, _)| cost.0 < c.0 || (cost.0 == c.0 && cost.1 < c.1))
+            {
+                best = Some((cost, rel));
+            }
         }
+        Ok(best.map_or_else(|| self.averaged.to_vec(), |(_, rel)| rel))
     }
-    let Some((_, i)) = best else {
-        return averaged.to_vec();
-    };
-    kinematics::update_positions(model, data, motion.q(i));
-    let hands: Vec<Isometry3<f64>> = bodies.iter().map(|&b| iso(&data.body_pose[b])).collect();
-    // The box where each averaged weld puts it in this frame; their mean.
-    let b0 = hands[0] * averaged[0];
-    let b1 = hands[1] * averaged[1];
-    let centre = (b0.translation.vector + b1.translation.vector) / 2.0;
-    let rotation = b0.rotation.slerp(&b1.rotation, 0.5);
-    let b = Isometry3::from_parts(Translation3::from(centre), rotation);
-    hands.iter().map(|h| h.inverse() * b).collect()
+
+    /// The approach-3 model with welds `rel`, defaults `q`.
+    fn welded(&self, q: &[f64], rel: &[Isometry3<f64>]) -> Result<Model, EhfmError> {
+        let hand_poses: Vec<IsometryMatrix3<f64>> =
+            rel.iter().map(|r| hand_pose(self.box_pose, r)).collect();
+        Ok(weld_box_at(
+            self.model,
+            q,
+            self.spec,
+            self.box_pose,
+            &hand_poses,
+            self.hands,
+            true,
+            self.source,
+        )?
+        .model)
+    }
+
+    fn tasks(&self, model: &Model) -> Result<Tasks, EhfmError> {
+        Ok(Tasks::resolve(
+            model,
+            &self.markers.marker_names,
+            &[],
+            None,
+            &self.source.display().to_string(),
+            "-",
+        )?)
+    }
+
+    /// Frames skipped and worst frame marker RMS of approach-3 IK over
+    /// `window` as `msk-ik` runs it (from the defaults `q1`, then frame to
+    /// frame); fewer skipped frames first.
+    fn track(
+        &self,
+        q1: &[f64],
+        rel: &[Isometry3<f64>],
+        window: [f64; 2],
+    ) -> Result<(usize, f64), EhfmError> {
+        let model = self.welded(q1, rel)?;
+        let tasks = self.tasks(&model)?;
+        let options = RunOptions {
+            time_range: Some(window),
+            ..RunOptions::default()
+        };
+        let source = self.source.display().to_string();
+        let frames = msk_ik::tool::frame_rows(self.markers, options.time_range, &source)?.count();
+        // Frames IK cannot assemble are skipped: a weld that loses some
+        // loses to one that does not.
+        let Ok(r) = run(&model, self.markers, tasks, &options, &source) else {
+            return Ok((frames, f64::INFINITY));
+        };
+        let worst = r.errors.iter().map(|e| e[1]).fold(0.0, f64::max);
+        Ok((frames.saturating_sub(r.times.len()), worst))
+    }
+
+    /// The frame whose hand-to-hand pose is nearest the averaged welds'
+    /// (translation plus 0.2 m, about the box half-width, times the angle).
+    fn nearest_frame(&self, inside: &[(usize, usize)], data: &mut Data) -> Option<(usize, usize)> {
+        const LEVER: f64 = 0.2;
+        let target = self.averaged[0] * self.averaged[1].inverse();
+        let mut best: Option<(f64, (usize, usize))> = None;
+        for &(i, row) in inside {
+            kinematics::update_positions(self.model, data, self.motion.q(i));
+            let d = target.inverse()
+                * iso(&(data.body_pose[self.bodies[0]].inverse()
+                    * data.body_pose[self.bodies[1]]));
+            let cost = d.translation.vector.norm() + LEVER * d.rotation.angle();
+            if best.is_none_or(|(c, _)| cost < c) {
+                best = Some((cost, (i, row)));
+            }
+        }
+        best.map(|(_, f)| f)
+    }
+
+    /// The box-in-hand poses of IK frame `i` (so the loop closes there),
+    /// with the box where the two averaged welds put it on average.
+    fn welds_at(&self, (i, _): (usize, usize), data: &mut Data) -> Vec<Isometry3<f64>> {
+        kinematics::update_positions(self.model, data, self.motion.q(i));
+        let hands: Vec<Isometry3<f64>> = self
+            .bodies
+            .iter()
+            .map(|&b| iso(&data.body_pose[b]))
+            .collect();
+        let b0 = hands[0] * self.averaged[0];
+        let b1 = hands[1] * self.averaged[1];
+        let centre = (b0.translation.vector + b1.translation.vector) / 2.0;
+        let rotation = b0.rotation.slerp(&b1.rotation, 0.5);
+        let b = Isometry3::from_parts(Translation3::from(centre), rotation);
+        hands.iter().map(|h| h.inverse() * b).collect()
+    }
+
+    /// Worst marker RMS of approach-3 IK with welds `rel` over `probes`
+    /// (infinite if a frame cannot assemble).
+    fn score(
+        &self,
+        (i, _): (usize, usize),
+        rel: &[Isometry3<f64>],
+        probes: &[(usize, usize)],
+    ) -> Result<f64, EhfmError> {
+        let welded = self.welded(self.motion.q(i), rel)?;
+        let tasks = self.tasks(&welded)?;
+        let nm = tasks.markers.len().max(1);
+        let mut solver = Solver::new(&welded, tasks, Settings::default())?;
+        let mut sq = vec![0.0; nm];
+        let mut worst = 0.0f64;
+        for &(p, row) in probes {
+            solver.set_q(self.motion.q(p));
+            solver.set_frame(self.markers.time[row], self.markers.frame(row));
+            match solver.solve().status {
+                FrameStatus::CannotAssemble => return Ok(f64::INFINITY),
+                FrameStatus::NoMarkers => continue,
+                FrameStatus::Converged | FrameStatus::IterationLimit => {}
+            }
+            solver.squared_marker_errors(&mut sq);
+            worst = worst.max((sq.iter().sum::<f64>() / nm as f64).sqrt());
+        }
+        Ok(worst)
+    }
+}
+
+/// `n` items spread evenly over `items`, both ends included.
+fn spread<T: Copy>(items: &[T], n: usize) -> Vec<T> {
+    if items.len() <= n || n < 2 {
+        return items.to_vec();
+    }
+    (0..n)
+        .map(|k| items[k * (items.len() - 1) / (n - 1)])
+        .collect()
 }
 
 /// [`weld_box`] with the box pose and the hand poses (one per hand, in
