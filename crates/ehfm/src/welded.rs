@@ -122,12 +122,14 @@ pub fn weld_box(
 /// pronation) close such a loop only in postures far from the measured
 /// one: IK held the constraint (1e-12) with the box markers 4-5 cm off at
 /// every frame. Instead the welds come from one IK configuration, which
-/// closes the loop by construction: the frame
-/// of the phase whose hand-to-hand pose is nearest the averaged one
-/// (translation plus 0.2 m times the angle, about the box half-width),
-/// with the box where the two averaged relative poses put it on average
-/// in that frame. Each hand is then placed so that its weld holds at
-/// `box_pose` (the box at t_1).
+/// closes the loop by construction, with the box where the two averaged
+/// relative poses put it on average in that frame; the frame is the one
+/// whose welds fit the markers best in approach-3 IK: 12 candidates
+/// spread over handling plus the frame whose hand-to-hand pose is nearest
+/// the averaged one, each scored by the worst marker RMS of 8 IK frames
+/// started from `motion`, the best 4 by approach-3 IK over the whole
+/// window as `msk-ik` runs it. Each hand is
+/// then placed so that its weld holds at `box_pose` (the box at t_1).
 #[allow(clippy::too_many_arguments)]
 pub fn handling_hand_poses(
     model: &Model,
@@ -350,8 +352,7 @@ impl WeldFit<'_> {
         for &(i, row) in inside {
             kinematics::update_positions(self.model, data, self.motion.q(i));
             let d = target.inverse()
-                * iso(&(data.body_pose[self.bodies[0]].inverse()
-                    * data.body_pose[self.bodies[1]]));
+                * iso(&(data.body_pose[self.bodies[0]].inverse() * data.body_pose[self.bodies[1]]));
             let cost = d.translation.vector.norm() + LEVER * d.rotation.angle();
             if best.is_none_or(|(c, _)| cost < c) {
                 best = Some((cost, (i, row)));

@@ -12,7 +12,16 @@
 //! held the loop with the markers 4-5 cm off (worst frame RMS 29.3 mm
 //! here, 36.4 mm through `msk-ehfm approach3`, against 8.2 mm with the
 //! t_1 weld). The weld fit asserted below (`<=` the t_1 weld, < 5 mm)
-//! measured 4.05 mm against 8.23 mm.
+//! measured 4.05 mm against 8.23 mm with welds from the nearest
+//! hand-to-hand frame, 2.20 mm with the frame chosen by the fit.
+//!
+//! Welds from the frame whose hand-to-hand pose was nearest the averaged
+//! one still fitted stoop_natural at 18.7 mm (worst frame, through
+//! `msk-ehfm approach3`; 18.2 mm with the t_1 weld): the loop is
+//! degenerate (5-dof arms) and sub-degree weld differences between frames
+//! move the closed postures by centimetres. The frame is now chosen by the
+//! approach-3 IK fit itself; `stoop_natural_weld_fits_like_the_body_ik`
+//! asserts the fit under 6 mm (measured figure in its doc comment).
 
 mod support;
 
@@ -106,7 +115,12 @@ fn averaged_weld_is_the_true_grip_and_fits_as_well_as_the_t1_weld() {
             dx * 1e3,
             dx1 * 1e3
         );
-        assert!(dx < 1e-3 && da < 1.0, "{dx} m, {da} deg");
+        // Since the weld frame is chosen by the IK fit rather than by the
+        // nearest hand-to-hand pose the grip is 1.11 / 1.16 mm, 0.17 / 0.13
+        // deg off (was < 1 mm; t_1: 2.02 / 1.01 mm, 1.57 / 0.35 deg): the
+        // distance bound is 1.5 mm, and the angle must beat t_1's.
+        assert!(dx < 1.5e-3 && da < 1.0, "{dx} m, {da} deg");
+        assert!(da < da1, "{da} deg vs t_1 {da1} deg");
     }
 
     let fit = |hand_poses: &[IsometryMatrix3<f64>]| {
@@ -140,4 +154,79 @@ fn averaged_weld_is_the_true_grip_and_fits_as_well_as_the_t1_weld() {
     assert!(averaged_rms <= t1_rms, "{averaged_rms} vs {t1_rms}");
     // 1 mm marker noise: the true weld gives 1.8 mm (welded_ik.rs).
     assert!(averaged_rms < 5e-3, "{averaged_rms}");
+}
+
+/// Approach-3 IK on stoop_natural with the chosen welds over the handling
+/// window, as the Makefile runs it. Before the
+/// frame was chosen by the fit this measured 18.73 mm; now 4.88 mm (the
+/// generator's handling window, 324 frames; `msk-ehfm approach3` with the
+/// detected window, 321 frames, then `msk-ik`: 2.93 mm). Bound 6 mm.
+#[test]
+fn stoop_natural_weld_fits_like_the_body_ik() {
+    let (model, trial) = support::generate("stoop_natural");
+    let spec = BoxSpec::standard();
+    let i1 = trial.handling.iter().position(|&h| h).unwrap();
+    let i3 = trial.handling.iter().rposition(|&h| h).unwrap();
+    let window = [trial.time[i1], trial.time[i3]];
+    let columns = spec.marker_columns(&trial.marker_names).unwrap();
+    let path = support::fixtures().join("trials/stoop_natural_markers.trc");
+    let markers = read_trc(&path).unwrap().to_meters();
+    let body = ik(&model, &markers, None);
+    let n = model.coordinates.len();
+    let frames = body.times.len();
+    let motion = Motion {
+        time: body.times.clone(),
+        n,
+        q: body.q.clone(),
+        qdot: vec![0.0; n * frames],
+        qddot: vec![0.0; n * frames],
+        columns: vec![None; n],
+    };
+    let k1 = body
+        .times
+        .iter()
+        .position(|&t| (t - window[0]).abs() < 1e-9)
+        .unwrap();
+    let q1 = motion.q(k1).to_vec();
+    let pose = spec.pose(markers.frame(i1), &columns).unwrap();
+    let hands = Hands::default();
+    let hand_poses = handling_hand_poses(
+        &model,
+        &motion,
+        &markers,
+        &spec,
+        &columns,
+        window,
+        &hands,
+        &pose,
+        Path::new("m"),
+    )
+    .unwrap();
+    let w = weld_box_at(
+        &model,
+        &q1,
+        &spec,
+        &pose,
+        &hand_poses,
+        &hands,
+        true,
+        Path::new("m"),
+    )
+    .unwrap();
+    let r = ik(&w.model, &markers, Some(window));
+    let loop_error = r
+        .reports
+        .iter()
+        .map(|p| p.constraint_error)
+        .fold(0.0, f64::max);
+    let rms = worst_rms(&r);
+    eprintln!(
+        "stoop_natural approach-3 IK worst frame RMS {:.2} mm (body IK {:.2} mm), loop {loop_error:.1e}, {} frames",
+        rms * 1e3,
+        worst_rms(&body) * 1e3,
+        r.times.len()
+    );
+    assert_eq!(r.times.len(), i3 - i1 + 1);
+    assert!(loop_error < 1e-9, "{loop_error}");
+    assert!(rms < 6e-3, "{rms}");
 }
