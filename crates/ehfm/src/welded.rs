@@ -217,6 +217,9 @@ fn iso(p: &IsometryMatrix3<f64>) -> Isometry3<f64> {
     )
 }
 
+/// Frames skipped and worst frame marker RMS (m) of one weld's IK.
+type Fit = (usize, f64);
+
 /// Candidate weld frames tried, spread evenly over handling.
 const CANDIDATES: usize = 48;
 /// Handling frames each candidate's approach-3 IK is scored on.
@@ -276,7 +279,7 @@ impl WeldFit<'_> {
         // approach-3 IK itself over the whole window, from t_1.
         scored.sort_by(|a, b| a.0.total_cmp(&b.0));
         let q1 = self.motion.q(inside[0].0);
-        let mut best: Option<((usize, f64), Vec<Isometry3<f64>>)> = None;
+        let mut best: Option<(Fit, Vec<Isometry3<f64>>)> = None;
         for (_, _, rel) in scored.into_iter().take(FINALISTS) {
             let cost = self.track(q1, &rel, window)?;
             if best
@@ -325,7 +328,7 @@ impl WeldFit<'_> {
         q1: &[f64],
         rel: &[Isometry3<f64>],
         window: [f64; 2],
-    ) -> Result<(usize, f64), EhfmError> {
+    ) -> Result<Fit, EhfmError> {
         let model = self.welded(q1, rel)?;
         let tasks = self.tasks(&model)?;
         let options = RunOptions {
