@@ -31,6 +31,15 @@
 //! unit squared: one more clamped column, so `v = -y_row >= 0` up to
 //! `2 eps w` (1e-12 relative).
 //!
+//! Fixed multipliers ([`DualActiveSet::set_fixed_multipliers`]): a
+//! caller may pin the multipliers of chosen rows (an outer active set on
+//! a few rows, as msk-scso's on its stability rows). A pinned row is left
+//! out of the Newton system (its diagonal dominates the normal matrix by
+//! [`FIXED_ROW`], its gradient and step are zero) and its multiplier
+//! enters `r = A'y` as a constant: the answer is the optimum with that
+//! row's term `y_k (b_k - A_k x)` fixed, i.e. the row not enforced and its
+//! multiplier's pull on the activations kept.
+//!
 //! Refused at construction ([`SoError::Solver`]): p != 2 and the caller's
 //! own slack variables (the least-violating problem, scso's relaxed one),
 //! which the interior point handles.
@@ -103,6 +112,11 @@ const SLACK_WEIGHT: f64 = 1e-12;
 /// solution the residual is not monotone; the iteration limit stops).
 const STALL_RESIDUAL: f64 = 1e-6;
 
+/// Diagonal of a pinned row relative to the largest diagonal of the
+/// normal matrix: its Newton component is then zero to rounding, and the
+/// elimination of it changes the other rows by 1e-20 relative.
+const FIXED_ROW: f64 = 1e20;
+
 /// The first block of a Newton right-hand side.
 #[derive(Debug, Clone, Copy)]
 enum Rows {
@@ -155,6 +169,8 @@ pub struct DualActiveSet {
     /// With inequality rows: the frame of the problem where they are
     /// equality rows with a slack each (see [`augmented`]).
     aug_frame: Option<FrameData>,
+    /// Per row (of the augmented problem): its pinned multiplier `y`.
+    fixed: Vec<Option<f64>>,
 }
 
 /// The problem with every inequality row `g x <= h` turned into the
@@ -270,6 +286,7 @@ impl DualActiveSet {
             n_orig,
             me,
             aug_frame,
+            fixed: vec![None; m],
             lo: problem.vars.iter().map(|v| v.lower).collect(),
             hi: problem.vars.iter().map(|v| v.upper).collect(),
             events: Vec::with_capacity(2 * act.len()),
@@ -289,6 +306,47 @@ impl DualActiveSet {
             weights: z(n),
             row_diag: z(m),
         })
+    }
+
+    /// Pin the multipliers of chosen rows for the next solves (`None`:
+    /// free; see the module's docs). One entry per row of the caller's
+    /// problem, equality rows then inequality rows; an equality row
+    /// `A_k x = b_k` takes its `y_k` (the solution's `y`, `r = A'y`), an
+    /// inequality row `G_k x <= h_k` its `v_k >= 0` (the solution's `v`,
+    /// internally `y = -v`). A pinned row is not enforced: its residual
+    /// is the caller's to read from the answer.
+    pub fn set_fixed_multipliers(&mut self, fixed: &[Option<f64>]) -> Result<(), SoError> {
+        if fixed.len() != self.fixed.len() || fixed.iter().flatten().any(|y| !y.is_finite()) {
+            return Err(SoError::Solver(format!(
+                "fixed multipliers: expected {} finite entries (one per row), got {}",
+                self.fixed.len(),
+                fixed.len()
+            )));
+        }
+        let me = self.me;
+        for (k, (dst, src)) in self.fixed.iter_mut().zip(fixed).enumerate() {
+            *dst = if k < me { *src } else { src.map(|v| -v) };
+        }
+        self.fresh = false;
+        Ok(())
+    }
+
+    /// Set the pinned rows' multipliers in `y`.
+    fn pin(&mut self) {
+        for (y, f) in self.y.iter_mut().zip(&self.fixed) {
+            if let Some(v) = f {
+                *y = *v;
+            }
+        }
+    }
+
+    /// Zero the pinned rows of `v`.
+    fn unpinned(fixed: &[Option<f64>], v: &mut [f64]) {
+        for (x, f) in v.iter_mut().zip(fixed) {
+            if f.is_some() {
+                *x = 0.0;
+            }
+        }
     }
 
     /// The ordering and envelope of the normal matrix.
@@ -324,6 +382,7 @@ impl DualActiveSet {
                 }
             }
         }
+        Self::unpinned(&self.fixed, &mut self.grad);
     }
 
     /// `max |grad - A_f f|`: the equality rows' residual at `(a(y), f)`.
@@ -334,6 +393,7 @@ impl DualActiveSet {
                 self.rows[row] -= c * self.f[f];
             }
         }
+        Self::unpinned(&self.fixed, &mut self.rows);
         self.rows.iter().fold(0.0, |a, g| a.max(g.abs()))
     }
 
@@ -373,10 +433,17 @@ impl DualActiveSet {
         } else {
             1.0
         };
-        for d in self.row_diag.iter_mut() {
+        let pinned = FIXED_ROW * self.row_diag.iter().fold(1.0f64, |a, d| a.max(*d));
+        for (d, f) in self.row_diag.iter_mut().zip(&self.fixed) {
             // A row crossed by interior slacks only gets `empty` too, next
             // to their far larger diagonal: harmless.
-            *d = if *d <= floor { empty } else { rho * *d };
+            *d = if f.is_some() {
+                pinned
+            } else if *d <= floor {
+                empty
+            } else {
+                rho * *d
+            };
         }
         self.nm.factor(&self.weights, &self.row_diag);
         true
@@ -406,7 +473,9 @@ impl DualActiveSet {
                 }
             }
         }
+        Self::unpinned(&self.fixed, &mut self.dy);
         self.nm.solve(&mut self.dy, &mut self.df);
+        Self::unpinned(&self.fixed, &mut self.dy);
     }
 
     /// The step in [0, 1] maximizing g along `dy`: g' along the line is
@@ -538,7 +607,9 @@ impl Solver for DualActiveSet {
             self.newton(Rows::B);
             self.y.copy_from_slice(&self.dy);
             self.f.copy_from_slice(&self.df);
+            self.pin();
         } else if !self.nm.free.is_empty() {
+            self.pin();
             // The last frame's y is orthogonal to the last frame's free
             // columns; step back onto this frame's `C_f'y = 0` first, as
             // the line search follows g on that subspace only.
@@ -550,6 +621,7 @@ impl Solver for DualActiveSet {
             }
             self.f.copy_from_slice(&self.df);
         }
+        self.pin();
         out.status = SolverStatus::MaxIterations;
         loop {
             self.primal(false);
@@ -628,5 +700,68 @@ impl Solver for DualActiveSet {
             self.f.fill(0.0);
             self.warm = true;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `a0 + a1 + a2 = 1`, `a0 - a2 = 0.3`, `a in [0, 1]`, unit weights.
+    fn case() -> (Problem, FrameData) {
+        let mut b = ProblemBuilder::new(2.0);
+        b.add_eq_row("sum");
+        b.add_eq_row("diff");
+        let a: Vec<usize> = (0..3)
+            .map(|i| b.add_activation(format!("a{i}"), [0.0, 1.0]))
+            .collect();
+        let mut vals = Vec::new();
+        for &j in &a {
+            b.eq_entry(0, j);
+            vals.push(1.0);
+        }
+        b.eq_entry(1, a[0]);
+        vals.push(1.0);
+        b.eq_entry(1, a[2]);
+        vals.push(-1.0);
+        let p = b.build().expect("problem");
+        let mut f = p.frame();
+        f.eq.copy_from_slice(&vals);
+        f.b.copy_from_slice(&[1.0, 0.3]);
+        (p, f)
+    }
+
+    /// With `y_diff = c` pinned, `a = clamp((y0 + [c, 0, -c]) / 2)` and only
+    /// the sum row holds: `c = 0.4` gives `y0 = 2/3`, all inside; `c = 1.5`
+    /// puts `a2` at 0 and `y0 = 0.25`. Unpinned again, both rows hold.
+    #[test]
+    fn pinned_multiplier_matches_closed_form() {
+        let (p, f) = case();
+        let mut d = DualActiveSet::new(&p, DualSettings::default()).expect("solver");
+        let mut out = Solution::new(&p);
+        for (c, y0, a) in [
+            (0.4, 2.0 / 3.0, [(2.0 / 3.0 + 0.4) / 2.0, 1.0 / 3.0, (2.0 / 3.0 - 0.4) / 2.0]),
+            (1.5, 0.25, [0.875, 0.125, 0.0]),
+        ] {
+            for warm in [false, true] {
+                if !warm {
+                    d.reset();
+                }
+                d.set_fixed_multipliers(&[None, Some(c)]).expect("pin");
+                d.solve(&f, &mut out).expect("solve");
+                assert_eq!(out.status, SolverStatus::Solved, "c = {c}");
+                assert!((out.y[0] - y0).abs() < 1e-12, "c = {c}: y0 {}", out.y[0]);
+                assert_eq!(out.y[1], c);
+                for i in 0..3 {
+                    assert!((out.x[i] - a[i]).abs() < 1e-12, "c = {c}: a{i} {}", out.x[i]);
+                }
+            }
+        }
+        d.set_fixed_multipliers(&[None, None]).expect("unpin");
+        d.solve(&f, &mut out).expect("solve");
+        assert_eq!(out.status, SolverStatus::Solved);
+        assert!((out.x[0] + out.x[1] + out.x[2] - 1.0).abs() < 1e-12);
+        assert!((out.x[0] - out.x[2] - 0.3).abs() < 1e-12);
+        assert!(d.set_fixed_multipliers(&[None]).is_err());
     }
 }
