@@ -15,9 +15,10 @@ use msk_so::{
 use nalgebra::Vector3;
 use std::time::Instant;
 
+use crate::active_set::{Start, StabilityActiveSet};
 use crate::error::ScsoError;
 use crate::geometry::{crossing, external_work, geometric_stability, joint_axes, InclusionSets};
-use crate::solvers::{relaxed_solver, scso_solver, WarmStart};
+use crate::solvers::{active_set, relaxed_solver, scso_solver, WarmStart};
 use crate::system::ScsoSystem;
 
 /// Status of a frame's SCSO solution (the stability file's status column).
@@ -55,6 +56,10 @@ pub struct Workspace {
     axis: Vec<Vector3<f64>>,
     so_solver: FrameSolver,
     scso_solver: Box<dyn Solver>,
+    /// The outer active set on the stability rows (p = 2, dual solver
+    /// chosen or left to msk-so): tried first, the relaxed problem's
+    /// interior point when it does not finish.
+    active: Option<StabilityActiveSet>,
     /// The relaxed problem's solvers, tried in order (clarabel after).
     relaxed_main: Vec<Box<dyn Solver>>,
     relaxed_solver: FrameSolver,
@@ -95,14 +100,7 @@ pub struct Workspace {
     /// Relaxed problems the structured interior point did not finish
     /// (solved by clarabel instead), since the workspace was made.
     pub clarabel_solves: usize,
-    /// After a frame where stability was met, solve the SCSO problem
-    /// first (no penalized slacks: msk-so's dual solver takes it) and the
-    /// relaxed problem only when that fails; after a
-    /// stability-infeasible frame the relaxed problem directly (such
-    /// frames come in runs). On with [`SolverChoice::Dual`].
-    pub scso_first: bool,
-    last_solved: bool,
-    /// Where the relaxed solve starts (solvers with warm starts only).
+    /// Where the SCSO solve starts (solvers with warm starts only).
     pub warm_start: WarmStart,
     /// Zero stability multipliers (SO's start has none).
     zero_v: Vec<f64>,
@@ -177,6 +175,7 @@ impl Workspace {
             axis: vec![Vector3::zeros(); nrows],
             so_solver: FrameSolver::new(so_p, solver, penalty)?,
             scso_solver: scso_solver(&system.scso, solver)?,
+            active: active_set(system, solver),
             relaxed_main: relaxed_solver(&system.relaxed, solver)?,
             // Clarabel's homogeneous embedding takes the frames the
             // structured solver does not finish (and the equilibrium
@@ -198,11 +197,6 @@ impl Workspace {
             so_reference: true,
             time: 0.0,
             clarabel_solves: 0,
-            // Worth it only with a dual solver (a few warm iterations on
-            // stable frames); the interior point takes as long on SCSO as
-            // on the relaxed problem (gait2392: 25.5 against 25.0 per frame).
-            scso_first: solver == SolverChoice::Dual,
-            last_solved: true,
             warm_start: WarmStart::default(),
             zero_v: vec![0.0; nrows],
             profile: false,
@@ -326,8 +320,10 @@ impl Workspace {
     /// Forget the solvers' warm starts: the next frame starts cold, as a
     /// chunk's first frame does in [`msk_so::ModelSo::run`].
     pub fn reset(&mut self) {
-        self.last_solved = true;
         self.so_solver.reset();
+        if let Some(a) = self.active.as_mut() {
+            a.reset();
+        }
         self.scso_solver.reset();
         for s in self.relaxed_main.iter_mut() {
             s.reset();
@@ -384,11 +380,10 @@ impl Workspace {
             sc.violation.copy_from_slice(&so.violation);
             sc.residual = so.residual;
             sc.iterations = 0;
-        } else if self.scso_first && self.last_solved && self.solve_scso_first(system) {
-            self.status = ScsoStatus::Solved;
+        } else if self.solve_active(system) {
+            // Status set.
         } else {
-            let tried = self.scso_first && self.last_solved;
-            let spent = if tried { self.scso.iterations } else { 0 };
+            let spent = self.scso.iterations;
             self.solve_relaxed(system)?;
             // Deficits from the rows themselves rather than the slack
             // values (equal at the optimum, `s = max(0, level - S)`), so
@@ -453,20 +448,52 @@ impl Workspace {
         for (k, row) in system.spec.rows.iter().enumerate() {
             self.deficit[k] = (row.level - self.scso_margin[k]).max(0.0);
         }
-        self.last_solved = self.status == ScsoStatus::Solved;
         self.times.scso_solve += lap(t0);
         Ok(())
     }
 
-    /// The SCSO problem alone (after a frame where stability was met),
-    /// started from SO's multipliers as [`Workspace::warm_start`] says;
-    /// whether it solved.
-    fn solve_scso_first(&mut self, system: &ScsoSystem<'_>) -> bool {
-        if self.warm_start == WarmStart::So && self.so.status == FrameStatus::Solved {
-            self.scso_solver
-                .warm_start(&self.so.solution.y, &self.zero_v);
+    /// The frame by the outer active set ([`crate::active_set`]), with
+    /// the slack cost of the relaxed problem, then, when its deficits are
+    /// too small to prove stability unreachable, uncapped (SCSO itself);
+    /// whether it finished (status set then). Starts from SO's solution
+    /// with [`WarmStart::So`] or without a warm start, else from the
+    /// previous frame.
+    fn solve_active(&mut self, system: &ScsoSystem<'_>) -> bool {
+        let Some(active) = self.active.as_mut() else {
+            self.scso.iterations = 0;
+            return false;
+        };
+        let so_ok = self.so_reference && self.so.status == FrameStatus::Solved;
+        let start = if so_ok && (self.warm_start == WarmStart::So || !active.is_warm()) {
+            Start::So(&self.so.solution)
+        } else {
+            Start::Previous
+        };
+        let (frame, ew) = (&self.frame, &self.ew);
+        if !active.solve(system, frame, ew, system.penalty, start, &mut self.scso) {
+            return false;
         }
-        self.solve_scso(system)
+        system.margins(frame, ew, &self.scso.solution.x, &mut self.scso_margin);
+        let (mut short, mut total) = (false, 0.0);
+        for (k, row) in system.spec.rows.iter().enumerate() {
+            let d = (row.level - self.scso_margin[k]).max(0.0);
+            short |= d > SLACK_TOLERANCE * (1.0 + ew[k].abs());
+            total += d;
+        }
+        self.status = if short {
+            ScsoStatus::StabilityInfeasible
+        } else {
+            ScsoStatus::Solved
+        };
+        if short && total <= system.penalty_bound {
+            let spent = self.scso.iterations;
+            let inf = f64::INFINITY;
+            if active.solve(system, frame, ew, inf, Start::Previous, &mut self.scso) {
+                self.status = ScsoStatus::Solved;
+            }
+            self.scso.iterations += spent;
+        }
+        true
     }
 
     /// The relaxed problem into `self.relaxed`: the structured interior

@@ -92,8 +92,8 @@
 //!   to L1/L2 x and z, q = 5): SO violates stability in 576 frames, SCSO
 //!   meets every row in every frame.
 
+pub mod active_set;
 pub mod cli;
-pub mod dual_box;
 pub mod error;
 pub mod evaluate;
 pub mod geometry;

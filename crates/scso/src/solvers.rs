@@ -1,20 +1,19 @@
 //! Which solver takes SCSO's problems, and where it starts.
 //!
-//! For p = 2 the SCSO and relaxed problems go to msk-so's dual active-set
-//! solver when it takes them (inequality rows, penalized slacks), warm
-//! started ([`WarmStart`]); with `--solver dual` and an msk-so that does
-//! not take them, to [`crate::dual_box::BoxDual`]; otherwise, or when the
-//! user chose the interior point, to the structured interior point (also
-//! the relaxed problem's second try after a dual solver); clarabel for
+//! For p = 2, unless the user chose the interior point or clarabel, a
+//! frame goes to the outer active set on msk-so's dual solver
+//! ([`crate::active_set`]), warm started ([`WarmStart`]); when it does
+//! not finish (or was not chosen), the relaxed problem to the structured
+//! interior point, and the SCSO problem's check to it too; clarabel for
 //! other p and as the relaxed problem's last resort.
 
 use msk_so::{
-    ClarabelSolver, DualActiveSet, DualSettings, Factorization, IpmSettings, Problem, Solver,
-    SolverChoice, StructuredIpm, VarKind,
+    ClarabelSolver, Factorization, IpmSettings, Problem, Solver, SolverChoice, StructuredIpm,
 };
 
-use crate::dual_box::BoxDual;
+use crate::active_set::StabilityActiveSet;
 use crate::error::ScsoError;
+use crate::system::ScsoSystem;
 
 /// Where a frame's SCSO solve starts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -51,34 +50,14 @@ fn wants_dual(choice: SolverChoice) -> bool {
     matches!(choice, SolverChoice::Auto | SolverChoice::Dual)
 }
 
-/// The dual solver for `problem`: msk-so's for equality rows alone (the
-/// default where it applies); with inequality rows or slacks only when the
-/// user chose the dual solver, and then [`BoxDual`], exact on them
-/// (msk-so's dual takes inequality rows as equalities with a lightly
-/// weighted slack, whose error grows with the slack: 9.5e-5 in the
-/// activations of the trunk fixture with every row at level -1e6).
-fn dual(problem: &Problem, choice: SolverChoice) -> Option<Box<dyn Solver>> {
-    if !wants_dual(choice) || problem.exponent != 2.0 {
+/// The outer active set on msk-so's dual solver
+/// ([`crate::active_set`]) for p = 2 when the dual solver is wanted and
+/// takes SO's problem (no slack variables of its own).
+pub(crate) fn active_set(system: &ScsoSystem<'_>, choice: SolverChoice) -> Option<StabilityActiveSet> {
+    if !wants_dual(choice) || system.scso.exponent != 2.0 || system.spec.rows.is_empty() {
         return None;
     }
-    let plain =
-        problem.ineq_rows.is_empty() && problem.vars.iter().all(|v| v.kind != VarKind::Slack);
-    if plain {
-        return DualActiveSet::new(problem, DualSettings::default())
-            .ok()
-            .map(|d| Box::new(d) as Box<dyn Solver>);
-    }
-    // Opt-in only: on gait2392 it solves the stable frames in 4 to 9
-    // iterations from SO's multipliers, exactly, but stability-infeasible
-    // frames (multipliers at their cap) exhaust it and go on to the
-    // interior point, and on the cyclist it needs 28 to 37 iterations of a
-    // dense 129-row factorization for the relaxed problem.
-    if choice != SolverChoice::Dual {
-        return None;
-    }
-    BoxDual::new(problem)
-        .ok()
-        .map(|d| Box::new(d) as Box<dyn Solver>)
+    StabilityActiveSet::new(system).ok()
 }
 
 /// The solver of the SCSO problem (no fallback: the relaxed problem is
@@ -87,9 +66,6 @@ pub(crate) fn scso_solver(
     problem: &Problem,
     choice: SolverChoice,
 ) -> Result<Box<dyn Solver>, ScsoError> {
-    if let Some(d) = dual(problem, choice) {
-        return Ok(d);
-    }
     Ok(
         if choice != SolverChoice::Clarabel && problem.exponent == 2.0 {
             Box::new(StructuredIpm::new(problem, SCSO_IPM)?)
@@ -107,10 +83,7 @@ pub(crate) fn relaxed_solver(
     problem: &Problem,
     choice: SolverChoice,
 ) -> Result<Vec<Box<dyn Solver>>, ScsoError> {
-    let mut out = Vec::new();
-    if let Some(d) = dual(problem, choice) {
-        out.push(d);
-    }
+    let mut out: Vec<Box<dyn Solver>> = Vec::new();
     if choice != SolverChoice::Clarabel && problem.exponent == 2.0 {
         out.push(Box::new(StructuredIpm::new(problem, RELAXED_IPM)?));
     }

@@ -14,6 +14,11 @@
 //!   its solution is the least-violating one, and the slacks are each row's
 //!   deficit.
 //!
+//! - `stability_eq`: `scso` with its stability rows as equality rows
+//!   (after SO's, same entries in the same order), for
+//!   [`crate::active_set`]: each row is enforced or has its multiplier
+//!   pinned, so the inequality is the outer loop's business.
+//!
 //! Only muscles enter the stability rows (an ideal actuator has no
 //! stiffness); a muscle enters the row of a joint when its path touches
 //! bodies on both sides of it.
@@ -47,6 +52,11 @@ pub struct ScsoSystem<'m> {
     pub scso: Problem,
     /// With stability rows and their slacks.
     pub relaxed: Problem,
+    /// `scso` with the stability rows as equality rows (see the module's
+    /// docs).
+    pub stability_eq: Problem,
+    /// The stability slack's cost per N m (`penalty` of [`Self::new`]).
+    pub penalty: f64,
     /// Per stability row: `(actuator, entry)` of its non-zeros.
     pub row_entries: Vec<Vec<(usize, Entry)>>,
     /// Per muscle in some stability row: `(actuator, [(row, entry)])`, so
@@ -72,6 +82,38 @@ pub struct ScsoSystem<'m> {
 /// objective of a typical model: far above any stability multiplier, far
 /// below the equilibrium fallback's 1e6 (equilibrium comes first).
 pub const DEFAULT_PENALTY: f64 = 1e4;
+
+/// `problem` with its inequality rows as equality rows after the others,
+/// the entries in their order (the equality ones, then the inequality
+/// ones): a frame of it is `[eq; ineq]`, `[b; h]`.
+fn as_equalities(problem: &Problem) -> Result<Problem, ScsoError> {
+    let mut b = ProblemBuilder::new(problem.exponent);
+    for v in &problem.vars {
+        match v.kind {
+            VarKind::Activation => {
+                b.add_weighted_activation(v.name.clone(), [v.lower, v.upper], v.cost)
+            }
+            VarKind::Free => b.add_free(v.name.clone()),
+            VarKind::Slack => b.add_slack(v.name.clone(), [v.lower, v.upper], v.cost),
+        };
+    }
+    for r in problem.eq_rows.iter().chain(&problem.ineq_rows) {
+        b.add_eq_row(r.clone());
+    }
+    let me = problem.eq_rows.len();
+    for (pattern, first) in [(&problem.eq, 0), (&problem.ineq, me)] {
+        let mut entries = vec![(0, 0); pattern.rowval.len()];
+        for j in 0..problem.n() {
+            for (r, e) in pattern.column(j) {
+                entries[e] = (r, j);
+            }
+        }
+        for (r, j) in entries {
+            b.eq_entry(first + r, j);
+        }
+    }
+    Ok(b.build()?)
+}
 
 /// A builder holding `problem`'s declarations in their order, to extend it.
 fn extend(problem: &Problem) -> ProblemBuilder {
@@ -181,6 +223,7 @@ impl<'m> ScsoSystem<'m> {
             slack_vars.push(s);
         }
         let relaxed = rb.build()?;
+        let stability_eq = as_equalities(&scso)?;
         let max_cost: f64 = scso
             .vars
             .iter()
@@ -197,6 +240,8 @@ impl<'m> ScsoSystem<'m> {
             topology,
             scso,
             relaxed,
+            stability_eq,
+            penalty,
             row_entries,
             muscle_entries,
             muscle_slot,
@@ -219,6 +264,15 @@ impl<'m> ScsoSystem<'m> {
     pub fn scso_frame(&self, so: &FrameData, scso: &mut FrameData) {
         scso.eq.copy_from_slice(&so.eq);
         scso.b.copy_from_slice(&so.b);
+    }
+
+    /// Copy an `scso` frame into a `stability_eq` frame.
+    pub fn eq_frame(&self, scso: &FrameData, out: &mut FrameData) {
+        let (ne, me) = (scso.eq.len(), scso.b.len());
+        out.eq[..ne].copy_from_slice(&scso.eq);
+        out.eq[ne..].copy_from_slice(&scso.ineq);
+        out.b[..me].copy_from_slice(&scso.b);
+        out.b[me..].copy_from_slice(&scso.h);
     }
 
     /// Copy an `scso` frame into a `relaxed` frame (slack entries -1).
