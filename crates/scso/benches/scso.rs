@@ -30,7 +30,7 @@ use msk_model::reference::reference_file;
 use msk_scso::geometry::Axis;
 use msk_scso::system::DEFAULT_PENALTY;
 use msk_scso::{PartTimes, ScsoSystem, StabilitySpec, WarmStart, Workspace};
-use msk_so::{FrameOutcome, Frames, ModelSo, SoOptions, SolverChoice};
+use msk_so::{FrameOutcome, Frames, ModelSo, SoOptions};
 
 struct Case {
     label: &'static str,
@@ -309,9 +309,7 @@ fn bench_case(c: &mut Criterion, case: &Case) {
         1e3 * t_cli_alone,
         t_cli_alone / t_so_run
     );
-    let mut ws_dual =
-        Workspace::new(&system, SolverChoice::Dual, case.options.penalty).expect("workspace");
-    for (dual, so_reference, warm) in [
+    for (active, so_reference, warm) in [
         (false, true, WarmStart::So),
         (false, true, WarmStart::Previous),
         (false, false, WarmStart::Previous),
@@ -319,13 +317,15 @@ fn bench_case(c: &mut Criterion, case: &Case) {
         (true, true, WarmStart::Previous),
         (true, false, WarmStart::Previous),
     ] {
-        let ws = if dual { &mut ws_dual } else { &mut ws };
+        let ws = &mut ws;
+        ws.use_active_set = active;
         ws.profile = true;
         ws.so_reference = so_reference;
         ws.warm_start = warm;
         ws.times = PartTimes::default();
         ws.reset();
         let clarabel = ws.clarabel_solves;
+        let (fallbacks, outer) = (ws.active_fallbacks, ws.outer_iterations);
         let (mut solved, mut reused, mut iterations) = (0, 0, 0);
         let mut infeasible = (0, 0.0);
         let t = time(&mut |f| {
@@ -348,13 +348,18 @@ fn bench_case(c: &mut Criterion, case: &Case) {
             "  SCSO {}{}, warm start {warm:?}: {:.3} ms/frame, ratio {:.2}; parts (ms/frame): \
              SO fill {:.3}, geometry {:.3}, EW {:.3}, SO solve {:.3}, SCSO solve {:.3}; \
              over 4 passes: {solved} solved, {reused} SO reused, {} stability-infeasible at \
-             {:.3} ms/frame, {:.1} iterations per solved frame, clarabel on {} frames",
+             {:.3} ms/frame, {:.1} iterations per solved frame, clarabel on {} frames, \
+             active set: {:.2} outer iterations per frame, interior point on {} frames",
             if so_reference {
                 "with SO's reference solve"
             } else {
                 "alone"
             },
-            if dual { " (--solver dual)" } else { "" },
+            if active {
+                " (outer active set)"
+            } else {
+                " (relaxed interior point)"
+            },
             1e3 * t,
             t / t_so,
             ms(p.so_fill),
@@ -366,9 +371,12 @@ fn bench_case(c: &mut Criterion, case: &Case) {
             1e3 * infeasible.1 / infeasible.0.max(1) as f64,
             iterations as f64 / solved.max(1) as f64,
             ws.clarabel_solves - clarabel,
+            (ws.outer_iterations - outer) as f64 / (4 * nf) as f64,
+            ws.active_fallbacks - fallbacks,
         );
     }
     ws.profile = false;
+    ws.use_active_set = true;
     ws.so_reference = true;
     ws.warm_start = WarmStart::default();
     if !case.criterion {

@@ -50,10 +50,11 @@ pub enum RowState {
     Capped,
 }
 
-/// Outer iterations allowed for `k` stability rows: each row changes
-/// state about twice in the worst ordinary frame.
+/// Outer iterations allowed for `k` stability rows (one change per
+/// iteration; each row changes state about twice in the worst ordinary
+/// frame).
 pub fn max_outer(k: usize) -> u32 {
-    2 * k as u32 + 4
+    3 * k as u32 + 4
 }
 
 /// Multiplier limit of the inner solves relative to the slack cost: a
@@ -97,6 +98,7 @@ impl StabilityActiveSet {
         let p = &system.stability_eq;
         let settings = DualSettings {
             multiplier_limit: LIMIT_PER_CAP * system.penalty,
+            max_iterations: 100,
             ..DualSettings::default()
         };
         let k = system.spec.rows.len();
@@ -152,14 +154,19 @@ impl StabilityActiveSet {
         let me = self.me;
         match start {
             Start::So(so) => {
+                // SO's answer is the inner one with every row inactive:
+                // the first change is the most violated row.
                 system.margins(scso, ew, &so.x, &mut self.margin);
-                for (i, s) in self.state.iter_mut().enumerate() {
-                    let tol = ROW_TOLERANCE * (1.0 + ew[i].abs());
-                    *s = if self.margin[i] < system.spec.rows[i].level - tol {
-                        RowState::Active
-                    } else {
-                        RowState::Inactive
-                    };
+                self.state.fill(RowState::Inactive);
+                let worst = (0..k)
+                    .map(|i| {
+                        let scale = 1.0 + ew[i].abs();
+                        (i, (system.spec.rows[i].level - self.margin[i]) / scale)
+                    })
+                    .filter(|&(_, d)| d > ROW_TOLERANCE)
+                    .max_by(|a, b| a.1.total_cmp(&b.1));
+                if let Some((i, _)) = worst {
+                    self.state[i] = RowState::Active;
                 }
                 self.last_y[..me].copy_from_slice(&so.y);
                 self.last_y[me..].fill(0.0);
@@ -220,7 +227,27 @@ impl StabilityActiveSet {
             iterations += self.sol.iterations;
             out.iterations = iterations;
             system.margins(scso, ew, &self.sol.x, &mut self.margin);
-            if !ok || self.sol.status != SolverStatus::Solved {
+            if std::env::var("SCSO_DEBUG").ok() == Some(self.state.len().to_string()) {
+                let v: Vec<f64> = self.sol.y[me..].iter().map(|y| -y).collect();
+                eprintln!(
+                    "outer {} ok {ok} {:?} it {} states {:?} v {:?} margin-level {:?}",
+                    self.outer_iterations,
+                    self.sol.status,
+                    self.sol.iterations,
+                    self.state,
+                    v,
+                    self.margin
+                        .iter()
+                        .zip(&system.spec.rows)
+                        .map(|(m, r)| m - r.level)
+                        .collect::<Vec<_>>()
+                );
+            }
+            if !ok || self.sol.status == SolverStatus::MaxIterations {
+                // A stall: no trustworthy multipliers to decide on.
+                return false;
+            }
+            if self.sol.status != SolverStatus::Solved {
                 // A row that cannot be met as an equality: cap the one
                 // pulling hardest (largest multiplier, else deficit).
                 let mut pick: Option<(usize, f64, f64)> = None;
@@ -246,27 +273,53 @@ impl StabilityActiveSet {
                 continue;
             }
             self.last_y.copy_from_slice(&self.sol.y);
-            let mut changed = false;
-            for (i, s) in self.state.iter_mut().enumerate() {
-                let v = -self.sol.y[me + i];
-                let level = system.spec.rows[i].level;
-                let tol = ROW_TOLERANCE * (1.0 + ew[i].abs());
-                let next = match *s {
-                    RowState::Active if v < 0.0 => RowState::Inactive,
-                    RowState::Active if v > cap => RowState::Capped,
-                    RowState::Inactive if self.margin[i] < level - tol => RowState::Active,
-                    RowState::Capped if self.margin[i] > level + tol => RowState::Active,
-                    keep => keep,
-                };
-                changed |= next != *s;
-                *s = next;
-            }
-            if !changed {
+            let Some((i, next)) = self.change(system, ew, cap) else {
                 self.write(system, scso, out);
                 return true;
-            }
+            };
+            self.state[i] = next;
         }
         false
+    }
+
+    /// The one state change after a solved inner problem, by priority: the
+    /// `Active` row with the most negative multiplier becomes `Inactive`,
+    /// else the one with the largest multiplier above `cap` `Capped`, else
+    /// the `Capped` row with the largest surplus `Active`, else the
+    /// `Inactive` row most violated (relative to `1 + |EW|`) `Active`.
+    /// One at a time: the lumbar joints' rows share their muscles, and
+    /// all of SO's violated rows enforced at once are nearly dependent
+    /// (the cyclist's inner solves stalled with multipliers of 1e4 and
+    /// both signs) while the optimum has only a few of them active.
+    fn change(&self, system: &ScsoSystem<'_>, ew: &[f64], cap: f64) -> Option<(usize, RowState)> {
+        let me = self.me;
+        let mut best: [Option<(usize, f64)>; 4] = [None; 4];
+        let mut offer = |slot: usize, i: usize, score: f64| {
+            if best[slot].is_none_or(|(_, s)| score > s) {
+                best[slot] = Some((i, score));
+            }
+        };
+        for (i, s) in self.state.iter().enumerate() {
+            let v = -self.sol.y[me + i];
+            let scale = 1.0 + ew[i].abs();
+            let surplus = (self.margin[i] - system.spec.rows[i].level) / scale;
+            match s {
+                RowState::Active if v < 0.0 => offer(0, i, -v),
+                RowState::Active if v > cap => offer(1, i, v),
+                RowState::Capped if surplus > ROW_TOLERANCE => offer(2, i, surplus),
+                RowState::Inactive if surplus < -ROW_TOLERANCE => offer(3, i, -surplus),
+                _ => {}
+            }
+        }
+        let next = [
+            RowState::Inactive,
+            RowState::Capped,
+            RowState::Active,
+            RowState::Active,
+        ];
+        best.iter()
+            .zip(next)
+            .find_map(|(b, n)| b.map(|(i, _)| (i, n)))
     }
 
     /// The inner answer as the SCSO problem's.

@@ -102,6 +102,15 @@ pub struct Workspace {
     pub clarabel_solves: usize,
     /// Where the SCSO solve starts (solvers with warm starts only).
     pub warm_start: WarmStart,
+    /// Use the outer active set when there is one (on by default; off
+    /// sends every frame to the relaxed problem's interior point, for
+    /// comparisons).
+    pub use_active_set: bool,
+    /// Frames the outer active set did not finish (then the relaxed
+    /// problem's interior point), since the workspace was made.
+    pub active_fallbacks: usize,
+    /// Outer iterations of the active set, summed over frames.
+    pub outer_iterations: u64,
     /// Zero stability multipliers (SO's start has none).
     zero_v: Vec<f64>,
     /// Accumulate [`Workspace::times`] (off by default: a clock read per
@@ -198,6 +207,9 @@ impl Workspace {
             time: 0.0,
             clarabel_solves: 0,
             warm_start: WarmStart::default(),
+            use_active_set: true,
+            active_fallbacks: 0,
+            outer_iterations: 0,
             zero_v: vec![0.0; nrows],
             profile: false,
             times: PartTimes::default(),
@@ -459,8 +471,8 @@ impl Workspace {
     /// with [`WarmStart::So`] or without a warm start, else from the
     /// previous frame.
     fn solve_active(&mut self, system: &ScsoSystem<'_>) -> bool {
-        let Some(active) = self.active.as_mut() else {
-            self.scso.iterations = 0;
+        self.scso.iterations = 0;
+        let Some(active) = self.active.as_mut().filter(|_| self.use_active_set) else {
             return false;
         };
         let so_ok = self.so_reference && self.so.status == FrameStatus::Solved;
@@ -470,7 +482,10 @@ impl Workspace {
             Start::Previous
         };
         let (frame, ew) = (&self.frame, &self.ew);
-        if !active.solve(system, frame, ew, system.penalty, start, &mut self.scso) {
+        let solved = active.solve(system, frame, ew, system.penalty, start, &mut self.scso);
+        self.outer_iterations += u64::from(active.outer_iterations);
+        if !solved {
+            self.active_fallbacks += 1;
             return false;
         }
         system.margins(frame, ew, &self.scso.solution.x, &mut self.scso_margin);
@@ -491,6 +506,7 @@ impl Workspace {
             if active.solve(system, frame, ew, inf, Start::Previous, &mut self.scso) {
                 self.status = ScsoStatus::Solved;
             }
+            self.outer_iterations += u64::from(active.outer_iterations);
             self.scso.iterations += spent;
         }
         true

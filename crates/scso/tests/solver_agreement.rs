@@ -1,7 +1,9 @@
-//! The SCSO solve by the default solver and by the dual one
-//! (`msk_scso::dual_box::BoxDual`, warm-started from SO's multipliers or
-//! from the previous frame) against clarabel cold on every frame, on hip stability over gait2392's walk (x and z at both
-//! hips, q = 15; 44 of 151 frames stability-infeasible): the same status
+//! The SCSO solve by the default solver (`Auto` and `Dual`: the outer
+//! active set of `msk_scso::active_set` on msk-so's dual solver,
+//! warm-started from SO's solution or from the previous frame) and by the
+//! relaxed problem's structured interior point (`Structured`) against
+//! clarabel cold on every frame, on hip stability over gait2392's walk (x
+//! and z at both hips, q = 15; 44 of 151 frames stability-infeasible): the same status
 //! per frame; on the stable frames the default solver's solution meets
 //! every row and costs no more than clarabel's (the objective is strictly
 //! convex, so the cheaper of two feasible points is the nearer to the
@@ -78,6 +80,7 @@ fn default_solver_is_no_worse_than_clarabel_on_the_walk() {
         (SolverChoice::Auto, WarmStart::Previous),
         (SolverChoice::Dual, WarmStart::So),
         (SolverChoice::Dual, WarmStart::Previous),
+        (SolverChoice::Structured, WarmStart::So),
     ] {
         let got = frames(&run(&p, solver, warm));
         let (mut gap, mut worst_margin): (f64, f64) = (0.0, 0.0);
