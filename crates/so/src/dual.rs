@@ -21,6 +21,12 @@
 //! hold to rounding; consecutive frames share nearly the same active set
 //! and `y`, so a warm start takes one or two iterations.
 //!
+//! Rows that no activation inside its bounds crosses (every muscle on
+//! them saturated) are flat directions of g: linear up to the next
+//! breakpoint. The Newton step only gives their direction; after each
+//! step an exact, uncapped line search along them alone moves their
+//! multipliers to where a muscle enters ([`DualActiveSet::flat_step`]).
+//!
 //! An infeasible frame (no activations within bounds balance the rows)
 //! makes the dual unbounded: `y` grows along a ray without the residual
 //! falling. The solver stops when `|y|` passes a limit and reports
@@ -98,8 +104,10 @@ const REGULARIZATION: [f64; 2] = [1e-11, 1e-8];
 const EMPTY_ROW_REGULARIZATION: f64 = 1e-8;
 
 /// Newton steps without halving the residual after which the solver
-/// reports `MaxIterations` (a stall: degenerate frames where a multiplier
-/// drifts along a nearly flat direction of g).
+/// reports `MaxIterations` (a stall; the frame solver hands the frame to
+/// the interior point). A safeguard: the stalls seen (cyclist frames, a
+/// multiplier crawling along a row with no interior column) are gone
+/// with the flat-row search, and none of the benchmark frames stalls.
 const STALL_STEPS: u32 = 8;
 
 /// Quadratic weight of the inequality rows' slacks relative to the mean
@@ -152,6 +160,9 @@ pub struct DualActiveSet {
     rows: Vec<f64>,
     weights: Vec<f64>,
     row_diag: Vec<f64>,
+    /// Rows of the current factor that no interior column crosses (see
+    /// [`DualActiveSet::flat_step`]).
+    empty: Vec<bool>,
     /// The weights of the current factor.
     factored: Vec<f64>,
     /// Whether the factor is of this frame's values.
@@ -305,6 +316,7 @@ impl DualActiveSet {
             rows: z(m),
             weights: z(n),
             row_diag: z(m),
+            empty: vec![false; m],
         })
     }
 
@@ -434,9 +446,13 @@ impl DualActiveSet {
             1.0
         };
         let pinned = FIXED_ROW * self.row_diag.iter().fold(1.0f64, |a, d| a.max(*d));
-        for (d, f) in self.row_diag.iter_mut().zip(&self.fixed) {
+        let rows = self.row_diag.iter_mut().zip(self.empty.iter_mut());
+        for ((d, e), f) in rows.zip(&self.fixed) {
             // A row crossed by interior slacks only gets `empty` too, next
-            // to their far larger diagonal: harmless.
+            // to their far larger diagonal: harmless (not flagged: the
+            // slacks give it curvature). A pinned row is not flat: it
+            // does not move.
+            *e = *d == 0.0 && f.is_none();
             *d = if f.is_some() {
                 pinned
             } else if *d <= floor {
@@ -444,6 +460,13 @@ impl DualActiveSet {
             } else {
                 rho * *d
             };
+        }
+        for &j in self.act.iter().filter(|&&j| self.slack[j]) {
+            if self.weights[j] != 0.0 {
+                for (row, _) in self.nm.column(j) {
+                    self.empty[row] = false;
+                }
+            }
         }
         self.nm.factor(&self.weights, &self.row_diag);
         true
@@ -490,7 +513,7 @@ impl DualActiveSet {
     /// `g(y) - f'C_f'y` at the step's free values `f`: `dy` leaves
     /// `C_f'y` unchanged up to rounding, which near the solution is what
     /// g's own slope is made of.
-    fn line_search(&mut self) -> f64 {
+    fn line_search(&mut self, cap: f64) -> f64 {
         let mut sf = 0.0;
         for (f, &j) in self.nm.free.iter().enumerate() {
             let s: f64 = self.nm.column(j).map(|(row, c)| c * self.dy[row]).sum();
@@ -536,17 +559,56 @@ impl DualActiveSet {
         for &(te, dc) in &self.events {
             let next = d + slope * (te - t);
             if next <= 0.0 {
-                return (t + d / -slope).min(1.0);
+                return (t + d / -slope).min(cap);
             }
             d = next;
             t = te;
             slope += dc;
         }
         if slope < 0.0 {
-            (t + d / -slope).min(1.0)
+            (t + d / -slope).min(cap)
         } else {
             f64::INFINITY
         }
+    }
+
+    /// Move the multipliers of the factor's empty rows (no interior
+    /// column crosses them) to the maximizer of g along their Newton
+    /// components. On such a row g is linear in `y_r` up to the next
+    /// breakpoint, with slope the row's residual; the regularized Newton
+    /// step there is `residual / (regularization)`, only a direction, and
+    /// the step cap of 1 made the multiplier crawl by that much per
+    /// iteration (cyclist frames: a row crossed by 19 saturated muscles
+    /// with a 2e-5 residual, 0.02 per step, never reaching the breakpoint
+    /// 0.4 away: a stall). The rows are decoupled from the others in the
+    /// generalized Hessian (no interior column links them), so the exact
+    /// search along them alone, uncapped, ends at or past the breakpoint
+    /// where a column enters and the row gains curvature; no free column
+    /// crosses them (it would count in their diagonal), so `C_f'y` stays.
+    /// Returns false when g rises without bound along them (no crossing
+    /// column ever enters: the frame is infeasible).
+    fn flat_step(&mut self) -> bool {
+        let mut any = false;
+        for (d, &e) in self.dy.iter_mut().zip(&self.empty) {
+            if !e {
+                *d = 0.0;
+            } else if *d != 0.0 {
+                any = true;
+            }
+        }
+        if !any {
+            return true;
+        }
+        self.primal(false);
+        self.df.fill(0.0);
+        let t = self.line_search(f64::INFINITY);
+        if !t.is_finite() {
+            return false;
+        }
+        for (y, d) in self.y.iter_mut().zip(&self.dy) {
+            *y += t * d;
+        }
+        true
     }
 
     /// Copy the answer, with bound multipliers from `2 w a - r`.
@@ -663,7 +725,7 @@ impl Solver for DualActiveSet {
             steps += 1;
             it += u32::from(self.factor(res / b_scale));
             self.newton(Rows::Grad);
-            let t = self.line_search();
+            let t = self.line_search(1.0);
             if t <= 0.0 || !t.is_finite() {
                 // No ascent left while the rows are violated (rounding, or
                 // a degenerate frame), or an unbounded dual (infeasible).
@@ -676,6 +738,10 @@ impl Solver for DualActiveSet {
             // The free values solve the step's system; after a shortened
             // step they are an estimate the next iteration replaces.
             self.f.copy_from_slice(&self.df);
+            if !self.flat_step() {
+                out.status = SolverStatus::Failed;
+                break;
+            }
         }
         out.iterations = it;
         self.write(out);
