@@ -62,6 +62,13 @@ pub fn max_outer(k: usize) -> u32 {
 /// its multiplier passes the cap long before msk-so's default limit.
 const LIMIT_PER_CAP: f64 = 100.0;
 
+/// Relative residual of the enforced rows at which an inner solve that
+/// stalled is taken as solved. With a multiplier pinned at the slack
+/// cost (1e4) SO's multipliers grow to 1e3-1e4 and msk-so's dual stalls
+/// at its rounding floor above its 1e-12 tolerance (gait2392's
+/// stability-infeasible hip frames: margins met to 1e-8).
+const STALL_ACCEPT: f64 = 1e-9;
+
 /// Where a frame's solve starts.
 #[derive(Debug, Clone, Copy)]
 pub enum Start<'a> {
@@ -84,6 +91,8 @@ pub struct StabilityActiveSet {
     saved: Vec<RowState>,
     fixed: Vec<Option<f64>>,
     margin: Vec<f64>,
+    /// Row scratch of the inner problem.
+    resid: Vec<f64>,
     /// SO's rows (the stability rows follow).
     me: usize,
     /// Whether `state` and the dual's multipliers are a start.
@@ -112,6 +121,7 @@ impl StabilityActiveSet {
             saved: vec![RowState::Inactive; k],
             fixed: vec![None; m],
             margin: vec![0.0; k],
+            resid: vec![0.0; m],
             me: m - k,
             warm: false,
             outer_iterations: 0,
@@ -227,21 +237,10 @@ impl StabilityActiveSet {
             iterations += self.sol.iterations;
             out.iterations = iterations;
             system.margins(scso, ew, &self.sol.x, &mut self.margin);
-            if std::env::var("SCSO_DEBUG").ok() == Some(self.state.len().to_string()) {
-                let v: Vec<f64> = self.sol.y[me..].iter().map(|y| -y).collect();
-                eprintln!(
-                    "outer {} ok {ok} {:?} it {} states {:?} v {:?} margin-level {:?}",
-                    self.outer_iterations,
-                    self.sol.status,
-                    self.sol.iterations,
-                    self.state,
-                    v,
-                    self.margin
-                        .iter()
-                        .zip(&system.spec.rows)
-                        .map(|(m, r)| m - r.level)
-                        .collect::<Vec<_>>()
-                );
+            if self.sol.status == SolverStatus::MaxIterations
+                && self.enforced_residual(system) <= STALL_ACCEPT
+            {
+                self.sol.status = SolverStatus::Solved;
             }
             if !ok || self.sol.status == SolverStatus::MaxIterations {
                 // A stall: no trustworthy multipliers to decide on.
@@ -320,6 +319,21 @@ impl StabilityActiveSet {
         best.iter()
             .zip(next)
             .find_map(|(b, n)| b.map(|(i, _)| (i, n)))
+    }
+
+    /// `max |b - A x|` over the enforced rows (SO's and the `Active`
+    /// stability rows) relative to `max(1, max |b|)`.
+    fn enforced_residual(&mut self, system: &ScsoSystem<'_>) -> f64 {
+        let me = self.me;
+        let p = &system.stability_eq;
+        p.eq_product(&self.frame, &self.sol.x, &mut self.resid);
+        let mut worst: f64 = 0.0;
+        for (r, (ax, b)) in self.resid.iter().zip(&self.frame.b).enumerate() {
+            if r < me || self.state[r - me] == RowState::Active {
+                worst = worst.max((b - ax).abs());
+            }
+        }
+        worst / self.frame.b.iter().fold(1.0f64, |a, b| a.max(b.abs()))
     }
 
     /// The inner answer as the SCSO problem's.

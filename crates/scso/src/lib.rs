@@ -23,13 +23,17 @@
 //!   from the same kinematics, and the solves (SO's solution is reused
 //!   when it already meets every row: exact, SO's optimum is then SCSO's).
 //!   [`Workspace::profile`] times each part ([`PartTimes`]).
-//! - [`solvers`]: which solver takes the SCSO and relaxed problems (the
-//!   structured interior point by default, [`dual_box`] with `--solver
-//!   dual`, clarabel last) and where the solve starts ([`WarmStart`]: SO's
-//!   multipliers of the same frame, or the previous frame).
-//! - [`dual_box`]: a projected semismooth Newton solver on the dual of
-//!   SCSO's problems (inequality rows, multipliers capped by penalized
-//!   slacks).
+//! - [`solvers`]: which solver takes a frame (for p = 2 the outer active
+//!   set by default and with `--solver dual`; the relaxed problem's
+//!   structured interior point when it does not finish or with `--solver
+//!   structured`; clarabel last) and where the solve starts
+//!   ([`WarmStart`]: SO's solution of the same frame, or the previous
+//!   frame).
+//! - [`active_set`]: an outer active set on the few stability rows
+//!   (inactive, enforced, or multiplier capped at the slack cost) over
+//!   msk-so's dual active-set solver with pinned multipliers
+//!   ([`msk_so::DualActiveSet::set_fixed_multipliers`]): the relaxed
+//!   problem's exact optimum, warm from frame to frame.
 //! - [`run`]: whole trials and the result tables. The solvers' warm starts
 //!   are reset at the frames where msk-so's `ModelSo::run` starts a chunk
 //!   (every `FRAMES_PER_CHUNK`), so SO's reference solves are msk-so's own
@@ -44,8 +48,8 @@
 //!   the trunk fixture; with every row present at level -1e6 also 0.0
 //!   (SO reused), and forced through the solver 3.8e-11 (arm26), 1.2e-12
 //!   (trunk), 2.8e-6 (gait2392, flex_hal_l at a = 0.0101, the interior
-//!   point's precision near a bound against SO's exact dual solution; 0.0
-//!   with `--solver dual`).
+//!   point's precision near a bound against SO's exact dual solution, with
+//!   `--solver structured`; the default's outer active set is exact).
 //! - Simulation 1, t = 4 (upright, 10 deg twist) is beyond the trunk
 //!   fixture's muscles for SO itself (Farkas certificate in
 //!   `tests/twisted_upright.rs`; 2.6 N m unbalanced): SCSO reports it

@@ -18,11 +18,17 @@ use crate::system::ScsoSystem;
 /// Where a frame's SCSO solve starts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum WarmStart {
-    /// From SO's multipliers of the same frame (stability multipliers 0)
-    /// when SO was solved there; otherwise from the previous frame.
-    #[default]
+    /// From SO's solution of the same frame (the outer active set: its
+    /// most violated row enforced first, SO's multipliers; the interior
+    /// point: SO's multipliers, stability ones 0) when SO was solved
+    /// there; otherwise from the previous frame.
     So,
-    /// From the SCSO solver's own previous frame.
+    /// From the solver's own previous frame (the outer active set: its
+    /// row states and multipliers, which rarely change between frames;
+    /// 1.6 / 1.9 outer iterations per frame on gait2392 / the cyclist
+    /// against 2.8 / 3.5 from SO's). A chunk's first frame starts from
+    /// SO's solution.
+    #[default]
     Previous,
 }
 
