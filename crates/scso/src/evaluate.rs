@@ -4,7 +4,8 @@
 //! from the same kinematics (GS from the current muscle paths, EW from the
 //! included bodies and loads), solves SO (the reference), and, unless
 //! SO's solution already meets every row, the stability-relaxed problem
-//! once: it is SCSO's solution when stability can be met and the
+//! (by the outer active set of [`crate::active_set`], else the interior
+//! point): it is SCSO's solution when stability can be met and the
 //! least-violating one when it cannot.
 
 use msk_model::kinematics::Data;
@@ -15,7 +16,7 @@ use msk_so::{
 use nalgebra::Vector3;
 use std::time::Instant;
 
-use crate::active_set::{Start, StabilityActiveSet};
+use crate::active_set::{StabilityActiveSet, Start};
 use crate::error::ScsoError;
 use crate::geometry::{crossing, external_work, geometric_stability, joint_axes, InclusionSets};
 use crate::solvers::{active_set, relaxed_solver, scso_solver, WarmStart};
@@ -346,8 +347,9 @@ impl Workspace {
     /// Solve SO and SCSO for the filled frame; fills activations, status,
     /// margins and deficits.
     ///
-    /// SO's solution is SCSO's when it meets every row. Otherwise one
-    /// solve of the relaxed problem (an exact penalty) decides the frame:
+    /// SO's solution is SCSO's when it meets every row. Otherwise the
+    /// relaxed problem (an exact penalty; the outer active set first, the
+    /// interior point when that does not finish) decides the frame:
     /// its slacks are zero exactly when it is SCSO's solution (slack cost
     /// above every stability multiplier), and its total slack can exceed
     /// [`ScsoSystem::penalty_bound`] only when stability is truly

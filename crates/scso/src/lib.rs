@@ -62,35 +62,31 @@
 //!   adductors (iliacus_r 0.148 -> 0.680, psoas_r 0.162 -> 0.658,
 //!   rect_fem_r 0.035 -> 0.499, add_long_r 0.032 -> 0.466); the sum of
 //!   mean muscle activations goes 7.54 -> 22.13.
-//! - Acceptance 6 (`cargo bench -p msk-scso`, shared 2-core machine;
-//!   figures vary by 20-40% between runs). A frame whose SO solution
-//!   violates a row costs one solve of the stability-relaxed problem
-//!   (exact penalty; see [`system::ScsoSystem::penalty_bound`] for why a
-//!   slack above `max cost / penalty` proves infeasibility), clarabel only
-//!   when that does not finish. Timed pass at load 1.7-2.3, ms per frame,
-//!   gait2392 hips / cyclist lumbar (with reserves, msk-so's bench
-//!   frames): SO 0.100 / 5.06 (msk-so's dual active-set solver, warm; it
-//!   was 0.23 / 29 with the interior point). SCSO's parts
-//!   (`Workspace::profile`): SO fill 0.075 / 1.16, stability geometry
-//!   0.009 / 0.126 (0.020 / 0.20 when SCSO evaluated every crossing path a
-//!   second time), EW 0.005 / 0.003 (0.008 before EW was taken once per
-//!   joint), SO's reference solve 0.032 / 3.9, the relaxed solve 0.369 /
-//!   11.9 (structured interior point, 25 / 26 iterations). Ratios SCSO
-//!   over SO: frame by frame 4.9 / 3.4, SCSO alone
-//!   (`Workspace::so_reference` off) 4.6 / 2.55; whole trials as the
-//!   CLIs run them on one thread 4.6 / 3.2 (alone 4.3 / 2.5). The cyclist
-//!   without reserves (every frame the least-violating problem: nothing
-//!   balances its floating pelvis; the case earlier sessions benched):
-//!   2.3 (alone 1.4). Before this session's changes, with the interior
-//!   point for SO too: 2.5-2.9 / 1.9-2.2 (alone 1.9-2.3 / 1.25-1.6). The
-//!   1.5 target needs the relaxed solve at about SO's own warm solve
-//!   cost. `--solver dual` ([`dual_box`]: exact, 4 to 9 iterations on
-//!   gait2392's stable frames from SO's multipliers) is no faster yet:
-//!   stability-infeasible frames (multipliers at their cap) exhaust it and
-//!   go on to the interior point, and on the cyclist it takes 37
-//!   iterations (ratios 5.1-5.3 / 4.2-4.5). [`solvers`] takes msk-so's
-//!   dual solver for these problems as soon as it handles penalized
-//!   slacks exactly.
+//! - Acceptance 6 (`cargo bench -p msk-scso`, shared 2-core machine,
+//!   load 2.6-4.0 for the figures below; they vary by 20-40% between
+//!   runs). A frame whose SO solution violates a row goes to the outer
+//!   active set ([`active_set`]); the relaxed problem's interior point
+//!   (then clarabel) only when that does not finish. Timed pass, ms per
+//!   frame, gait2392 hips / cyclist lumbar (with reserves, msk-so's bench
+//!   frames): SO 0.118 / 4.26 (msk-so's dual, warm). SCSO's parts
+//!   (`Workspace::profile`): SO fill 0.075 / 1.14, stability geometry
+//!   0.009 / 0.124, EW 0.005 / 0.003, SO's reference solve 0.032 / 2.97,
+//!   SCSO solve 0.098 / 5.76 with the outer active set (1.42 / 1.89 outer
+//!   iterations, 6.0 / 20.5 inner factorizations per frame; no frame left
+//!   to the interior point, the 44 stability-infeasible gait2392 frames
+//!   included) against 0.37 / 12-17 with the relaxed problem's interior
+//!   point (25 / 26 iterations) in the same run. Ratios SCSO over SO,
+//!   frame by frame: 1.87 / 2.42 (interior point 4.16 / 4.07), SCSO alone
+//!   (`Workspace::so_reference` off) 2.17 / 1.68 (3.87 / 3.31); criterion
+//!   2.10 / 2.66 (alone 1.70 / 1.83); whole trials as the CLIs run them on
+//!   one thread 2.18 / 2.26 (alone 1.91 / 1.71). Before the active set
+//!   (previous session, load 1.7-2.3): 4.9 / 3.4 (alone 4.6 / 2.55). The
+//!   1.5 target is not met yet: the cyclist's inner solves take 20 warm
+//!   factorizations per frame against SO's 13, and SO's reference solve
+//!   is itself 0.3 / 0.7 of an SO frame. The cyclist without reserves
+//!   (every frame the least-violating problem: nothing balances its
+//!   floating pelvis, so the active set fails at once and the interior
+//!   point and clarabel take it): 2.05 (alone 1.21).
 //!
 //! - `tools/bench/bench.sh` lifting row (stoop_natural, 697 frames, L5/S1
 //!   to L1/L2 x and z, q = 5): SO violates stability in 576 frames, SCSO

@@ -59,7 +59,10 @@ fn wants_dual(choice: SolverChoice) -> bool {
 /// The outer active set on msk-so's dual solver
 /// ([`crate::active_set`]) for p = 2 when the dual solver is wanted and
 /// takes SO's problem (no slack variables of its own).
-pub(crate) fn active_set(system: &ScsoSystem<'_>, choice: SolverChoice) -> Option<StabilityActiveSet> {
+pub(crate) fn active_set(
+    system: &ScsoSystem<'_>,
+    choice: SolverChoice,
+) -> Option<StabilityActiveSet> {
     if !wants_dual(choice) || system.scso.exponent != 2.0 || system.spec.rows.is_empty() {
         return None;
     }

@@ -806,7 +806,11 @@ mod tests {
         let mut d = DualActiveSet::new(&p, DualSettings::default()).expect("solver");
         let mut out = Solution::new(&p);
         for (c, y0, a) in [
-            (0.4, 2.0 / 3.0, [(2.0 / 3.0 + 0.4) / 2.0, 1.0 / 3.0, (2.0 / 3.0 - 0.4) / 2.0]),
+            (
+                0.4,
+                2.0 / 3.0,
+                [(2.0 / 3.0 + 0.4) / 2.0, 1.0 / 3.0, (2.0 / 3.0 - 0.4) / 2.0],
+            ),
             (1.5, 0.25, [0.875, 0.125, 0.0]),
         ] {
             for warm in [false, true] {
@@ -819,7 +823,11 @@ mod tests {
                 assert!((out.y[0] - y0).abs() < 1e-12, "c = {c}: y0 {}", out.y[0]);
                 assert_eq!(out.y[1], c);
                 for i in 0..3 {
-                    assert!((out.x[i] - a[i]).abs() < 1e-12, "c = {c}: a{i} {}", out.x[i]);
+                    assert!(
+                        (out.x[i] - a[i]).abs() < 1e-12,
+                        "c = {c}: a{i} {}",
+                        out.x[i]
+                    );
                 }
             }
         }
