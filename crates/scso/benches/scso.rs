@@ -23,6 +23,10 @@
 use std::time::Instant;
 
 use criterion::{criterion_group, criterion_main, Criterion};
+
+#[path = "../../so/benches/support/frames.rs"]
+mod frames;
+use frames::default_frames;
 use msk_model::loads::LoadSet;
 use msk_model::model::Model;
 use msk_model::path::Coupling;
@@ -85,68 +89,11 @@ fn cyclist_model() -> Option<Model> {
     Some(msk_model::osim::read(&path).ok()?.model)
 }
 
-/// Reserves (optimal force 100, unbounded) on every free coordinate no
-/// muscle crosses (the pelvis's six among them), as msk-so's bench gives
-/// the spine models: without them no activation balances a floating
-/// pelvis and every frame is the least-violating problem.
-fn add_reserves(model: &mut Model) -> Option<()> {
-    let acts = msk_so::actuators(model).ok()?;
-    let st = msk_so::structure(model, &acts);
-    let mut crossed = vec![false; st.rows.len()];
-    for (a, rows) in acts.iter().zip(&st.actuator_rows) {
-        if matches!(a.kind, msk_so::ActuatorKind::Muscle(_)) {
-            rows.iter().for_each(|&r| crossed[r] = true);
-        }
-    }
-    for (r, &k) in st.rows.iter().enumerate() {
-        if !crossed[r] {
-            model.forces.push(msk_model::model::Force {
-                name: format!("{}_reserve", model.coordinates[k].name),
-                class: "CoordinateActuator".into(),
-                applies_force: true,
-                kind: msk_model::model::ForceKind::CoordinateActuator {
-                    coordinate: k,
-                    optimal_force: 100.0,
-                    control: [f64::NEG_INFINITY, f64::INFINITY],
-                },
-                extra: Vec::new(),
-            });
-        }
-    }
-    Some(())
-}
-
-/// 16 consecutive frames near the default pose (msk-so's bench frames:
-/// each coordinate moved by a few hundredths, rates and accelerations
-/// consistent with it).
-fn consecutive_frames(model: &Model) -> Frames {
-    let n = model.coordinates.len();
-    let mut f = Frames {
-        time: Vec::new(),
-        n,
-        q: Vec::new(),
-        qdot: Vec::new(),
-        qddot: Vec::new(),
-    };
-    for i in 0..16 {
-        let t = i as f64 * 0.01;
-        f.time.push(t);
-        for (k, c) in model.coordinates.iter().enumerate() {
-            let w = 1.0 + 0.1 * k as f64;
-            let on = if c.locked { 0.0 } else { 1.0 };
-            f.q.push(c.default_value + on * 0.02 * (w * t).sin());
-            f.qdot.push(on * 0.02 * w * (w * t).cos());
-            f.qddot.push(-on * 0.02 * w * w * (w * t).sin());
-        }
-    }
-    f
-}
-
 /// The cyclist with reserves over 16 consecutive frames (SO feasible).
 fn cyclist() -> Option<Case> {
     let mut model = cyclist_model()?;
-    add_reserves(&mut model)?;
-    let frames = consecutive_frames(&model);
+    msk_so::add_uncrossed_reserves(&mut model, 100.0).ok()?;
+    let frames = default_frames(&model);
     Some(Case {
         label: "cyclist lumbar",
         model,

@@ -25,6 +25,10 @@
 #![allow(clippy::needless_range_loop)]
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+
+#[path = "support/frames.rs"]
+mod frames;
+use frames::default_frames;
 use msk_so::{
     FrameData, FrameOutcome, FrameSolver, FrameStatus, SoSystem, SoSystemBuilder, SolverChoice,
 };
@@ -159,67 +163,6 @@ fn scaling(c: &mut Criterion) {
     }
 }
 
-/// Reserves (optimal force 100, unbounded) on every free coordinate that
-/// no muscle crosses, as the spine models need.
-fn add_reserves(model: &mut msk_model::Model) {
-    let acts = msk_so::actuators(model).expect("actuators");
-    let st = msk_so::structure(model, &acts);
-    let mut crossed = vec![false; st.rows.len()];
-    for (a, rows) in acts.iter().zip(&st.actuator_rows) {
-        if matches!(a.kind, msk_so::ActuatorKind::Muscle(_)) {
-            rows.iter().for_each(|&r| crossed[r] = true);
-        }
-    }
-    for (r, &k) in st.rows.iter().enumerate() {
-        if !crossed[r] {
-            model.forces.push(msk_model::model::Force {
-                name: format!("{}_reserve", model.coordinates[k].name),
-                class: "CoordinateActuator".into(),
-                applies_force: true,
-                kind: msk_model::model::ForceKind::CoordinateActuator {
-                    coordinate: k,
-                    optimal_force: 100.0,
-                    control: [f64::NEG_INFINITY, f64::INFINITY],
-                },
-                extra: Vec::new(),
-            });
-        }
-    }
-}
-
-/// 16 frames near the default pose (each coordinate moved by a few
-/// hundredths of its default, rates and accelerations small).
-fn default_frames(model: &msk_model::Model) -> msk_so::Frames {
-    let n = model.coordinates.len();
-    let mut f = msk_so::Frames {
-        time: Vec::new(),
-        n,
-        q: Vec::new(),
-        qdot: Vec::new(),
-        qddot: Vec::new(),
-    };
-    for i in 0..16 {
-        let t = i as f64 * 0.01;
-        f.time.push(t);
-        for (k, c) in model.coordinates.iter().enumerate() {
-            let w = 1.0 + 0.1 * k as f64;
-            let locked = c.locked;
-            f.q.push(c.default_value + if locked { 0.0 } else { 0.02 * (w * t).sin() });
-            f.qdot.push(if locked {
-                0.0
-            } else {
-                0.02 * w * (w * t).cos()
-            });
-            f.qddot.push(if locked {
-                0.0
-            } else {
-                -0.02 * w * w * (w * t).sin()
-            });
-        }
-    }
-    f
-}
-
 /// Per-frame SO of real models: kinematics, inverse dynamics, muscle
 /// paths and moment arms, optimal forces, and the solve, single-threaded.
 fn real_models(c: &mut Criterion) {
@@ -274,7 +217,7 @@ fn real_models(c: &mut Criterion) {
                 "Model_Pose2Sim_muscles_flex.osim"
             };
             let mut m = msk_model::osim::read(&d.join(file)).expect(name).model;
-            add_reserves(&mut m);
+            msk_so::add_uncrossed_reserves(&mut m, 100.0).expect("reserves");
             let f = default_frames(&m);
             if name == "cyclist" {
                 // Both hands on one handlebar: a WeldConstraint between the

@@ -127,3 +127,38 @@ pub fn load_model(
         replace,
     )?)
 }
+
+/// Add a reserve (`CoordinateActuator` named `<coordinate>_reserve`,
+/// `optimal_force`, unbounded control) on every free coordinate that no
+/// muscle crosses: spine models leave the pelvis's six and some others
+/// to reserves, without which no activations balance them (issue 5's
+/// "reserve actuators on every coordinate that has no muscle"). Returns
+/// how many were added.
+pub fn add_uncrossed_reserves(model: &mut Model, optimal_force: f64) -> Result<usize, SoError> {
+    let acts = actuators(model)?;
+    let st = crate::structure::structure(model, &acts);
+    let mut crossed = vec![false; st.rows.len()];
+    for (a, rows) in acts.iter().zip(&st.actuator_rows) {
+        if matches!(a.kind, ActuatorKind::Muscle(_)) {
+            rows.iter().for_each(|&r| crossed[r] = true);
+        }
+    }
+    let mut added = 0;
+    for (r, &k) in st.rows.iter().enumerate() {
+        if !crossed[r] {
+            model.forces.push(msk_model::model::Force {
+                name: format!("{}_reserve", model.coordinates[k].name),
+                class: "CoordinateActuator".into(),
+                applies_force: true,
+                kind: ForceKind::CoordinateActuator {
+                    coordinate: k,
+                    optimal_force,
+                    control: [f64::NEG_INFINITY, f64::INFINITY],
+                },
+                extra: Vec::new(),
+            });
+            added += 1;
+        }
+    }
+    Ok(added)
+}

@@ -49,7 +49,7 @@ pub mod states;
 pub mod structure;
 pub mod system;
 
-pub use actuators::{actuators, load_model, Actuator, ActuatorKind};
+pub use actuators::{actuators, add_uncrossed_reserves, load_model, Actuator, ActuatorKind};
 pub use barrier::{BarrierSettings, BarrierSolver, IPOPT_MU_PER_TOLERANCE};
 pub use clarabel_qp::ClarabelSolver;
 pub use dual::{DualActiveSet, DualSettings};

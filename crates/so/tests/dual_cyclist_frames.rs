@@ -9,67 +9,13 @@
 //! (stationarity 1e-12, complementarity 1e-14, as for gait2392).
 
 mod common;
+#[path = "../benches/support/frames.rs"]
+mod frames;
 
 use common::kkt_violation;
+use frames::default_frames;
 use msk_model::reference::reference_file;
 use msk_so::{DualActiveSet, DualSettings, Solution, Solver, SolverStatus};
-
-fn add_reserves(model: &mut msk_model::Model) {
-    let acts = msk_so::actuators(model).expect("actuators");
-    let st = msk_so::structure(model, &acts);
-    let mut crossed = vec![false; st.rows.len()];
-    for (a, rows) in acts.iter().zip(&st.actuator_rows) {
-        if matches!(a.kind, msk_so::ActuatorKind::Muscle(_)) {
-            rows.iter().for_each(|&r| crossed[r] = true);
-        }
-    }
-    for (r, &k) in st.rows.iter().enumerate() {
-        if !crossed[r] {
-            model.forces.push(msk_model::model::Force {
-                name: format!("{}_reserve", model.coordinates[k].name),
-                class: "CoordinateActuator".into(),
-                applies_force: true,
-                kind: msk_model::model::ForceKind::CoordinateActuator {
-                    coordinate: k,
-                    optimal_force: 100.0,
-                    control: [f64::NEG_INFINITY, f64::INFINITY],
-                },
-                extra: Vec::new(),
-            });
-        }
-    }
-}
-
-fn default_frames(model: &msk_model::Model) -> msk_so::Frames {
-    let n = model.coordinates.len();
-    let mut f = msk_so::Frames {
-        time: Vec::new(),
-        n,
-        q: Vec::new(),
-        qdot: Vec::new(),
-        qddot: Vec::new(),
-    };
-    for i in 0..16 {
-        let t = i as f64 * 0.01;
-        f.time.push(t);
-        for (k, c) in model.coordinates.iter().enumerate() {
-            let w = 1.0 + 0.1 * k as f64;
-            let locked = c.locked;
-            f.q.push(c.default_value + if locked { 0.0 } else { 0.02 * (w * t).sin() });
-            f.qdot.push(if locked {
-                0.0
-            } else {
-                0.02 * w * (w * t).cos()
-            });
-            f.qddot.push(if locked {
-                0.0
-            } else {
-                -0.02 * w * w * (w * t).sin()
-            });
-        }
-    }
-    f
-}
 
 #[test]
 fn cyclist_frames_converge_in_the_dual_solver() {
@@ -82,7 +28,7 @@ fn cyclist_frames_converge_in_the_dual_solver() {
     let mut m = msk_model::osim::read(&d.join("cyclistFullBodyMuscle.osim"))
         .unwrap()
         .model;
-    add_reserves(&mut m);
+    msk_so::add_uncrossed_reserves(&mut m, 100.0).expect("reserves");
     let frames = default_frames(&m);
     let so = msk_so::ModelSo::new(&m, Default::default(), msk_so::SoOptions::default()).unwrap();
     let problem = so.system().problem();
