@@ -50,15 +50,31 @@ fn worst_rms(r: &IkRun) -> f64 {
     r.errors.iter().map(|e| e[1]).fold(0.0, f64::max)
 }
 
-#[test]
-fn averaged_weld_is_the_true_grip_and_fits_as_well_as_the_t1_weld() {
-    let (model, trial) = support::generate("stoop_fast");
+/// A fixture trial through body IK, as `msk-ehfm approach3` prepares it.
+struct Setup {
+    model: Model,
+    trial: msk_fixtures::trial::Trial,
+    spec: BoxSpec,
+    columns: Vec<usize>,
+    markers: MarkerTable,
+    body: IkRun,
+    motion: Motion,
+    i1: usize,
+    i3: usize,
+    window: [f64; 2],
+    q1: Vec<f64>,
+    pose: nalgebra::Isometry3<f64>,
+    hands: Hands,
+}
+
+fn setup(name: &str) -> Setup {
+    let (model, trial) = support::generate(name);
     let spec = BoxSpec::standard();
     let i1 = trial.handling.iter().position(|&h| h).unwrap();
     let i3 = trial.handling.iter().rposition(|&h| h).unwrap();
     let window = [trial.time[i1], trial.time[i3]];
     let columns = spec.marker_columns(&trial.marker_names).unwrap();
-    let path = support::fixtures().join("trials/stoop_fast_markers.trc");
+    let path = support::fixtures().join(format!("trials/{name}_markers.trc"));
     let markers = read_trc(&path).unwrap().to_meters();
     let body = ik(&model, &markers, None);
     let n = model.coordinates.len();
@@ -78,30 +94,80 @@ fn averaged_weld_is_the_true_grip_and_fits_as_well_as_the_t1_weld() {
         .unwrap();
     let q1 = motion.q(k1).to_vec();
     let pose = spec.pose(markers.frame(i1), &columns).unwrap();
-    let hands = Hands::default();
-    let bodies = hands.body_indices(&model, Path::new("m")).unwrap();
-    let averaged = handling_hand_poses(
-        &model,
-        &motion,
-        &markers,
-        &spec,
-        &columns,
+    Setup {
+        model,
+        trial,
+        spec,
+        columns,
+        markers,
+        body,
+        motion,
+        i1,
+        i3,
         window,
-        &hands,
-        &pose,
-        Path::new("m"),
-    )
-    .unwrap();
-    let mut data = Data::new(&model);
-    kinematics::update_positions(&model, &mut data, &q1);
+        q1,
+        pose,
+        hands: Hands::default(),
+    }
+}
+
+impl Setup {
+    /// The welds `handling_hand_poses` chooses.
+    fn chosen_hand_poses(&self) -> Vec<IsometryMatrix3<f64>> {
+        handling_hand_poses(
+            &self.model,
+            &self.motion,
+            &self.markers,
+            &self.spec,
+            &self.columns,
+            self.window,
+            &self.hands,
+            &self.pose,
+            Path::new("m"),
+        )
+        .unwrap()
+    }
+
+    /// Approach-3 IK over the handling window with the box welded at
+    /// `hand_poses`: worst frame RMS, worst loop error, frames.
+    fn fit(&self, hand_poses: &[IsometryMatrix3<f64>]) -> (f64, f64, usize) {
+        let w = weld_box_at(
+            &self.model,
+            &self.q1,
+            &self.spec,
+            &self.pose,
+            hand_poses,
+            &self.hands,
+            true,
+            Path::new("m"),
+        )
+        .unwrap();
+        let r = ik(&w.model, &self.markers, Some(self.window));
+        let loop_error = r
+            .reports
+            .iter()
+            .map(|p| p.constraint_error)
+            .fold(0.0, f64::max);
+        (worst_rms(&r), loop_error, r.times.len())
+    }
+}
+
+#[test]
+fn averaged_weld_is_the_true_grip_and_fits_as_well_as_the_t1_weld() {
+    let s = setup("stoop_fast");
+    let (model, spec, i1) = (&s.model, &s.spec, s.i1);
+    let bodies = s.hands.body_indices(model, Path::new("m")).unwrap();
+    let averaged = s.chosen_hand_poses();
+    let mut data = Data::new(model);
+    kinematics::update_positions(model, &mut data, &s.q1);
     let at_t1: Vec<IsometryMatrix3<f64>> = bodies.iter().map(|&b| data.body_pose[b]).collect();
 
     // The true grip: the generating coordinates and the noise-free box.
-    kinematics::update_positions(&model, &mut data, &trial.q[i1]);
-    let truth = spec.pose(trial.frame_markers(i1), &columns).unwrap();
+    kinematics::update_positions(model, &mut data, &s.trial.q[i1]);
+    let truth = spec.pose(s.trial.frame_markers(i1), &s.columns).unwrap();
     let truth = IsometryMatrix3::from_parts(truth.translation, truth.rotation.to_rotation_matrix());
     let measured =
-        IsometryMatrix3::from_parts(pose.translation, pose.rotation.to_rotation_matrix());
+        IsometryMatrix3::from_parts(s.pose.translation, s.pose.rotation.to_rotation_matrix());
     for (h, &b) in bodies.iter().enumerate() {
         let grip = |hand: &IsometryMatrix3<f64>| {
             let d = (data.body_pose[b].inverse() * truth).inverse() * (hand.inverse() * measured);
@@ -123,28 +189,8 @@ fn averaged_weld_is_the_true_grip_and_fits_as_well_as_the_t1_weld() {
         assert!(da < da1, "{da} deg vs t_1 {da1} deg");
     }
 
-    let fit = |hand_poses: &[IsometryMatrix3<f64>]| {
-        let w = weld_box_at(
-            &model,
-            &q1,
-            &spec,
-            &pose,
-            hand_poses,
-            &hands,
-            true,
-            Path::new("m"),
-        )
-        .unwrap();
-        let r = ik(&w.model, &markers, Some(window));
-        let loop_error = r
-            .reports
-            .iter()
-            .map(|p| p.constraint_error)
-            .fold(0.0, f64::max);
-        (worst_rms(&r), loop_error)
-    };
-    let (averaged_rms, averaged_loop) = fit(&averaged);
-    let (t1_rms, t1_loop) = fit(&at_t1);
+    let (averaged_rms, averaged_loop, _) = s.fit(&averaged);
+    let (t1_rms, t1_loop, _) = s.fit(&at_t1);
     eprintln!(
         "approach-3 IK worst frame RMS: averaged weld {:.2} mm (loop {averaged_loop:.1e}), t_1 weld {:.2} mm (loop {t1_loop:.1e})",
         averaged_rms * 1e3,
@@ -163,70 +209,15 @@ fn averaged_weld_is_the_true_grip_and_fits_as_well_as_the_t1_weld() {
 /// detected window, 321 frames, then `msk-ik`: 2.93 mm). Bound 6 mm.
 #[test]
 fn stoop_natural_weld_fits_like_the_body_ik() {
-    let (model, trial) = support::generate("stoop_natural");
-    let spec = BoxSpec::standard();
-    let i1 = trial.handling.iter().position(|&h| h).unwrap();
-    let i3 = trial.handling.iter().rposition(|&h| h).unwrap();
-    let window = [trial.time[i1], trial.time[i3]];
-    let columns = spec.marker_columns(&trial.marker_names).unwrap();
-    let path = support::fixtures().join("trials/stoop_natural_markers.trc");
-    let markers = read_trc(&path).unwrap().to_meters();
-    let body = ik(&model, &markers, None);
-    let n = model.coordinates.len();
-    let frames = body.times.len();
-    let motion = Motion {
-        time: body.times.clone(),
-        n,
-        q: body.q.clone(),
-        qdot: vec![0.0; n * frames],
-        qddot: vec![0.0; n * frames],
-        columns: vec![None; n],
-    };
-    let k1 = body
-        .times
-        .iter()
-        .position(|&t| (t - window[0]).abs() < 1e-9)
-        .unwrap();
-    let q1 = motion.q(k1).to_vec();
-    let pose = spec.pose(markers.frame(i1), &columns).unwrap();
-    let hands = Hands::default();
-    let hand_poses = handling_hand_poses(
-        &model,
-        &motion,
-        &markers,
-        &spec,
-        &columns,
-        window,
-        &hands,
-        &pose,
-        Path::new("m"),
-    )
-    .unwrap();
-    let w = weld_box_at(
-        &model,
-        &q1,
-        &spec,
-        &pose,
-        &hand_poses,
-        &hands,
-        true,
-        Path::new("m"),
-    )
-    .unwrap();
-    let r = ik(&w.model, &markers, Some(window));
-    let loop_error = r
-        .reports
-        .iter()
-        .map(|p| p.constraint_error)
-        .fold(0.0, f64::max);
-    let rms = worst_rms(&r);
+    let s = setup("stoop_natural");
+    let (rms, loop_error, frames) = s.fit(&s.chosen_hand_poses());
     eprintln!(
         "stoop_natural approach-3 IK worst frame RMS {:.2} mm (body IK {:.2} mm), loop {loop_error:.1e}, {} frames",
         rms * 1e3,
-        worst_rms(&body) * 1e3,
-        r.times.len()
+        worst_rms(&s.body) * 1e3,
+        frames
     );
-    assert_eq!(r.times.len(), i3 - i1 + 1);
+    assert_eq!(frames, s.i3 - s.i1 + 1);
     assert!(loop_error < 1e-9, "{loop_error}");
     assert!(rms < 6e-3, "{rms}");
 }
