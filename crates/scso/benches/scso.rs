@@ -19,6 +19,8 @@
 //! never asserted): whole trials as the CLIs run them on one thread
 //! (ModelSo::run against run_trial), and frame by frame with SCSO's parts
 //! (`Workspace::profile`) for each warm start of the SCSO solve.
+//! `SCSO_BENCH_ONLY=gait2392,cyclist,static` restricts the run to those
+//! cases.
 
 use std::time::Instant;
 
@@ -272,7 +274,7 @@ fn bench_case(c: &mut Criterion, case: &Case) {
         ws.times = PartTimes::default();
         ws.reset();
         let clarabel = ws.clarabel_solves;
-        let (fallbacks, outer) = (ws.active_fallbacks, ws.outer_iterations);
+        let (fallbacks, outer) = (ws.active_fallbacks, ws.active_solves);
         let (mut solved, mut reused, mut iterations) = (0, 0, 0);
         let mut infeasible = (0, 0.0);
         let t = time(&mut |f| {
@@ -296,7 +298,7 @@ fn bench_case(c: &mut Criterion, case: &Case) {
              SO fill {:.3}, geometry {:.3}, EW {:.3}, SO solve {:.3}, SCSO solve {:.3}; \
              over 4 passes: {solved} solved, {reused} SO reused, {} stability-infeasible at \
              {:.3} ms/frame, {:.1} iterations per solved frame, clarabel on {} frames, \
-             active set: {:.2} outer iterations per frame, interior point on {} frames",
+             dual: {:.2} solves per frame, interior point on {} frames",
             if so_reference {
                 "with SO's reference solve"
             } else {
@@ -318,7 +320,7 @@ fn bench_case(c: &mut Criterion, case: &Case) {
             1e3 * infeasible.1 / infeasible.0.max(1) as f64,
             iterations as f64 / solved.max(1) as f64,
             ws.clarabel_solves - clarabel,
-            (ws.outer_iterations - outer) as f64 / (4 * nf) as f64,
+            (ws.active_solves - outer) as f64 / (4 * nf) as f64,
             ws.active_fallbacks - fallbacks,
         );
     }
@@ -359,9 +361,23 @@ fn bench_case(c: &mut Criterion, case: &Case) {
 }
 
 fn benches(c: &mut Criterion) {
-    for case in [gait2392(), cyclist(), cyclist_static()]
-        .into_iter()
-        .flatten()
+    // `SCSO_BENCH_ONLY=gait2392,cyclist,static` keeps the named cases only
+    // (quicker while iterating on one of them).
+    let only = std::env::var("SCSO_BENCH_ONLY").ok();
+    let keep = |name: &str| {
+        only.as_ref()
+            .is_none_or(|o| o.split(',').any(|k| k == name))
+    };
+    type MakeCase = fn() -> Option<Case>;
+    let cases: [(&str, MakeCase); 3] = [
+        ("gait2392", gait2392),
+        ("cyclist", cyclist),
+        ("static", cyclist_static),
+    ];
+    for case in cases
+        .iter()
+        .filter(|(name, _)| keep(name))
+        .filter_map(|(_, make)| make())
     {
         bench_case(c, &case);
     }

@@ -110,8 +110,10 @@ pub struct Workspace {
     /// Frames the outer active set did not finish (then the relaxed
     /// problem's interior point), since the workspace was made.
     pub active_fallbacks: usize,
-    /// Outer iterations of the active set, summed over frames.
-    pub outer_iterations: u64,
+    /// Dual solves of SCSO's problem (one per frame that SO's solution
+    /// does not settle, two where the cap was lifted to check a small
+    /// deficit), since the workspace was made.
+    pub active_solves: u64,
     /// Zero stability multipliers (SO's start has none).
     zero_v: Vec<f64>,
     /// Accumulate [`Workspace::times`] (off by default: a clock read per
@@ -210,7 +212,7 @@ impl Workspace {
             warm_start: WarmStart::default(),
             use_active_set: true,
             active_fallbacks: 0,
-            outer_iterations: 0,
+            active_solves: 0,
             zero_v: vec![0.0; nrows],
             profile: false,
             times: PartTimes::default(),
@@ -484,8 +486,8 @@ impl Workspace {
             Start::Previous
         };
         let (frame, ew) = (&self.frame, &self.ew);
-        let solved = active.solve(system, frame, ew, system.penalty, start, &mut self.scso);
-        self.outer_iterations += u64::from(active.outer_iterations);
+        let solved = active.solve(system, frame, system.penalty, start, &mut self.scso);
+        self.active_solves += 1;
         if !solved {
             self.active_fallbacks += 1;
             return false;
@@ -505,10 +507,10 @@ impl Workspace {
         if short && total <= system.penalty_bound {
             let spent = self.scso.iterations;
             let inf = f64::INFINITY;
-            if active.solve(system, frame, ew, inf, Start::Previous, &mut self.scso) {
+            if active.solve(system, frame, inf, Start::Previous, &mut self.scso) {
                 self.status = ScsoStatus::Solved;
             }
-            self.outer_iterations += u64::from(active.outer_iterations);
+            self.active_solves += 1;
             self.scso.iterations += spent;
         }
         true

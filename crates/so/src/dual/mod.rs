@@ -46,12 +46,25 @@
 //! row's term `y_k (b_k - A_k x)` fixed, i.e. the row not enforced and its
 //! multiplier's pull on the activations kept.
 //!
+//! Bounded multipliers ([`DualActiveSet::set_multiplier_bounds`]): a
+//! row's multiplier may be confined to an interval instead, which is the
+//! row enforced as an exact penalty (`y_k in [lo, hi]` is the term
+//! `hi max(s, 0) + lo min(s, 0)` of the residual `s = b_k - A_k x` in the
+//! primal): msk-scso's stability rows, `v in [0, c]`. The dual is then
+//! maximized over a box in those coordinates: a row at a bound whose
+//! gradient points out of the box is held there (pinned, as above), the
+//! others are free, and the step follows the projected arc with an exact
+//! search ([`bounds`]). Rows change state inside the Newton iteration, not
+//! in an outer loop around whole solves.
+//!
 //! Refused at construction ([`SoError::Solver`]): p != 2 and the caller's
 //! own slack variables (the least-violating problem, scso's relaxed one),
 //! which the interior point handles.
 
 // Index loops mirror the algebra (several arrays share an index).
 #![allow(clippy::needless_range_loop)]
+
+mod bounds;
 
 use crate::envelope::Envelope;
 use crate::error::SoError;
@@ -109,6 +122,21 @@ const EMPTY_ROW_REGULARIZATION: f64 = 1e-8;
 /// multiplier crawling along a row with no interior column) are gone
 /// with the flat-row search, and none of the benchmark frames stalls.
 const STALL_STEPS: u32 = 8;
+
+/// Steps on an unchanged active set (the factor reused: an exact Newton
+/// step up to the regularization) without halving the residual after
+/// which the residual is taken as the rounding floor and the solver
+/// reports `MaxIterations` at once, rather than after [`STALL_STEPS`]:
+/// large multipliers (msk-scso's stability rows at their slack cost,
+/// SO's at 1e4-1e5) leave a floor of a few times the tolerance, and the
+/// steps after the first repeat it. Only within [`FLOOR_RESIDUAL`] of
+/// the tolerance: a larger residual that exact steps do not reduce is a
+/// flat row crawling (see [`DualActiveSet::flat_step`]), not rounding.
+const FLOOR_STEPS: u32 = 2;
+
+/// Residual, in tolerances, up to which [`FLOOR_STEPS`] applies (the
+/// floors seen: 3 to 20).
+const FLOOR_RESIDUAL: f64 = 1e3;
 
 /// Quadratic weight of the inequality rows' slacks relative to the mean
 /// activation weight: a slack is then one more clamped column,
@@ -180,8 +208,17 @@ pub struct DualActiveSet {
     /// With inequality rows: the frame of the problem where they are
     /// equality rows with a slack each (see [`augmented`]).
     aug_frame: Option<FrameData>,
-    /// Per row (of the augmented problem): its pinned multiplier `y`.
+    /// Per row (of the augmented problem): its multiplier `y` when the
+    /// row is pinned now (fixed by the caller, or a bounded row held at a
+    /// bound).
     fixed: Vec<Option<f64>>,
+    /// Per row (of the augmented problem): the interval of its `y`
+    /// (infinite both ways: an ordinary row).
+    bounds: Vec<(f64, f64)>,
+    /// Rows whose `y` ranges over an interval with a finite end.
+    bounded: Vec<usize>,
+    /// Per row: whether it is in `bounded`.
+    is_bounded: Vec<bool>,
 }
 
 /// The problem with every inequality row `g x <= h` turned into the
@@ -298,6 +335,9 @@ impl DualActiveSet {
             me,
             aug_frame,
             fixed: vec![None; m],
+            bounds: vec![(f64::NEG_INFINITY, f64::INFINITY); m],
+            bounded: Vec::new(),
+            is_bounded: vec![false; m],
             lo: problem.vars.iter().map(|v| v.lower).collect(),
             hi: problem.vars.iter().map(|v| v.upper).collect(),
             events: Vec::with_capacity(2 * act.len()),
@@ -326,7 +366,8 @@ impl DualActiveSet {
     /// `A_k x = b_k` takes its `y_k` (the solution's `y`, `r = A'y`), an
     /// inequality row `G_k x <= h_k` its `v_k >= 0` (the solution's `v`,
     /// internally `y = -v`). A pinned row is not enforced: its residual
-    /// is the caller's to read from the answer.
+    /// is the caller's to read from the answer. Replaces any bounds of
+    /// [`DualActiveSet::set_multiplier_bounds`].
     pub fn set_fixed_multipliers(&mut self, fixed: &[Option<f64>]) -> Result<(), SoError> {
         if fixed.len() != self.fixed.len() || fixed.iter().flatten().any(|y| !y.is_finite()) {
             return Err(SoError::Solver(format!(
@@ -335,20 +376,55 @@ impl DualActiveSet {
                 fixed.len()
             )));
         }
+        let all = (f64::NEG_INFINITY, f64::INFINITY);
+        let bounds: Vec<(f64, f64)> = fixed.iter().map(|f| f.map_or(all, |y| (y, y))).collect();
+        self.set_multiplier_bounds(&bounds)
+    }
+
+    /// Confine the multipliers of chosen rows to intervals for the next
+    /// solves (see the module's docs): one `(lo, hi)` per row of the
+    /// caller's problem, equality rows (bounds on `y_k`) then inequality
+    /// rows (bounds on `v_k`); `(-inf, inf)` leaves a row ordinary and
+    /// `lo == hi` pins it ([`DualActiveSet::set_fixed_multipliers`]). A
+    /// row held at a bound in the answer is not enforced: its residual is
+    /// the caller's to read.
+    pub fn set_multiplier_bounds(&mut self, bounds: &[(f64, f64)]) -> Result<(), SoError> {
+        let valid =
+            |&(lo, hi): &(f64, f64)| lo <= hi && lo < f64::INFINITY && hi > f64::NEG_INFINITY;
+        if bounds.len() != self.bounds.len() || !bounds.iter().all(valid) {
+            return Err(SoError::Solver(format!(
+                "multiplier bounds: expected {} intervals lo <= hi with lo < inf and \
+                 hi > -inf (one per row), got {}",
+                self.bounds.len(),
+                bounds.len()
+            )));
+        }
         let me = self.me;
-        for (k, (dst, src)) in self.fixed.iter_mut().zip(fixed).enumerate() {
-            *dst = if k < me { *src } else { src.map(|v| -v) };
+        self.bounded.clear();
+        for (k, (dst, &(lo, hi))) in self.bounds.iter_mut().zip(bounds).enumerate() {
+            *dst = if k < me { (lo, hi) } else { (-hi, -lo) };
+            let (lo, hi) = *dst;
+            self.fixed[k] = (lo == hi).then_some(lo);
+            self.is_bounded[k] = lo < hi && (lo.is_finite() || hi.is_finite());
+            if self.is_bounded[k] {
+                self.bounded.push(k);
+            }
         }
         self.fresh = false;
         Ok(())
     }
 
-    /// Set the pinned rows' multipliers in `y`.
+    /// Set the pinned rows' multipliers in `y`, and the free bounded
+    /// rows' into their intervals.
     fn pin(&mut self) {
         for (y, f) in self.y.iter_mut().zip(&self.fixed) {
             if let Some(v) = f {
                 *y = *v;
             }
+        }
+        for &k in &self.bounded {
+            let (lo, hi) = self.bounds[k];
+            self.y[k] = self.y[k].clamp(lo, hi);
         }
     }
 
@@ -394,17 +470,22 @@ impl DualActiveSet {
                 }
             }
         }
-        Self::unpinned(&self.fixed, &mut self.grad);
     }
 
-    /// `max |grad - A_f f|`: the equality rows' residual at `(a(y), f)`.
-    fn residual(&mut self) -> f64 {
+    /// `max |grad - A_f f|`: the equality rows' residual at `(a(y), f)`
+    /// over the rows not pinned, after deciding which bounded rows are
+    /// held (rows within `tol` of their gradient's sign count as held).
+    fn residual(&mut self, tol: f64) -> f64 {
         self.rows.copy_from_slice(&self.grad);
         for (f, &j) in self.nm.free.iter().enumerate() {
             for (row, c) in self.nm.column(j) {
                 self.rows[row] -= c * self.f[f];
             }
         }
+        if !self.bounded.is_empty() {
+            self.update_held(tol);
+        }
+        Self::unpinned(&self.fixed, &mut self.grad);
         Self::unpinned(&self.fixed, &mut self.rows);
         self.rows.iter().fold(0.0, |a, g| a.max(g.abs()))
     }
@@ -446,13 +527,20 @@ impl DualActiveSet {
             1.0
         };
         let pinned = FIXED_ROW * self.row_diag.iter().fold(1.0f64, |a, d| a.max(*d));
-        let rows = self.row_diag.iter_mut().zip(self.empty.iter_mut());
-        for ((d, e), f) in rows.zip(&self.fixed) {
+        let rows = self.empty.iter_mut().zip(&self.row_diag);
+        for ((e, d), f) in rows.zip(&self.fixed) {
             // A row crossed by interior slacks only gets `empty` too, next
             // to their far larger diagonal: harmless (not flagged: the
             // slacks give it curvature). A pinned row is not flat: it
             // does not move.
             *e = *d == 0.0 && f.is_none();
+        }
+        for &k in &self.bounded {
+            // The box, not the flat-row search, limits a bounded row's
+            // step (see `bounds`).
+            self.empty[k] = false;
+        }
+        for (d, f) in self.row_diag.iter_mut().zip(&self.fixed) {
             *d = if f.is_some() {
                 pinned
             } else if *d <= floor {
@@ -531,7 +619,7 @@ impl DualActiveSet {
             return 0.0;
         }
         self.events.clear();
-        let mut slope = 0.0;
+        let (mut slope, mut beyond) = (0.0, false);
         for &j in &self.act {
             let s: f64 = self.nm.column(j).map(|(row, c)| c * self.dy[row]).sum();
             if s == 0.0 {
@@ -545,13 +633,21 @@ impl DualActiveSet {
             if t_out <= 0.0 || t_in >= t_out {
                 continue;
             }
+            // Breakpoints beyond `cap` only matter through the final
+            // slope (whether g is bounded along dy): not sorted.
             if t_in <= 0.0 {
                 slope -= c;
-            } else {
+            } else if t_in <= cap {
                 self.events.push((t_in, -c));
+            } else {
+                beyond = true;
             }
-            if t_out.is_finite() {
+            if !t_out.is_finite() {
+                // Inside for good along dy.
+            } else if t_out <= cap {
                 self.events.push((t_out, c));
+            } else {
+                beyond = true;
             }
         }
         self.events.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
@@ -567,6 +663,16 @@ impl DualActiveSet {
         }
         if slope < 0.0 {
             (t + d / -slope).min(cap)
+        } else if beyond {
+            // Flat and rising at `cap`: bounded beyond it only if a later
+            // breakpoint turns g down (rare: no interior column along
+            // dy); the whole line decides.
+            let t = self.line_search(f64::INFINITY);
+            if t.is_finite() {
+                t.min(cap)
+            } else {
+                t
+            }
         } else {
             f64::INFINITY
         }
@@ -661,8 +767,11 @@ impl Solver for DualActiveSet {
         // Factorizations (reported) and Newton steps (limited).
         let (mut it, mut steps, mut polished) = (0, 0, 0);
         let (mut best, mut since_best) = (f64::INFINITY, 0);
+        let (mut last_res, mut floor_steps) = (f64::INFINITY, 0);
         if !self.warm {
-            // Least-norm start: every activation inside its bounds.
+            // Least-norm start: every activation inside its bounds, every
+            // bounded row enforced.
+            self.release_bounded();
             self.y.fill(0.0);
             self.primal(true);
             it += u32::from(self.factor(REGULARIZATION[0]));
@@ -687,7 +796,7 @@ impl Solver for DualActiveSet {
         out.status = SolverStatus::MaxIterations;
         loop {
             self.primal(false);
-            let res = self.residual();
+            let res = self.residual(tol);
             if !res.is_finite() {
                 out.status = SolverStatus::Failed;
                 break;
@@ -704,7 +813,8 @@ impl Solver for DualActiveSet {
                 }
                 polished += 1;
             }
-            // Stalled: no halving of the residual in STALL_STEPS steps.
+            // Stalled: no halving of the residual in STALL_STEPS steps, or
+            // in FLOOR_STEPS exact steps.
             if res < 0.5 * best || res > STALL_RESIDUAL * b_scale {
                 best = res;
                 since_best = 0;
@@ -714,6 +824,16 @@ impl Solver for DualActiveSet {
                     break;
                 }
             }
+            let exact = self.fresh && self.factored == self.weights;
+            if exact && res >= 0.5 * last_res && res <= FLOOR_RESIDUAL * tol {
+                floor_steps += 1;
+                if floor_steps >= FLOOR_STEPS {
+                    break;
+                }
+            } else {
+                floor_steps = 0;
+            }
+            last_res = res;
             let y_max = self.y.iter().fold(0.0f64, |a, y| a.max(y.abs()));
             if y_max > self.settings.multiplier_limit {
                 out.status = SolverStatus::Failed;
@@ -725,15 +845,13 @@ impl Solver for DualActiveSet {
             steps += 1;
             it += u32::from(self.factor(res / b_scale));
             self.newton(Rows::Grad);
-            let t = self.line_search(1.0);
+            // Moves y (along the projected arc with bounded rows).
+            let t = self.step();
             if t <= 0.0 || !t.is_finite() {
                 // No ascent left while the rows are violated (rounding, or
                 // a degenerate frame), or an unbounded dual (infeasible).
                 out.status = SolverStatus::Failed;
                 break;
-            }
-            for (y, d) in self.y.iter_mut().zip(&self.dy) {
-                *y += t * d;
             }
             // The free values solve the step's system; after a shortened
             // step they are an estimate the next iteration replaces.
