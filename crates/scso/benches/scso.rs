@@ -274,7 +274,7 @@ fn bench_case(c: &mut Criterion, case: &Case) {
         ws.times = PartTimes::default();
         ws.reset();
         let clarabel = ws.clarabel_solves;
-        let (fallbacks, outer) = (ws.active_fallbacks, ws.active_solves);
+        let (fallbacks, outer, rays) = (ws.active_fallbacks, ws.active_solves, ws.ray_proofs);
         let (mut solved, mut reused, mut iterations) = (0, 0, 0);
         let mut infeasible = (0, 0.0);
         let t = time(&mut |f| {
@@ -298,7 +298,7 @@ fn bench_case(c: &mut Criterion, case: &Case) {
              SO fill {:.3}, geometry {:.3}, EW {:.3}, SO solve {:.3}, SCSO solve {:.3}; \
              over 4 passes: {solved} solved, {reused} SO reused, {} stability-infeasible at \
              {:.3} ms/frame, {:.1} iterations per solved frame, clarabel on {} frames, \
-             dual: {:.2} solves per frame, interior point on {} frames",
+             dual: {:.2} solves per frame, {} infeasible frames proven by an earlier ray, interior point on {} frames",
             if so_reference {
                 "with SO's reference solve"
             } else {
@@ -321,6 +321,7 @@ fn bench_case(c: &mut Criterion, case: &Case) {
             iterations as f64 / solved.max(1) as f64,
             ws.clarabel_solves - clarabel,
             (ws.active_solves - outer) as f64 / (4 * nf) as f64,
+            ws.ray_proofs - rays,
             ws.active_fallbacks - fallbacks,
         );
     }

@@ -73,6 +73,11 @@ pub struct StabilityActiveSet {
     me: usize,
     /// Whether the dual's multipliers are a start.
     warm: bool,
+    /// The direction along which the last failed solve with the cap
+    /// lifted found the dual unbounded (see
+    /// [`StabilityActiveSet::ray_proves_infeasible`]), when there is one.
+    ray: Vec<f64>,
+    has_ray: bool,
 }
 
 impl StabilityActiveSet {
@@ -95,12 +100,15 @@ impl StabilityActiveSet {
             resid: vec![0.0; m],
             me: m - k,
             warm: false,
+            ray: vec![0.0; m],
+            has_ray: false,
         })
     }
 
     /// Forget the start (a chunk's first frame).
     pub fn reset(&mut self) {
         self.warm = false;
+        self.has_ray = false;
         self.dual.reset();
     }
 
@@ -146,6 +154,9 @@ impl StabilityActiveSet {
             self.write(system, scso, out);
         }
         if uncapped {
+            if !solved && self.dual.infeasibility_ray(&mut self.ray).is_some() {
+                self.has_ray = true;
+            }
             self.dual.warm_start(&self.last_y, &[]);
         } else {
             if solved {
@@ -154,6 +165,33 @@ impl StabilityActiveSet {
             self.warm = solved;
         }
         solved
+    }
+
+    /// Whether the ray of an earlier frame's failed check proves the
+    /// frame of the last (capped, solved) solve stability-infeasible: the
+    /// dual with the cap lifted rises without bound from that solve's
+    /// multipliers along it (one pass over the columns, no
+    /// factorization; [`msk_so::DualActiveSet::proves_infeasible`]).
+    /// Consecutive infeasible frames share their ray more often than not
+    /// (gait2392's hip frames), and each one it proves saves the check's
+    /// solve.
+    pub fn ray_proves_infeasible(&mut self) -> bool {
+        if !self.has_ray || !self.warm {
+            return false;
+        }
+        let me = self.me;
+        for b in &mut self.bounds[me..] {
+            *b = (f64::NEG_INFINITY, 0.0);
+        }
+        let proven = self.dual.set_multiplier_bounds(&self.bounds).is_ok()
+            && self
+                .dual
+                .proves_infeasible(&self.frame, &self.last_y, &self.ray);
+        if proven {
+            // As after a check by a solve: the next frame starts here.
+            self.dual.warm_start(&self.last_y, &[]);
+        }
+        proven
     }
 
     /// Whether the last dual solve is an answer: solved, or stalled at

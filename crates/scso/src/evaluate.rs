@@ -114,6 +114,11 @@ pub struct Workspace {
     /// does not settle, two where the cap was lifted to check a small
     /// deficit), since the workspace was made.
     pub active_solves: u64,
+    /// Stability-infeasible frames proven so by an earlier frame's
+    /// infeasibility ray instead of a solve with the cap lifted
+    /// ([`StabilityActiveSet::ray_proves_infeasible`]), since the
+    /// workspace was made.
+    pub ray_proofs: u64,
     /// Zero stability multipliers (SO's start has none).
     zero_v: Vec<f64>,
     /// Accumulate [`Workspace::times`] (off by default: a clock read per
@@ -213,6 +218,7 @@ impl Workspace {
             use_active_set: true,
             active_fallbacks: 0,
             active_solves: 0,
+            ray_proofs: 0,
             zero_v: vec![0.0; nrows],
             profile: false,
             times: PartTimes::default(),
@@ -504,7 +510,9 @@ impl Workspace {
         } else {
             ScsoStatus::Solved
         };
-        if short && total <= system.penalty_bound {
+        if short && total <= system.penalty_bound && active.ray_proves_infeasible() {
+            self.ray_proofs += 1;
+        } else if short && total <= system.penalty_bound {
             let spent = self.scso.iterations;
             let inf = f64::INFINITY;
             if active.solve(system, frame, inf, Start::Previous, &mut self.scso) {

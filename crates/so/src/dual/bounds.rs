@@ -85,14 +85,21 @@ impl DualActiveSet {
         let mut moved = 0.0;
         loop {
             let remaining = 1.0 - moved;
-            let hit = self.next_hit().filter(|&(_, _, t)| t < remaining);
+            let next = self.next_hit();
+            let hit = next.filter(|&(_, _, t)| t < remaining);
             let cap = hit.map_or(remaining, |(_, _, t)| t);
-            let t = if cap > 0.0 {
+            let mut t = if cap > 0.0 {
                 self.line_search(cap)
             } else {
                 0.0
             };
             let Some((k, bound, t_hit)) = hit else {
+                if t.is_infinite() && next.is_some() {
+                    // g rises without bound along the line, but the line
+                    // leaves the box after the step: no proof of an
+                    // unbounded dual, only of a full step.
+                    t = cap;
+                }
                 if t.is_finite() {
                     self.advance(t);
                 }

@@ -65,6 +65,7 @@
 #![allow(clippy::needless_range_loop)]
 
 mod bounds;
+mod ray;
 
 use crate::envelope::Envelope;
 use crate::error::SoError;
@@ -219,6 +220,12 @@ pub struct DualActiveSet {
     bounded: Vec<usize>,
     /// Per row: whether it is in `bounded`.
     is_bounded: Vec<bool>,
+    /// The direction along which the last solve found the dual unbounded
+    /// (see [`ray`]), when it did.
+    ray: Vec<f64>,
+    has_ray: bool,
+    /// The warm start while [`DualActiveSet::proves_infeasible`] runs.
+    saved_y: Vec<f64>,
 }
 
 /// The problem with every inequality row `g x <= h` turned into the
@@ -338,6 +345,9 @@ impl DualActiveSet {
             bounds: vec![(f64::NEG_INFINITY, f64::INFINITY); m],
             bounded: Vec::new(),
             is_bounded: vec![false; m],
+            ray: z(m),
+            has_ray: false,
+            saved_y: z(m),
             lo: problem.vars.iter().map(|v| v.lower).collect(),
             hi: problem.vars.iter().map(|v| v.upper).collect(),
             events: Vec::with_capacity(2 * act.len()),
@@ -619,7 +629,11 @@ impl DualActiveSet {
             return 0.0;
         }
         self.events.clear();
-        let (mut slope, mut beyond) = (0.0, false);
+        // g' at infinity (g' falls by c over each column's interior
+        // stretch) and whether some column stays interior for good:
+        // whether g is bounded along dy, without sorting the breakpoints
+        // beyond `cap`.
+        let (mut slope, mut drop, mut forever) = (0.0, 0.0, false);
         for &j in &self.act {
             let s: f64 = self.nm.column(j).map(|(row, c)| c * self.dy[row]).sum();
             if s == 0.0 {
@@ -633,21 +647,18 @@ impl DualActiveSet {
             if t_out <= 0.0 || t_in >= t_out {
                 continue;
             }
-            // Breakpoints beyond `cap` only matter through the final
-            // slope (whether g is bounded along dy): not sorted.
             if t_in <= 0.0 {
                 slope -= c;
             } else if t_in <= cap {
                 self.events.push((t_in, -c));
-            } else {
-                beyond = true;
             }
             if !t_out.is_finite() {
-                // Inside for good along dy.
-            } else if t_out <= cap {
-                self.events.push((t_out, c));
+                forever = true;
             } else {
-                beyond = true;
+                drop += c * (t_out - t_in.max(0.0));
+                if t_out <= cap {
+                    self.events.push((t_out, c));
+                }
             }
         }
         self.events.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
@@ -661,19 +672,13 @@ impl DualActiveSet {
             t = te;
             slope += dc;
         }
-        if slope < 0.0 {
-            (t + d / -slope).min(cap)
-        } else if beyond {
-            // Flat and rising at `cap`: bounded beyond it only if a later
-            // breakpoint turns g down (rare: no interior column along
-            // dy); the whole line decides.
-            let t = self.line_search(f64::INFINITY);
-            if t.is_finite() {
-                t.min(cap)
-            } else {
-                t
-            }
+        if slope < 0.0 && (t + d / -slope) < cap {
+            t + d / -slope
+        } else if forever || d0 - drop <= 0.0 {
+            // The maximum is at `cap` or beyond it.
+            cap
         } else {
+            // g' stays positive for good (it only falls, to d0 - drop).
             f64::INFINITY
         }
     }
@@ -709,12 +714,29 @@ impl DualActiveSet {
         self.df.fill(0.0);
         let t = self.line_search(f64::INFINITY);
         if !t.is_finite() {
+            self.keep_ray();
             return false;
         }
         for (y, d) in self.y.iter_mut().zip(&self.dy) {
             *y += t * d;
         }
         true
+    }
+
+    /// Take the frame's values (`A`, `b`; with inequality rows, into the
+    /// augmented problem's frame).
+    fn load(&mut self, frame: &FrameData) {
+        if let Some(af) = self.aug_frame.as_mut() {
+            let ne = frame.eq.len();
+            af.eq[..ne].copy_from_slice(&frame.eq);
+            af.eq[ne..ne + frame.ineq.len()].copy_from_slice(&frame.ineq);
+            af.b[..frame.b.len()].copy_from_slice(&frame.b);
+            af.b[frame.b.len()..].copy_from_slice(&frame.h);
+        }
+        let frame = self.aug_frame.as_ref().unwrap_or(frame);
+        self.nm.load(frame);
+        self.fresh = false;
+        self.b.copy_from_slice(&frame.b);
     }
 
     /// Copy the answer, with bound multipliers from `2 w a - r`.
@@ -751,17 +773,8 @@ impl DualActiveSet {
 
 impl Solver for DualActiveSet {
     fn solve(&mut self, frame: &FrameData, out: &mut Solution) -> Result<(), SoError> {
-        if let Some(af) = self.aug_frame.as_mut() {
-            let ne = frame.eq.len();
-            af.eq[..ne].copy_from_slice(&frame.eq);
-            af.eq[ne..ne + frame.ineq.len()].copy_from_slice(&frame.ineq);
-            af.b[..frame.b.len()].copy_from_slice(&frame.b);
-            af.b[frame.b.len()..].copy_from_slice(&frame.h);
-        }
-        let frame = self.aug_frame.as_ref().unwrap_or(frame);
-        self.nm.load(frame);
-        self.fresh = false;
-        self.b.copy_from_slice(&frame.b);
+        self.load(frame);
+        self.has_ray = false;
         let b_scale = self.b.iter().fold(1.0f64, |a, b| a.max(b.abs()));
         let tol = self.settings.tolerance * b_scale;
         // Factorizations (reported) and Newton steps (limited).
@@ -847,6 +860,9 @@ impl Solver for DualActiveSet {
             self.newton(Rows::Grad);
             // Moves y (along the projected arc with bounded rows).
             let t = self.step();
+            if t.is_infinite() {
+                self.keep_ray();
+            }
             if t <= 0.0 || !t.is_finite() {
                 // No ascent left while the rows are violated (rounding, or
                 // a degenerate frame), or an unbounded dual (infeasible).
