@@ -6,8 +6,9 @@
 //!   Fleiss ICC(2,1)) of the frame maximum and the mean of a joint's
 //!   reaction over the handling phase, tasks as subjects and approaches as
 //!   raters, with its confidence interval
-//!   ([`msk_normalize::icc::icc_a1`], checked against pingouin there);
-//!   (and, beside it, the consistency ICC(C,1) of [`icc`]);
+//!   ([`msk_normalize::icc::icc_a1`], checked against pingouin there),
+//!   and beside it the consistency ICC(C,1)
+//!   ([`msk_normalize::icc::MeanSquares::icc_consistency`]);
 //! - per task, trend lines y = a x through the origin between the time
 //!   series of a reference approach (x, approach 2 in D-SI.7) and each
 //!   other approach (y), over the whole handling phase and its lifting and
@@ -36,17 +37,15 @@
 use std::path::Path;
 
 use msk_normalize::error::NormalizeError;
-use msk_normalize::icc::Icc;
+use msk_normalize::icc::{Icc, IccEstimate, MeanSquares};
 use msk_normalize::stats::uncertainty_limit;
 
 use crate::EhfmError;
 
-pub mod icc;
 mod report;
 mod series;
 mod stats;
 
-use icc::{IccEstimate, MeanSquares};
 use series::{align, series};
 pub use series::{joints_in, ApproachReactions, Quantity, Segment, TaskReactions, SEGMENTS};
 use stats::check_alpha;
