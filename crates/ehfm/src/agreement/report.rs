@@ -3,7 +3,19 @@
 
 use std::fmt::Write as _;
 
-use super::{Agreement, SEGMENTS};
+use super::{Agreement, IccResult, SEGMENTS};
+
+/// The numbers of one ICC row, in the ICC CSV's column order (`icc_a1`
+/// to `icc_c1_ci_high`): ICC(A,1), its interval, F, df1, df2, p, tasks,
+/// approaches, ICC(C,1) and its interval. The counts are small integers,
+/// which an f64 prints as the integer does.
+fn icc_numbers(r: &IccResult) -> [f64; 12] {
+    let (i, c) = (&r.icc, &r.consistency);
+    [
+        i.icc, i.ci_low, i.ci_high, i.f, i.df1, i.df2, i.p, i.n as f64, i.k as f64, c.icc, c.ci[0],
+        c.ci[1],
+    ]
+}
 
 impl Agreement {
     /// The trend lines, one CSV row per task, joint, segment and y approach.
@@ -50,25 +62,10 @@ impl Agreement {
         s.push('\n');
         let q = self.options.icc_quantity.name();
         for r in &self.icc {
-            let i = &r.icc;
-            let _ = write!(
-                s,
-                "{},{q},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                r.joint,
-                r.statistic.name(),
-                i.icc,
-                i.ci_low,
-                i.ci_high,
-                i.f,
-                i.df1,
-                i.df2,
-                i.p,
-                i.n,
-                i.k,
-                r.consistency.icc,
-                r.consistency.ci[0],
-                r.consistency.ci[1]
-            );
+            let _ = write!(s, "{},{q},{}", r.joint, r.statistic.name());
+            for v in icc_numbers(r) {
+                let _ = write!(s, ",{v}");
+            }
             for v in r.values.iter().flatten() {
                 let _ = write!(s, ",{v}");
             }
@@ -119,22 +116,12 @@ impl Agreement {
             "| joint | statistic | ICC(A,1) | CI | F (df1, df2) | p | ICC(C,1) (CI) |\n|---|---|---:|---:|---:|---:|---:|\n",
         );
         for r in &self.icc {
-            let i = &r.icc;
+            let [icc, low, high, f, df1, df2, p, _, _, c, c_low, c_high] = icc_numbers(r);
             let _ = writeln!(
                 s,
-                "| {} | {} | {:.3} | {:.3} to {:.3} | {:.1} ({}, {}) | {:.2e} | {:.3} ({:.3} to {:.3}) |",
+                "| {} | {} | {icc:.3} | {low:.3} to {high:.3} | {f:.1} ({df1}, {df2}) | {p:.2e} | {c:.3} ({c_low:.3} to {c_high:.3}) |",
                 r.joint,
                 r.statistic.name(),
-                i.icc,
-                i.ci_low,
-                i.ci_high,
-                i.f,
-                i.df1,
-                i.df2,
-                i.p,
-                r.consistency.icc,
-                r.consistency.ci[0],
-                r.consistency.ci[1]
             );
         }
         let _ = write!(s, "\n| task |");
