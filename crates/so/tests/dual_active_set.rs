@@ -12,17 +12,14 @@
 
 mod common;
 
-use common::{kkt_violation, Rng};
+use common::{kkt_violation, random, total_cost, Rng};
 use msk_so::{
     ClarabelSolver, DualActiveSet, DualSettings, FrameData, FrameOutcome, FrameSolver, FrameStatus,
     Problem, ProblemBuilder, Solution, Solver, SolverChoice, SolverStatus,
 };
 
 struct Shape {
-    muscles: usize,
-    reserves: usize,
-    free: usize,
-    rows: usize,
+    pattern: random::Shape,
     /// Scale of the target activations: above ~0.5 many muscles saturate.
     load: f64,
 }
@@ -36,42 +33,9 @@ struct Case {
 }
 
 fn random_case(shape: &Shape, rng: &mut Rng) -> Case {
-    let mut b = ProblemBuilder::new(2.0);
-    for r in 0..shape.rows {
-        b.add_eq_row(format!("q{r}"));
-    }
-    let mut eq = Vec::new();
-    let mut x0 = Vec::new();
-    for i in 0..shape.muscles {
-        let lo = if i % 5 == 0 { 0.01 } else { 0.0 };
-        let v = b.add_weighted_activation(format!("m{i}"), [lo, 1.0], rng.range(0.5, 2.0));
-        // Targets beyond the bounds: the optimum has many muscles at one.
-        x0.push(rng.range(-0.3, 1.4) * shape.load);
-        let start = (rng.uniform() * shape.rows as f64) as usize;
-        let span = 1 + (rng.uniform() * 4.0) as usize;
-        for r in start..(start + span).min(shape.rows) {
-            b.eq_entry(r, v);
-            let f0 = rng.range(100.0, 2000.0);
-            let arm = rng.range(0.01, 0.06) * if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
-            eq.push(arm * f0);
-        }
-    }
-    for k in 0..shape.reserves {
-        let v = b.add_activation(format!("reserve{k}"), [f64::NEG_INFINITY, f64::INFINITY]);
-        x0.push(rng.range(-1.0, 1.0));
-        b.eq_entry(k % shape.rows, v);
-        eq.push(rng.range(1.0, 10.0));
-    }
-    for k in 0..shape.free {
-        let v = b.add_free(format!("lambda{k}"));
-        x0.push(rng.range(-50.0, 50.0));
-        for r in 0..shape.rows {
-            if rng.uniform() < 0.4 {
-                b.eq_entry(r, v);
-                eq.push(rng.range(-1.0, 1.0));
-            }
-        }
-    }
+    // Targets beyond the bounds: the optimum has many muscles at one.
+    let (b, eq, x0) =
+        random::random_pattern(&shape.pattern, rng, |rng| rng.range(-0.3, 1.4) * shape.load);
     Case {
         problem: b.build().unwrap(),
         eq,
@@ -87,14 +51,8 @@ fn frame(case: &Case, wobble: f64, phase: f64) -> FrameData {
     for (k, (dst, v)) in f.eq.iter_mut().zip(&case.eq).enumerate() {
         *dst = v * (1.0 + wobble * (k as f64 + phase).sin());
     }
-    let x: Vec<f64> = p
-        .vars
-        .iter()
-        .zip(&case.x0)
-        .map(|(v, x)| x.clamp(v.lower, v.upper))
-        .collect();
     let mut b = vec![0.0; p.eq_rows.len()];
-    p.eq_product(&f, &x, &mut b);
+    p.eq_product(&f, &random::clamped(p, &case.x0), &mut b);
     f.b = b;
     f
 }
@@ -132,15 +90,9 @@ fn assert_agrees(p: &Problem, f: &FrameData, reference: &Solution, s: &Solution,
         .zip(&f.b)
         .fold(0.0f64, |a, (x, b)| a.max((x - b).abs()));
     assert!(worst <= 1e-12 * bs, "{what}: equality residual {worst:e}");
-    let cost = |x: &[f64]| -> f64 {
-        p.vars
-            .iter()
-            .zip(x)
-            .filter(|(v, _)| v.kind == msk_so::VarKind::Activation)
-            .map(|(v, x)| v.cost * x * x)
-            .sum()
-    };
-    let (c_dual, c_ref) = (cost(&s.x), cost(&reference.x));
+    // No slacks here (the dual solver refuses them): the cost is the
+    // activations'.
+    let (c_dual, c_ref) = (total_cost(p, &s.x), total_cost(p, &reference.x));
     assert!(
         c_dual <= c_ref + 1e-12 * (1.0 + c_ref),
         "{what}: cost {c_dual} above clarabel's {c_ref}"
@@ -201,10 +153,12 @@ fn check(shape: Shape, seeds: std::ops::Range<u64>) {
 fn matches_clarabel_on_plain_problems() {
     check(
         Shape {
-            muscles: 60,
-            reserves: 0,
-            free: 0,
-            rows: 12,
+            pattern: random::Shape {
+                muscles: 60,
+                reserves: 0,
+                free: 0,
+                rows: 12,
+            },
             load: 0.6,
         },
         0..12,
@@ -215,10 +169,12 @@ fn matches_clarabel_on_plain_problems() {
 fn matches_clarabel_with_many_active_bounds() {
     check(
         Shape {
-            muscles: 80,
-            reserves: 0,
-            free: 0,
-            rows: 10,
+            pattern: random::Shape {
+                muscles: 80,
+                reserves: 0,
+                free: 0,
+                rows: 10,
+            },
             load: 1.0,
         },
         20..32,
@@ -229,10 +185,12 @@ fn matches_clarabel_with_many_active_bounds() {
 fn matches_clarabel_with_reserves_and_constraint_forces() {
     check(
         Shape {
-            muscles: 80,
-            reserves: 6,
-            free: 6,
-            rows: 15,
+            pattern: random::Shape {
+                muscles: 80,
+                reserves: 6,
+                free: 6,
+                rows: 15,
+            },
             load: 0.6,
         },
         100..112,
@@ -329,19 +287,6 @@ fn refuses_other_exponents_takes_inequality_rows() {
     assert!(DualActiveSet::new(&relaxed, DualSettings::default()).is_err());
 }
 
-/// The cost of a solution of `p` (activations and slacks).
-fn total_cost(p: &Problem, x: &[f64]) -> f64 {
-    p.vars
-        .iter()
-        .zip(x)
-        .map(|(v, x)| match v.kind {
-            msk_so::VarKind::Activation => v.cost * x * x,
-            msk_so::VarKind::Slack => v.cost * x,
-            msk_so::VarKind::Free => 0.0,
-        })
-        .sum()
-}
-
 /// Inequality rows (`v >= 0`, three rows binding at 60 % of x0's value):
 /// the same optimum as clarabel (activations within 1e-6), at a cost not
 /// above clarabel's (1e-10 relative), KKT to 1e-10 (the rows' slacks'
@@ -349,10 +294,12 @@ fn total_cost(p: &Problem, x: &[f64]) -> f64 {
 #[test]
 fn inequality_rows_match_clarabel() {
     let shape = Shape {
-        muscles: 60,
-        reserves: 0,
-        free: 0,
-        rows: 12,
+        pattern: random::Shape {
+            muscles: 60,
+            reserves: 0,
+            free: 0,
+            rows: 12,
+        },
         load: 0.6,
     };
     for seed in 300..310 {
@@ -372,16 +319,7 @@ fn inequality_rows_match_clarabel() {
                 b.eq_entry(r, j);
             }
         }
-        let mut ineq = Vec::new();
-        for r in 0..3 {
-            b.add_ineq_row(format!("g{r}"));
-            for j in 0..p0.n() {
-                if rng.uniform() < 0.2 {
-                    b.ineq_entry(r, j);
-                    ineq.push((r, j, rng.range(0.0, 1.0)));
-                }
-            }
-        }
+        let ineq = random::random_ineq_rows(&mut b, 3, p0.n(), 0.2, [0.0, 1.0], &mut rng);
         let p = b.build().unwrap();
         let f0 = frame(&case, 0.0, 0.0);
         let mut f = p.frame();
@@ -394,12 +332,7 @@ fn inequality_rows_match_clarabel() {
             }
         }
         f.b.copy_from_slice(&f0.b);
-        let x0: Vec<f64> = p0
-            .vars
-            .iter()
-            .zip(&case.x0)
-            .map(|(v, x)| x.clamp(v.lower, v.upper))
-            .collect();
+        let x0 = random::clamped(p0, &case.x0);
         let mut gx = [0.0; 3];
         for (e, &(r, j, v)) in ineq.iter().enumerate() {
             f.ineq[e] = v;

@@ -45,6 +45,23 @@ fn degenerate() -> (Problem, FrameData) {
     (problem, frame)
 }
 
+/// The dual solver from a start with q0's multiplier right and q1's far
+/// on the side where m1 and m2 are at zero (as a previous frame that
+/// needed no q1 moment can leave it): q1 is an empty row with the frame's
+/// residual (1e-5 in [`degenerate`]). Asserts the solve ends in `status`.
+fn solve_from_flat_start(
+    problem: &Problem,
+    frame: &FrameData,
+    status: SolverStatus,
+) -> (DualActiveSet, Solution) {
+    let mut dual = DualActiveSet::new(problem, DualSettings::default()).unwrap();
+    let mut out = Solution::new(problem);
+    dual.warm_start(&[2e-4, -1.0], &[]);
+    dual.solve(frame, &mut out).unwrap();
+    assert_eq!(out.status, status, "{} iterations", out.iterations);
+    (dual, out)
+}
+
 #[test]
 fn flat_row_converges_in_the_dual_solver() {
     let (problem, frame) = degenerate();
@@ -59,19 +76,7 @@ fn flat_row_converges_in_the_dual_solver() {
         expected.x
     );
 
-    let mut dual = DualActiveSet::new(&problem, DualSettings::default()).unwrap();
-    let mut out = Solution::new(&problem);
-    // A start with q0's multiplier right and q1's far on the side where
-    // m1 and m2 are at zero (as a previous frame that needed no q1 moment
-    // can leave it): q1 is an empty row with a 1e-5 residual.
-    dual.warm_start(&[2e-4, -1.0], &[]);
-    dual.solve(&frame, &mut out).unwrap();
-    assert_eq!(
-        out.status,
-        SolverStatus::Solved,
-        "{} iterations",
-        out.iterations
-    );
+    let (mut dual, mut out) = solve_from_flat_start(&problem, &frame, SolverStatus::Solved);
     assert!(out.iterations <= 6, "{} factorizations", out.iterations);
     for j in 0..3 {
         assert!(
@@ -105,14 +110,5 @@ fn flat_row_without_breakpoint_is_infeasible() {
     let (problem, mut frame) = degenerate();
     // q1 needs more than m1 and m2 can give at full activation (30).
     frame.b[1] = 40.0;
-    let mut dual = DualActiveSet::new(&problem, DualSettings::default()).unwrap();
-    let mut out = Solution::new(&problem);
-    dual.warm_start(&[2e-4, -1.0], &[]);
-    dual.solve(&frame, &mut out).unwrap();
-    assert_eq!(
-        out.status,
-        SolverStatus::Failed,
-        "{} iterations",
-        out.iterations
-    );
+    solve_from_flat_start(&problem, &frame, SolverStatus::Failed);
 }

@@ -9,83 +9,39 @@
 
 mod common;
 
-use common::{kkt_violation, Rng};
+use common::{ineq_product, kkt_violation, random, Rng};
 use msk_so::{
-    ClarabelSolver, FrameData, FrameOutcome, FrameSolver, IpmSettings, Problem, ProblemBuilder,
-    Solution, Solver, SolverChoice, SolverStatus, StructuredIpm,
+    ClarabelSolver, FrameData, FrameOutcome, FrameSolver, IpmSettings, Problem, Solution, Solver,
+    SolverChoice, SolverStatus, StructuredIpm,
 };
 
 struct Shape {
-    muscles: usize,
-    reserves: usize,
-    free: usize,
-    rows: usize,
+    pattern: random::Shape,
     ineq: usize,
 }
 
 fn random_problem(shape: &Shape, rng: &mut Rng) -> (Problem, FrameData) {
-    let mut b = ProblemBuilder::new(2.0);
-    for r in 0..shape.rows {
-        b.add_eq_row(format!("q{r}"));
-    }
-    for r in 0..shape.ineq {
-        b.add_ineq_row(format!("g{r}"));
-    }
-    let mut eq_vals = Vec::new();
-    let mut x0 = Vec::new();
-    for i in 0..shape.muscles {
-        let lo = if i % 5 == 0 { 0.01 } else { 0.0 };
-        let v = b.add_weighted_activation(format!("m{i}"), [lo, 1.0], rng.range(0.5, 2.0));
-        x0.push(rng.range(0.05, 0.6));
-        // Each muscle spans a run of 1-4 consecutive coordinates.
-        let start = (rng.uniform() * shape.rows as f64) as usize;
-        let span = 1 + (rng.uniform() * 4.0) as usize;
-        for r in start..(start + span).min(shape.rows) {
-            b.eq_entry(r, v);
-            let f0 = rng.range(100.0, 2000.0);
-            let arm = rng.range(0.01, 0.06) * if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
-            eq_vals.push(arm * f0);
-        }
-    }
-    for k in 0..shape.reserves {
-        let v = b.add_activation(format!("reserve{k}"), [f64::NEG_INFINITY, f64::INFINITY]);
-        x0.push(rng.range(-1.0, 1.0));
-        b.eq_entry(k % shape.rows, v);
-        eq_vals.push(rng.range(1.0, 10.0));
-    }
-    for k in 0..shape.free {
-        let v = b.add_free(format!("lambda{k}"));
-        x0.push(rng.range(-50.0, 50.0));
-        for r in 0..shape.rows {
-            if rng.uniform() < 0.4 {
-                b.eq_entry(r, v);
-                eq_vals.push(rng.range(-1.0, 1.0));
-            }
-        }
-    }
-    let mut ineq_vals = Vec::new();
-    let n = x0.len();
-    for r in 0..shape.ineq {
-        for j in 0..shape.muscles {
-            if rng.uniform() < 0.1 {
-                b.ineq_entry(r, j);
-                ineq_vals.push(rng.range(-1.0, 1.0));
-            }
-        }
-    }
+    let (mut b, eq_vals, x0) =
+        random::random_pattern(&shape.pattern, rng, |rng| rng.range(0.05, 0.6));
+    let ineq = random::random_ineq_rows(
+        &mut b,
+        shape.ineq,
+        shape.pattern.muscles,
+        0.1,
+        [-1.0, 1.0],
+        rng,
+    );
     let p = b.build().unwrap();
     let mut f = p.frame();
     f.eq.copy_from_slice(&eq_vals);
-    f.ineq.copy_from_slice(&ineq_vals);
-    let mut bx = vec![0.0; shape.rows];
+    for (dst, &(_, _, v)) in f.ineq.iter_mut().zip(&ineq) {
+        *dst = v;
+    }
+    let mut bx = vec![0.0; shape.pattern.rows];
     p.eq_product(&f, &x0, &mut bx);
     f.b = bx;
     let mut gx = vec![0.0; shape.ineq];
-    for j in 0..n {
-        for (r, e) in p.ineq.column(j) {
-            gx[r] += f.ineq[e] * x0[j];
-        }
-    }
+    ineq_product(&p, &f, &x0, &mut gx);
     for r in 0..shape.ineq {
         // Some rows active at x0, some loose.
         f.h[r] = gx[r] + if r % 2 == 0 { 0.0 } else { rng.range(0.0, 0.2) } - 0.05;
@@ -154,10 +110,12 @@ fn check(shape: Shape, seeds: std::ops::Range<u64>) {
 fn agree_on_plain_so_problems() {
     check(
         Shape {
-            muscles: 60,
-            reserves: 0,
-            free: 0,
-            rows: 12,
+            pattern: random::Shape {
+                muscles: 60,
+                reserves: 0,
+                free: 0,
+                rows: 12,
+            },
             ineq: 0,
         },
         0..20,
@@ -168,10 +126,12 @@ fn agree_on_plain_so_problems() {
 fn agree_with_reserves_constraint_forces_and_inequalities() {
     check(
         Shape {
-            muscles: 80,
-            reserves: 6,
-            free: 6,
-            rows: 15,
+            pattern: random::Shape {
+                muscles: 80,
+                reserves: 6,
+                free: 6,
+                rows: 15,
+            },
             ineq: 8,
         },
         100..120,

@@ -1,6 +1,9 @@
-//! Helpers shared by the solver tests: a seeded generator and KKT checks.
+//! Helpers shared by the solver tests: a seeded generator, random
+//! problems ([`random`]), costs and KKT checks.
 #![allow(dead_code)]
 #![allow(clippy::needless_range_loop)]
+
+pub mod random;
 
 use msk_so::{FrameData, Problem, Solution, VarKind};
 
@@ -50,18 +53,7 @@ pub fn kkt_violation(problem: &Problem, frame: &FrameData, s: &Solution) -> (f64
         }
     }
     let stat = (0..n).map(|j| grad[j].abs() / scale[j]).fold(0.0, f64::max);
-    let obj = 1.0
-        + problem
-            .vars
-            .iter()
-            .zip(&s.x)
-            .map(|(v, x)| match v.kind {
-                VarKind::Activation => v.cost * x * x,
-                VarKind::Slack => v.cost * x,
-                VarKind::Free => 0.0,
-            })
-            .sum::<f64>()
-            .abs();
+    let obj = 1.0 + total_cost(problem, &s.x).abs();
     let mut comp: f64 = 0.0;
     let mut feas: f64 = 0.0;
     for (j, v) in problem.vars.iter().enumerate() {
@@ -83,11 +75,7 @@ pub fn kkt_violation(problem: &Problem, frame: &FrameData, s: &Solution) -> (f64
         feas = feas.max((a - b).abs() / bs);
     }
     let mut gx = vec![0.0; problem.ineq_rows.len()];
-    for j in 0..n {
-        for (r, e) in problem.ineq.column(j) {
-            gx[r] += frame.ineq[e] * s.x[j];
-        }
-    }
+    ineq_product(problem, frame, &s.x, &mut gx);
     for (r, g) in gx.iter().enumerate() {
         let slack = frame.h[r] - g;
         feas = feas.max(-slack / (1.0 + frame.h[r].abs()));
@@ -95,4 +83,27 @@ pub fn kkt_violation(problem: &Problem, frame: &FrameData, s: &Solution) -> (f64
         feas = feas.max(-s.v[r]);
     }
     (stat, comp, feas)
+}
+
+/// The cost of a solution of `p` (activations and slacks).
+pub fn total_cost(p: &Problem, x: &[f64]) -> f64 {
+    p.vars
+        .iter()
+        .zip(x)
+        .map(|(v, x)| match v.kind {
+            VarKind::Activation => v.cost * x * x,
+            VarKind::Slack => v.cost * x,
+            VarKind::Free => 0.0,
+        })
+        .sum()
+}
+
+/// `out = G x`, the inequality rows' values at `x`.
+pub fn ineq_product(p: &Problem, f: &FrameData, x: &[f64], out: &mut [f64]) {
+    out.fill(0.0);
+    for (j, &xj) in x.iter().enumerate().take(p.n()) {
+        for (r, e) in p.ineq.column(j) {
+            out[r] += f.ineq[e] * xj;
+        }
+    }
 }
