@@ -1,50 +1,31 @@
-//! Dense Cholesky for the small normal matrices of the structured solver.
+//! The dense kernels of the structured solver's normal matrix.
 //!
-//! Row-major lower triangle; the inner loops are dot products of contiguous
-//! row prefixes, which the compiler vectorises. At n ~ 120 that is about
-//! 0.3 Mflop per factorization, well under the cost of forming the matrix.
+//! [`dot`] is the inner product every factorization here is built from
+//! (four accumulators over contiguous row prefixes, which the compiler
+//! vectorises). The dense Cholesky is not a second implementation: it is
+//! the envelope factorization ([`crate::envelope::factor`]) with a full
+//! envelope, which is also what the solvers use for a dense normal matrix
+//! ([`crate::envelope::Envelope::dense`]). It differs from
+//! `msk_model::dense::cholesky` (IK, JRA, scaling) in replacing a pivot
+//! that is not positive rather than failing, the interior-point treatment
+//! of redundant rows; the tests below hold the two to the same factor on
+//! a positive definite matrix.
 
-// Index loops mirror the algebra (several arrays share an index).
-#![allow(clippy::needless_range_loop)]
+use crate::envelope;
 
 /// Factor the symmetric matrix whose lower triangle is in `a` (row-major,
 /// `n x n`) in place into `L` with `L L' = a`. A pivot that is not
 /// positive (a dependent or empty row) is replaced by a huge value, which
 /// makes the matching unknown zero: the usual interior-point treatment of
-/// redundant rows.
+/// redundant rows. Allocates the (all-zero) envelope starts; the solvers
+/// keep theirs in an [`envelope::Envelope`].
 pub fn cholesky_in_place(a: &mut [f64], n: usize) {
-    for i in 0..n {
-        let (done, rest) = a.split_at_mut(i * n);
-        let row_i = &mut rest[..n];
-        for j in 0..i {
-            let row_j = &done[j * n..j * n + j + 1];
-            let s = row_i[j] - dot(&row_i[..j], &row_j[..j]);
-            row_i[j] = s / row_j[j];
-        }
-        let diag = row_i[i];
-        let s = diag - dot(&row_i[..i], &row_i[..i]);
-        row_i[i] = if s > 1e-14 * diag.abs().max(f64::MIN_POSITIVE) && s > 0.0 {
-            s.sqrt()
-        } else {
-            1e64
-        };
-    }
+    envelope::factor(a, n, &vec![0; n]);
 }
 
 /// Solve `L L' x = rhs` in place with the factor from [`cholesky_in_place`].
 pub fn cholesky_solve(l: &[f64], n: usize, x: &mut [f64]) {
-    for i in 0..n {
-        let row = &l[i * n..i * n + i];
-        x[i] = (x[i] - dot(row, &x[..i])) / l[i * n + i];
-    }
-    for i in (0..n).rev() {
-        x[i] /= l[i * n + i];
-        let xi = x[i];
-        let row = &l[i * n..i * n + i];
-        for (xk, lik) in x[..i].iter_mut().zip(row) {
-            *xk -= lik * xi;
-        }
-    }
+    envelope::solve(l, n, &vec![0; n], x);
 }
 
 /// Dot product with four accumulators (keeps the loop vectorisable).
@@ -69,10 +50,9 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
 mod tests {
     use super::*;
 
-    #[test]
-    fn solves_a_random_spd_system() {
-        let n = 13;
-        let mut seed = 7u64;
+    /// A random symmetric positive definite `n x n` matrix `B B' + 0.1 I`.
+    fn random_spd(n: usize, seed: u64) -> Vec<f64> {
+        let mut seed = seed;
         let mut rnd = || {
             seed = seed
                 .wrapping_mul(6364136223846793005)
@@ -87,7 +67,14 @@ mod tests {
                     + if i == j { 0.1 } else { 0.0 };
             }
         }
-        let x_true: Vec<f64> = (0..n).map(|_| rnd()).collect();
+        a
+    }
+
+    #[test]
+    fn solves_a_random_spd_system() {
+        let n = 13;
+        let a = random_spd(n, 7);
+        let x_true: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).sin()).collect();
         let mut x: Vec<f64> = (0..n)
             .map(|i| (0..n).map(|j| a[i * n + j] * x_true[j]).sum())
             .collect();
@@ -97,5 +84,54 @@ mod tests {
         for (u, v) in x.iter().zip(&x_true) {
             assert!((u - v).abs() < 1e-10, "{u} vs {v}");
         }
+    }
+
+    /// On a positive definite matrix no pivot is replaced, so the factor
+    /// is msk-model's plain Cholesky's up to rounding (the two sum the
+    /// products in different orders).
+    #[test]
+    fn matches_the_plain_cholesky_of_msk_model() {
+        for (n, seed) in [(1, 3), (5, 11), (13, 7), (40, 5)] {
+            let a = random_spd(n, seed);
+            let (mut ours, mut plain) = (a.clone(), a.clone());
+            cholesky_in_place(&mut ours, n);
+            assert!(msk_model::dense::cholesky(&mut plain, n));
+            for i in 0..n {
+                for j in 0..=i {
+                    let (u, v) = (ours[i * n + j], plain[i * n + j]);
+                    assert!(
+                        (u - v).abs() <= 1e-12 * (1.0 + v.abs()),
+                        "n {n} L[{i}][{j}]: {u} vs {v}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// A dependent row (row 2 = row 0 + row 1) leaves a zero pivot: it is
+    /// replaced, and the solve sets that unknown to (about) zero instead
+    /// of failing as the plain Cholesky does.
+    #[test]
+    fn a_dependent_row_zeroes_its_unknown() {
+        let r = [[2.0, 1.0, 0.0], [0.0, 1.0, 3.0]];
+        let rows = [
+            r[0],
+            r[1],
+            [r[0][0] + r[1][0], r[0][1] + r[1][1], r[0][2] + r[1][2]],
+        ];
+        let n = 3;
+        let mut a = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                a[i * n + j] = (0..3).map(|k| rows[i][k] * rows[j][k]).sum();
+            }
+        }
+        assert!(!msk_model::dense::cholesky(&mut a.clone(), n));
+        cholesky_in_place(&mut a, n);
+        assert_eq!(a[2 * n + 2], 1e64);
+        let mut x = vec![1.0, 2.0, 3.0];
+        cholesky_solve(&a, n, &mut x);
+        assert!(x.iter().all(|v| v.is_finite()));
+        assert!(x[2].abs() < 1e-50, "{x:?}");
     }
 }
