@@ -4,7 +4,8 @@
 //! eliminated: the solver's unknowns `z` are the coordinates that are
 //! neither locked, prescribed nor dependent, and [`CoordinateMap::expand`]
 //! computes every `q` from `z`, applying the couplers in dependency order
-//! (a dependent may drive another coupler). Each coupler has one
+//! (a dependent may drive another coupler; the list and its order are
+//! [`msk_model::coupler::enforced_couplers`]). Each coupler has one
 //! independent coordinate, so every row of `dq/dz` has at most one
 //! non-zero entry: [`CoordinateMap::column`] and [`CoordinateMap::factor`]
 //! hold it, and a Jacobian with respect to `q` maps to `z` by adding
@@ -21,7 +22,8 @@
 
 use nalgebra::{IsometryMatrix3, Vector3};
 
-use msk_model::function::Function;
+use msk_model::coupler::enforced_couplers;
+pub use msk_model::coupler::Coupler;
 use msk_model::kinematics::{self, body_frame_transform, Data};
 use msk_model::model::{BodyIndex, Constraint, CoordIndex, Model};
 
@@ -36,21 +38,6 @@ pub enum Role {
     Fixed,
     /// Computed from a coupler (index into [`CoordinateMap::couplers`]).
     Dependent(usize),
-}
-
-/// One enforced coupler, `q[dependent] = scale * f(q[independent])`.
-#[derive(Debug, Clone)]
-pub struct Coupler {
-    /// Constraint name.
-    pub name: String,
-    /// Dependent coordinate.
-    pub dependent: CoordIndex,
-    /// Independent coordinate.
-    pub independent: CoordIndex,
-    /// Coupling function.
-    pub function: Function,
-    /// Scale factor.
-    pub scale: f64,
 }
 
 /// The map from the solver's unknowns `z` to all coordinates `q`.
@@ -76,71 +63,7 @@ impl CoordinateMap {
     /// (see [`CoordinateMap::set_time`]).
     pub fn new(model: &Model) -> Result<Self, IkError> {
         let n = model.coordinates.len();
-        let mut dependent_of: Vec<Option<usize>> = vec![None; n];
-        let mut pending = Vec::new();
-        for c in &model.constraints {
-            if let Constraint::CoordinateCoupler {
-                name,
-                enforced: true,
-                independent,
-                dependent,
-                function,
-                scale_factor,
-            } = c
-            {
-                if independent.len() != 1 {
-                    return Err(IkError::Constraint {
-                        name: name.clone(),
-                        message: format!(
-                            "expected one independent coordinate, found {}",
-                            independent.len()
-                        ),
-                    });
-                }
-                if dependent_of[*dependent].is_some() {
-                    return Err(IkError::Constraint {
-                        name: name.clone(),
-                        message: format!(
-                            "coordinate {:?} is already the dependent of another coupler",
-                            model.coordinates[*dependent].name
-                        ),
-                    });
-                }
-                dependent_of[*dependent] = Some(pending.len());
-                pending.push(Coupler {
-                    name: name.clone(),
-                    dependent: *dependent,
-                    independent: independent[0],
-                    function: function.clone(),
-                    scale: *scale_factor,
-                });
-            }
-        }
-        // Order couplers so that each one's independent is known before it.
-        let mut known: Vec<bool> = dependent_of.iter().map(|d| d.is_none()).collect();
-        let mut couplers = Vec::with_capacity(pending.len());
-        let mut placed = vec![false; pending.len()];
-        while couplers.len() < pending.len() {
-            let before = couplers.len();
-            for (i, c) in pending.iter().enumerate() {
-                if !placed[i] && known[c.independent] {
-                    placed[i] = true;
-                    known[c.dependent] = true;
-                    couplers.push(c.clone());
-                }
-            }
-            if couplers.len() == before {
-                let name = pending
-                    .iter()
-                    .zip(&placed)
-                    .find(|(_, &p)| !p)
-                    .map_or(String::new(), |(c, _)| c.name.clone());
-                return Err(IkError::Constraint {
-                    name,
-                    message: "couplers form a cycle of dependent coordinates".into(),
-                });
-            }
-        }
+        let couplers = enforced_couplers(model)?;
         let mut roles = vec![Role::Fixed; n];
         let mut free = Vec::new();
         for (i, c) in couplers.iter().enumerate() {

@@ -24,14 +24,10 @@ pub enum IkError {
         /// What was found and what was expected.
         message: String,
     },
-    /// A constraint this solver cannot handle.
-    #[error("constraint {name:?}: {message}")]
-    Constraint {
-        /// Constraint name.
-        name: String,
-        /// What is unsupported.
-        message: String,
-    },
+    /// Coupler constraints this solver cannot handle (more than one
+    /// independent coordinate, a coordinate driven twice, a loop).
+    #[error(transparent)]
+    Coupling(#[from] msk_model::coupler::CouplingError),
     /// The computation failed (no frame could be solved, output not written).
     #[error("{0}")]
     Computation(String),

@@ -10,6 +10,7 @@
 //! - [`xml`]: XML text to a positioned element tree (no model knowledge).
 //! - [`osim`]: element tree to [`Model`] and back (version upgrades live here).
 //! - [`model`]: the model types.
+//! - [`coupler`]: the enforced coordinate couplers, checked and in evaluation order.
 //! - [`function`]: OpenSim's functions with analytic derivatives.
 //! - [`gcvspl`]: Woltring's GCV spline.
 //! - [`formats`]: `.sto`/`.mot`, `.trc`, ExternalLoads, setup XML.
@@ -24,6 +25,7 @@
 //! `shared/methods/opensim_notes.md`.
 
 pub mod builder;
+pub mod coupler;
 pub mod dense;
 pub mod dynamics;
 pub mod filter;

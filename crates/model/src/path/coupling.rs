@@ -8,47 +8,15 @@
 //! does, gives `c = n / n_k` whatever the projection's weights: the moment
 //! arm about any member k of a group is `(n . f) / n_k`.
 
-use crate::function::Function;
-use crate::model::{Constraint, CoordIndex, Model};
-
-/// A coupler structure OpenSim would accept that is not supported here, or
-/// one OpenSim rejects.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum CouplingError {
-    /// A coupler with other than one independent coordinate.
-    #[error("constraint {constraint:?}: couplers with {count} independent coordinates are not supported (one is)")]
-    Independents {
-        /// Constraint name.
-        constraint: String,
-        /// Number of independent coordinates.
-        count: usize,
-    },
-    /// Two couplers drive one coordinate, or couplers form a loop.
-    #[error("constraint {constraint:?}: coordinate {coordinate:?} is already driven by another coupler, or the couplers form a loop")]
-    Driven {
-        /// Constraint name.
-        constraint: String,
-        /// Coordinate name.
-        coordinate: String,
-    },
-}
-
-#[derive(Debug, Clone)]
-struct Coupler {
-    name: String,
-    dependent: CoordIndex,
-    independent: CoordIndex,
-    scale: f64,
-    function: Function,
-}
+use crate::coupler::{enforced_couplers, Coupler, CouplingError};
+use crate::model::{CoordIndex, Model};
 
 /// Coupling vectors of every coordinate, refreshed per frame by
 /// [`Coupling::update`] (no allocation).
 #[derive(Debug, Clone)]
 pub struct Coupling {
+    /// In evaluation order.
     couplers: Vec<Coupler>,
-    /// Couplers in an order where each independent is computed first.
-    order: Vec<usize>,
     /// Per coordinate: its group's root.
     root: Vec<CoordIndex>,
     /// Per root: the members of its group (root first); empty otherwise.
@@ -61,77 +29,23 @@ impl Coupling {
     /// The coupling structure of the enforced coupler constraints of `model`.
     pub fn new(model: &Model) -> Result<Self, CouplingError> {
         let n = model.coordinates.len();
-        let mut couplers = Vec::new();
-        let mut driver: Vec<Option<usize>> = vec![None; n];
-        for c in &model.constraints {
-            let Constraint::CoordinateCoupler {
-                name,
-                enforced,
-                independent,
-                dependent,
-                function,
-                scale_factor,
-            } = c
-            else {
-                continue;
-            };
-            if !enforced {
-                continue;
-            }
-            if independent.len() != 1 {
-                return Err(CouplingError::Independents {
-                    constraint: name.clone(),
-                    count: independent.len(),
-                });
-            }
-            if driver[*dependent].is_some() || independent[0] == *dependent {
-                return Err(CouplingError::Driven {
-                    constraint: name.clone(),
-                    coordinate: model.coordinates[*dependent].name.clone(),
-                });
-            }
-            driver[*dependent] = Some(couplers.len());
-            couplers.push(Coupler {
-                name: name.clone(),
-                dependent: *dependent,
-                independent: independent[0],
-                scale: *scale_factor,
-                function: function.clone(),
-            });
-        }
+        let couplers = enforced_couplers(model)?;
+        // In evaluation order each independent's root is known first.
         let mut root: Vec<CoordIndex> = (0..n).collect();
-        let mut depth = vec![0usize; n];
-        for k in 0..n {
-            let mut j = k;
-            let mut steps = 0;
-            while let Some(c) = driver[j] {
-                j = couplers[c].independent;
-                steps += 1;
-                if steps > n {
-                    return Err(CouplingError::Driven {
-                        constraint: couplers[c].name.clone(),
-                        coordinate: model.coordinates[k].name.clone(),
-                    });
-                }
-            }
-            root[k] = j;
-            depth[k] = steps;
+        for c in &couplers {
+            root[c.dependent] = root[c.independent];
         }
-        let mut order: Vec<usize> = (0..couplers.len()).collect();
-        order.sort_by_key(|&c| depth[couplers[c].dependent]);
         let mut members = vec![Vec::new(); n];
         for k in 0..n {
             if root[k] == k {
                 members[k].push(k);
             }
         }
-        for &c in &order {
-            let d = couplers[c].dependent;
-            members[root[d]].push(d);
+        for c in &couplers {
+            members[root[c.dependent]].push(c.dependent);
         }
         Ok(Self {
             couplers,
-            order,
             root,
             members,
             factor: vec![1.0; n],
@@ -145,16 +59,14 @@ impl Coupling {
 
     /// Set every dependent coordinate of `q` from its coupler (in chain order).
     pub fn apply_positions(&self, q: &mut [f64]) {
-        for &c in &self.order {
-            let k = &self.couplers[c];
+        for k in &self.couplers {
             q[k.dependent] = k.scale * k.function.value(q[k.independent]);
         }
     }
 
     /// Refresh the coupling factors at coordinates `q`.
     pub fn update(&mut self, q: &[f64]) {
-        for &c in &self.order {
-            let k = &self.couplers[c];
+        for k in &self.couplers {
             let d = k.scale * k.function.eval(q[k.independent])[1];
             self.factor[k.dependent] = self.factor[k.independent] * d;
         }

@@ -44,7 +44,8 @@ mod moment_arm;
 mod moment_arm_sparse;
 mod prepare;
 
-pub use coupling::{Coupling, CouplingError};
+pub use crate::coupler::CouplingError;
+pub use coupling::Coupling;
 pub use evaluate::{evaluate_path, PathState};
 pub use exact::{moment_arms_exact, moment_arms_with, MomentArmMethod};
 pub use moment_arm::moment_arms;
