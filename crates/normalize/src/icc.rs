@@ -69,6 +69,27 @@ pub struct MeanSquares {
     pub k: usize,
 }
 
+/// The length of the lines of `lines` if they form a complete table of
+/// at least 2 x 2 finite values. `names`: one line, the lines, and the
+/// other dimension (e.g. "rater", "raters (columns)", "targets (rows)").
+fn complete(lines: &[Vec<f64>], names: [&str; 3]) -> Result<usize> {
+    let [line, these, others] = names;
+    at_least(&format!("ICC: {these}"), lines.len(), 2)?;
+    let len = lines[0].len();
+    at_least(&format!("ICC: {others}"), len, 2)?;
+    for (j, l) in lines.iter().enumerate() {
+        if l.len() != len {
+            return Err(NormalizeError::LengthMismatch {
+                what: format!("ICC: {line} 1 and {line} {}", j + 1),
+                left: len,
+                right: l.len(),
+            });
+        }
+        finite(&format!("ICC: {line} {}", j + 1), l)?;
+    }
+    Ok(len)
+}
+
 /// ICC(A,1) of `raters`, each a column of n ratings of the same targets,
 /// with a (1 - alpha) confidence interval (alpha = 0.05 in the thesis).
 pub fn icc_a1(raters: &[Vec<f64>], alpha: f64) -> Result<Icc> {
@@ -79,32 +100,9 @@ impl MeanSquares {
     /// The mean squares of `values[target][rater]` (at least 2 targets, 2
     /// raters, finite values).
     pub fn new(values: &[Vec<f64>]) -> Result<Self> {
-        let n = values.len();
-        let k = values.first().map_or(0, Vec::len);
-        if n < 2 || k < 2 {
-            return Err(NormalizeError::TooFewPoints {
-                what: "ICC: targets and raters".into(),
-                needed: 2,
-                got: n.min(k),
-            });
-        }
-        for (i, row) in values.iter().enumerate() {
-            if row.len() != k {
-                return Err(NormalizeError::LengthMismatch {
-                    what: format!("ICC: target 1 and target {}", i + 1),
-                    left: k,
-                    right: row.len(),
-                });
-            }
-            if row.iter().any(|v| !v.is_finite()) {
-                return Err(NormalizeError::InvalidInput {
-                    what: format!("ICC: target {}", i + 1),
-                    message: "non-finite rating".into(),
-                });
-            }
-        }
+        let k = complete(values, ["target", "targets (rows)", "raters (columns)"])?;
         Ok(Self::from_table(
-            n,
+            values.len(),
             k,
             |i, j| values[i][j],
             values.iter().flatten().copied(),
@@ -114,19 +112,7 @@ impl MeanSquares {
     /// The mean squares of `raters[rater][target]`, each rater a column of
     /// the same n targets (at least 2 of each, finite values).
     pub fn of_raters(raters: &[Vec<f64>]) -> Result<Self> {
-        at_least("ICC: raters (columns)", raters.len(), 2)?;
-        let n = raters[0].len();
-        at_least("ICC: targets (rows)", n, 2)?;
-        for (j, r) in raters.iter().enumerate() {
-            if r.len() != n {
-                return Err(NormalizeError::LengthMismatch {
-                    what: format!("ICC: rater 1 and rater {}", j + 1),
-                    left: n,
-                    right: r.len(),
-                });
-            }
-            finite(&format!("ICC: rater {}", j + 1), r)?;
-        }
+        let n = complete(raters, ["rater", "raters (columns)", "targets (rows)"])?;
         Ok(Self::from_table(
             n,
             raters.len(),

@@ -153,12 +153,7 @@ fn check(shape: Shape, seeds: std::ops::Range<u64>) {
 fn matches_clarabel_on_plain_problems() {
     check(
         Shape {
-            pattern: random::Shape {
-                muscles: 60,
-                reserves: 0,
-                free: 0,
-                rows: 12,
-            },
+            pattern: random::PLAIN,
             load: 0.6,
         },
         0..12,
@@ -294,12 +289,7 @@ fn refuses_other_exponents_takes_inequality_rows() {
 #[test]
 fn inequality_rows_match_clarabel() {
     let shape = Shape {
-        pattern: random::Shape {
-            muscles: 60,
-            reserves: 0,
-            free: 0,
-            rows: 12,
-        },
+        pattern: random::PLAIN,
         load: 0.6,
     };
     for seed in 300..310 {

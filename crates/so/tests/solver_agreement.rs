@@ -110,12 +110,7 @@ fn check(shape: Shape, seeds: std::ops::Range<u64>) {
 fn agree_on_plain_so_problems() {
     check(
         Shape {
-            pattern: random::Shape {
-                muscles: 60,
-                reserves: 0,
-                free: 0,
-                rows: 12,
-            },
+            pattern: random::PLAIN,
             ineq: 0,
         },
         0..20,

@@ -18,6 +18,14 @@ pub struct Shape {
     pub rows: usize,
 }
 
+/// 60 muscles on 12 rows, nothing else.
+pub const PLAIN: Shape = Shape {
+    muscles: 60,
+    reserves: 0,
+    free: 0,
+    rows: 12,
+};
+
 /// A builder holding the shape's equality rows and variables, the values
 /// of its equality entries in declaration order, and a target `x0` (a
 /// muscle's from `muscle_target`, drawn right after its weight).
