@@ -180,12 +180,7 @@ fn matches_clarabel_with_many_active_bounds() {
 fn matches_clarabel_with_reserves_and_constraint_forces() {
     check(
         Shape {
-            pattern: random::Shape {
-                muscles: 80,
-                reserves: 6,
-                free: 6,
-                rows: 15,
-            },
+            pattern: random::MIXED,
             load: 0.6,
         },
         100..112,

@@ -121,12 +121,7 @@ fn agree_on_plain_so_problems() {
 fn agree_with_reserves_constraint_forces_and_inequalities() {
     check(
         Shape {
-            pattern: random::Shape {
-                muscles: 80,
-                reserves: 6,
-                free: 6,
-                rows: 15,
-            },
+            pattern: random::MIXED,
             ineq: 8,
         },
         100..120,

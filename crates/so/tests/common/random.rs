@@ -26,6 +26,14 @@ pub const PLAIN: Shape = Shape {
     rows: 12,
 };
 
+/// 80 muscles, 6 reserves and 6 constraint forces on 15 rows.
+pub const MIXED: Shape = Shape {
+    muscles: 80,
+    reserves: 6,
+    free: 6,
+    rows: 15,
+};
+
 /// A builder holding the shape's equality rows and variables, the values
 /// of its equality entries in declaration order, and a target `x0` (a
 /// muscle's from `muscle_target`, drawn right after its weight).
