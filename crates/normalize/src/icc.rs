@@ -69,11 +69,22 @@ pub struct MeanSquares {
     pub k: usize,
 }
 
+/// What the inner vectors of a table are.
+#[derive(Clone, Copy, PartialEq)]
+enum Lines {
+    /// `values[target][rater]`.
+    Targets,
+    /// `values[rater][target]`.
+    Raters,
+}
+
 /// The length of the lines of `lines` if they form a complete table of
-/// at least 2 x 2 finite values. `names`: one line, the lines, and the
-/// other dimension (e.g. "rater", "raters (columns)", "targets (rows)").
-fn complete(lines: &[Vec<f64>], names: [&str; 3]) -> Result<usize> {
-    let [line, these, others] = names;
+/// at least 2 x 2 finite values.
+fn complete(lines: &[Vec<f64>], kind: Lines) -> Result<usize> {
+    let [line, these, others] = match kind {
+        Lines::Targets => ["target", "targets (rows)", "raters (columns)"],
+        Lines::Raters => ["rater", "raters (columns)", "targets (rows)"],
+    };
     at_least(&format!("ICC: {these}"), lines.len(), 2)?;
     let len = lines[0].len();
     at_least(&format!("ICC: {others}"), len, 2)?;
@@ -100,25 +111,25 @@ impl MeanSquares {
     /// The mean squares of `values[target][rater]` (at least 2 targets, 2
     /// raters, finite values).
     pub fn new(values: &[Vec<f64>]) -> Result<Self> {
-        let k = complete(values, ["target", "targets (rows)", "raters (columns)"])?;
-        Ok(Self::from_table(
-            values.len(),
-            k,
-            |i, j| values[i][j],
-            values.iter().flatten().copied(),
-        ))
+        Self::of_lines(values, Lines::Targets)
     }
 
     /// The mean squares of `raters[rater][target]`, each rater a column of
     /// the same n targets (at least 2 of each, finite values).
     pub fn of_raters(raters: &[Vec<f64>]) -> Result<Self> {
-        let n = complete(raters, ["rater", "raters (columns)", "targets (rows)"])?;
-        Ok(Self::from_table(
-            n,
-            raters.len(),
-            |i, j| raters[j][i],
-            raters.iter().flatten().copied(),
-        ))
+        Self::of_lines(raters, Lines::Raters)
+    }
+
+    fn of_lines(lines: &[Vec<f64>], kind: Lines) -> Result<Self> {
+        let len = complete(lines, kind)?;
+        let by_target = kind == Lines::Targets;
+        let (n, k) = if by_target {
+            (lines.len(), len)
+        } else {
+            (len, lines.len())
+        };
+        let at = |i: usize, j: usize| if by_target { lines[i][j] } else { lines[j][i] };
+        Ok(Self::from_table(n, k, at, lines.iter().flatten().copied()))
     }
 
     /// `at(target, rater)`; `cells` are the same values in storage order,
