@@ -17,6 +17,8 @@
 //! - [`welded`]: approaches 3 and 4 (4.3.4.3, 4.3.4.4): two half-box
 //!   bodies welded to the hands (equations 4.4, 4.5), with or without the
 //!   WeldConstraint between the halves.
+//! - [`weld_frame`]: the welds from the whole handling phase
+//!   (`--weld-average`): the IK frame whose welds fit approach-3 IK best.
 //! - [`approach5`]: the box alone on a free joint, the wrench its centre of
 //!   mass needs (equations 4.8, 4.9 plus the gyroscopic term), the handle
 //!   forces and centres of pressure ([`handles`], equation 4.10), a forward
@@ -40,6 +42,7 @@ pub mod cycle;
 pub mod handles;
 pub mod loads;
 pub mod onset;
+pub mod weld_frame;
 pub mod welded;
 
 use std::path::PathBuf;

@@ -12,7 +12,7 @@ use msk_ehfm::approach1::{self, Hands};
 use msk_ehfm::approach5::{run_approach5, Options};
 use msk_ehfm::boxspec::BoxSpec;
 use msk_ehfm::cycle::{self, Cycle, CycleOptions};
-use msk_ehfm::{approach2, loads, welded, EhfmError};
+use msk_ehfm::{approach2, loads, weld_frame, welded, EhfmError};
 use msk_model::formats::read_trc;
 use msk_model::gcvspl::FitMode;
 use msk_model::model::Model;
@@ -87,7 +87,7 @@ enum Command {
         #[arg(long)]
         coordinates: PathBuf,
         /// Place the welds from the hand-to-box pose averaged over the
-        /// handling phase instead of t_1 alone (`welded::handling_hand_poses`).
+        /// handling phase instead of t_1 alone (`weld_frame::handling_hand_poses`).
         #[arg(long)]
         weld_average: bool,
     },
@@ -99,7 +99,7 @@ enum Command {
         #[arg(long)]
         coordinates: PathBuf,
         /// Place the welds from the hand-to-box pose averaged over the
-        /// handling phase instead of t_1 alone (`welded::handling_hand_poses`).
+        /// handling phase instead of t_1 alone (`weld_frame::handling_hand_poses`).
         #[arg(long)]
         weld_average: bool,
     },
@@ -274,7 +274,7 @@ fn welded_cmd(
         )
     })?;
     let hand_poses = if average {
-        welded::handling_hand_poses(
+        weld_frame::handling_hand_poses(
             &l.model,
             &motion,
             &l.markers,

@@ -29,22 +29,15 @@ use std::path::Path;
 
 use msk_ehfm::approach1::Hands;
 use msk_ehfm::boxspec::BoxSpec;
-use msk_ehfm::welded::{handling_hand_poses, weld_box_at};
-use msk_ik::{run, IkRun, RunOptions, Tasks};
-use msk_model::formats::{read_trc, MarkerTable};
+use msk_ehfm::weld_frame::handling_hand_poses;
+use msk_ehfm::welded::weld_box_at;
+use msk_ik::IkRun;
+use msk_model::formats::MarkerTable;
 use msk_model::kinematics::{self, Data};
 use msk_model::model::Model;
 use msk_model::motion::Motion;
 use nalgebra::{IsometryMatrix3, UnitQuaternion};
-
-fn ik(model: &Model, markers: &MarkerTable, window: Option<[f64; 2]>) -> IkRun {
-    let tasks = Tasks::resolve(model, &markers.marker_names, &[], None, "trc", "-").unwrap();
-    let options = RunOptions {
-        time_range: window,
-        ..RunOptions::default()
-    };
-    run(model, markers, tasks, &options, "trc").unwrap()
-}
+use support::ik;
 
 fn worst_rms(r: &IkRun) -> f64 {
     r.errors.iter().map(|e| e[1]).fold(0.0, f64::max)
@@ -59,9 +52,7 @@ struct Setup {
     markers: MarkerTable,
     body: IkRun,
     motion: Motion,
-    i1: usize,
-    i3: usize,
-    window: [f64; 2],
+    handling: support::Handling,
     q1: Vec<f64>,
     pose: nalgebra::Isometry3<f64>,
     hands: Hands,
@@ -70,30 +61,19 @@ struct Setup {
 fn setup(name: &str) -> Setup {
     let (model, trial) = support::generate(name);
     let spec = BoxSpec::standard();
-    let i1 = trial.handling.iter().position(|&h| h).unwrap();
-    let i3 = trial.handling.iter().rposition(|&h| h).unwrap();
-    let window = [trial.time[i1], trial.time[i3]];
+    let handling = support::handling(&trial);
     let columns = spec.marker_columns(&trial.marker_names).unwrap();
-    let path = support::fixtures().join(format!("trials/{name}_markers.trc"));
-    let markers = read_trc(&path).unwrap().to_meters();
+    let markers = support::trc_markers(name);
     let body = ik(&model, &markers, None);
     let n = model.coordinates.len();
-    let frames = body.times.len();
-    let motion = Motion {
-        time: body.times.clone(),
-        n,
-        q: body.q.clone(),
-        qdot: vec![0.0; n * frames],
-        qddot: vec![0.0; n * frames],
-        columns: vec![None; n],
-    };
+    let motion = support::motion(&body.times, body.q.clone(), n);
     let k1 = body
         .times
         .iter()
-        .position(|&t| (t - window[0]).abs() < 1e-9)
+        .position(|&t| (t - handling.window[0]).abs() < 1e-9)
         .unwrap();
     let q1 = motion.q(k1).to_vec();
-    let pose = spec.pose(markers.frame(i1), &columns).unwrap();
+    let pose = spec.pose(markers.frame(handling.i1), &columns).unwrap();
     Setup {
         model,
         trial,
@@ -102,9 +82,7 @@ fn setup(name: &str) -> Setup {
         markers,
         body,
         motion,
-        i1,
-        i3,
-        window,
+        handling,
         q1,
         pose,
         hands: Hands::default(),
@@ -120,7 +98,7 @@ impl Setup {
             &self.markers,
             &self.spec,
             &self.columns,
-            self.window,
+            self.handling.window,
             &self.hands,
             &self.pose,
             Path::new("m"),
@@ -142,7 +120,7 @@ impl Setup {
             Path::new("m"),
         )
         .unwrap();
-        let r = ik(&w.model, &self.markers, Some(self.window));
+        let r = ik(&w.model, &self.markers, Some(self.handling.window));
         let loop_error = r
             .reports
             .iter()
@@ -155,7 +133,7 @@ impl Setup {
 #[test]
 fn averaged_weld_is_the_true_grip_and_fits_as_well_as_the_t1_weld() {
     let s = setup("stoop_fast");
-    let (model, spec, i1) = (&s.model, &s.spec, s.i1);
+    let (model, spec, i1) = (&s.model, &s.spec, s.handling.i1);
     let bodies = s.hands.body_indices(model, Path::new("m")).unwrap();
     let averaged = s.chosen_hand_poses();
     let mut data = Data::new(model);
@@ -217,7 +195,7 @@ fn stoop_natural_weld_fits_like_the_body_ik() {
         worst_rms(&s.body) * 1e3,
         frames
     );
-    assert_eq!(frames, s.i3 - s.i1 + 1);
+    assert_eq!(frames, s.handling.i3 - s.handling.i1 + 1);
     assert!(loop_error < 1e-9, "{loop_error}");
     assert!(rms < 6e-3, "{rms}");
 }

@@ -16,7 +16,7 @@ use msk_model::model::Constraint;
 fn half_boxes_weld_to_the_hands_at_t1_and_reload() {
     let (model, trial) = support::generate("stoop_natural");
     let spec = BoxSpec::standard();
-    let i1 = trial.handling.iter().position(|&h| h).unwrap();
+    let i1 = support::handling(&trial).i1;
     let frame = trial.frame_markers(i1);
     let columns = spec.marker_columns(&trial.marker_names).unwrap();
     let dir = tempfile::tempdir().unwrap();
@@ -77,26 +77,15 @@ fn half_boxes_weld_to_the_hands_at_t1_and_reload() {
 /// with the per-hand averages alone), well below 0.1 mm.
 #[test]
 fn averaged_weld_equals_t1_weld_for_a_rigid_grip() {
-    use msk_ehfm::welded::handling_hand_poses;
-    use msk_model::motion::Motion;
+    use msk_ehfm::weld_frame::handling_hand_poses;
     let (model, trial) = support::generate("stoop_fast");
     let spec = BoxSpec::standard();
-    let i1 = trial.handling.iter().position(|&h| h).unwrap();
-    let i3 = trial.handling.iter().rposition(|&h| h).unwrap();
+    let support::Handling { i1, window, .. } = support::handling(&trial);
     let columns = spec.marker_columns(&trial.marker_names).unwrap();
-    let n = model.coordinates.len();
-    let motion = Motion {
-        time: trial.time.clone(),
-        n,
-        q: trial.q.concat(),
-        qdot: vec![0.0; n * trial.time.len()],
-        qddot: vec![0.0; n * trial.time.len()],
-        columns: vec![None; n],
-    };
+    let motion = support::motion(&trial.time, trial.q.concat(), model.coordinates.len());
     let markers = support::marker_table(&trial, false);
     let pose = spec.pose(trial.frame_markers(i1), &columns).unwrap();
     let hands = Hands::default();
-    let window = [trial.time[i1], trial.time[i3]];
     let averaged = handling_hand_poses(
         &model,
         &motion,

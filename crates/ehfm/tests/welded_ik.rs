@@ -18,8 +18,7 @@ use std::path::Path;
 use msk_ehfm::approach1::Hands;
 use msk_ehfm::boxspec::BoxSpec;
 use msk_ehfm::welded::weld_box;
-use msk_ik::{run, FrameStatus, RunOptions, Tasks};
-use msk_model::formats::read_trc;
+use msk_ik::FrameStatus;
 use msk_model::kinematics::{self, body_frame_transform, Data};
 use msk_model::model::Constraint;
 
@@ -28,8 +27,7 @@ fn approach3_ik_keeps_the_box_loop_closed_on_the_fast_trial() {
     let name = "stoop_fast";
     let (model, trial) = support::generate(name);
     let spec = BoxSpec::standard();
-    let i1 = trial.handling.iter().position(|&h| h).unwrap();
-    let i3 = trial.handling.iter().rposition(|&h| h).unwrap();
+    let support::Handling { i1, i3, window } = support::handling(&trial);
     let columns = spec.marker_columns(&trial.marker_names).unwrap();
     let w = weld_box(
         &model,
@@ -42,15 +40,7 @@ fn approach3_ik_keeps_the_box_loop_closed_on_the_fast_trial() {
         Path::new(name),
     )
     .unwrap();
-    let path = support::fixtures().join(format!("trials/{name}_markers.trc"));
-    let markers = read_trc(&path).unwrap().to_meters();
-    let src = path.display().to_string();
-    let tasks = Tasks::resolve(&w.model, &markers.marker_names, &[], None, &src, "-").unwrap();
-    let options = RunOptions {
-        time_range: Some([trial.time[i1], trial.time[i3]]),
-        ..RunOptions::default()
-    };
-    let ik = run(&w.model, &markers, tasks, &options, &src).unwrap();
+    let ik = support::ik(&w.model, &support::trc_markers(name), Some(window));
     let nq = w.model.coordinates.len();
     assert_eq!(ik.times.len(), i3 - i1 + 1);
     let Some(Constraint::Weld { frame1, frame2, .. }) = w.model.constraints.last() else {

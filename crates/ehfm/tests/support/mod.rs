@@ -70,3 +70,57 @@ pub fn marker_table(t: &Trial, noisy: bool) -> MarkerTable {
         orig_num_frames: n as i64,
     }
 }
+
+/// The handling phase of a generated trial: its first and last frame
+/// (`i1`, `i3`) and their times.
+pub struct Handling {
+    /// First handling frame (t_1).
+    pub i1: usize,
+    /// Last handling frame.
+    pub i3: usize,
+    /// `[t_1, t_3]`, s.
+    pub window: [f64; 2],
+}
+
+/// The trial's handling phase (the generator's, not the detected one).
+pub fn handling(t: &Trial) -> Handling {
+    let i1 = t.handling.iter().position(|&h| h).unwrap();
+    let i3 = t.handling.iter().rposition(|&h| h).unwrap();
+    Handling {
+        i1,
+        i3,
+        window: [t.time[i1], t.time[i3]],
+    }
+}
+
+/// The fixture trial's noisy markers from its `.trc` file, in metres.
+pub fn trc_markers(name: &str) -> MarkerTable {
+    let path = fixtures().join(format!("trials/{name}_markers.trc"));
+    msk_model::formats::read_trc(&path).unwrap().to_meters()
+}
+
+/// IK of `model` on every marker of `markers` it has, over `window` (all
+/// frames if `None`), as `msk-ik` runs it.
+pub fn ik(model: &Model, markers: &MarkerTable, window: Option<[f64; 2]>) -> msk_ik::IkRun {
+    let tasks =
+        msk_ik::Tasks::resolve(model, &markers.marker_names, &[], None, "trc", "-").unwrap();
+    let options = msk_ik::RunOptions {
+        time_range: window,
+        ..msk_ik::RunOptions::default()
+    };
+    msk_ik::run(model, markers, tasks, &options, "trc").unwrap()
+}
+
+/// A motion of coordinates only (`q` frame-major, `n` per frame; rates
+/// and accelerations zero), as `handling_hand_poses` reads one.
+pub fn motion(time: &[f64], q: Vec<f64>, n: usize) -> msk_model::motion::Motion {
+    let frames = time.len();
+    msk_model::motion::Motion {
+        time: time.to_vec(),
+        n,
+        q,
+        qdot: vec![0.0; n * frames],
+        qddot: vec![0.0; n * frames],
+        columns: vec![None; n],
+    }
+}
