@@ -1,7 +1,8 @@
 //! Dense helpers of the closed-loop step, on caller-sized buffers: an
 //! orthonormal basis of the held rows (to project onto their null space
 //! and reduce a matrix to it) and a Jacobi eigensolver for the small
-//! symmetric matrices (`C C^T`, constraint Hessians on the null space).
+//! symmetric matrices (`C C^T` by [`gram_eigen`], constraint Hessians on
+//! the null space).
 //!
 //! [`RowBasis`]: modified Gram-Schmidt (two passes) on the rows `a_i` of
 //! a `k x m` matrix `A` gives orthonormal `y_i` and an upper-triangular
@@ -179,6 +180,23 @@ pub fn symmetric_eigen(a: &mut [f64], n: usize, v: &mut [f64]) {
             }
         }
     }
+}
+
+/// Eigen-decomposition of the Gram matrix `A A^T` of the row-major
+/// `k x m` `a` ([`symmetric_eigen`] into `values`, `k x k`, and
+/// `vectors`); returns the largest eigenvalue (0 if there is none, NaN
+/// never wins). The constraint rows' `C C^T`, whose eigenvalues are the
+/// squared singular values of `C`.
+pub fn gram_eigen(a: &[f64], k: usize, m: usize, values: &mut [f64], vectors: &mut [f64]) -> f64 {
+    for i in 0..k {
+        for j in 0..=i {
+            let v: f64 = (0..m).map(|c| a[i * m + c] * a[j * m + c]).sum();
+            values[i * k + j] = v;
+            values[j * k + i] = v;
+        }
+    }
+    symmetric_eigen(values, k, vectors);
+    (0..k).map(|i| values[i * k + i]).fold(0.0f64, f64::max)
 }
 
 #[cfg(test)]

@@ -72,7 +72,7 @@ use nalgebra::Vector3;
 use msk_model::kinematics::{self, Data};
 use msk_model::model::Model;
 
-use crate::basis::{symmetric_eigen, RowBasis};
+use crate::basis::{gram_eigen, symmetric_eigen, RowBasis};
 use crate::constraints::{max_abs, CoordinateMap, LoopConstraints, Role};
 use crate::error::IkError;
 use crate::tasks::{Target, Tasks};
@@ -446,19 +446,7 @@ impl<'m> Solver<'m> {
                 return e;
             }
             err = e;
-            for i in 0..nc {
-                for j in 0..=i {
-                    let v: f64 = (0..m)
-                        .map(|k| self.cz[i * m + k] * self.cz[j * m + k])
-                        .sum();
-                    self.s_nc[i * nc + j] = v;
-                    self.s_nc[j * nc + i] = v;
-                }
-            }
-            symmetric_eigen(&mut self.s_nc, nc, &mut self.u_nc);
-            let largest = (0..nc)
-                .map(|i| self.s_nc[i * nc + i])
-                .fold(0.0f64, f64::max);
+            let largest = gram_eigen(&self.cz, nc, m, &mut self.s_nc, &mut self.u_nc);
             let mut moved = false;
             for i in 0..nc {
                 let uc: f64 = (0..nc).map(|r| self.u_nc[r * nc + i] * self.c[r]).sum();
@@ -701,19 +689,7 @@ impl<'m> Solver<'m> {
                 };
             }
         }
-        for i in 0..nc {
-            for j in 0..=i {
-                let v: f64 = (0..m)
-                    .map(|k| self.cz_free[i * m + k] * self.cz_free[j * m + k])
-                    .sum();
-                self.s_nc[i * nc + j] = v;
-                self.s_nc[j * nc + i] = v;
-            }
-        }
-        symmetric_eigen(&mut self.s_nc, nc, &mut self.u_nc);
-        let largest = (0..nc)
-            .map(|i| self.s_nc[i * nc + i])
-            .fold(0.0f64, f64::max);
+        let largest = gram_eigen(&self.cz_free, nc, m, &mut self.s_nc, &mut self.u_nc);
         let mut k = 0;
         for i in 0..m {
             if self.active[i] {

@@ -20,33 +20,12 @@
 
 mod support;
 
-use msk_fixtures::closed_loop::{lift_model_with, Arms};
+use msk_fixtures::closed_loop::{lift_model_with, lift_pose_with, Arms};
 use msk_ik::{run, FrameStatus, RunOptions, Tasks};
 use msk_model::formats::trc::{LengthUnit, MarkerTable};
 use msk_model::kinematics::{self, body_frame_transform, Data};
 use msk_model::model::{Constraint, Model};
 use nalgebra::{DMatrix, DVector, Vector3};
-
-/// The box lift with 5-degree-of-freedom arms (the fixtures' builder).
-fn five_dof_lift() -> Model {
-    lift_model_with(true, Arms::Five)
-}
-
-/// A mirror-symmetric lift of the 5-dof model at `t` in [0, 1].
-fn five_dof_pose(model: &Model, t: f64) -> Vec<f64> {
-    let s = 0.5 - 0.5 * (std::f64::consts::PI * t).cos();
-    let mut q = vec![0.0; model.coordinates.len()];
-    let mut set = |name: &str, v: f64| q[model.coordinate_index(name).expect(name)] = v;
-    set("pelvis_ty", 0.95 - 0.1 * (1.0 - s));
-    set("pelvis_tilt", -0.2 * (1.0 - s));
-    set("lumbar_flexion", -0.8 * (1.0 - s));
-    for side in ["r", "l"] {
-        set(&format!("arm_flex_{side}"), 0.3 + 0.9 * s);
-        set(&format!("elbow_flex_{side}"), 0.2 + 1.2 * s);
-        set(&format!("wrist_dev_{side}"), -0.3 * s);
-    }
-    q
-}
 
 /// The weld's frames (body, frame in body) of the model's first constraint.
 fn weld_frames(model: &Model) -> [(usize, nalgebra::IsometryMatrix3<f64>); 2] {
@@ -164,14 +143,46 @@ fn start_near(mut model: Model, q: &[f64]) -> Model {
     model
 }
 
-#[test]
-fn degenerate_symmetric_weld_converges_and_recovers_the_pose() {
-    let mut model = five_dof_lift();
+/// The closed box lift with `arms` (the fixtures' builder) and body
+/// markers, started near the first of its 11 true poses at `t = i dt`.
+fn lift(arms: Arms, dt: f64) -> (Model, Vec<Vec<f64>>) {
+    let mut model = lift_model_with(true, arms);
     support::add_body_markers(&mut model, 0.1);
     let truth: Vec<Vec<f64>> = (0..11)
-        .map(|i| five_dof_pose(&model, i as f64 * 0.1))
+        .map(|i| lift_pose_with(&model, i as f64 * dt, arms))
         .collect();
-    let model = start_near(model, &truth[0]);
+    (start_near(model, &truth[0]), truth)
+}
+
+/// The iterations of every frame, each of which must have converged.
+fn converged_iterations(result: &msk_ik::IkRun) -> Vec<usize> {
+    let iterations = result.reports.iter().enumerate().map(|(f, report)| {
+        assert_eq!(report.status, FrameStatus::Converged, "frame {f}");
+        report.iterations
+    });
+    iterations.collect()
+}
+
+/// Largest coordinate difference of the solved frames from `truth`.
+fn worst_coordinate_error(result: &msk_ik::IkRun, truth: &[Vec<f64>]) -> f64 {
+    let n = truth[0].len();
+    let mut worst = 0.0f64;
+    for (f, q_true) in truth.iter().enumerate() {
+        for (a, b) in result.q[f * n..(f + 1) * n].iter().zip(q_true) {
+            worst = worst.max((a - b).abs());
+        }
+    }
+    worst
+}
+
+/// Warm-started frames (all but the first) take a handful of iterations.
+fn assert_warm_frames_are_quick(iterations: &[usize]) {
+    assert!(iterations[1..].iter().all(|&i| i <= 10), "{iterations:?}");
+}
+
+#[test]
+fn degenerate_symmetric_weld_converges_and_recovers_the_pose() {
+    let (model, truth) = lift(Arms::Five, 0.1);
     let mut data = Data::new(&model);
     for q in &truth {
         let s = weld_singular_values(&model, q);
@@ -179,44 +190,26 @@ fn degenerate_symmetric_weld_converges_and_recovers_the_pose() {
         assert!(s[5] < 1e-9 * s[0], "the weld is degenerate here: {s:?}");
     }
     let result = solve(&model, &markers(&model, &truth, 0.0));
-    let n = model.coordinates.len();
-    let (mut worst, mut iterations) = (0.0f64, Vec::new());
-    for (f, q_true) in truth.iter().enumerate() {
-        let report = &result.reports[f];
-        assert_eq!(report.status, FrameStatus::Converged, "frame {f}");
-        iterations.push(report.iterations);
-        let q = &result.q[f * n..(f + 1) * n];
-        for (a, b) in q.iter().zip(q_true) {
-            worst = worst.max((a - b).abs());
-        }
-    }
+    let iterations = converged_iterations(&result);
+    let worst = worst_coordinate_error(&result, &truth);
     eprintln!(
         "degenerate weld, no noise: worst coordinate error {worst:.2e}, iterations {iterations:?}"
     );
     assert!(worst < 1e-8, "{worst}");
-    // Warm-started frames take a handful of iterations.
-    assert!(iterations[1..].iter().all(|&i| i <= 10), "{iterations:?}");
+    assert_warm_frames_are_quick(&iterations);
 }
 
 #[test]
 fn degenerate_symmetric_weld_with_noise_reaches_a_local_minimum() {
-    let mut model = five_dof_lift();
-    support::add_body_markers(&mut model, 0.1);
-    let truth: Vec<Vec<f64>> = (0..11)
-        .map(|i| five_dof_pose(&model, i as f64 * 0.1))
-        .collect();
-    let model = start_near(model, &truth[0]);
+    let (model, truth) = lift(Arms::Five, 0.1);
     let table = markers(&model, &truth, 0.001);
     let result = solve(&model, &table);
+    let iterations = converged_iterations(&result);
     let n = model.coordinates.len();
     let nm = model.markers.len();
     let mut data = Data::new(&model);
-    let mut iterations = Vec::new();
     let mut worst_gain = f64::NEG_INFINITY;
     for f in 0..truth.len() {
-        let report = &result.reports[f];
-        assert_eq!(report.status, FrameStatus::Converged, "frame {f}");
-        iterations.push(report.iterations);
         let q = result.q[f * n..(f + 1) * n].to_vec();
         assert!(weld(&model, &mut data, &q).0.amax() < 1e-9);
         let observed = &table.positions[f * nm..(f + 1) * nm];
@@ -244,17 +237,12 @@ fn degenerate_symmetric_weld_with_noise_reaches_a_local_minimum() {
         "degenerate weld, 1 mm noise: iterations {iterations:?}, largest relative gain of a feasible neighbour {worst_gain:.2e}"
     );
     assert!(worst_gain < 1e-4, "{worst_gain}");
-    assert!(iterations[1..].iter().all(|&i| i <= 10), "{iterations:?}");
+    assert_warm_frames_are_quick(&iterations);
 }
 
 #[test]
 fn regular_weld_solution_is_stationary_on_the_loop() {
-    let mut model = support::lift::lift_model(true);
-    support::add_body_markers(&mut model, 0.1);
-    let truth: Vec<Vec<f64>> = (0..11)
-        .map(|i| support::lift::lift_pose(&model, i as f64 * 0.05))
-        .collect();
-    let model = start_near(model, &truth[0]);
+    let (model, truth) = lift(Arms::Seven, 0.05);
     for q in &truth {
         let s = weld_singular_values(&model, q);
         assert!(s[5] > 1e-3 * s[0], "the weld is regular here: {s:?}");
@@ -264,17 +252,8 @@ fn regular_weld_solution_is_stationary_on_the_loop() {
     let mut data = Data::new(&model);
     // No noise: the pose comes back.
     let result = solve(&model, &markers(&model, &truth, 0.0));
-    let mut worst = 0.0f64;
-    for (f, q_true) in truth.iter().enumerate() {
-        assert_eq!(
-            result.reports[f].status,
-            FrameStatus::Converged,
-            "frame {f}"
-        );
-        for (a, b) in result.q[f * n..(f + 1) * n].iter().zip(q_true) {
-            worst = worst.max((a - b).abs());
-        }
-    }
+    converged_iterations(&result);
+    let worst = worst_coordinate_error(&result, &truth);
     // Noise: first-order optimality on the loop.
     let table = markers(&model, &truth, 0.001);
     // The step test stops at accuracy / 100 per unknown: at the default
@@ -282,10 +261,9 @@ fn regular_weld_solution_is_stationary_on_the_loop() {
     // (the remaining step is below 1e-7 rad); at 1e-9 it is 4.2e-9 here
     // (main's solver: 7.1e-8, its Gauss-Newton tail is linear).
     let noisy = solve_to(&model, &table, 1e-9);
-    let (mut worst_projected, mut iterations) = (0.0f64, Vec::new());
+    let iterations = converged_iterations(&noisy);
+    let mut worst_projected = 0.0f64;
     for f in 0..truth.len() {
-        assert_eq!(noisy.reports[f].status, FrameStatus::Converged, "frame {f}");
-        iterations.push(noisy.reports[f].iterations);
         let q = &noisy.q[f * n..(f + 1) * n];
         let observed = &table.positions[f * nm..(f + 1) * nm];
         let (_, g) = marker_cost(&model, &mut data, q, observed);
