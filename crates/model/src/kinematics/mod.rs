@@ -13,6 +13,7 @@
 //!
 //! Queries: [`station_position`], [`station_velocity`],
 //! [`station_acceleration`], [`station_jacobian`], [`frame_jacobian`],
+//! [`frame_jacobian_derivative`],
 //! [`body_mass_center`], [`mass_center`], [`mass_center_position`],
 //! [`generalized_gravity`].
 //!
@@ -31,11 +32,13 @@
 mod data;
 pub mod forward;
 mod jacobian;
+mod jacobian_derivative;
 mod mass;
 mod station;
 
 pub use data::{body_frame_transform, Data, Stage};
 pub use forward::{update, update_accelerations, update_positions, update_velocities};
 pub use jacobian::{frame_jacobian, generalized_gravity, station_jacobian};
+pub use jacobian_derivative::frame_jacobian_derivative;
 pub use mass::{body_mass_center, mass_center, mass_center_position, PointKinematics};
 pub use station::{station_acceleration, station_position, station_velocity};
