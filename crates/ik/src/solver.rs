@@ -51,9 +51,18 @@
 //! them to the centre of the band by Newton on that quadratic (dropped
 //! for a retry when the markers prefer another point of the band).
 //!
-//! A step is accepted when it lowers `G`; `lambda` shrinks on success and
-//! grows on failure (or when `H_L + lambda D` is not positive definite on
-//! the null space). The model is rebuilt only at accepted points.
+//! A step is accepted when it lowers `G` or, on closed loops, the
+//! Lagrangian `G + nu . c` (`nu` of the current linearization); `lambda`
+//! shrinks on success and grows on failure (or when `H_L + lambda D` is
+//! not positive definite on the null space). The projection leaves the
+//! loop closed only to its tolerance (~1e-12), and `G` alone moves by
+//! `-nu . c` with that residual: at the end of a tight solve (accuracy
+//! 1e-9 on the box lift) this noise, ~1e-20 in a cost of 1e-6, is larger
+//! than the descent left, so acceptance was decided by rounding and the
+//! stop with it (projected gradient 4.2e-9 or 5.8e-8 of the gradient,
+//! depending only on the rounding of the constraint curvature). The
+//! Lagrangian cancels the residual's first-order effect: 2.8e-9 to 7.0e-9
+//! across four curvature evaluations. The model is rebuilt only at accepted points.
 //! Convergence: an accepted (or rejected) step smaller than
 //! `accuracy / 100` in every unknown (radians or metres).
 //!
@@ -189,6 +198,8 @@ pub struct Solver<'m> {
     cz: Vec<f64>,
     /// Least-squares loop multipliers (zero along degenerate directions).
     nu: Vec<f64>,
+    /// `nu . c` at `z` (the Lagrangian's constraint term there).
+    nu_c: f64,
     /// Orthonormal basis of the held directions: active bounds, the
     /// non-degenerate loop-constraint directions, then the directions the
     /// degenerate ones pin.
@@ -278,6 +289,7 @@ impl<'m> Solver<'m> {
             c: vec![0.0; ncon],
             cz: vec![0.0; ncon * m],
             nu: vec![0.0; ncon],
+            nu_c: 0.0,
             basis: RowBasis::new(m, 2 * m + ncon),
             held: vec![0.0; (2 * m + ncon) * m],
             curvature: vec![0.0; if ncon > 0 { m * m } else { 0 }],
@@ -528,6 +540,9 @@ impl<'m> Solver<'m> {
             }
             let trial_error = if self.ncon > 0 { self.project() } else { 0.0 };
             let trial_cost = self.evaluate(true, false);
+            // The Lagrangian, not `G`: see the module docs (on open chains
+            // `nu` is empty and this is `G`).
+            let trial_merit = trial_cost + self.multiplied_residual();
             let step = self
                 .z_trial
                 .iter()
@@ -535,7 +550,7 @@ impl<'m> Solver<'m> {
                 .fold(0.0f64, |a, (t, z)| a.max((t - z).abs()));
             let feasible = trial_error <= self.settings.constraint_tolerance
                 || trial_error <= constraint_error;
-            if trial_cost.is_finite() && trial_cost <= cost && feasible {
+            if trial_merit.is_finite() && trial_merit <= cost + self.nu_c && feasible {
                 std::mem::swap(&mut self.z, &mut self.z_trial);
                 cost = trial_cost;
                 constraint_error = trial_error;
@@ -722,6 +737,7 @@ impl<'m> Solver<'m> {
             }
             k += 1;
         }
+        self.nu_c = self.multiplied_residual();
         self.constraint_curvature();
         self.dz_normal.fill(0.0);
         self.centre = false;
@@ -764,6 +780,11 @@ impl<'m> Solver<'m> {
             }
         }
         self.basis.factor(&self.held, k);
+    }
+
+    /// `nu . c` with the residual in `c`.
+    fn multiplied_residual(&self) -> f64 {
+        self.nu.iter().zip(&self.c).map(|(a, b)| a * b).sum()
     }
 
     /// `sum_k nu_k d2c_k/dz2` into `curvature`, and `d2(u . c)/dz2` for
