@@ -17,7 +17,8 @@
 //! and the Jacobian with respect to `z` (the rows are `J2 - J1` of the
 //! frame Jacobians; the rotation rows are exact at `c = 0`, which is where
 //! Newton's projection converges). The solver enforces `c = 0` as an
-//! equality constraint (see [`crate::solver`]).
+//! equality constraint (see [`crate::solver`]); [`LoopCurvature`] gives
+//! the derivatives of that Jacobian its SQP step needs.
 
 use nalgebra::{IsometryMatrix3, Vector3};
 
@@ -26,6 +27,9 @@ use msk_model::kinematics::{self, body_frame_transform, Data};
 use msk_model::model::{BodyIndex, Constraint, CoordIndex, Model};
 
 use crate::error::IkError;
+
+mod curvature;
+pub use curvature::LoopCurvature;
 
 /// How a coordinate is determined.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -26,8 +26,8 @@
 //! step; the trial point is projected back onto `c = 0` by Gauss-Newton
 //! with minimum-norm corrections, so every accepted iterate is feasible
 //! and costs compare fairly. The constraint curvature
-//! `sum nu_k d2c_k/dz2` (forward differences of the constraint Jacobian,
-//! one kinematics pass per unknown that moves the loop) is the term plain
+//! `sum nu_k d2c_k/dz2` (the derivative of the constraint Jacobian,
+//! analytic from the joint transforms: [`LoopCurvature`]) is the term plain
 //! Gauss-Newton with projection leaves out: the projection bends every
 //! step along the curved loop and changes `G` by `nu . c''(dz, dz) / 2`,
 //! which the model must predict or the iteration is only linear and
@@ -82,7 +82,7 @@ use msk_model::kinematics::{self, Data};
 use msk_model::model::Model;
 
 use crate::basis::{gram_eigen, symmetric_eigen, RowBasis};
-use crate::constraints::{max_abs, CoordinateMap, LoopConstraints, Role};
+use crate::constraints::{max_abs, CoordinateMap, LoopConstraints, LoopCurvature, Role};
 use crate::error::IkError;
 use crate::tasks::{Target, Tasks};
 use msk_model::dense::{cholesky, cholesky_solve};
@@ -91,9 +91,9 @@ use msk_model::dense::{cholesky, cholesky_solve};
 /// constraint direction is degenerate (see [`Solver::linearize`]).
 const WEAK: f64 = 1e-5;
 
-/// Fill the pairs of the `m x m` row-major `a` from its finite-difference
-/// columns: column `j` was computed if `computed[j]`; a pair with both
-/// columns is averaged, with one it is copied, with none it is zero.
+/// Fill the pairs of the `m x m` row-major `a` from its columns: column
+/// `j` counts if `computed[j]`; a pair with both columns is averaged,
+/// with one it is copied, with none it is zero.
 fn symmetrize(a: &mut [f64], m: usize, computed: &[bool]) {
     for i in 0..m {
         for j in 0..i {
@@ -208,9 +208,7 @@ pub struct Solver<'m> {
     /// `sum_k nu_k d2c_k/dz2` at `z` (row-major `m x m`).
     curvature: Vec<f64>,
     computed: Vec<bool>,
-    z_fd: Vec<f64>,
-    c_fd: Vec<f64>,
-    cz_fd: Vec<f64>,
+    loop_curvature: LoopCurvature,
     t: Vec<f64>,
     /// The constraint Jacobian without the active columns.
     cz_free: Vec<f64>,
@@ -294,9 +292,7 @@ impl<'m> Solver<'m> {
             held: vec![0.0; (2 * m + ncon) * m],
             curvature: vec![0.0; if ncon > 0 { m * m } else { 0 }],
             computed: vec![false; m],
-            z_fd: vec![0.0; m],
-            c_fd: vec![0.0; ncon],
-            cz_fd: vec![0.0; ncon * m],
+            loop_curvature: LoopCurvature::new(model),
             t: vec![0.0; m],
             cz_free: vec![0.0; ncon * m],
             s_nc: vec![0.0; ncon * ncon],
@@ -788,15 +784,15 @@ impl<'m> Solver<'m> {
     }
 
     /// `sum_k nu_k d2c_k/dz2` into `curvature`, and `d2(u . c)/dz2` for
-    /// each degenerate direction `u`, by forward differences of the
-    /// constraint Jacobian along the unknowns that move the loop (columns
-    /// of `C` above `1e-6` of the largest; the others, such as the trunk
+    /// each degenerate direction `u`, from the derivative of the
+    /// constraint Jacobian at `z` ([`LoopCurvature`]; the pose and the map
+    /// are at `z`). Only the unknowns that move the loop count (columns of
+    /// `C` above `1e-6` of the largest): the others, such as the trunk
     /// carrying a whole closed chain, change `C` only in proportion to
-    /// `c`, which is zero here). Leaves the pose at `z`.
+    /// `c`, which is zero here, and a pair with one of them takes the
+    /// other's column (see [`symmetrize`]).
     fn constraint_curvature(&mut self) {
         let (m, nc, nw) = (self.m, self.ncon, self.weak.len());
-        self.curvature.fill(0.0);
-        self.weak_hessian[..nw * m * m].fill(0.0);
         let column_norm = |cz: &[f64], j: usize| -> f64 {
             (0..nc)
                 .map(|k| cz[k * m + j] * cz[k * m + j])
@@ -809,40 +805,35 @@ impl<'m> Solver<'m> {
         for j in 0..m {
             self.computed[j] = column_norm(&self.cz, j) > 1e-6 * largest;
         }
-        let weighted = |cz: &[f64], u: &dyn Fn(usize) -> f64, i: usize| -> f64 {
-            (0..nc).map(|k| u(k) * cz[k * m + i]).sum()
-        };
         for i in 0..m {
-            self.t[i] = weighted(&self.cz, &|k| self.nu[k], i);
             for (w, &e) in self.weak.iter().enumerate() {
-                self.weak_base[w * m + i] = weighted(&self.cz, &|k| self.u_nc[k * nc + e], i);
+                self.weak_base[w * m + i] = (0..nc)
+                    .map(|k| self.u_nc[k * nc + e] * self.cz[k * m + i])
+                    .sum();
             }
         }
-        const H: f64 = 1e-7;
-        for j in 0..m {
-            if !self.computed[j] {
-                continue;
-            }
-            self.z_fd.copy_from_slice(&self.z);
-            self.z_fd[j] += H;
-            self.map.expand(&self.z_fd, &mut self.q);
-            kinematics::update_positions(self.model, &mut self.data, &self.q);
-            self.loops.evaluate(
-                self.model,
-                &self.data,
-                &self.map,
-                &mut self.c_fd,
-                &mut self.cz_fd,
-            );
-            for i in 0..m {
-                let v = weighted(&self.cz_fd, &|k| self.nu[k], i);
-                self.curvature[i * m + j] = (v - self.t[i]) / H;
-                for (w, &e) in self.weak.iter().enumerate() {
-                    let v = weighted(&self.cz_fd, &|k| self.u_nc[k * nc + e], i);
-                    self.weak_hessian[w * m * m + i * m + j] = (v - self.weak_base[w * m + i]) / H;
-                }
-            }
-        }
+        let (nu, u_nc, weak) = (&self.nu, &self.u_nc, &self.weak);
+        let (model, data, map, q) = (self.model, &self.data, &self.map, &self.q);
+        self.loop_curvature.evaluate(
+            &self.loops,
+            model,
+            data,
+            map,
+            q,
+            |_, r| nu[r],
+            1,
+            &mut self.curvature,
+        );
+        self.loop_curvature.evaluate(
+            &self.loops,
+            model,
+            data,
+            map,
+            q,
+            |w, r| u_nc[r * nc + weak[w]],
+            nw,
+            &mut self.weak_hessian[..nw * m * m],
+        );
         let computed = &self.computed;
         for w in 0..=nw {
             let mat = if w == nw {
@@ -852,8 +843,6 @@ impl<'m> Solver<'m> {
             };
             symmetrize(mat, m, computed);
         }
-        self.map.expand(&self.z, &mut self.q);
-        kinematics::update_positions(self.model, &mut self.data, &self.q);
     }
 
     /// The damped SQP step on the loop constraints: `dz` in the null space

@@ -258,8 +258,10 @@ fn regular_weld_solution_is_stationary_on_the_loop() {
     let table = markers(&model, &truth, 0.001);
     // The step test stops at accuracy / 100 per unknown: at the default
     // 1e-5 the projected gradient is left at up to 2.7e-8 of the gradient
-    // (the remaining step is below 1e-7 rad); at 1e-9 it is 4.2e-9 here
-    // (main's solver: 7.1e-8, its Gauss-Newton tail is linear).
+    // (the remaining step is below 1e-7 rad); at 1e-9 it is 3.0e-9 here
+    // (2.8e-9 to 7.0e-9 with other roundings of the curvature, see
+    // `msk_ik::solver`; main's solver: 7.1e-8, its Gauss-Newton tail is
+    // linear).
     let noisy = solve_to(&model, &table, 1e-9);
     let iterations = converged_iterations(&noisy);
     let mut worst_projected = 0.0f64;
