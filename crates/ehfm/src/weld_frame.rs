@@ -4,9 +4,9 @@
 //! frame whose welds fit approach-3 IK best.
 //!
 //! The search costs five to six approach-3 IK runs over the handling
-//! phase (counted in frame solves). Its sizes ([`CANDIDATES`], [`PROBES`], [`FINALISTS`])
-//! were picked by hand on the six fixture trials; their doc comments say
-//! what each one trades.
+//! phase (counted in frame solves). Its sizes ([`CANDIDATES`], [`PROBES`],
+//! [`FINALISTS`]) were picked by hand on the fixture trials; their doc
+//! comments say what each one trades and what other sizes gave.
 
 use std::path::Path;
 
@@ -143,12 +143,18 @@ type Fit = (usize, f64);
 /// included); the frame nearest the averaged hand-to-hand pose is added.
 ///
 /// Every candidate costs one welded model and [`PROBES`] frame solves, so
-/// 48 (and the added one) cost 392 solves, about one tracked IK over a handling
-/// phase (216 frames on stoop_fast, 324 on stoop_natural at 120 Hz). The
+/// 48 (and the added one) cost 392 solves, about one tracked IK over a
+/// handling phase (216 frames on stoop_fast, 324 on stoop_natural at 120
+/// Hz); 48 samples one handling frame in 4.5 to 7 (0.04 to 0.06 s). The
 /// loop is degenerate (5-degree-of-freedom arms) and sub-degree weld
-/// differences between frames move the closed postures by centimetres, so
-/// the best frame is a narrow target: 48 samples one handling frame in
-/// 4.5 to 7 (0.04 to 0.06 s).
+/// differences between frames move the closed postures by centimetres,
+/// so the best frame is a narrow target and the choice is not monotone
+/// in the sample. `tests/weld_average.rs` (worst frame RMS of approach-3
+/// IK, stoop_fast / stoop_natural): 12 candidates 4.05 / 5.08 mm, 48
+/// 2.20 / 4.88 mm; 24 and 96 fit stoop_natural better (3.52, 2.22 mm)
+/// but on stoop_fast choose a weld 2.4 mm from the true grip (1.1 mm
+/// with 48), which that test rejects. 48 is the size at which both trials
+/// were good, not a converged one.
 pub const CANDIDATES: usize = 48;
 
 /// Handling frames (spread evenly, both ends included) each candidate's
@@ -158,7 +164,8 @@ pub const CANDIDATES: usize = 48;
 /// A candidate's misfit is local to part of the lift, so too few probes
 /// miss it; every probe is paid by every candidate. 8 probes are one
 /// frame in 27 to 40 (0.22 to 0.34 s); the probes are only a sieve, the
-/// [`FINALISTS`] are judged on every frame.
+/// [`FINALISTS`] are judged on every frame. On stoop_fast and
+/// stoop_natural 4, 8 and 16 probes choose the same welds.
 pub const PROBES: usize = 8;
 
 /// Best-scoring candidates tracked again by approach-3 IK over the whole
@@ -170,7 +177,8 @@ pub const PROBES: usize = 8;
 /// the whole candidate sieve; fewer would trust the probe ranking more
 /// than it deserves (a probe started from the body IK can miss a
 /// candidate's worst frame or find a closed posture that tracking does
-/// not reach).
+/// not reach). On stoop_fast and stoop_natural 2, 4 and 8 finalists
+/// choose the same welds.
 pub const FINALISTS: usize = 4;
 
 /// Chooses the IK frame the two welds come from by what they are for:
