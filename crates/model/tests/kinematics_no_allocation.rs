@@ -37,6 +37,8 @@ fn frame_updates_and_queries_do_not_allocate() {
     let mut jac = vec![0.0; 3 * n];
     let mut frame = vec![0.0; 6 * n];
     let mut gravity = vec![0.0; n];
+    let mut second = vec![0.0; n * n];
+    let weight = nalgebra::Vector6::new(1.0, -0.5, 0.2, 0.7, 0.1, -0.3);
     let point = Vector3::new(0.1, 0.2, 0.3);
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     let mut sink = 0.0;
@@ -46,6 +48,7 @@ fn frame_updates_and_queries_do_not_allocate() {
             sink += kinematics::station_acceleration(&model, &data, b, &point).x;
             kinematics::station_jacobian(&model, &data, b, &point, &mut jac);
             kinematics::frame_jacobian(&model, &data, b, &point, &mut frame);
+            kinematics::frame_jacobian_derivative(&model, &data, b, &point, &weight, &mut second);
         }
         kinematics::generalized_gravity(&model, &mut data, &mut gravity);
         sink += kinematics::mass_center(&model, &data).acceleration.y;
