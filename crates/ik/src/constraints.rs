@@ -251,6 +251,33 @@ enum Loop {
     },
 }
 
+impl Loop {
+    /// The two bodies and the points on them whose frame Jacobians make
+    /// the rows (`J2 - J1`), and whether the rows include the angular ones.
+    fn frames(&self) -> ([(BodyIndex, Vector3<f64>); 2], bool) {
+        match self {
+            Loop::Weld {
+                body1,
+                frame1,
+                body2,
+                frame2,
+            } => (
+                [
+                    (*body1, frame1.translation.vector),
+                    (*body2, frame2.translation.vector),
+                ],
+                true,
+            ),
+            Loop::Point {
+                body1,
+                point1,
+                body2,
+                point2,
+            } => ([(*body1, *point1), (*body2, *point2)], false),
+        }
+    }
+}
+
 /// The enforced welds and point constraints of a model, with scratch space.
 #[derive(Debug, Clone)]
 pub struct LoopConstraints {
@@ -378,26 +405,7 @@ impl LoopConstraints {
         let n = model.coordinates.len();
         let mut r = 0;
         for (_, item) in &self.items {
-            let (b1, p1, b2, p2, angular) = match item {
-                Loop::Weld {
-                    body1,
-                    frame1,
-                    body2,
-                    frame2,
-                } => (
-                    *body1,
-                    frame1.translation.vector,
-                    *body2,
-                    frame2.translation.vector,
-                    true,
-                ),
-                Loop::Point {
-                    body1,
-                    point1,
-                    body2,
-                    point2,
-                } => (*body1, *point1, *body2, *point2, false),
-            };
+            let ([(b1, p1), (b2, p2)], angular) = item.frames();
             kinematics::frame_jacobian(model, data, b1, &p1, &mut self.jac1);
             kinematics::frame_jacobian(model, data, b2, &p2, &mut self.jac2);
             let (first, count) = if angular { (0, 6) } else { (3, 3) };

@@ -24,7 +24,7 @@ use nalgebra::Vector6;
 use msk_model::kinematics::{self, Data};
 use msk_model::model::Model;
 
-use super::{CoordinateMap, Loop, LoopConstraints, Role};
+use super::{CoordinateMap, LoopConstraints, Role};
 
 /// Workspace for [`LoopCurvature::evaluate`], sized once per model.
 #[derive(Debug, Clone)]
@@ -78,30 +78,14 @@ impl LoopCurvature {
             self.weighted.fill(0.0);
             let mut r = 0;
             for (_, item) in &loops.items {
-                let (b1, p1, b2, p2, w) = match item {
-                    Loop::Weld {
-                        body1,
-                        frame1,
-                        body2,
-                        frame2,
-                    } => {
-                        let w = Vector6::from_fn(|i, _| weight(s, r + i));
-                        r += 6;
-                        let (p1, p2) = (frame1.translation.vector, frame2.translation.vector);
-                        (*body1, p1, *body2, p2, w)
-                    }
-                    Loop::Point {
-                        body1,
-                        point1,
-                        body2,
-                        point2,
-                    } => {
-                        let w =
-                            Vector6::from_fn(|i, _| if i < 3 { 0.0 } else { weight(s, r + i - 3) });
-                        r += 3;
-                        (*body1, *point1, *body2, *point2, w)
-                    }
+                let ([(b1, p1), (b2, p2)], angular) = item.frames();
+                // Rows: angular (welds only), then linear.
+                let w = if angular {
+                    Vector6::from_fn(|i, _| weight(s, r + i))
+                } else {
+                    Vector6::from_fn(|i, _| if i < 3 { 0.0 } else { weight(s, r + i - 3) })
                 };
+                r += if angular { 6 } else { 3 };
                 for (body, point, w) in [(b2, p2, w), (b1, p1, -w)] {
                     kinematics::frame_jacobian_derivative(
                         model,
