@@ -18,7 +18,8 @@
 //! and the Jacobian with respect to `z` (the rows are `J2 - J1` of the
 //! frame Jacobians; the rotation rows are exact at `c = 0`, which is where
 //! Newton's projection converges). The solver enforces `c = 0` as an
-//! equality constraint (see [`crate::solver`]).
+//! equality constraint (see [`crate::solver`]); [`LoopCurvature`] gives
+//! the derivatives of that Jacobian its SQP step needs.
 
 use nalgebra::{IsometryMatrix3, Vector3};
 
@@ -28,6 +29,9 @@ use msk_model::kinematics::{self, body_frame_transform, Data};
 use msk_model::model::{BodyIndex, Constraint, CoordIndex, Model};
 
 use crate::error::IkError;
+
+mod curvature;
+pub use curvature::LoopCurvature;
 
 /// How a coordinate is determined.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -170,6 +174,33 @@ enum Loop {
     },
 }
 
+impl Loop {
+    /// The two bodies and the points on them whose frame Jacobians make
+    /// the rows (`J2 - J1`), and whether the rows include the angular ones.
+    fn frames(&self) -> ([(BodyIndex, Vector3<f64>); 2], bool) {
+        match self {
+            Loop::Weld {
+                body1,
+                frame1,
+                body2,
+                frame2,
+            } => (
+                [
+                    (*body1, frame1.translation.vector),
+                    (*body2, frame2.translation.vector),
+                ],
+                true,
+            ),
+            Loop::Point {
+                body1,
+                point1,
+                body2,
+                point2,
+            } => ([(*body1, *point1), (*body2, *point2)], false),
+        }
+    }
+}
+
 /// The enforced welds and point constraints of a model, with scratch space.
 #[derive(Debug, Clone)]
 pub struct LoopConstraints {
@@ -297,26 +328,7 @@ impl LoopConstraints {
         let n = model.coordinates.len();
         let mut r = 0;
         for (_, item) in &self.items {
-            let (b1, p1, b2, p2, angular) = match item {
-                Loop::Weld {
-                    body1,
-                    frame1,
-                    body2,
-                    frame2,
-                } => (
-                    *body1,
-                    frame1.translation.vector,
-                    *body2,
-                    frame2.translation.vector,
-                    true,
-                ),
-                Loop::Point {
-                    body1,
-                    point1,
-                    body2,
-                    point2,
-                } => (*body1, *point1, *body2, *point2, false),
-            };
+            let ([(b1, p1), (b2, p2)], angular) = item.frames();
             kinematics::frame_jacobian(model, data, b1, &p1, &mut self.jac1);
             kinematics::frame_jacobian(model, data, b2, &p2, &mut self.jac2);
             let (first, count) = if angular { (0, 6) } else { (3, 3) };
