@@ -20,7 +20,8 @@
 //! (ModelSo::run against run_trial), and frame by frame with SCSO's parts
 //! (`Workspace::profile`) for each warm start of the SCSO solve.
 //! `SCSO_BENCH_ONLY=gait2392,cyclist,static` restricts the run to those
-//! cases.
+//! cases; `SCSO_BENCH_PROFILE=1` runs criterion's `so` and `scso_alone`
+//! alone (no timed passes), for a profiler.
 
 use std::time::Instant;
 
@@ -201,6 +202,29 @@ fn bench_case(c: &mut Criterion, case: &Case) {
         }
         t0.elapsed().as_secs_f64() / (3 * nf) as f64
     };
+    if std::env::var_os("SCSO_BENCH_PROFILE").is_some() {
+        // Criterion's so and scso_alone only, no timed passes: for a
+        // profiler.
+        let mut g = c.benchmark_group(case.label);
+        let mut k = 0;
+        g.bench_function("so", |b| {
+            b.iter(|| {
+                so_frame(&mut so_ws, &mut out, k % nf);
+                k += 1;
+            })
+        });
+        ws.so_reference = false;
+        ws.warm_start = WarmStart::Previous;
+        let mut k = 0;
+        g.bench_function("scso_alone", |b| {
+            b.iter(|| {
+                scso_frame(&mut ws, k % nf);
+                k += 1;
+            })
+        });
+        g.finish();
+        return;
+    }
     let mut so_iterations = 0;
     let t_so = time(&mut |f| {
         so_frame(&mut so_ws, &mut out, f);

@@ -39,12 +39,29 @@ const LIMIT_PER_CAP: f64 = 100.0;
 /// state from SO's start takes about twice a warm SO frame's.
 const MAX_ITERATIONS: u32 = 100;
 
+/// Relative tolerance of the dual solves on the enforced rows (msk-so's
+/// default is 1e-12). With stability multipliers at the slack cost (1e4)
+/// SO's multipliers reach 1e4-1e5 and the residual's rounding floor is 3
+/// to 20 times 1e-12 (gait2392's stability-infeasible hip frames), so at
+/// 1e-12 those solves ended in steps that could not reduce it (a third of
+/// gait2392's SCSO solve time). 1e-11 of the largest joint moment (7e-9
+/// N m on gait2392) is still far inside the rows' own tolerance
+/// ([`crate::evaluate::ROW_TOLERANCE`], 1e-9 of `1 + |EW|`).
+const TOLERANCE: f64 = 1e-11;
+
 /// Relative residual of the enforced rows at which a solve that stalled
 /// is taken as solved. With multipliers at the slack cost (1e4) SO's
 /// multipliers grow to 1e3-1e4 and msk-so's dual stalls at its rounding
 /// floor above its 1e-12 tolerance (gait2392's stability-infeasible hip
 /// frames: margins met to 1e-8).
 const STALL_ACCEPT: f64 = 1e-9;
+
+/// Infeasibility rays kept for [`StabilityActiveSet::ray_proves_infeasible`]
+/// (the most recent ones). On gait2392's hips one ray proves 103 of the 176
+/// stability-infeasible frames of four passes, 4 rays 116, 8 rays 138, but
+/// each test costs a pass over the columns and a sorted line search, and
+/// beyond 2 the time per frame no longer falls.
+const RAYS: usize = 2;
 
 /// Where a frame's solve starts.
 #[derive(Debug, Clone, Copy)]
@@ -76,8 +93,10 @@ pub struct StabilityActiveSet {
     /// The direction along which the last failed solve with the cap
     /// lifted found the dual unbounded (see
     /// [`StabilityActiveSet::ray_proves_infeasible`]), when there is one.
-    ray: Vec<f64>,
-    has_ray: bool,
+    rays: Vec<Vec<f64>>,
+    /// Rays kept (at most [`RAYS`]), and the slot the next one takes.
+    n_rays: usize,
+    next_ray: usize,
 }
 
 impl StabilityActiveSet {
@@ -87,6 +106,7 @@ impl StabilityActiveSet {
         let settings = DualSettings {
             multiplier_limit: LIMIT_PER_CAP * system.penalty,
             max_iterations: MAX_ITERATIONS,
+            tolerance: TOLERANCE,
             ..DualSettings::default()
         };
         let k = system.spec.rows.len();
@@ -100,15 +120,15 @@ impl StabilityActiveSet {
             resid: vec![0.0; m],
             me: m - k,
             warm: false,
-            ray: vec![0.0; m],
-            has_ray: false,
+            rays: vec![vec![0.0; m]; RAYS],
+            n_rays: 0,
+            next_ray: 0,
         })
     }
 
     /// Forget the start (a chunk's first frame).
     pub fn reset(&mut self) {
         self.warm = false;
-        self.has_ray = false;
         self.dual.reset();
     }
 
@@ -154,8 +174,10 @@ impl StabilityActiveSet {
             self.write(system, scso, out);
         }
         if uncapped {
-            if !solved && self.dual.infeasibility_ray(&mut self.ray).is_some() {
-                self.has_ray = true;
+            let slot = &mut self.rays[self.next_ray];
+            if !solved && self.dual.infeasibility_ray(slot).is_some() {
+                self.n_rays = (self.n_rays + 1).min(RAYS);
+                self.next_ray = (self.next_ray + 1) % RAYS;
             }
             self.dual.warm_start(&self.last_y, &[]);
         } else {
@@ -176,7 +198,7 @@ impl StabilityActiveSet {
     /// (gait2392's hip frames), and each one it proves saves the check's
     /// solve.
     pub fn ray_proves_infeasible(&mut self) -> bool {
-        if !self.has_ray || !self.warm {
+        if self.n_rays == 0 || !self.warm {
             return false;
         }
         let me = self.me;
@@ -184,9 +206,9 @@ impl StabilityActiveSet {
             *b = (f64::NEG_INFINITY, 0.0);
         }
         let proven = self.dual.set_multiplier_bounds(&self.bounds).is_ok()
-            && self
-                .dual
-                .proves_infeasible(&self.frame, &self.last_y, &self.ray);
+            && self.rays[..self.n_rays]
+                .iter()
+                .any(|ray| self.dual.proves_infeasible(&self.frame, &self.last_y, ray));
         if proven {
             // As after a check by a solve: the next frame starts here.
             self.dual.warm_start(&self.last_y, &[]);

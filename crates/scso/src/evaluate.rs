@@ -9,6 +9,7 @@
 //! least-violating one when it cannot.
 
 use msk_model::kinematics::Data;
+use msk_model::model::BodyIndex;
 use msk_so::{
     FrameData, FrameOutcome, FrameSolver, FrameStatus, Problem, SoWorkspace, Solver, SolverChoice,
     SolverStatus,
@@ -53,6 +54,9 @@ impl ScsoStatus {
 pub struct Workspace {
     so_ws: SoWorkspace,
     incl: InclusionSets,
+    /// The frame's point forces of the external loads, in ground:
+    /// `(body, point, force)`.
+    point_forces: Vec<(BodyIndex, Vector3<f64>, Vector3<f64>)>,
     centre: Vec<Vector3<f64>>,
     axis: Vec<Vector3<f64>>,
     so_solver: FrameSolver,
@@ -188,6 +192,7 @@ impl Workspace {
         Ok(Self {
             so_ws: system.so.workspace()?,
             incl: InclusionSets::new(system.model()),
+            point_forces: Vec::with_capacity(system.loads.len()),
             centre: vec![Vector3::zeros(); nrows],
             axis: vec![Vector3::zeros(); nrows],
             so_solver: FrameSolver::new(so_p, solver, penalty)?,
@@ -312,6 +317,13 @@ impl Workspace {
         let kin = self.so_ws.kinematics();
         self.incl.update_heights(model, kin);
         let g = model.gravity;
+        // The loads once per frame (their splines are the costly part),
+        // for every joint's inclusion set.
+        self.point_forces.clear();
+        let forces = &mut self.point_forces;
+        system
+            .loads
+            .for_each_point_force(self.time, kin, |b, p, f| forces.push((b, *p, *f)));
         let rows = &system.spec.rows;
         let mut k0 = 0;
         while k0 < rows.len() {
@@ -323,17 +335,13 @@ impl Workspace {
                 let (c, u) = (&self.centre[k], &self.axis[k]);
                 self.ew[k] = external_work(&g, &moment, &(c * mass), u);
             }
-            let incl = &self.incl.included;
-            let (centre, axis, ew) = (&self.centre, &self.axis, &mut self.ew);
-            system
-                .loads
-                .for_each_point_force(self.time, kin, |b, p, f| {
-                    if incl[b] {
-                        for k in k0..k1 {
-                            ew[k] += external_work(f, p, &centre[k], &axis[k]);
-                        }
+            for (b, p, f) in &self.point_forces {
+                if self.incl.included[*b] {
+                    for k in k0..k1 {
+                        self.ew[k] += external_work(f, p, &self.centre[k], &self.axis[k]);
                     }
-                });
+                }
+            }
             k0 = k1;
         }
     }
