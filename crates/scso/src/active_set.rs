@@ -107,7 +107,6 @@ impl StabilityActiveSet {
             multiplier_limit: LIMIT_PER_CAP * system.penalty,
             max_iterations: MAX_ITERATIONS,
             tolerance: TOLERANCE,
-            ..DualSettings::default()
         };
         let k = system.spec.rows.len();
         let m = p.eq_rows.len();
