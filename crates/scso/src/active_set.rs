@@ -58,10 +58,10 @@ const STALL_ACCEPT: f64 = 1e-9;
 
 /// Infeasibility rays kept for [`StabilityActiveSet::ray_proves_infeasible`]
 /// (the most recent ones). On gait2392's hips one ray proves 103 of the 176
-/// stability-infeasible frames of four passes, 4 rays 116, 8 rays 138, but
-/// each test costs a pass over the columns and a sorted line search, and
-/// beyond 2 the time per frame no longer falls.
-const RAYS: usize = 2;
+/// stability-infeasible frames of four passes, 4 rays 116, 8 rays 138;
+/// each test is two passes over the columns, and from 2 to 8 rays the time
+/// per frame is the same to 1%.
+const RAYS: usize = 4;
 
 /// Where a frame's solve starts.
 #[derive(Debug, Clone, Copy)]

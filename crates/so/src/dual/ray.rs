@@ -5,7 +5,7 @@
 //! keeps the direction on which it found its dual unbounded
 //! ([`DualActiveSet::infeasibility_ray`]), and a caller can test such a
 //! direction on another frame ([`DualActiveSet::proves_infeasible`]) with
-//! one pass over the columns and a line search, no factorization:
+//! two passes over the columns, no factorization and no sorting:
 //! consecutive frames that cannot be met usually fail along nearly the
 //! same direction (msk-scso's stability-infeasible frames).
 
@@ -69,7 +69,9 @@ impl DualActiveSet {
         let proven = inside && self.keeps_free_rows() && {
             self.df.fill(0.0);
             self.primal(false);
-            self.line_search(f64::INFINITY).is_infinite()
+            // With a step cap of 0 the search sorts no breakpoint and only
+            // decides whether g is bounded along the ray.
+            self.line_search(0.0).is_infinite()
         };
         self.y.copy_from_slice(&self.saved_y);
         proven
