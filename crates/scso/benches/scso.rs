@@ -329,7 +329,7 @@ fn bench_case(c: &mut Criterion, case: &Case) {
                 "alone"
             },
             if active {
-                " (outer active set)"
+                " (bounded dual)"
             } else {
                 " (relaxed interior point)"
             },

@@ -4,7 +4,8 @@
 //! from the same kinematics (GS from the current muscle paths, EW from the
 //! included bodies and loads), solves SO (the reference), and, unless
 //! SO's solution already meets every row, the stability-relaxed problem
-//! (by the outer active set of [`crate::active_set`], else the interior
+//! (by msk-so's dual solver with bounded stability multipliers,
+//! [`crate::active_set`], else the interior
 //! point): it is SCSO's solution when stability can be met and the
 //! least-violating one when it cannot.
 
@@ -61,7 +62,7 @@ pub struct Workspace {
     axis: Vec<Vector3<f64>>,
     so_solver: FrameSolver,
     scso_solver: Box<dyn Solver>,
-    /// The outer active set on the stability rows (p = 2, dual solver
+    /// The dual solver with bounded stability multipliers (p = 2, dual solver
     /// chosen or left to msk-so): tried first, the relaxed problem's
     /// interior point when it does not finish.
     active: Option<StabilityActiveSet>,
@@ -107,11 +108,11 @@ pub struct Workspace {
     pub clarabel_solves: usize,
     /// Where the SCSO solve starts (solvers with warm starts only).
     pub warm_start: WarmStart,
-    /// Use the outer active set when there is one (on by default; off
+    /// Use the bounded dual solver when there is one (on by default; off
     /// sends every frame to the relaxed problem's interior point, for
     /// comparisons).
     pub use_active_set: bool,
-    /// Frames the outer active set did not finish (then the relaxed
+    /// Frames the bounded dual solver did not finish (then the relaxed
     /// problem's interior point), since the workspace was made.
     pub active_fallbacks: usize,
     /// Dual solves of SCSO's problem (one per frame that SO's solution
@@ -364,7 +365,7 @@ impl Workspace {
     /// margins and deficits.
     ///
     /// SO's solution is SCSO's when it meets every row. Otherwise the
-    /// relaxed problem (an exact penalty; the outer active set first, the
+    /// relaxed problem (an exact penalty; the bounded dual solver first, the
     /// interior point when that does not finish) decides the frame:
     /// its slacks are zero exactly when it is SCSO's solution (slack cost
     /// above every stability multiplier), and its total slack can exceed
@@ -482,7 +483,7 @@ impl Workspace {
         Ok(())
     }
 
-    /// The frame by the outer active set ([`crate::active_set`]), with
+    /// The frame by the bounded dual solver ([`crate::active_set`]), with
     /// the slack cost of the relaxed problem, then, when its deficits are
     /// too small to prove stability unreachable, uncapped (SCSO itself);
     /// whether it finished (status set then). Starts from SO's solution

@@ -23,17 +23,22 @@
 //!   from the same kinematics, and the solves (SO's solution is reused
 //!   when it already meets every row: exact, SO's optimum is then SCSO's).
 //!   [`Workspace::profile`] times each part ([`PartTimes`]).
-//! - [`solvers`]: which solver takes a frame (for p = 2 the outer active
-//!   set by default and with `--solver dual`; the relaxed problem's
+//! - [`solvers`]: which solver takes a frame (for p = 2 msk-so's dual
+//!   solver with bounded stability multipliers by default and with
+//!   `--solver dual`; the relaxed problem's
 //!   structured interior point when it does not finish or with `--solver
 //!   structured`; clarabel last) and where the solve starts
 //!   ([`WarmStart`]: SO's solution of the same frame, or the previous
 //!   frame).
-//! - [`active_set`]: an outer active set on the few stability rows
-//!   (inactive, enforced, or multiplier capped at the slack cost) over
-//!   msk-so's dual active-set solver with pinned multipliers
-//!   ([`msk_so::DualActiveSet::set_fixed_multipliers`]): the relaxed
-//!   problem's exact optimum, warm from frame to frame.
+//! - [`active_set`]: the relaxed problem as SO's dual with the stability
+//!   rows' multipliers confined to `[0, c]`
+//!   ([`msk_so::DualActiveSet::set_multiplier_bounds`]): each row slack,
+//!   enforced, or capped at the slack cost, decided inside msk-so's Newton
+//!   iteration; the relaxed problem's exact optimum in one solve, warm
+//!   from frame to frame. A frame whose small deficit does not prove
+//!   stability unreachable is checked with the cap lifted, unless an
+//!   earlier frame's infeasibility ray proves it
+//!   ([`msk_so::DualActiveSet::proves_infeasible`]).
 //! - [`run`]: whole trials and the result tables. The solvers' warm starts
 //!   are reset at the frames where msk-so's `ModelSo::run` starts a chunk
 //!   (every `FRAMES_PER_CHUNK`), so SO's reference solves are msk-so's own
@@ -62,31 +67,34 @@
 //!   adductors (iliacus_r 0.148 -> 0.680, psoas_r 0.162 -> 0.658,
 //!   rect_fem_r 0.035 -> 0.499, add_long_r 0.032 -> 0.466); the sum of
 //!   mean muscle activations goes 7.54 -> 22.13.
-//! - Acceptance 6 (`cargo bench -p msk-scso`, shared 2-core machine,
-//!   load 2.6-4.0 for the figures below; they vary by 20-40% between
-//!   runs). A frame whose SO solution violates a row goes to the outer
-//!   active set ([`active_set`]); the relaxed problem's interior point
-//!   (then clarabel) only when that does not finish. Timed pass, ms per
-//!   frame, gait2392 hips / cyclist lumbar (with reserves, msk-so's bench
-//!   frames): SO 0.118 / 4.26 (msk-so's dual, warm). SCSO's parts
-//!   (`Workspace::profile`): SO fill 0.075 / 1.14, stability geometry
-//!   0.009 / 0.124, EW 0.005 / 0.003, SO's reference solve 0.032 / 2.97,
-//!   SCSO solve 0.098 / 5.76 with the outer active set (1.42 / 1.89 outer
-//!   iterations, 6.0 / 20.5 inner factorizations per frame; no frame left
-//!   to the interior point, the 44 stability-infeasible gait2392 frames
-//!   included) against 0.37 / 12-17 with the relaxed problem's interior
-//!   point (25 / 26 iterations) in the same run. Ratios SCSO over SO,
-//!   frame by frame: 1.87 / 2.42 (interior point 4.16 / 4.07), SCSO alone
-//!   (`Workspace::so_reference` off) 2.17 / 1.68 (3.87 / 3.31); criterion
-//!   2.10 / 2.66 (alone 1.70 / 1.83); whole trials as the CLIs run them on
-//!   one thread 2.18 / 2.26 (alone 1.91 / 1.71). Before the active set
-//!   (previous session, load 1.7-2.3): 4.9 / 3.4 (alone 4.6 / 2.55). The
-//!   1.5 target is not met yet: the cyclist's inner solves take 20 warm
-//!   factorizations per frame against SO's 13, and SO's reference solve
-//!   is itself 0.3 / 0.7 of an SO frame. The cyclist without reserves
-//!   (every frame the least-violating problem: nothing balances its
-//!   floating pelvis, so the active set fails at once and the interior
-//!   point and clarabel take it): 2.05 (alone 1.21).
+//! - Acceptance 6 (`cargo bench -p msk-scso`, idle 2-core machine, load
+//!   0.9-1.4; SCSO over SO per frame in one run). SCSO's own cost is
+//!   "SCSO alone" (`Workspace::so_reference` off, `--no-so-reference`):
+//!   the thesis timed its SCSO runs against SO runs. gait2392 hips /
+//!   cyclist lumbar (with reserves, msk-so's bench frames):
+//!   - criterion, one frame after another: SO 92.7 us / 3.99 ms, SCSO
+//!     alone 137.7 us / 5.67 ms: **1.49 / 1.42** (with the profiling
+//!     build of the bench, `SCSO_BENCH_PROFILE=1`: 1.45);
+//!   - whole trials as the CLIs run them on one thread: **1.45 / 1.46**;
+//!   - frame by frame with the parts timed (a clock read per part, so a
+//!     little high): 1.53 / 1.39. Parts (ms per frame): SO fill 0.074 /
+//!     1.11, stability geometry 0.009 / 0.125, EW 0.003 / 0.002, SCSO
+//!     solve 0.057 / 4.38 (4.2 / 16.1 factorizations per frame; SO's own
+//!     solve is 0.024 / 3.02 with 2.2 / 13.1). gait2392's 44
+//!     stability-infeasible frames per pass cost 0.202 ms against 0.117
+//!     for the others (the relaxed solve with multipliers at the slack
+//!     cost takes about 8 factorizations, and the check with the cap
+//!     lifted is skipped on 90 of 176 by an earlier frame's ray).
+//!   - With SO's reference solve as well (the CLI default: the stability
+//!     file's SO columns), the frame is SO's plus SCSO's solve: 1.72-1.82
+//!     / 2.04-2.11; SO's solve alone is 0.3 / 0.75 of an SO frame.
+//!   - The relaxed problem's interior point in the same run: 4.8 / 3.2.
+//!   - Earlier: 2.17 / 1.68 with an outer active set around whole dual
+//!     solves (previous session, load 2.6-4), 4.6 / 2.55 with the
+//!     interior point before that.
+//!   - The cyclist without reserves (every frame the least-violating
+//!     problem, nothing balances its floating pelvis; the dual fails at
+//!     once and the interior point and clarabel take it): 1.42 alone.
 //!
 //! - `tools/bench/bench.sh` lifting row (stoop_natural, 697 frames, L5/S1
 //!   to L1/L2 x and z, q = 5): SO violates stability in 576 frames, SCSO

@@ -1,8 +1,8 @@
 //! Which solver takes SCSO's problems, and where it starts.
 //!
 //! For p = 2, unless the user chose the interior point or clarabel, a
-//! frame goes to the outer active set on msk-so's dual solver
-//! ([`crate::active_set`]), warm started ([`WarmStart`]); when it does
+//! frame goes to msk-so's dual solver with the stability multipliers
+//! bounded ([`crate::active_set`]), warm started ([`WarmStart`]); when it does
 //! not finish (or was not chosen), the relaxed problem to the structured
 //! interior point, and the SCSO problem's check to it too; clarabel for
 //! other p and as the relaxed problem's last resort.
@@ -18,16 +18,15 @@ use crate::system::ScsoSystem;
 /// Where a frame's SCSO solve starts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum WarmStart {
-    /// From SO's solution of the same frame (the outer active set: its
-    /// most violated row enforced first, SO's multipliers; the interior
-    /// point: SO's multipliers, stability ones 0) when SO was solved
-    /// there; otherwise from the previous frame.
+    /// From SO's solution of the same frame (SO's multipliers, the
+    /// stability ones 0) when SO was solved there; otherwise from the
+    /// previous frame.
     So,
-    /// From the solver's own previous frame (the outer active set: its
-    /// row states and multipliers, which rarely change between frames;
-    /// 1.6 / 1.9 outer iterations per frame on gait2392 / the cyclist
-    /// against 2.8 / 3.5 from SO's). A chunk's first frame starts from
-    /// SO's solution.
+    /// From the solver's own previous frame (its multipliers, and with
+    /// them which stability rows are at 0, enforced or capped: these
+    /// rarely change between frames; 4.2 / 16.1 factorizations per frame
+    /// on gait2392 / the cyclist against 9.6 / 16.2 from SO's). A chunk's
+    /// first frame starts from SO's solution.
     #[default]
     Previous,
 }
@@ -56,7 +55,7 @@ fn wants_dual(choice: SolverChoice) -> bool {
     matches!(choice, SolverChoice::Auto | SolverChoice::Dual)
 }
 
-/// The outer active set on msk-so's dual solver
+/// msk-so's dual solver with bounded stability multipliers
 /// ([`crate::active_set`]) for p = 2 when the dual solver is wanted and
 /// takes SO's problem (no slack variables of its own).
 pub(crate) fn active_set(

@@ -16,8 +16,8 @@
 //!
 //! - `stability_eq`: `scso` with its stability rows as equality rows
 //!   (after SO's, same entries in the same order), for
-//!   [`crate::active_set`]: each row is enforced or has its multiplier
-//!   pinned, so the inequality is the outer loop's business.
+//!   [`crate::active_set`]: the inequality and its slack become the
+//!   row's multiplier bounds, `v in [0, penalty]`.
 //!
 //! Only muscles enter the stability rows (an ideal actuator has no
 //! stiffness); a muscle enters the row of a joint when its path touches

@@ -38,8 +38,7 @@
 //! `2 eps w` (1e-12 relative).
 //!
 //! Fixed multipliers ([`DualActiveSet::set_fixed_multipliers`]): a
-//! caller may pin the multipliers of chosen rows (an outer active set on
-//! a few rows, as msk-scso's on its stability rows). A pinned row is left
+//! caller may pin the multipliers of chosen rows. A pinned row is left
 //! out of the Newton system (its diagonal dominates the normal matrix by
 //! [`FIXED_ROW`], its gradient and step are zero) and its multiplier
 //! enters `r = A'y` as a constant: the answer is the optimum with that
@@ -54,7 +53,7 @@
 //! maximized over a box in those coordinates: a row at a bound whose
 //! gradient points out of the box is held there (pinned, as above), the
 //! others are free, and the step follows the projected arc with an exact
-//! search ([`bounds`]). Rows change state inside the Newton iteration, not
+//! search (`dual/bounds.rs`). Rows change state inside the Newton iteration, not
 //! in an outer loop around whole solves.
 //!
 //! Refused at construction ([`SoError::Solver`]): p != 2 and the caller's
