@@ -157,82 +157,57 @@ fn cyclist_static() -> Option<Case> {
     })
 }
 
-fn bench_case(c: &mut Criterion, case: &Case) {
-    let so = ModelSo::new(&case.model, case.loads.clone(), case.options).expect("ModelSo");
-    let system = ScsoSystem::new(
-        &case.model,
-        case.loads.clone(),
-        case.options,
-        |paths, n| {
-            StabilitySpec::new(
-                &case.model,
-                paths,
-                Some(&case.joints),
-                &[Axis::X, Axis::Z],
-                0.0,
-                case.q,
-                n,
-            )
-        },
-        DEFAULT_PENALTY,
-    )
-    .expect("ScsoSystem");
-    let mut so_ws = so.workspace().expect("workspace");
-    let mut out = FrameOutcome::new(so.system().problem());
-    let mut ws =
-        Workspace::new(&system, case.options.solver, case.options.penalty).expect("workspace");
-    let nf = case.frames.len();
-    let so_frame = |ws: &mut msk_so::SoWorkspace, out: &mut FrameOutcome, f: usize| {
-        let (q, qd, qdd) = case.frames.state(f);
-        so.solve_frame(ws, case.frames.time[f], q, qd, qdd, out)
-            .expect("SO frame");
-    };
-    let scso_frame = |ws: &mut Workspace, f: usize| {
-        let (q, qd, qdd) = case.frames.state(f);
-        ws.fill(&system, case.frames.time[f], q, qd, qdd)
-            .expect("SCSO fill");
-        ws.solve(&system).expect("SCSO solve");
-    };
-    // Timed pass (after one warm-up pass each).
-    let time = |f: &mut dyn FnMut(usize)| {
+/// msk-so's frame `f` of `case` (warm from the previous one).
+fn so_frame(
+    so: &ModelSo<'_>,
+    case: &Case,
+    ws: &mut msk_so::SoWorkspace,
+    out: &mut FrameOutcome,
+    f: usize,
+) {
+    let (q, qd, qdd) = case.frames.state(f);
+    so.solve_frame(ws, case.frames.time[f], q, qd, qdd, out)
+        .expect("SO frame");
+}
+
+/// msk-scso's frame `f` of `case`.
+fn scso_frame(system: &ScsoSystem<'_>, case: &Case, ws: &mut Workspace, f: usize) {
+    let (q, qd, qdd) = case.frames.state(f);
+    ws.fill(system, case.frames.time[f], q, qd, qdd)
+        .expect("SCSO fill");
+    ws.solve(system).expect("SCSO solve");
+}
+
+/// Mean time per frame of `f` over `nf` frames: three passes after a
+/// warm-up pass.
+fn time(nf: usize, f: &mut dyn FnMut(usize)) -> f64 {
+    (0..nf).for_each(&mut *f);
+    let t0 = Instant::now();
+    for _ in 0..3 {
         (0..nf).for_each(&mut *f);
-        let t0 = Instant::now();
-        for _ in 0..3 {
-            (0..nf).for_each(&mut *f);
-        }
-        t0.elapsed().as_secs_f64() / (3 * nf) as f64
-    };
-    if std::env::var_os("SCSO_BENCH_PROFILE").is_some() {
-        // Criterion's so and scso_alone only, no timed passes: for a
-        // profiler.
-        let mut g = c.benchmark_group(case.label);
-        let mut k = 0;
-        g.bench_function("so", |b| {
-            b.iter(|| {
-                so_frame(&mut so_ws, &mut out, k % nf);
-                k += 1;
-            })
-        });
-        ws.so_reference = false;
-        ws.warm_start = WarmStart::Previous;
-        let mut k = 0;
-        g.bench_function("scso_alone", |b| {
-            b.iter(|| {
-                scso_frame(&mut ws, k % nf);
-                k += 1;
-            })
-        });
-        g.finish();
-        return;
     }
+    t0.elapsed().as_secs_f64() / (3 * nf) as f64
+}
+
+/// The timed passes: SO, whole trials as the CLIs run them, and SCSO
+/// frame by frame with its parts for each solver and warm start.
+fn timed_passes(
+    case: &Case,
+    so: &ModelSo<'_>,
+    system: &ScsoSystem<'_>,
+    so_ws: &mut msk_so::SoWorkspace,
+    out: &mut FrameOutcome,
+    ws: &mut Workspace,
+) {
+    let nf = case.frames.len();
     let mut so_iterations = 0;
-    let t_so = time(&mut |f| {
-        so_frame(&mut so_ws, &mut out, f);
+    let t_so = time(nf, &mut |f| {
+        so_frame(so, case, so_ws, out, f);
         so_iterations += out.iterations;
     });
-    let t_so_fill = time(&mut |f| {
+    let t_so_fill = time(nf, &mut |f| {
         let (q, qd, qdd) = case.frames.state(f);
-        so.fill(&mut so_ws, case.frames.time[f], q, qd, qdd)
+        so.fill(so_ws, case.frames.time[f], q, qd, qdd)
             .expect("SO fill");
     });
     println!(
@@ -266,13 +241,13 @@ fn bench_case(c: &mut Criterion, case: &Case) {
     let t_so_run = trials(&mut || {
         pool.install(|| so.run(&case.frames)).expect("SO run");
     });
-    let mut cli = |so_reference: bool| {
+    let cli = |ws: &mut Workspace, so_reference: bool| {
         ws.so_reference = so_reference;
         trials(&mut || {
-            msk_scso::run::run_trial(&system, &mut ws, &case.frames).expect("SCSO run");
+            msk_scso::run::run_trial(system, ws, &case.frames).expect("SCSO run");
         })
     };
-    let (t_cli, t_cli_alone) = (cli(true), cli(false));
+    let (t_cli, t_cli_alone) = (cli(ws, true), cli(ws, false));
     println!(
         "  as the CLIs run a trial (one thread): SO {:.3} ms/frame, SCSO {:.3} (ratio {:.2}), \
          SCSO alone {:.3} (ratio {:.2})",
@@ -290,7 +265,6 @@ fn bench_case(c: &mut Criterion, case: &Case) {
         (true, true, WarmStart::Previous),
         (true, false, WarmStart::Previous),
     ] {
-        let ws = &mut ws;
         ws.use_active_set = active;
         ws.profile = true;
         ws.so_reference = so_reference;
@@ -301,9 +275,9 @@ fn bench_case(c: &mut Criterion, case: &Case) {
         let (fallbacks, outer, rays) = (ws.active_fallbacks, ws.active_solves, ws.ray_proofs);
         let (mut solved, mut reused, mut iterations) = (0, 0, 0);
         let mut infeasible = (0, 0.0);
-        let t = time(&mut |f| {
+        let t = time(nf, &mut |f| {
             let t0 = Instant::now();
-            scso_frame(ws, f);
+            scso_frame(system, case, ws, f);
             if ws.status != msk_scso::ScsoStatus::Solved {
                 infeasible.0 += 1;
                 infeasible.1 += t0.elapsed().as_secs_f64();
@@ -353,6 +327,39 @@ fn bench_case(c: &mut Criterion, case: &Case) {
     ws.use_active_set = true;
     ws.so_reference = true;
     ws.warm_start = WarmStart::default();
+}
+
+fn bench_case(c: &mut Criterion, case: &Case) {
+    let so = ModelSo::new(&case.model, case.loads.clone(), case.options).expect("ModelSo");
+    let system = ScsoSystem::new(
+        &case.model,
+        case.loads.clone(),
+        case.options,
+        |paths, n| {
+            StabilitySpec::new(
+                &case.model,
+                paths,
+                Some(&case.joints),
+                &[Axis::X, Axis::Z],
+                0.0,
+                case.q,
+                n,
+            )
+        },
+        DEFAULT_PENALTY,
+    )
+    .expect("ScsoSystem");
+    let mut so_ws = so.workspace().expect("workspace");
+    let mut out = FrameOutcome::new(so.system().problem());
+    let mut ws =
+        Workspace::new(&system, case.options.solver, case.options.penalty).expect("workspace");
+    let nf = case.frames.len();
+    // `SCSO_BENCH_PROFILE=1`: criterion's `so` and `scso_alone` alone,
+    // for a profiler.
+    let profile = std::env::var_os("SCSO_BENCH_PROFILE").is_some();
+    if !profile {
+        timed_passes(case, &so, &system, &mut so_ws, &mut out, &mut ws);
+    }
     if !case.criterion {
         return;
     }
@@ -362,23 +369,25 @@ fn bench_case(c: &mut Criterion, case: &Case) {
     let mut k = 0;
     g.bench_function("so", |b| {
         b.iter(|| {
-            so_frame(&mut so_ws, &mut out, k % nf);
+            so_frame(&so, case, &mut so_ws, &mut out, k % nf);
             k += 1;
         })
     });
-    let mut k = 0;
-    g.bench_function("scso", |b| {
-        b.iter(|| {
-            scso_frame(&mut ws, k % nf);
-            k += 1;
-        })
-    });
+    if !profile {
+        let mut k = 0;
+        g.bench_function("scso", |b| {
+            b.iter(|| {
+                scso_frame(&system, case, &mut ws, k % nf);
+                k += 1;
+            })
+        });
+    }
     ws.so_reference = false;
     ws.warm_start = WarmStart::Previous;
     let mut k = 0;
     g.bench_function("scso_alone", |b| {
         b.iter(|| {
-            scso_frame(&mut ws, k % nf);
+            scso_frame(&system, case, &mut ws, k % nf);
             k += 1;
         })
     });

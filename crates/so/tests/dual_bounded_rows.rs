@@ -1,4 +1,5 @@
-//! The dual active-set solver with row multipliers confined to intervals
+//! The dual active-set solver with row multipliers pinned
+//! (`DualActiveSet::set_fixed_multipliers`) or confined to intervals
 //! (`DualActiveSet::set_multiplier_bounds`): a row whose multiplier
 //! ranges over `[lo, hi]` is the exact penalty `hi max(s, 0) + lo min(s,
 //! 0)` of its residual `s = b - A x`, and is enforced only where its
@@ -85,6 +86,48 @@ fn bounded_multiplier_matches_closed_form() {
     d.set_multiplier_bounds(&[ALL, (0.3, 0.3)]).expect("pinned");
     d.solve(&f, &mut out).expect("solve");
     assert!((out.x[0] - out.x[2] - 0.3).abs() < 1e-12);
+}
+
+/// With `y_diff = c` pinned, `a = clamp((y0 + [c, 0, -c]) / 2)` and only
+/// the sum row holds: `c = 0.4` gives `y0 = 2/3`, all inside; `c = 1.5`
+/// puts `a2` at 0 and `y0 = 0.25`. Unpinned again, both rows hold.
+#[test]
+fn pinned_multiplier_matches_closed_form() {
+    let (p, f) = three_muscles();
+    let mut d = DualActiveSet::new(&p, DualSettings::default()).expect("solver");
+    let mut out = Solution::new(&p);
+    for (c, y0, a) in [
+        (
+            0.4,
+            2.0 / 3.0,
+            [(2.0 / 3.0 + 0.4) / 2.0, 1.0 / 3.0, (2.0 / 3.0 - 0.4) / 2.0],
+        ),
+        (1.5, 0.25, [0.875, 0.125, 0.0]),
+    ] {
+        for warm in [false, true] {
+            if !warm {
+                d.reset();
+            }
+            d.set_fixed_multipliers(&[None, Some(c)]).expect("pin");
+            d.solve(&f, &mut out).expect("solve");
+            assert_eq!(out.status, SolverStatus::Solved, "c = {c}");
+            assert!((out.y[0] - y0).abs() < 1e-12, "c = {c}: y0 {}", out.y[0]);
+            assert_eq!(out.y[1], c);
+            for i in 0..3 {
+                assert!(
+                    (out.x[i] - a[i]).abs() < 1e-12,
+                    "c = {c}: a{i} {}",
+                    out.x[i]
+                );
+            }
+        }
+    }
+    d.set_fixed_multipliers(&[None, None]).expect("unpin");
+    d.solve(&f, &mut out).expect("solve");
+    assert_eq!(out.status, SolverStatus::Solved);
+    assert!((out.x[0] + out.x[1] + out.x[2] - 1.0).abs() < 1e-12);
+    assert!((out.x[0] - out.x[2] - 0.3).abs() < 1e-12);
+    assert!(d.set_fixed_multipliers(&[None]).is_err());
 }
 
 #[test]
