@@ -174,7 +174,7 @@ impl StabilityActiveSet {
         }
         if uncapped {
             let slot = &mut self.rays[self.next_ray];
-            if !solved && self.dual.infeasibility_ray(slot).is_some() {
+            if !solved && self.dual.infeasibility_ray(slot) {
                 self.n_rays = (self.n_rays + 1).min(RAYS);
                 self.next_ray = (self.next_ray + 1) % RAYS;
             }

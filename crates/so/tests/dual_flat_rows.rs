@@ -110,5 +110,23 @@ fn flat_row_without_breakpoint_is_infeasible() {
     let (problem, mut frame) = degenerate();
     // q1 needs more than m1 and m2 can give at full activation (30).
     frame.b[1] = 40.0;
-    solve_from_flat_start(&problem, &frame, SolverStatus::Failed);
+    let (mut dual, _) = solve_from_flat_start(&problem, &frame, SolverStatus::Failed);
+    // The direction it failed along is a certificate: from any start the
+    // dual rises without bound along it, on this frame and on one that
+    // asks for even more; not on the feasible frame.
+    let mut ray = [0.0; 2];
+    assert!(dual.infeasibility_ray(&mut ray), "no ray kept");
+    assert!(ray[1] != 0.0, "ray {ray:?}");
+    for start in [[0.0, 0.0], [2e-4, -1.0], [1.0, 3.0]] {
+        assert!(
+            dual.proves_infeasible(&frame, &start, &ray),
+            "from {start:?}"
+        );
+    }
+    let mut more = frame.clone();
+    more.b[1] = 60.0;
+    assert!(dual.proves_infeasible(&more, &[0.0, 0.0], &ray));
+    let (_, feasible) = degenerate();
+    assert!(!dual.proves_infeasible(&feasible, &[0.0, 0.0], &ray));
+    assert!(!dual.proves_infeasible(&frame, &[0.0, 0.0], &[0.0, 0.0]));
 }

@@ -27,15 +27,15 @@ impl DualActiveSet {
         self.has_ray = true;
     }
 
-    /// The direction along which the last solve found the dual unbounded
-    /// (the frame infeasible), in the caller's rows (an equality row's
-    /// `y`, an inequality row's `v`); `None` when it did not.
-    pub fn infeasibility_ray(&self, out: &mut [f64]) -> Option<()> {
+    /// Whether the last solve found the dual unbounded (the frame
+    /// infeasible); if so the direction is written to `out`, in the
+    /// caller's rows (an equality row's `y`, an inequality row's `v`).
+    pub fn infeasibility_ray(&self, out: &mut [f64]) -> bool {
         if !self.has_ray || out.len() != self.ray.len() {
-            return None;
+            return false;
         }
         flip_inequalities(self.me, &self.ray, out);
-        Some(())
+        true
     }
 
     /// Whether `frame` is proven infeasible by the dual rising without
