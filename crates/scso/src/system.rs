@@ -88,15 +88,7 @@ pub const DEFAULT_PENALTY: f64 = 1e4;
 /// ones): a frame of it is `[eq; ineq]`, `[b; h]`.
 fn as_equalities(problem: &Problem) -> Result<Problem, ScsoError> {
     let mut b = ProblemBuilder::new(problem.exponent);
-    for v in &problem.vars {
-        match v.kind {
-            VarKind::Activation => {
-                b.add_weighted_activation(v.name.clone(), [v.lower, v.upper], v.cost)
-            }
-            VarKind::Free => b.add_free(v.name.clone()),
-            VarKind::Slack => b.add_slack(v.name.clone(), [v.lower, v.upper], v.cost),
-        };
-    }
+    b.add_vars_of(problem);
     for r in problem.eq_rows.iter().chain(&problem.ineq_rows) {
         b.add_eq_row(r.clone());
     }
@@ -118,15 +110,7 @@ fn as_equalities(problem: &Problem) -> Result<Problem, ScsoError> {
 /// A builder holding `problem`'s declarations in their order, to extend it.
 fn extend(problem: &Problem) -> ProblemBuilder {
     let mut b = ProblemBuilder::new(problem.exponent);
-    for v in &problem.vars {
-        match v.kind {
-            VarKind::Activation => {
-                b.add_weighted_activation(v.name.clone(), [v.lower, v.upper], v.cost)
-            }
-            VarKind::Free => b.add_free(v.name.clone()),
-            VarKind::Slack => b.add_slack(v.name.clone(), [v.lower, v.upper], v.cost),
-        };
-    }
+    b.add_vars_of(problem);
     for r in &problem.eq_rows {
         b.add_eq_row(r.clone());
     }

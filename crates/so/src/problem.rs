@@ -160,6 +160,20 @@ impl ProblemBuilder {
         })
     }
 
+    /// Declare `problem`'s variables, in its order (kinds, bounds, costs
+    /// and names), to build a problem that extends or rearranges its rows.
+    pub fn add_vars_of(&mut self, problem: &Problem) {
+        for v in &problem.vars {
+            match v.kind {
+                VarKind::Activation => {
+                    self.add_weighted_activation(v.name.clone(), [v.lower, v.upper], v.cost)
+                }
+                VarKind::Slack => self.add_slack(v.name.clone(), [v.lower, v.upper], v.cost),
+                VarKind::Free => self.add_free(v.name.clone()),
+            };
+        }
+    }
+
     /// Add a slack variable with bounds and a linear cost.
     pub fn add_slack(&mut self, name: impl Into<String>, bounds: [f64; 2], cost: f64) -> usize {
         self.push(Variable {

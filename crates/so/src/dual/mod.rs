@@ -241,15 +241,7 @@ fn augmented(problem: &Problem) -> Result<(Option<Problem>, Option<FrameData>), 
     for r in problem.eq_rows.iter().chain(&problem.ineq_rows) {
         b.add_eq_row(r.clone());
     }
-    for v in &problem.vars {
-        match v.kind {
-            VarKind::Activation => {
-                b.add_weighted_activation(v.name.clone(), [v.lower, v.upper], v.cost)
-            }
-            VarKind::Slack => b.add_slack(v.name.clone(), [v.lower, v.upper], v.cost),
-            VarKind::Free => b.add_free(v.name.clone()),
-        };
-    }
+    b.add_vars_of(problem);
     for (r, j) in problem.eq.entries() {
         b.eq_entry(r, j);
     }
