@@ -519,9 +519,14 @@ impl Workspace {
         } else {
             ScsoStatus::Solved
         };
-        if short && total <= system.penalty_bound && active.ray_proves_infeasible() {
+        if !short || total > system.penalty_bound {
+            return true;
+        }
+        // A deficit too small to prove stability unreachable: an earlier
+        // ray proves it, or SCSO itself is solved with the cap lifted.
+        if active.ray_proves_infeasible() {
             self.ray_proofs += 1;
-        } else if short && total <= system.penalty_bound {
+        } else {
             let spent = self.scso.iterations;
             let inf = f64::INFINITY;
             if active.solve(system, frame, inf, Start::Previous, &mut self.scso) {

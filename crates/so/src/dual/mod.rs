@@ -217,8 +217,6 @@ pub struct DualActiveSet {
     bounds: Vec<(f64, f64)>,
     /// Rows whose `y` ranges over an interval with a finite end.
     bounded: Vec<usize>,
-    /// Per row: whether it is in `bounded`.
-    is_bounded: Vec<bool>,
     /// The direction along which the last solve found the dual unbounded
     /// (see [`ray`]), when it did.
     ray: Vec<f64>,
@@ -335,7 +333,6 @@ impl DualActiveSet {
             fixed: vec![None; m],
             bounds: vec![(f64::NEG_INFINITY, f64::INFINITY); m],
             bounded: Vec::new(),
-            is_bounded: vec![false; m],
             ray: z(m),
             has_ray: false,
             saved_y: z(m),
@@ -406,8 +403,7 @@ impl DualActiveSet {
             *dst = if k < me { (lo, hi) } else { (-hi, -lo) };
             let (lo, hi) = *dst;
             self.fixed[k] = (lo == hi).then_some(lo);
-            self.is_bounded[k] = lo < hi && (lo.is_finite() || hi.is_finite());
-            if self.is_bounded[k] {
+            if lo < hi && (lo.is_finite() || hi.is_finite()) {
                 self.bounded.push(k);
             }
         }
