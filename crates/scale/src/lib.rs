@@ -42,6 +42,7 @@ pub mod apply;
 pub mod assembler;
 pub mod cli;
 pub mod error;
+pub mod ipopt;
 pub mod lbfgs;
 pub mod lbfgsb;
 pub mod markers;

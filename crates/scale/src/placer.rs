@@ -34,9 +34,8 @@ use msk_model::formats::Table;
 use msk_model::kinematics::{self, Data};
 use msk_model::model::Model;
 
-use crate::assembler::{assemble, OPENSIM_ACCURACY};
+use crate::assembler::{assemble, AssemblyRun, OPENSIM_ACCURACY};
 use crate::error::ScaleError;
-use crate::lbfgsb::Report;
 use crate::markers::delete_unused_markers;
 use crate::measure::find_frame_range;
 
@@ -103,9 +102,9 @@ pub struct Placement {
     pub motion: Table,
     /// Non-fatal remarks.
     pub warnings: Vec<String>,
-    /// How L-BFGS-B ended, when the assembler solved the pose (None: the
-    /// exact optimum was solved).
-    pub assembler: Option<Report>,
+    /// How the assembler's optimizer ended, when it solved the pose
+    /// (None: the exact optimum was solved).
+    pub assembler: Option<AssemblyRun>,
 }
 
 /// Place the markers of `model` (already scaled) on the static trial
@@ -206,9 +205,23 @@ pub fn place_markers(
     match options.solver {
         PoseSolver::Optimum { accuracy: a } => accuracy = a,
         PoseSolver::Assembler { accuracy } => {
-            match assemble(model, &tasks, &pose.positions, t0, accuracy) {
+            // Locked coordinates with a coordinate task are locked out of
+            // the problem (`AssemblySolver::setupGoals`).
+            let held: Vec<usize> = setup
+                .tasks
+                .iter()
+                .filter(|t| t.apply && t.kind == msk_model::formats::setup::IkTaskKind::Coordinate)
+                .filter_map(|t| model.coordinate_index(&t.name))
+                .filter(|&k| model.coordinates[k].locked)
+                .collect();
+            match assemble(model, &tasks, &pose.positions, t0, accuracy, &held) {
                 Ok(a) => {
-                    let solved = assembled_run(model, &tasks, &pose, &a.q, a.report.iterations);
+                    let iterations = match &a.run {
+                        AssemblyRun::Untouched => 0,
+                        AssemblyRun::QuasiNewton(r) => r.iterations,
+                        AssemblyRun::InteriorPoint(r) => r.iterations,
+                    };
+                    let solved = assembled_run(model, &tasks, &pose, &a.q, iterations);
                     warnings.extend(tasks.warnings.iter().cloned());
                     let mut placed = finish(
                         model,
@@ -221,7 +234,7 @@ pub fn place_markers(
                         [t0, t1],
                         deleted_markers,
                     )?;
-                    placed.assembler = Some(a.report);
+                    placed.assembler = Some(a.run);
                     return Ok(placed);
                 }
                 Err(why) => {
