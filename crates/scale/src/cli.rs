@@ -51,7 +51,7 @@ pub struct Cli {
     /// MarkerPlacer marker-set output.
     #[arg(long = "marker-file")]
     pub marker_file: Option<PathBuf>,
-    /// MarkerPlacer static-pose motion output.
+    /// MarkerPlacer static-pose output (the model's states at the pose).
     #[arg(long)]
     pub motion: Option<PathBuf>,
     /// Keep model markers where they are after the static-pose IK.

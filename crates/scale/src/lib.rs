@@ -14,7 +14,10 @@
 //! - [`markers`]: marker-set files.
 //! - [`placer`]: marker placement; [`assembler`]: its static pose as
 //!   Simbody's Assembler solves it, with [`lbfgsb`] and [`lbfgs`]
-//!   (SimTKmath's L-BFGS-B and L-BFGS).
+//!   (SimTKmath's L-BFGS-B and L-BFGS) for assemblies without constraint
+//!   errors and [`ipopt`] (the IPOPT bundled in SimTKmath) for those with
+//!   couplers, locked or prescribed coordinates; [`states`]: the static
+//!   pose as the MarkerPlacer's states file.
 //! - [`tool`]: the whole run and its outputs; [`cli`]: `msk-scale`.
 //!
 //! ```no_run
@@ -30,13 +33,14 @@
 //! the model or the trial is an error (OpenSim skips the measurement);
 //! marker pairs average the frames where both markers are present; the
 //! default pose satisfies coupler constraints by setting dependents from
-//! independents (OpenSim assembles); the static-pose motion holds the
-//! coordinates only (OpenSim writes every state). The static pose is
-//! solved as OpenSim's assembler solves it (L-BFGS-B stopping at accuracy
-//! 1e-4, so the markers are placed where OpenSim places them) for models
-//! without constraints or locked coordinates; for the others OpenSim uses
-//! Simbody's interior-point optimizer, which is not reproduced: their pose
-//! is the exact optimum, with a warning.
+//! independents (OpenSim assembles it, which gives the same pose when the
+//! defaults already satisfy them); the static-pose states are written to
+//! round-trip exactly (OpenSim prints 8 decimals). The static pose is
+//! solved as OpenSim's assembler solves it, so that the markers are
+//! placed where OpenSim places them; weld and point constraints are not
+//! replayed, and for a model with them (or a path of IPOPT the replay
+//! does not take, such as its restoration phase) the pose is the exact
+//! optimum, with a warning.
 
 pub mod apply;
 pub mod assembler;
@@ -49,6 +53,7 @@ pub mod markers;
 pub mod measure;
 pub mod placer;
 pub mod scale_set;
+pub mod states;
 pub mod tool;
 
 pub use error::ScaleError;

@@ -12,18 +12,21 @@
 //! observed position expressed in its body.
 //!
 //! The static pose is solved, by default, as OpenSim solves it
-//! ([`PoseSolver::Assembler`]: Simbody's Assembler, L-BFGS-B stopping at
-//! the AssemblySolver's accuracy 1e-4, see [`crate::assembler`]). That
-//! stops short of the optimum, and the markers are moved at that pose, so
-//! only this reproduces OpenSim's placed markers (gait2354: to 1e-6 m,
-//! against up to 8.8 mm from the exact optimum; the stop is iterate-exact:
-//! L-BFGS-B stops there after 51 iterations, and one iteration later the
-//! markers would be 6.5e-5 m off, fourteen earlier 7 mm). [`PoseSolver::Optimum`]
-//! solves the same objective to convergence with msk-ik (a lower
-//! objective, markers placed at the true least-squares pose); it is also
-//! what the assembler path falls back to, with a warning, for models that
-//! OpenSim assembles with constraints (couplers, loops, locked
-//! coordinates), where Simbody uses its interior-point optimizer instead.
+//! ([`PoseSolver::Assembler`]: Simbody's Assembler at the
+//! AssemblySolver's accuracy 1e-4, see [`crate::assembler`]: L-BFGS-B for
+//! a model without constraint errors, IPOPT for one with couplers, locked
+//! or prescribed coordinates). That stops short of the optimum, and the
+//! markers are moved at that pose, so only this reproduces OpenSim's
+//! placed markers: where a coordinate is poorly determined by the
+//! markers (forearm rotation, a patella), the stop decides it.
+//! [`PoseSolver::Optimum`] solves the same objective to convergence with
+//! msk-ik (a lower objective, markers placed at the true least-squares
+//! pose); it is also what the assembler path falls back to, with a
+//! warning, for models the replay declines (weld or point constraints,
+//! IPOPT paths not replayed).
+//!
+//! The static pose is written as the MarkerPlacer writes it, a states
+//! storage of the placed model ([`crate::states`]).
 
 use nalgebra::{Point3, Vector3};
 
@@ -38,6 +41,7 @@ use crate::assembler::{assemble, AssemblyRun, OPENSIM_ACCURACY};
 use crate::error::ScaleError;
 use crate::markers::delete_unused_markers;
 use crate::measure::find_frame_range;
+use crate::states::static_pose_states;
 
 /// How the static pose is solved.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -98,7 +102,8 @@ pub struct Placement {
     pub deleted_markers: usize,
     /// Markers moved.
     pub moved_markers: usize,
-    /// The static pose as a motion (degrees), for `output_motion_file`.
+    /// The static pose as the MarkerPlacer's states storage, for
+    /// `output_motion_file` ([`crate::states`]).
     pub motion: Table,
     /// Non-fatal remarks.
     pub warnings: Vec<String>,
@@ -326,8 +331,9 @@ fn finish(
 ) -> Result<Placement, ScaleError> {
     let q = solved.q.clone();
     let errors = solved.errors[0];
-    let motion = solved.motion_table(model);
+    let (motion, state_warnings) = static_pose_states(model, &q, t0);
     warnings.extend(solved.warnings);
+    warnings.extend(state_warnings);
 
     let mut moved_markers = 0;
     if options.move_model_markers {

@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 
 use msk_model::formats::atomic::write_atomic_str;
 use msk_model::formats::setup::{ScaleSetup, SetupFile};
-use msk_model::formats::storage::{read_storage, write_storage_to, WriteOptions};
+use msk_model::formats::storage::{read_storage, write_storage_to, Precision, WriteOptions};
 use msk_model::formats::trc::{read_trc, MarkerTable};
 use msk_model::model::Model;
 
@@ -320,12 +320,15 @@ pub fn run_setup(
             options,
         ) {
             let mut buf = Vec::new();
-            write_storage_to(&mut buf, &placed.motion, &WriteOptions::default()).map_err(
-                |source| msk_model::formats::FormatError::Write {
+            let exact = WriteOptions {
+                precision: Precision::RoundTrip,
+            };
+            write_storage_to(&mut buf, &placed.motion, &exact).map_err(|source| {
+                msk_model::formats::FormatError::Write {
                     path: p.clone(),
                     source,
-                },
-            )?;
+                }
+            })?;
             outputs.push(Output {
                 path: p,
                 what: "static pose",

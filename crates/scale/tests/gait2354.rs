@@ -13,6 +13,7 @@ use msk_ik::{RunOptions, Settings, Tasks};
 use msk_model::formats::setup::SetupFile;
 use msk_model::formats::trc::{read_trc, MarkerTable};
 use msk_model::reference::reference_file;
+use msk_scale::assembler::AssemblyRun;
 use msk_scale::placer::{PlacerOptions, OPTIMUM};
 use msk_scale::tool::{run_setup_file, ToolOptions};
 use msk_scale::ScaleSet;
@@ -86,7 +87,9 @@ fn gait2354_scale_factors_and_model_match_opensim() {
 
     // Markers: placed at the pose where OpenSim's assembler stops.
     let excess = beyond_print_precision(&ours, &std);
-    let report = run.placement.as_ref().unwrap().assembler.unwrap();
+    let Some(AssemblyRun::QuasiNewton(report)) = &run.placement.as_ref().unwrap().assembler else {
+        panic!("expected the L-BFGS-B assembly");
+    };
     eprintln!(
         "placed markers: max |ours - std| {:.3e} m ({}); beyond the standard's 6-digit rounding by at most {excess:.3e} m; L-BFGS-B {:?} after {} iterations, {} evaluations, goal {:.9e}",
         d.markers.0, d.markers.1, report.termination, report.iterations, report.evaluations, report.f

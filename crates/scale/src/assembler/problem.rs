@@ -71,9 +71,9 @@ impl<'a> Problem<'a> {
         let n = model.coordinates.len();
         let mut free = Vec::new();
         let mut free_of = vec![None; n];
-        for k in 0..n {
+        for (k, slot) in free_of.iter_mut().enumerate() {
             if !held.contains(&k) {
-                free_of[k] = Some(free.len());
+                *slot = Some(free.len());
                 free.push(k);
             }
         }
@@ -97,7 +97,8 @@ impl<'a> Problem<'a> {
         }
         for c in &model.constraints {
             match c {
-                Constraint::Weld { name, enforced, .. } | Constraint::Point { name, enforced, .. }
+                Constraint::Weld { name, enforced, .. }
+                | Constraint::Point { name, enforced, .. }
                     if *enforced =>
                 {
                     return Err(Declined(format!(
@@ -107,8 +108,8 @@ impl<'a> Problem<'a> {
                 _ => {}
             }
         }
-        let couplers = msk_model::coupler::enforced_couplers(model)
-            .map_err(|e| Declined(e.to_string()))?;
+        let couplers =
+            msk_model::coupler::enforced_couplers(model).map_err(|e| Declined(e.to_string()))?;
         rows.extend(couplers.into_iter().map(Row::Couple));
         Ok(Self {
             model,
@@ -171,7 +172,10 @@ impl<'a> Problem<'a> {
 
     /// Goal and its gradient over the free q (cached on `x`).
     fn goal(&mut self, x: &[f64]) -> (f64, &[f64]) {
-        let hit = self.cached.as_ref().is_some_and(|(cx, _, _)| cx.as_slice() == x);
+        let hit = self
+            .cached
+            .as_ref()
+            .is_some_and(|(cx, _, _)| cx.as_slice() == x);
         if !hit {
             let (value, grad) = self.compute(x);
             self.cached = Some((x.to_vec(), value, grad));
@@ -198,7 +202,13 @@ impl<'a> Problem<'a> {
             let e = p - o;
             markers += task.weight * e.norm_squared();
             wtot += task.weight;
-            kinematics::station_jacobian(model, &self.data, marker.body, &marker.location, &mut self.jq);
+            kinematics::station_jacobian(
+                model,
+                &self.data,
+                marker.body,
+                &marker.location,
+                &mut self.jq,
+            );
             for (k, gk) in self.grad_full.iter_mut().enumerate() {
                 let col = &self.jq[3 * k..3 * k + 3];
                 *gk += task.weight * (col[0] * e.x + col[1] * e.y + col[2] * e.z);

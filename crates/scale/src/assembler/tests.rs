@@ -15,9 +15,10 @@ use crate::ipopt::Nlp;
 #[test]
 fn goal_gradient_and_constraint_jacobian_match_finite_differences() {
     let name = "goal_gradient_and_constraint_jacobian_match_finite_differences";
-    let Some(path) =
-        msk_model::reference::reference_file(name, "spine-models/fatls_cyclist/cyclistFullBodyMuscle.osim")
-    else {
+    let Some(path) = msk_model::reference::reference_file(
+        name,
+        "spine-models/fatls_cyclist/cyclistFullBodyMuscle.osim",
+    ) else {
         return;
     };
     let model = msk_model::osim::read(&path).unwrap().model;
@@ -44,7 +45,11 @@ fn goal_gradient_and_constraint_jacobian_match_finite_differences() {
     let nx = x0.len();
     assert_eq!(nx, n - 2);
     let m = p.rows.len();
-    assert_eq!(m, locked.len() - 2 + 2, "locks not held plus the two couplers");
+    assert_eq!(
+        m,
+        locked.len() - 2 + 2,
+        "locks not held plus the two couplers"
+    );
     let mut g = vec![0.0; nx];
     p.eval_grad_f(&x0, &mut g);
     let mut jac = DMatrix::zeros(m, nx);
@@ -66,6 +71,12 @@ fn goal_gradient_and_constraint_jacobian_match_finite_differences() {
             worst_j = worst_j.max(((cp[r] - cm[r]) / (2.0 * h) - jac[(r, k)]).abs());
         }
     }
-    assert!(worst_g < 1e-6, "gradient vs central differences: {worst_g:e}");
-    assert!(worst_j < 1e-8, "Jacobian vs central differences: {worst_j:e}");
+    assert!(
+        worst_g < 1e-6,
+        "gradient vs central differences: {worst_g:e}"
+    );
+    assert!(
+        worst_j < 1e-8,
+        "Jacobian vs central differences: {worst_j:e}"
+    );
 }

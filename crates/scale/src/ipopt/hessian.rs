@@ -158,7 +158,9 @@ impl LimMem {
         let chol = m.cholesky()?;
         // J J' = M; C = J^-T
         let jl = chol.l();
-        let c = jl.transpose().solve_upper_triangular(&DMatrix::identity(k, k))?;
+        let c = jl
+            .transpose()
+            .solve_upper_triangular(&DMatrix::identity(k, k))?;
         let lbar = lt.transpose() * &c;
         let u = self.sigma * (&s * &c) + &v * lbar;
         let mut w = DMatrix::identity(n, n) * self.sigma;

@@ -97,7 +97,9 @@ enum Factor {
     Ok,
     Singular,
     /// Wrong inertia, with fewer negative eigenvalues than `m` or not.
-    WrongInertia { fewer: bool },
+    WrongInertia {
+        fewer: bool,
+    },
 }
 
 /// Perturbation handler state and the factorization of the current matrix.
@@ -481,24 +483,22 @@ impl<P: Nlp> Solver<'_, P> {
         self.kkt.consider_new_system(mu, &mut self.info.string)?;
         let sigma = self.curr_sigma_x();
         loop {
-            let status = self.kkt.factor(
-                self.hess.w(),
-                self.hess.sigma(),
-                &sigma,
-                &self.curr_ev.jac,
-            );
+            let status =
+                self.kkt
+                    .factor(self.hess.w(), self.hess.sigma(), &sigma, &self.curr_ev.jac);
             match status {
                 Factor::Ok => break,
-                Factor::Singular if self.m > 0 => {
-                    self.kkt.perturb_for_singularity(mu, &mut self.info.string)?
-                }
+                Factor::Singular if self.m > 0 => self
+                    .kkt
+                    .perturb_for_singularity(mu, &mut self.info.string)?,
                 Factor::WrongInertia { fewer: true } => {
-                    self.kkt.perturb_for_singularity(mu, &mut self.info.string)?;
+                    self.kkt
+                        .perturb_for_singularity(mu, &mut self.info.string)?;
                     self.info.string.push('a');
                 }
-                Factor::WrongInertia { .. } | Factor::Singular => {
-                    self.kkt.perturb_for_wrong_inertia(mu, &mut self.info.string)?
-                }
+                Factor::WrongInertia { .. } | Factor::Singular => self
+                    .kkt
+                    .perturb_for_wrong_inertia(mu, &mut self.info.string)?,
             }
         }
         self.info.regu_x = self.kkt.delta_x_curr;

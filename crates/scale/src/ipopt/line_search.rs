@@ -228,7 +228,8 @@ impl<P: Nlp> Solver<'_, P> {
             }
             let theta_trial = self.trial_c.lp_norm(1);
             if *alpha_primal == alpha_max && self.curr_theta() <= theta_trial {
-                accept = self.try_second_order_correction(alpha_test, alpha_primal, actual_delta)?;
+                accept =
+                    self.try_second_order_correction(alpha_test, alpha_primal, actual_delta)?;
                 if accept {
                     soc_taken = true;
                     break;
@@ -294,7 +295,8 @@ impl<P: Nlp> Solver<'_, P> {
             ls.reference_gbd = -eps;
         }
         ls.reference_gbd < 0.0
-            && alpha_test * (-ls.reference_gbd).powf(S_PHI) > DELTA * ls.reference_theta.powf(S_THETA)
+            && alpha_test * (-ls.reference_gbd).powf(S_PHI)
+                > DELTA * ls.reference_theta.powf(S_THETA)
     }
 
     fn armijo_holds(&self, alpha_test: f64) -> Result<bool, Unsupported> {

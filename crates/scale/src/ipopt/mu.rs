@@ -96,7 +96,8 @@ impl<P: Nlp> Solver<'_, P> {
             } else {
                 let mu = self.mu;
                 if self.curr_barrier_error() <= BARRIER_TOL_FACTOR * mu || tiny {
-                    let floor = self.opts.compl_inf_tol.min(self.opts.tol) / (BARRIER_TOL_FACTOR + 1.0);
+                    let floor =
+                        self.opts.compl_inf_tol.min(self.opts.tol) / (BARRIER_TOL_FACTOR + 1.0);
                     let new_mu = (MU_LINEAR_DECREASE * mu)
                         .min(mu.powf(MU_SUPERLINEAR_POWER))
                         .max(floor);
@@ -111,8 +112,7 @@ impl<P: Nlp> Solver<'_, P> {
                 }
             }
         } else {
-            let progress =
-                self.sufficient_progress() && !self.ls.skipped_line_search && !tiny;
+            let progress = self.sufficient_progress() && !self.ls.skipped_line_search && !tiny;
             if progress {
                 self.remember_current_point();
             } else {
@@ -267,10 +267,10 @@ impl Quality {
         let step_su = comb(&self.aff_su, &self.cen_su);
         let step_zl = comb(self.aff_zl.as_slice(), self.cen_zl.as_slice());
         let step_zu = comb(self.aff_zu.as_slice(), self.cen_zu.as_slice());
-        let alpha_p =
-            frac_to_bound(&self.sl, &step_sl, self.tau).min(frac_to_bound(&self.su, &step_su, self.tau));
-        let alpha_d =
-            frac_to_bound(&self.zl, &step_zl, self.tau).min(frac_to_bound(&self.zu, &step_zu, self.tau));
+        let alpha_p = frac_to_bound(&self.sl, &step_sl, self.tau)
+            .min(frac_to_bound(&self.su, &step_su, self.tau));
+        let alpha_d = frac_to_bound(&self.zl, &step_zl, self.tau)
+            .min(frac_to_bound(&self.zu, &step_zu, self.tau));
         let cl = (&self.sl + alpha_p * &step_sl).component_mul(&(&self.zl + alpha_d * &step_zl));
         let cu = (&self.su + alpha_p * &step_su).component_mul(&(&self.zu + alpha_d * &step_zu));
         let mut dual = (1.0 - alpha_d).powi(2) * self.grad_lag_sq;
@@ -293,9 +293,8 @@ impl Quality {
         let mut qmid1 = self.eval(mid1);
         let mut qmid2 = self.eval(mid2);
         let mut sections = 0;
-        let spread = |a: f64, b: f64, c: f64, d: f64| {
-            1.0 - a.min(b).min(c).min(d) / a.max(b).max(c).max(d)
-        };
+        let spread =
+            |a: f64, b: f64, c: f64, d: f64| 1.0 - a.min(b).min(c).min(d) / a.max(b).max(c).max(d);
         while (up - lo) >= SECTION_SIGMA_TOL * up
             && spread(q_lo, q_up, qmid1, qmid2) >= 0.0
             && sections < MAX_SECTION_STEPS

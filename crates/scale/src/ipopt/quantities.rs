@@ -146,7 +146,8 @@ impl<P: Nlp> Solver<'_, P> {
 
     /// Barrier objective `f - mu (sum log s_L + sum log s_U)`.
     pub(crate) fn barrier_obj(&self, f: f64, sl: &DVector<f64>, su: &DVector<f64>) -> f64 {
-        let logs: f64 = sl.iter().map(|v| v.ln()).sum::<f64>() + su.iter().map(|v| v.ln()).sum::<f64>();
+        let logs: f64 =
+            sl.iter().map(|v| v.ln()).sum::<f64>() + su.iter().map(|v| v.ln()).sum::<f64>();
         f - self.mu * logs
     }
 

@@ -13,7 +13,10 @@ struct Qp {
 
 impl Nlp for Qp {
     fn eval_f(&mut self, x: &[f64]) -> f64 {
-        x.iter().zip(&self.a).map(|(x, a)| 0.5 * (x - a).powi(2)).sum()
+        x.iter()
+            .zip(&self.a)
+            .map(|(x, a)| 0.5 * (x - a).powi(2))
+            .sum()
     }
     fn eval_grad_f(&mut self, x: &[f64], g: &mut [f64]) {
         for ((g, x), a) in g.iter_mut().zip(x).zip(&self.a) {
@@ -41,7 +44,10 @@ impl Nlp for Qp {
 fn equality_constrained_projection_with_a_bound() {
     let mut qp = Qp {
         a: vec![0.8, 0.6, 0.0, 0.9],
-        rows: vec![(vec![1.0, 1.0, 0.0, 0.0], 1.0), (vec![0.0, 0.0, 1.0, 0.0], 0.3)],
+        rows: vec![
+            (vec![1.0, 1.0, 0.0, 0.0], 1.0),
+            (vec![0.0, 0.0, 1.0, 0.0], 0.3),
+        ],
     };
     let inf = f64::INFINITY;
     let out = solve(
@@ -70,7 +76,9 @@ fn compact_limited_memory_matrix_equals_sequential_bfgs() {
     let quad = DMatrix::from_row_slice(
         4,
         4,
-        &[4.0, 1.0, 0.0, 0.5, 1.0, 3.0, 0.2, 0.0, 0.0, 0.2, 2.0, 0.1, 0.5, 0.0, 0.1, 1.0],
+        &[
+            4.0, 1.0, 0.0, 0.5, 1.0, 3.0, 0.2, 0.0, 0.0, 0.2, 2.0, 0.1, 0.5, 0.0, 0.1, 1.0,
+        ],
     );
     let mut xs = Vec::new();
     let mut info = String::new();
@@ -109,4 +117,41 @@ fn compact_limited_memory_matrix_equals_sequential_bfgs() {
     }
     let diff = (lm.w() - &b).amax();
     assert!(diff < 1e-12, "compact vs sequential: {diff:e}");
+}
+
+/// A constraint given twice makes the Jacobian rank deficient: the
+/// perturbation handler regularizes the constraint block (`delta_c`) until
+/// it declares the Jacobian degenerate, and the solution is the same as
+/// with the constraint once.
+#[test]
+fn duplicated_constraint_is_regularized_and_solved() {
+    let row = vec![1.0, 1.0, 0.0, 0.0];
+    let mut qp = Qp {
+        a: vec![0.8, 0.6, 0.0, 0.9],
+        rows: vec![
+            (row.clone(), 1.0),
+            (row, 1.0),
+            (vec![0.0, 0.0, 1.0, 0.0], 0.3),
+        ],
+    };
+    let inf = f64::INFINITY;
+    let out = solve(
+        &mut qp,
+        &[0.0, 0.0, 0.3, 0.2],
+        &[-inf, -inf, -inf, 0.0],
+        &[inf, inf, inf, 0.5],
+        3,
+        &Options::assembler(1e-8),
+    )
+    .unwrap();
+    assert_eq!(out.status, Status::Converged);
+    let info: String = out.log.iter().map(|l| l.info.as_str()).collect();
+    assert!(
+        info.contains("Dj"),
+        "the Jacobian is found degenerate: {info}"
+    );
+    let want = [0.6, 0.4, 0.3, 0.5];
+    for (x, w) in out.x.iter().zip(want) {
+        assert!((x - w).abs() < 1e-6, "{:?}", out.x);
+    }
 }
