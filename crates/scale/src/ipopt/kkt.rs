@@ -38,15 +38,6 @@ pub(crate) struct Kvec {
 }
 
 impl Kvec {
-    pub(crate) fn zeros(n: usize, m: usize, nb: usize) -> Self {
-        Self {
-            x: DVector::zeros(n),
-            y: DVector::zeros(m),
-            zl: DVector::zeros(nb),
-            zu: DVector::zeros(nb),
-        }
-    }
-
     pub(crate) fn amax(&self) -> f64 {
         self.x
             .amax()
@@ -138,7 +129,7 @@ const RESIDUAL_RATIO_SINGULAR: f64 = 1e-5;
 const RESIDUAL_IMPROVEMENT_FACTOR: f64 = 0.999999999;
 
 impl Kkt {
-    pub(crate) fn new(n: usize, m: usize, _nb: usize) -> Self {
+    pub(crate) fn new(n: usize, m: usize) -> Self {
         Self {
             n,
             m,
@@ -396,13 +387,11 @@ impl<P: Nlp> Solver<'_, P> {
         allow_inexact: bool,
         start: Option<Kvec>,
     ) -> Result<Kvec, Unsupported> {
-        let mut improve = start.is_some();
-        let mut res = start.unwrap_or_else(|| Kvec::zeros(self.n, self.m, self.bidx.len()));
-        if !improve {
-            res = self.solve_once(rhs)?;
-        }
-        improve = false;
-        let _ = improve;
+        // improve_solution: the given solution skips the first solve.
+        let mut res = match start {
+            Some(start) => start,
+            None => self.solve_once(rhs)?,
+        };
         if !allow_inexact {
             let mut resid = self.residuals(rhs, &res);
             let mut ratio = residual_ratio(rhs, &res, &resid);

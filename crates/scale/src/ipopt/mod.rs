@@ -239,15 +239,21 @@ pub fn solve<P: Nlp>(
         s.hess.update(&s.curr, &s.curr_ev, &mut s.info.string);
         s.output_iteration();
         s.info = Info::default();
-        s.update_barrier_parameter()?;
+        if !s.update_barrier_parameter()? {
+            status = Some(Status::TinyStep);
+            break;
+        }
         s.compute_search_direction()?;
         s.find_acceptable_trial_point()?;
         s.accept_trial_point()?;
         s.iter += 1;
         status = s.check_convergence();
     }
-    s.output_iteration();
     let status = status.unwrap_or(Status::MaxIterations);
+    // The tiny-step exception leaves without the final summary line.
+    if status != Status::TinyStep {
+        s.output_iteration();
+    }
     let mut x = s.curr.x.clone();
     // `honor_original_bounds`: the result lies in the user's bounds.
     for (k, &i) in s.bidx.iter().enumerate() {
@@ -327,7 +333,7 @@ impl<'a, P: Nlp> Solver<'a, P> {
             have_deltas: false,
             info: Info::default(),
             hess: LimMem::new(n, opts.history),
-            kkt: Kkt::new(n, m, nb),
+            kkt: Kkt::new(n, m),
             mu_update: MuUpdate::new(opts),
             ls: LineSearch::new(),
             acceptable_counter: 0,

@@ -72,8 +72,10 @@ impl MuUpdate {
 }
 
 impl<P: Nlp> Solver<'_, P> {
-    /// `AdaptiveMuUpdate::UpdateBarrierParameter`.
-    pub(crate) fn update_barrier_parameter(&mut self) -> Result<(), Unsupported> {
+    /// `AdaptiveMuUpdate::UpdateBarrierParameter`; `false`: a tiny step
+    /// at the smallest barrier parameter ends the optimization
+    /// (`TINY_STEP_DETECTED`).
+    pub(crate) fn update_barrier_parameter(&mut self) -> Result<bool, Unsupported> {
         if self.mu_update.mu_max < 0.0 {
             self.mu_update.mu_max = MU_MAX_FACT * self.avrg_compl(&self.curr);
         }
@@ -86,7 +88,7 @@ impl<P: Nlp> Solver<'_, P> {
             self.mu_update.checked_bounds = true;
         }
         if self.mu_update.no_bounds {
-            return Ok(());
+            return Ok(true);
         }
         let tiny = self.tiny_step_flag;
         if !self.free_mu_mode {
@@ -102,9 +104,7 @@ impl<P: Nlp> Solver<'_, P> {
                         .min(mu.powf(MU_SUPERLINEAR_POWER))
                         .max(floor);
                     if tiny && new_mu == mu {
-                        return Err(Unsupported(
-                            "tiny step at the smallest barrier parameter".into(),
-                        ));
+                        return Ok(false);
                     }
                     self.tau = TAU_MIN.max(1.0 - mu);
                     self.mu = new_mu;
@@ -122,9 +122,7 @@ impl<P: Nlp> Solver<'_, P> {
                     .max(self.mu_update.mu_min)
                     .min(self.mu_update.mu_max);
                 if tiny && mu == self.mu {
-                    return Err(Unsupported(
-                        "tiny step at the smallest barrier parameter".into(),
-                    ));
+                    return Ok(false);
                 }
                 self.mu = mu;
                 self.tau = TAU_MIN.max(1.0 - mu);
@@ -140,7 +138,7 @@ impl<P: Nlp> Solver<'_, P> {
             self.info.string.push('F');
             self.ls.rigorous = true;
         }
-        Ok(())
+        Ok(true)
     }
 
     /// `CheckSufficientProgress` for the objective-constraint filter.
