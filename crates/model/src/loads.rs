@@ -85,6 +85,10 @@ impl Signal {
 /// One external force resolved to body indices.
 #[derive(Debug, Clone)]
 struct Resolved {
+    /// The ExternalForce's name and its `applied_to_body` as written (the
+    /// record labels use both).
+    name: String,
+    applied_to_body: String,
     body: BodyIndex,
     force_frame: BodyIndex,
     point_frame: BodyIndex,
@@ -184,6 +188,8 @@ impl LoadSet {
                     })
             };
             forces.push(Resolved {
+                name: f.name.clone(),
+                applied_to_body: f.applied_to_body.clone(),
                 body,
                 force_frame,
                 point_frame,
@@ -228,6 +234,55 @@ impl LoadSet {
                     None => kin.body_pose[r.body].translation.vector,
                 };
                 f(r.body, &point_g, &force_g);
+            }
+        }
+    }
+
+    /// The column labels OpenSim's `ExternalForce::getRecordLabels` gives
+    /// every force applied, in file order: `<applied_to_body>_<name>_` then
+    /// `Fx Fy Fz` (with a force), `px py pz` (with a point), `Tx Ty Tz`
+    /// (with a torque).
+    pub fn record_labels(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for f in &self.forces {
+            let root = format!("{}_{}_", f.applied_to_body, f.name);
+            let mut add = |suffixes: [&str; 3]| {
+                out.extend(suffixes.iter().map(|s| format!("{root}{s}")));
+            };
+            if f.force.is_some() {
+                add(["Fx", "Fy", "Fz"]);
+                if f.point.is_some() {
+                    add(["px", "py", "pz"]);
+                }
+            }
+            if f.torque.is_some() {
+                add(["Tx", "Ty", "Tz"]);
+            }
+        }
+        out
+    }
+
+    /// The values of [`LoadSet::record_labels`] at time `t` into `out`
+    /// (as long as the labels), as `ExternalForce::getRecordValues` gives
+    /// them: force and torque in ground, the point in the applied-to body's
+    /// frame. `kin` must be at positions.
+    pub fn record_values(&self, t: f64, kin: &Data, out: &mut [f64]) {
+        let mut at = 0;
+        let mut put = |v: Vector3<f64>| {
+            out[at..at + 3].copy_from_slice(v.as_slice());
+            at += 3;
+        };
+        for f in &self.forces {
+            let r_force = kin.body_pose[f.force_frame].rotation;
+            if let Some(force) = &f.force {
+                put(r_force * force.at(t));
+                if let Some(p) = &f.point {
+                    let ground = kin.body_pose[f.point_frame] * Point3::from(p.at(t));
+                    put((kin.body_pose[f.body].inverse() * ground).coords);
+                }
+            }
+            if let Some(torque) = &f.torque {
+                put(r_force * torque.at(t));
             }
         }
     }

@@ -325,13 +325,19 @@ pub fn main() -> ExitCode {
     for w in &prepared.warnings {
         eprintln!("msk-scso: warning: {w}");
     }
-    let result = match run(&prepared) {
+    let mut result = match run(&prepared) {
         Ok(r) => r,
         Err(e) => {
             eprintln!("msk-scso: error: {e}");
             return ExitCode::from(e.exit_code());
         }
     };
+    let mut settings = prepared.config.settings();
+    if args.static_frames {
+        // Static postures are read as they are: no filter.
+        settings.lowpass_hz = None;
+    }
+    result.record_settings(&settings);
     let out_dir = &args.so.out_dir;
     if let Err(e) = std::fs::create_dir_all(out_dir) {
         eprintln!("msk-scso: error: {}: {e}", out_dir.display());

@@ -612,6 +612,21 @@ impl Workspace {
     pub fn so_frame(&self) -> &FrameData {
         &self.so_ws.frame
     }
+
+    /// The force file's row of the last filled frame (msk-so's
+    /// [`msk_so::ModelSo::record_row`]: OpenSim's columns) with these
+    /// actuator forces.
+    pub fn record_row(
+        &mut self,
+        system: &ScsoSystem<'_>,
+        t: f64,
+        actuator_forces: &[f64],
+        out: &mut [f64],
+    ) {
+        system
+            .so
+            .record_row(&mut self.so_ws, t, actuator_forces, out);
+    }
 }
 
 /// `b - A x` into `out`; returns `max |A x - b| / max(1, max |b|)`.

@@ -1,8 +1,10 @@
 //! Whole trials: every frame through a [`Workspace`], into msk-so's result
-//! tables (for the SCSO solution) and the stability table.
+//! tables (for the SCSO solution; its force file has msk-so's, OpenSim's,
+//! columns) and the stability table, each header recording the run's
+//! settings ([`ScsoResult::record_settings`]).
 
 use msk_model::formats::{write_storage, Precision, Table, WriteOptions};
-use msk_so::{FrameStatus, Frames, SoTables, FRAMES_PER_CHUNK};
+use msk_so::{FrameStatus, Frames, RunSettings, SoTables, FRAMES_PER_CHUNK};
 use std::path::{Path, PathBuf};
 
 use crate::error::ScsoError;
@@ -52,7 +54,7 @@ pub fn run_trial(
         .iter()
         .map(|&k| model.coordinates[k].name.as_str())
         .collect();
-    let mut scso = SoTables::new(&names, &coords);
+    let mut scso = SoTables::with_force_columns(&names, &system.so.records.labels, &coords);
     let mut so_activation = Table::new(
         "Static Optimization",
         names.iter().map(|s| s.to_string()).collect(),
@@ -74,6 +76,7 @@ pub fn run_trial(
         String::new(),
     ];
     let mut force = vec![0.0; names.len()];
+    let mut force_row = vec![0.0; system.so.records.len()];
     let mut row = Vec::with_capacity(2 + 4 * system.spec.rows.len());
     let mut so_status = Vec::with_capacity(frames.len());
     let mut infeasible = Vec::new();
@@ -96,7 +99,8 @@ pub fn run_trial(
         {
             *fo = a * f_opt;
         }
-        scso.push(t, &ws.scso_activation, &force, &ws.scso)?;
+        ws.record_row(system, t, &force, &mut force_row);
+        scso.push(t, &ws.scso_activation, &force_row, &ws.scso)?;
         so_activation.push_row(t, ws.so_activation())?;
         row.clear();
         row.push(ws.status.code());
@@ -132,6 +136,14 @@ pub fn run_trial(
 }
 
 impl ScsoResult {
+    /// Record the run's settings in every table's header (msk-so's
+    /// `msk_*` keys).
+    pub fn record_settings(&mut self, settings: &RunSettings) {
+        self.scso.record_settings(settings);
+        settings.record_in(&mut self.stability);
+        settings.record_in(&mut self.so_activation);
+    }
+
     /// Write msk-so's three files for the SCSO solution and
     /// `<prefix>_SCSO_stability.sto`; returns every path written.
     pub fn write(

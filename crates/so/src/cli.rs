@@ -18,6 +18,7 @@ use crate::barrier::IPOPT_MU_PER_TOLERANCE;
 use crate::error::SoError;
 use crate::frame::SolverChoice;
 use crate::model_so::{read_loads, ModelSo, SoOptions};
+use crate::output::RunSettings;
 use crate::states::{frames, StateOptions, TargetAcceleration};
 use crate::structure::structure;
 
@@ -148,6 +149,18 @@ impl Args {
 
 fn usage(message: String) -> SoError {
     SoError::Problem(message)
+}
+
+impl Config {
+    /// The settings recorded in the output headers.
+    pub fn settings(&self) -> RunSettings {
+        RunSettings {
+            model_file: self.model.clone(),
+            coordinates_file: self.coordinates.clone(),
+            lowpass_hz: self.states.lowpass,
+            external_loads_file: self.external_loads.clone(),
+        }
+    }
 }
 
 /// Merge the setup file (if any) and the flags.
@@ -320,7 +333,8 @@ pub fn run(
         eprintln!("msk-so: warning: {w}");
     }
     let result = so.run(&states).map_err(Failure::Computation)?;
-    let tables = so.tables(&result).map_err(Failure::Computation)?;
+    let mut tables = so.tables(&result).map_err(Failure::Computation)?;
+    tables.record_settings(&c.settings());
     std::fs::create_dir_all(out_dir).map_err(|e| {
         Failure::Computation(SoError::Computation(format!(
             "{}: cannot create: {e}",

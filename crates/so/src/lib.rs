@@ -23,7 +23,10 @@
 //! - [`structure`]: the free coordinates (rows) and each actuator's
 //!   structural moment-arm pattern.
 //! - [`cli`]: the `msk-so` command.
-//! - [`output`]: the activation, force and diagnostics files.
+//! - [`output`]: the activation, force and diagnostics files, and the run
+//!   settings recorded in their headers.
+//! - [`records`]: the force file's columns, OpenSim's ForceReporter layout
+//!   (actuators, other forces' record values, external loads).
 //! - [`model_so`]: a model's rows per frame (kinematics, inverse dynamics,
 //!   moment arms, weld reactions) and all frames solved in parallel.
 //! - [`states`]: the frames and their target accelerations, as OpenSim's
@@ -45,6 +48,7 @@ pub mod model_so;
 pub(crate) mod normal;
 pub mod output;
 pub mod problem;
+pub mod records;
 pub mod states;
 pub mod structure;
 pub mod system;
@@ -57,10 +61,11 @@ pub use error::SoError;
 pub use frame::{FrameOutcome, FrameSolver, FrameStatus, SolverChoice};
 pub use ipm::{Factorization, IpmSettings, StructuredIpm};
 pub use model_so::{read_loads, ModelSo, SoOptions, SoRun, SoWorkspace, FRAMES_PER_CHUNK};
-pub use output::SoTables;
+pub use output::{RunSettings, SoTables};
 pub use problem::{
     Entry, FrameData, Problem, ProblemBuilder, Solution, Solver, SolverStatus, VarKind,
 };
+pub use records::{ForceRecords, RecordScratch};
 pub use states::{frames, Frames, StateOptions, TargetAcceleration};
 pub use structure::{structure, Structure};
 pub use system::{SoSystem, SoSystemBuilder};

@@ -35,6 +35,7 @@ use crate::error::SoError;
 use crate::frame::{FrameOutcome, FrameSolver, FrameStatus, SolverChoice};
 use crate::output::SoTables;
 use crate::problem::{FrameData, SolverStatus};
+use crate::records::{ForceRecords, RecordScratch};
 use crate::states::Frames;
 use crate::structure::{structure, Structure};
 use crate::system::{SoSystem, SoSystemBuilder};
@@ -96,6 +97,8 @@ pub struct ModelSo<'m> {
     row_coords: Vec<Vec<usize>>,
     welds: Vec<Weld>,
     loads: LoadSet,
+    /// The force file's columns (OpenSim's ForceReporter layout).
+    pub records: ForceRecords,
     enabled: Vec<bool>,
     options: SoOptions,
     /// Notes for the user (forces taken as zero...).
@@ -122,6 +125,7 @@ pub struct SoWorkspace {
     /// Each actuator's force at unit activation in the last frame.
     pub optimal_force: Vec<f64>,
     start: Vec<f64>,
+    records: RecordScratch,
 }
 
 /// Results of a run, frame-major.
@@ -133,6 +137,8 @@ pub struct SoRun {
     pub activations: Vec<f64>,
     /// Forces `a * F_opt`.
     pub forces: Vec<f64>,
+    /// The force file's rows ([`ModelSo::records`]' columns per frame).
+    pub records: Vec<f64>,
     /// Per frame outcome.
     pub outcomes: Vec<FrameOutcome>,
 }
@@ -233,6 +239,8 @@ impl<'m> ModelSo<'m> {
             }
         }
         let system = builder.build()?;
+        let records = ForceRecords::new(model, &actuators, &loads);
+        warnings.extend(records.warnings.iter().cloned());
         let coupling = Coupling::new(model).map_err(|e| SoError::Problem(e.to_string()))?;
         let sparse = SparseMomentArms::new(model, &Data::new(model), &paths, &coupling);
         let row_coords = structure
@@ -251,6 +259,7 @@ impl<'m> ModelSo<'m> {
             path_of,
             welds,
             loads,
+            records,
             enabled,
             options,
             warnings,
@@ -294,6 +303,7 @@ impl<'m> ModelSo<'m> {
                 .transpose()?,
             optimal_force: vec![0.0; self.actuators.len()],
             start: vec![0.0; problem.n()],
+            records: RecordScratch::new(model),
         })
     }
 
@@ -513,7 +523,10 @@ impl<'m> ModelSo<'m> {
                         *point_b,
                     )
                 };
-                let d = gb - ga;
+                // A positive force pushes the points apart: F unit(pA - pB)
+                // on A, the opposite on B
+                // (PointToPointActuator::getDirectionBAInGround).
+                let d = ga - gb;
                 if d.norm() > 0.0 {
                     let u = d / d.norm();
                     add_force(*body_a, &sa, &u, &mut ws.jacobian, gen);
@@ -561,6 +574,26 @@ impl<'m> ModelSo<'m> {
         Ok(())
     }
 
+    /// The force file's row ([`ModelSo::records`]) of the frame last
+    /// filled into `ws`, at time `t`, with these actuator forces.
+    pub fn record_row(
+        &self,
+        ws: &mut SoWorkspace,
+        t: f64,
+        actuator_forces: &[f64],
+        out: &mut [f64],
+    ) {
+        self.records.fill(
+            self.model,
+            &ws.kin,
+            &self.loads,
+            t,
+            actuator_forces,
+            &mut ws.records,
+            out,
+        );
+    }
+
     /// Solve every frame, in parallel on rayon's pool; results in frame
     /// order whatever the scheduling. Frames go in chunks of
     /// [`FRAMES_PER_CHUNK`] consecutive frames, each chunk on one thread
@@ -573,16 +606,19 @@ impl<'m> ModelSo<'m> {
         let problem = self.system.problem();
         let mut activations = vec![0.0; nf * na];
         let mut forces = vec![0.0; nf * na];
+        let nr = self.records.len();
+        let mut records = vec![0.0; nf * nr];
         let mut outcomes: Vec<FrameOutcome> = (0..nf).map(|_| FrameOutcome::new(problem)).collect();
         let per = FRAMES_PER_CHUNK;
         activations
             .par_chunks_mut(per * na.max(1))
             .zip(forces.par_chunks_mut(per * na.max(1)))
+            .zip(records.par_chunks_mut(per * nr.max(1)))
             .zip(outcomes.par_chunks_mut(per))
             .enumerate()
             .try_for_each_init(
                 || self.workspace(),
-                |ws, (c, ((act, force), outs))| -> Result<(), SoError> {
+                |ws, (c, (((act, force), record), outs))| -> Result<(), SoError> {
                     let ws = match ws {
                         Ok(ws) => ws,
                         Err(e) => return Err(SoError::Problem(e.to_string())),
@@ -595,13 +631,19 @@ impl<'m> ModelSo<'m> {
                         let range = k * na..(k + 1) * na;
                         for (j, (a, f)) in act[range.clone()]
                             .iter_mut()
-                            .zip(force[range].iter_mut())
+                            .zip(force[range.clone()].iter_mut())
                             .enumerate()
                         {
                             let x = out.solution.x[self.system.actuator_var(j)];
                             *a = x;
                             *f = x * ws.optimal_force[j];
                         }
+                        self.record_row(
+                            ws,
+                            frames.time[i],
+                            &force[range],
+                            &mut record[k * nr..(k + 1) * nr],
+                        );
                     }
                     Ok(())
                 },
@@ -610,6 +652,7 @@ impl<'m> ModelSo<'m> {
             time: frames.time.clone(),
             activations,
             forces,
+            records,
             outcomes,
         })
     }
@@ -623,13 +666,13 @@ impl<'m> ModelSo<'m> {
             .iter()
             .map(|&k| self.model.coordinates[k].name.clone())
             .collect();
-        let mut tables = SoTables::new(&names, &coords);
-        let na = names.len();
+        let mut tables = SoTables::with_force_columns(&names, &self.records.labels, &coords);
+        let (na, nr) = (names.len(), self.records.len());
         for (i, &t) in run.time.iter().enumerate() {
             tables.push(
                 t,
                 &run.activations[i * na..(i + 1) * na],
-                &run.forces[i * na..(i + 1) * na],
+                &run.records[i * nr..(i + 1) * nr],
                 &run.outcomes[i],
             )?;
         }

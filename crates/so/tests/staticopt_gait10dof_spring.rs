@@ -54,7 +54,9 @@ fn gait10dof_spring(check_force: bool, match_ipopt: bool) -> (f64, f64) {
         assert!((a - b).abs() < 1e-6, "frame times {a} vs {b}");
     }
     let act = worst(&paths[0], &std("activation"), 28);
-    let force = worst(&paths[1], &std("force"), 28);
+    // Every column of OpenSim's force file: the 28 actuators, the ankle
+    // spring's force and potential energy, the two ground reactions' 9.
+    let force = worst(&paths[1], &std("force"), 48);
     println!(
         "gait10dof spring (match_ipopt {match_ipopt}): worst activation RMS {act:.5}, worst force RMS {force:.4} N"
     );
