@@ -13,20 +13,35 @@
 //! is the same whether the rows are written in torque space (ours) or in
 //! acceleration space (OpenSim's `StaticOptimizationTarget`).
 //!
-//! Why a barrier point reproduces OpenSim: `StaticOptimization::record`
-//! builds a new Simbody `InteriorPointOptimizer` every frame with
-//! `tol = optimizer_convergence_criterion` (also `dual_inf_tol`,
-//! `compl_inf_tol` and the acceptable ones), `mu_strategy adaptive`,
-//! `hessian_approximation limited-memory` (history 500),
-//! `nlp_scaling_max_gradient 1`, `obj_scaling_factor 1` and a zero initial
-//! guess (its `warm_start` only applies to a second `optimize` call on the
-//! same optimizer, so it never does). The cost's gradient is zero at that
-//! guess, so IPOPT does not scale the objective; it scales only the
-//! acceleration-space rows, which moves no barrier point. IPOPT stops once
-//! the complementarity `(a - lower) z` is below the tolerance, which
-//! leaves activations at their lower bound lifted by about `mu / z`. The
-//! adaptive strategy has no single final mu, so the value used is
-//! measured ([`IPOPT_MU_PER_TOLERANCE`]).
+//! What OpenSim's optimizer does. `StaticOptimization::record`
+//! (`OpenSim/Analyses/StaticOptimization.cpp`) builds a new Simbody
+//! `Optimizer(InteriorPoint)` every frame, which sets IPOPT's `tol`,
+//! `dual_inf_tol`, `compl_inf_tol` and their `acceptable_*` twins to
+//! `optimizer_convergence_criterion`, `constr_viol_tol` to 1e-4,
+//! `mu_strategy adaptive`, `hessian_approximation limited-memory` (history
+//! 500), `obj_scaling_factor 1`, `nlp_scaling_max_gradient 1`
+//! (`SimTKmath/Optimizers/src/InteriorPointOptimizer.cpp`), from a zero
+//! guess (`warm_start` only acts on a second `optimize` of one optimizer,
+//! so never). The cost's gradient at the pushed-in start is below 1, so
+//! the objective is not scaled; only the acceleration-space rows are,
+//! which moves no barrier point. IPOPT stops at the first iterate whose
+//! scaled error is below `tol` with the unscaled dual infeasibility, the
+//! constraint violation and every complementarity product
+//! `(a - lower) z` below their tolerances
+//! (`IpOptErrorConvCheck.cpp`); its adaptive barrier parameter never goes
+//! below `mu_min = min(tol, compl_inf_tol) / (barrier_tol_factor + 1)`,
+//! `tol / 11` (`IpAdaptiveMuUpdate.cpp`).
+//!
+//! What that leaves, measured on OpenSim 4.6's result for the gait2392
+//! tutorial: in every frame the median product `(a - lower) z*` of its
+//! lower-bound activations (`z*` the exact optimum's multipliers) is
+//! 9.09e-6 = 1e-4 / 11 to three digits, so IPOPT does reach `mu_min` and
+//! the firmly bound activations sit on the central path there. The weakly
+//! bound ones (`z*` from 1e-3 to 3e-2) stop short of it, at products from
+//! 0.2 to 6 times `mu_min` depending on the iteration history (the test
+//! bounds each product by `tol` only); they carry the largest
+//! differences, and no single barrier point reproduces them. The reported
+//! point is therefore a measured compromise, [`IPOPT_MU_PER_TOLERANCE`].
 //!
 //! Solved by the infeasible-start Newton method (Boyd and Vandenberghe,
 //! section 10.3) on the dense KKT system: backtracking on the residual
@@ -40,18 +55,24 @@
 use crate::error::SoError;
 use crate::problem::{FrameData, Problem, Solution, SolverStatus, VarKind};
 
-/// Barrier parameter per unit of IPOPT tolerance at which the central-path
-/// point best reproduces OpenSim's results (`mu = 0.4 * tol`).
+/// Barrier parameter per unit of IPOPT tolerance of `--match-ipopt`
+/// (`mu = 0.25 * tol`).
 ///
-/// Empirical: OpenSim's Simbody IPOPT (adaptive mu, limited-memory
-/// Hessian, `tol = compl_inf_tol = optimizer_convergence_criterion`) stops
-/// at the first iterate whose complementarity is below the tolerance, not
-/// at a defined barrier value. Scanning a fixed mu against two independent
-/// standards (tol 1e-4) puts the best match at the same place:
-/// gait10dof_spring worst force RMS 5.28 N exact, 4.02 N at 1e-5, 3.10 at
-/// 2e-5, 2.13 at 4e-5, 2.55 at 6e-5, 3.68 at 8e-5, 4.94 at 1e-4; arm26
-/// Thelen 1.07 N exact, 0.90 at 1e-5, 0.68 at 4e-5, 1.43 at 1e-4.
-pub const IPOPT_MU_PER_TOLERANCE: f64 = 0.4;
+/// Measured, not derived (see the module docs): against OpenSim 4.6 run on
+/// the same setups (per-column RMS, worst column; tol 1e-4), `msk-so
+/// --setup <setup> --match-ipopt` gives activations 0.97e-3 / forces
+/// 0.47 N on gait2392 (exact optimum 2.24e-3 / 1.02 N), 1.14e-3 / 2.72 N
+/// on gait10dof_spring (2.44e-3 / 5.29 N), 0.84e-3 / 0.28 N on arm26 with
+/// `min_control` 0.01 (1.63e-3 / 0.53 N; OpenSim 4.6 refuses the original
+/// minimum activation 0), and the hip_r reaction OpenSim's JointReaction
+/// computes from these forces on gait2392 is 0.94 N RMS from the one it
+/// computes from OpenSim's (exact optimum 1.98 N). The factor is the one
+/// whose worst figure, relative to the best any factor reaches, is
+/// smallest (within 1.33 times the best on each of these seven): the
+/// derived `1 / 11` leaves the weak activations low (1.53e-3, 4.12 N on
+/// gait10dof), 0.4 lifts every bound activation too far for the hip
+/// (1.91 N).
+pub const IPOPT_MU_PER_TOLERANCE: f64 = 0.25;
 
 /// Settings of the barrier solve.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -77,9 +77,13 @@ pub struct Args {
     /// OpenSim's IPOPT stops; p >= 2).
     #[arg(long, value_name = "MU", conflicts_with = "match_ipopt")]
     pub barrier_mu: Option<f64>,
-    /// Reproduce OpenSim's IPOPT stopping point instead of the exact
-    /// optimum: the barrier point at mu = 0.4 x the setup's
-    /// optimizer_convergence_criterion (1e-4 without a setup).
+    /// Approximate OpenSim's IPOPT stopping point instead of the exact
+    /// optimum: the barrier point at mu = 0.25 x the setup's
+    /// optimizer_convergence_criterion (1e-4 without a setup). Against
+    /// OpenSim 4.6 on gait2392, gait10dof and arm26 the worst activation
+    /// column is 0.8e-3 to 1.1e-3 RMS away (exact optimum 1.6e-3 to
+    /// 2.4e-3), the worst force 0.28 to 2.7 N (0.53 to 5.3 N); weakly bound
+    /// activations cannot be matched closer (msk_so::barrier).
     #[arg(long)]
     pub match_ipopt: bool,
     /// Output file prefix (default: the setup's name, else the model's).

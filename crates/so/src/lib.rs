@@ -13,7 +13,7 @@
 //! - [`dual`]: a dual active-set (semismooth Newton) solver for p = 2,
 //!   warm-started from the previous frame (the default where it applies).
 //! - [`barrier`]: the central-path point at a fixed barrier parameter
-//!   (where IPOPT stops, for reproducing OpenSim's results).
+//!   (`--match-ipopt`: close to where OpenSim's IPOPT stops).
 //! - [`dense`], [`envelope`]: the Cholesky factorizations of its normal
 //!   matrix (dense, and envelope after a bandwidth-reducing ordering).
 //! - [`system`]: actuators, constraint forces and coordinates in

@@ -123,7 +123,7 @@ fn millard_activations() {
 }
 
 /// Thelen at OpenSim's IPOPT stopping point (`--match-ipopt`): measured
-/// 0.68 N, activations 0.0008 (exact optimum 1.07 N, 0.0014).
+/// 0.72 N, activations 0.0008 (exact optimum 1.07 N, 0.0014).
 #[test]
 fn thelen_match_ipopt() {
     check_with("Thelen2003Muscle", None, true, 0.025, Some(4.0));
@@ -131,7 +131,7 @@ fn thelen_match_ipopt() {
 
 /// Millard forces within 5 N as OpenSim's own test compares them: today's
 /// curve defaults at IPOPT's stopping point (`--match-ipopt`), measured
-/// 4.90 N (BICshort); the exact optimum is 5.03 N. The margin is thin
+/// 4.95 N (BICshort); the exact optimum is 5.03 N. The margin is thin
 /// because the standard was made by the 2012 Millard curves
 /// ([`millard_2012_curves`]: 1.38 N), not because of the solver: the
 /// standard's F_opt = force / activation differs from today's by -6% to

@@ -80,14 +80,15 @@ fn activations_and_equations_of_motion() {
 }
 
 /// Forces within 3 N in `--match-ipopt` mode (the barrier point at
-/// mu = 0.4 x the setup's optimizer_convergence_criterion 1e-4), which is
-/// what OpenSim's file records: measured 2.13 N (tib_ant_l), activations
-/// 0.0009. The exact optimum is 5.28 N away (kept as the CLI default, and
+/// mu = 0.25 x the setup's optimizer_convergence_criterion 1e-4), which is
+/// what OpenSim's file records: measured 2.74 N (tib_ant_l), activations
+/// 0.0012. The exact optimum is 5.28 N away (kept as the CLI default, and
 /// asserted here to be farther): OpenSim's IPOPT stops with lower-bound
 /// activations at up to 0.0012 instead of 0.0001 (tib_ant_l at t = 0.5),
-/// and x 3000-6000 N of F0 that is 3-7 N. The barrier factor 0.4 is
-/// empirical (see `msk_so::barrier::IPOPT_MU_PER_TOLERANCE`); the brief's
-/// hypothesis mu = tol / 10 gives 4.02 N.
+/// and x 3000-6000 N of F0 that is 3-7 N. The factor is a measured
+/// compromise (`msk_so::barrier::IPOPT_MU_PER_TOLERANCE`): IPOPT's own
+/// floor, mu = tol / 11, gives 4.1 N here because tib_ant_l is weakly
+/// bound and IPOPT stops before it reaches that central path.
 #[test]
 fn forces_at_ipopt_stopping_point() {
     let (_, matched) = gait10dof_spring(true, true);
