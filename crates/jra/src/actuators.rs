@@ -81,6 +81,12 @@ impl ActuatorSet {
         self.forces.is_empty()
     }
 
+    /// Whether actuator `a` is a muscle (the others are the reserve and
+    /// residual actuators of a static optimization).
+    pub fn is_muscle(&self, model: &Model, a: usize) -> bool {
+        matches!(model.forces[self.forces[a]].kind, ForceKind::Muscle(_))
+    }
+
     /// Actuator names, ForceSet order.
     pub fn names<'a>(&'a self, model: &'a Model) -> impl Iterator<Item = &'a str> + 'a {
         self.forces
@@ -233,6 +239,8 @@ pub struct ActuatorForces {
     row: Vec<f64>,
     /// Notes (extra columns ignored).
     pub warnings: Vec<String>,
+    /// The columns that name no actuator of the model.
+    pub ignored: Vec<String>,
 }
 
 impl ActuatorForces {
@@ -279,12 +287,12 @@ impl ActuatorForces {
             }
         }
         let mut warnings = Vec::new();
-        let extra: Vec<&str> = table
+        let extra: Vec<String> = table
             .labels
             .iter()
             .enumerate()
             .filter(|(j, _)| !columns.contains(j))
-            .map(|(_, l)| l.as_str())
+            .map(|(_, l)| l.clone())
             .collect();
         if !extra.is_empty() {
             warnings.push(format!(
@@ -300,6 +308,7 @@ impl ActuatorForces {
             columns,
             row,
             warnings,
+            ignored: extra,
         })
     }
 

@@ -36,13 +36,16 @@
 //!   setup.
 
 pub mod actuators;
+pub mod balance;
 pub mod lowpass;
 pub mod output;
 pub mod selection;
 pub mod solver;
 pub mod tool;
+pub mod upstream;
 
 pub use actuators::{ActuatorForces, ActuatorSet};
+pub use balance::{BalanceCheck, BalanceReport, CoordinateBalance};
 pub use output::{Decompose, OutputOptions};
 pub use selection::{ExpressFrame, ReactionKey};
 pub use solver::{Accelerations, JointReaction, Reaction};
@@ -75,12 +78,23 @@ pub enum JraError {
         /// What was found and what was expected.
         message: String,
     },
+    /// The model cannot be analysed as it is (e.g. couplers that form a loop).
+    #[error("{0}")]
+    InvalidModel(String),
     /// A joint, body or frame name does not exist in the model.
     #[error("{0}")]
     Selection(String),
     /// The command line or settings are inconsistent.
     #[error("{0}")]
     Usage(String),
+    /// An output could not be written (e.g. its directory not created).
+    #[error("{}: {message}", path.display())]
+    Output {
+        /// The file or directory.
+        path: PathBuf,
+        /// What failed.
+        message: String,
+    },
     /// The computation failed (singular mass matrix, non-finite results).
     #[error("{0}")]
     Computation(String),
@@ -92,7 +106,7 @@ impl JraError {
     pub fn exit_code(&self) -> i32 {
         match self {
             Self::Format(e) if matches!(**e, msk_model::formats::FormatError::Write { .. }) => 1,
-            Self::Computation(_) => 1,
+            Self::Computation(_) | Self::Output { .. } => 1,
             _ => 2,
         }
     }

@@ -1,12 +1,18 @@
 //! `msk-jra`: joint reaction analysis from the command line.
 //!
 //! ```text
-//! msk-jra --model M.osim --coordinates Q.mot [--states] --forces F.sto
+//! msk-jra --model M.osim [--actuators A.xml...] --coordinates Q.mot [--states] --forces F.sto
 //!         [--external-loads L.xml] [--joints all|J1,J2] [--on child|parent]
 //!         [--in ground|child|parent|BODY|JOINT/FRAME] [--accelerations kinematics|forward-dynamics]
-//!         [--lowpass HZ] [--resultant] [--decompose JOINT[:AXIS]]... --out R.sto
+//!         [--lowpass HZ] [--resultant] [--decompose JOINT[:AXIS]]... [--balance B.sto] --out R.sto
 //! msk-jra --setup AnalyzeTool.xml [--results-dir DIR | --out R.sto] [flags override the setup]
 //! ```
+//!
+//! With `--setup` the accelerations are OpenSim's (forward dynamics) unless
+//! `--accelerations` says otherwise, and the results directory is created.
+//! With a forces file, a warning names every coordinate the forces leave
+//! unbalanced ([`msk_jra::balance`]) and every setting recorded in its
+//! header that differs from this run's ([`msk_jra::upstream`]).
 //!
 //! Exit codes: 0 success, 2 bad input or usage, 1 computation failure.
 //! Nothing is written unless every frame was computed.
@@ -44,6 +50,10 @@ struct Args {
     /// The coordinates file is a states file: take the speeds from its `<coordinate>_u` columns.
     #[arg(long)]
     states: bool,
+    /// Actuator sets (ForceSet .xml) added to the model, as msk-so's
+    /// `--actuators` (after the setup's force_set_files).
+    #[arg(long = "actuators", num_args = 1..)]
+    actuators: Vec<PathBuf>,
     /// Actuator forces (.sto, one column per actuator), e.g. static optimization's `_force.sto`.
     #[arg(long)]
     forces: Option<PathBuf>,
@@ -59,9 +69,10 @@ struct Args {
     /// Frame the reactions are expressed in (one, or one per joint).
     #[arg(long = "in", value_delimiter = ',')]
     frames: Option<Vec<String>>,
-    /// Where the accelerations come from.
-    #[arg(long, value_enum, default_value = "kinematics")]
-    accelerations: AccelerationSource,
+    /// Where the accelerations come from (default: forward-dynamics with
+    /// --setup, as OpenSim's JointReaction; kinematics otherwise).
+    #[arg(long, value_enum)]
+    accelerations: Option<AccelerationSource>,
     /// Time range.
     #[arg(long, num_args = 2, value_names = ["START", "END"], allow_negative_numbers = true)]
     time: Option<Vec<f64>>,
@@ -84,6 +95,10 @@ struct Args {
     /// With --setup: write `<tool>_<analysis>_ReactionLoads.sto` here instead of the setup's results directory.
     #[arg(long = "results-dir")]
     results_dir: Option<PathBuf>,
+    /// Also write, per frame, the generalized force the given forces leave
+    /// unbalanced on every free coordinate (.sto, `unbalanced_<coordinate>`).
+    #[arg(long, value_name = "FILE")]
+    balance: Option<PathBuf>,
 }
 
 fn usage(message: &str) -> JraError {
@@ -101,14 +116,13 @@ fn main_inner(args: Args) -> Result<(), JraError> {
         .clone()
         .or_else(|| setup.as_ref().map(|s| s.model_file.clone()))
         .ok_or_else(|| usage("no model: give --model or --setup"))?;
-    let loaded = match &setup {
-        Some(s) => msk_model::osim::read_with_force_sets(
-            &model_path,
-            &s.force_set_files,
-            s.replace_force_set,
-        )?,
-        None => msk_model::osim::read(&model_path)?,
-    };
+    let mut force_set_files = setup
+        .as_ref()
+        .map(|s| s.force_set_files.clone())
+        .unwrap_or_default();
+    force_set_files.extend(args.actuators.iter().cloned());
+    let replace = setup.as_ref().is_some_and(|s| s.replace_force_set);
+    let loaded = msk_model::osim::read_with_force_sets(&model_path, &force_set_files, replace)?;
     warnings.extend(loaded.warnings.iter().cloned());
     let model = loaded.model;
     let kinematics = match (&args.coordinates, &setup) {
@@ -147,9 +161,11 @@ fn main_inner(args: Args) -> Result<(), JraError> {
         joints: pick(&args.joints, |b| b.joints.clone(), "all"),
         on: pick(&args.on, |b| b.on.clone(), "child"),
         frames: pick(&args.frames, |b| b.frames.clone(), "ground"),
-        accelerations: match args.accelerations {
-            AccelerationSource::Kinematics => Accelerations::Kinematics,
-            AccelerationSource::ForwardDynamics => Accelerations::ForwardDynamics,
+        accelerations: match (args.accelerations, &base) {
+            (Some(AccelerationSource::Kinematics), _) => Accelerations::Kinematics,
+            (Some(AccelerationSource::ForwardDynamics), _) => Accelerations::ForwardDynamics,
+            (None, Some(b)) => b.accelerations,
+            (None, None) => Accelerations::Kinematics,
         },
         time_range,
         lowpass: args
@@ -158,14 +174,21 @@ fn main_inner(args: Args) -> Result<(), JraError> {
         step_interval: base.as_ref().map_or(1, |b| b.step_interval),
         output,
     };
-    let out = match (&args.out, &setup, &args.results_dir) {
-        (Some(o), _, _) => o.clone(),
-        (None, Some(s), Some(dir)) => dir.join(
-            s.output_file
-                .file_name()
-                .ok_or_else(|| usage("setup output has no file name"))?,
+    // OpenSim's AnalyzeTool creates its results directory; so does --setup.
+    let (out, results_dir) = match (&args.out, &setup, &args.results_dir) {
+        (Some(o), _, _) => (o.clone(), None),
+        (None, Some(s), Some(dir)) => (
+            dir.join(
+                s.output_file
+                    .file_name()
+                    .ok_or_else(|| usage("setup output has no file name"))?,
+            ),
+            Some(dir.clone()),
         ),
-        (None, Some(s), None) => s.output_file.clone(),
+        (None, Some(s), None) => (
+            s.output_file.clone(),
+            s.output_file.parent().map(PathBuf::from),
+        ),
         (None, None, _) => return Err(usage("no output: give --out")),
     };
     let precision = match (args.precision, &setup) {
@@ -174,11 +197,44 @@ fn main_inner(args: Args) -> Result<(), JraError> {
         (None, None) => Precision::Fixed(8),
     };
     let result = run(&model, &inputs)?;
+    if let Some(d) = result
+        .upstream
+        .as_ref()
+        .zip(inputs.forces.as_ref())
+        .and_then(|(u, f)| u.model_difference(&model_path).map(|d| (f, d)))
+    {
+        warnings.push(format!("{}: {}", d.0.display(), d.1));
+    }
     warnings.extend(result.warnings);
     for w in &warnings {
         eprintln!("msk-jra: warning: {w}");
     }
-    write_storage(&out, &result.table, &WriteOptions { precision })?;
+    if let Some(worst) = result.balance.as_ref().and_then(|b| b.worst()) {
+        let unbalanced = result
+            .balance
+            .as_ref()
+            .map_or(0, |b| b.unbalanced().count());
+        eprintln!(
+            "msk-jra: balance: {unbalanced} unbalanced coordinates; largest relative imbalance \
+             {:?}, {:.3} RMS against {:.3} RMS needed",
+            model.coordinates[worst.coordinate].name, worst.unbalanced_rms, worst.required_rms
+        );
+    }
+    if let Some(dir) = results_dir.filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(&dir).map_err(|e| JraError::Output {
+            path: dir.clone(),
+            message: format!("cannot create the results directory: {e}"),
+        })?;
+    }
+    let options = WriteOptions { precision };
+    if let (Some(path), Some(table)) = (&args.balance, &result.balance_table) {
+        write_storage(path, table, &options)?;
+    } else if args.balance.is_some() {
+        return Err(usage(
+            "--balance needs a forces file (--forces or the setup's forces_file)",
+        ));
+    }
+    write_storage(&out, &result.table, &options)?;
     eprintln!(
         "msk-jra: {} frames, {} columns -> {}",
         result.table.nrows(),

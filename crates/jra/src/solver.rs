@@ -29,6 +29,14 @@ pub enum Accelerations {
     ForwardDynamics,
 }
 
+/// Which generalized-force share an inverse dynamics pass fills.
+#[derive(Debug, Clone, Copy)]
+enum Share {
+    Required,
+    Reserve,
+    Unbalanced,
+}
+
 /// A reaction as reported: force, moment about the point, and the point of
 /// application, all expressed in the key's frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -61,6 +69,15 @@ pub struct JointReaction<'m> {
     tau: Vec<f64>,
     mass: Vec<f64>,
     qddot: Vec<f64>,
+    /// Per coordinate, at the kinematic accelerations: what the motion
+    /// needs beyond gravity, passive forces and external loads.
+    required: Vec<f64>,
+    /// Per coordinate: what the non-muscle actuators (reserves, residuals)
+    /// supply.
+    reserve: Vec<f64>,
+    /// Per coordinate: what no applied force supplies (`required` minus
+    /// every actuator's share).
+    unbalanced: Vec<f64>,
 }
 
 impl<'m> JointReaction<'m> {
@@ -99,6 +116,9 @@ impl<'m> JointReaction<'m> {
             tau: vec![0.0; n],
             mass: vec![0.0; n * n],
             qddot: vec![0.0; n],
+            required: vec![0.0; n],
+            reserve: vec![0.0; n],
+            unbalanced: vec![0.0; n],
         }
     }
 
@@ -117,9 +137,32 @@ impl<'m> JointReaction<'m> {
         &self.qddot
     }
 
-    /// Solve one frame at time `t`: `q`, `qdot`, the kinematic `qddot`
-    /// (ignored under forward dynamics) and one actuation per actuator
-    /// (`None`: actuators apply nothing).
+    /// Per coordinate, at the kinematic accelerations of the last solve:
+    /// the generalized force the motion needs beyond gravity, the passive
+    /// forces and the external loads (inverse dynamics, `M qddot + C - G -
+    /// f_passive - f_external`).
+    pub fn required(&self) -> &[f64] {
+        &self.required
+    }
+
+    /// Per coordinate: the generalized force the non-muscle actuators
+    /// (reserve and residual actuators) applied in the last solve.
+    pub fn reserve(&self) -> &[f64] {
+        &self.reserve
+    }
+
+    /// Per coordinate, at the kinematic accelerations: what the applied
+    /// forces leave unbalanced (`required` minus every actuator's
+    /// generalized force; zero when the forces produce the motion).
+    pub fn unbalanced(&self) -> &[f64] {
+        &self.unbalanced
+    }
+
+    /// Solve one frame at time `t`: `q`, `qdot`, the kinematic `qddot` and
+    /// one actuation per actuator (`None`: actuators apply nothing). The
+    /// reactions are at the kinematic accelerations or at those of forward
+    /// dynamics (the mode); [`JointReaction::unbalanced`] is always at the
+    /// kinematic ones.
     pub fn solve(
         &mut self,
         t: f64,
@@ -131,28 +174,72 @@ impl<'m> JointReaction<'m> {
         let model = self.model;
         kinematics::update_positions(model, &mut self.kin, q);
         kinematics::update_velocities(model, &mut self.kin, qdot);
+        kinematics::update_accelerations(model, &mut self.kin, qddot);
         self.applied.clear();
         add_passive_forces(model, &self.kin, &self.passive, &mut self.applied);
         self.loads.apply(t, &self.kin, &mut self.applied);
+        // Inverse dynamics is affine in the applied forces: adding the
+        // actuators in two groups separates the reserves' share.
+        self.inverse_dynamics_into(Share::Required);
         if let Some(values) = actuation {
-            for (a, &v) in values.iter().enumerate() {
-                self.actuators
-                    .apply(model, &self.kin, a, v, &mut self.path_ws, &mut self.applied);
-            }
+            self.apply_actuators(values, false);
+            self.inverse_dynamics_into(Share::Reserve);
+            self.apply_actuators(values, true);
+        } else {
+            self.reserve.fill(0.0);
         }
+        self.inverse_dynamics_into(Share::Unbalanced);
         match self.mode {
             Accelerations::Kinematics => self.qddot.copy_from_slice(qddot),
-            Accelerations::ForwardDynamics => self.forward_dynamics(t)?,
+            Accelerations::ForwardDynamics => {
+                self.forward_dynamics(t)?;
+                kinematics::update_accelerations(model, &mut self.kin, &self.qddot);
+                inverse_dynamics(
+                    model,
+                    &self.kin,
+                    &mut self.dynamics,
+                    &self.applied,
+                    &mut self.tau,
+                );
+            }
         }
-        kinematics::update_accelerations(model, &mut self.kin, &self.qddot);
+        Ok(())
+    }
+
+    /// Add the forces of the muscles (`muscles`) or of the other actuators.
+    fn apply_actuators(&mut self, values: &[f64], muscles: bool) {
+        for (a, &v) in values.iter().enumerate() {
+            if self.actuators.is_muscle(self.model, a) == muscles {
+                self.actuators.apply(
+                    self.model,
+                    &self.kin,
+                    a,
+                    v,
+                    &mut self.path_ws,
+                    &mut self.applied,
+                );
+            }
+        }
+    }
+
+    /// Inverse dynamics under the forces applied so far, into one share.
+    fn inverse_dynamics_into(&mut self, share: Share) {
         inverse_dynamics(
-            model,
+            self.model,
             &self.kin,
             &mut self.dynamics,
             &self.applied,
             &mut self.tau,
         );
-        Ok(())
+        match share {
+            Share::Required => self.required.copy_from_slice(&self.tau),
+            Share::Reserve => {
+                for ((r, q), t) in self.reserve.iter_mut().zip(&self.required).zip(&self.tau) {
+                    *r = q - t;
+                }
+            }
+            Share::Unbalanced => self.unbalanced.copy_from_slice(&self.tau),
+        }
     }
 
     /// `qddot = M^-1 (-tau(qddot = 0))`, by an in-place Cholesky factor.

@@ -17,10 +17,12 @@ use msk_model::motion::{Motion, MotionOptions};
 use msk_model::Model;
 
 use crate::actuators::{ActuatorForces, ActuatorSet};
+use crate::balance::{BalanceCheck, BalanceReport};
 use crate::lowpass::lowpass;
 use crate::output::{self, OutputOptions};
 use crate::selection::{self, ReactionKey};
 use crate::solver::{Accelerations, JointReaction};
+use crate::upstream::{OwnSettings, Upstream};
 use crate::JraError;
 
 /// The kinematic input.
@@ -66,8 +68,15 @@ pub struct JraInputs {
 pub struct JraRun {
     /// The reaction table.
     pub table: Table,
-    /// Notes for the user.
+    /// Notes for the user (the balance and settings checks' included).
     pub warnings: Vec<String>,
+    /// Whether the forces balance the motion (with a forces file).
+    pub balance: Option<BalanceReport>,
+    /// Per frame, the unbalanced generalized force of every free
+    /// coordinate (`unbalanced_<coordinate>`; with a forces file).
+    pub balance_table: Option<Table>,
+    /// The settings recorded in the forces file's header, if any.
+    pub upstream: Option<Upstream>,
 }
 
 /// Speeds of a states file into `motion` (rotational ones in radians).
@@ -163,9 +172,18 @@ pub fn run(model: &Model, inputs: &JraInputs) -> Result<JraRun, JraError> {
         ));
     }
     let actuators = ActuatorSet::new(model)?;
+    let mut upstream = None;
+    let mut force_interval = 0.0;
     let mut forces = match &inputs.forces {
         Some(p) => {
             let t = read_storage(p)?;
+            if t.nrows() > 1 {
+                force_interval = (t.time[t.nrows() - 1] - t.time[0]) / (t.nrows() - 1) as f64;
+            }
+            if let Some((u, notes)) = Upstream::from_table(&t) {
+                warnings.extend(notes.into_iter().map(|n| format!("{}: {n}", p.display())));
+                upstream = Some(u);
+            }
             let f = ActuatorForces::new(model, &actuators, t, p)?;
             warnings.extend(f.warnings.iter().cloned());
             Some(f)
@@ -191,6 +209,25 @@ pub fn run(model: &Model, inputs: &JraInputs) -> Result<JraRun, JraError> {
     let n_act = actuators.len();
     let mut solver =
         JointReaction::new(model, actuators, loads, inputs.accelerations, &mut warnings);
+    let mut balance = match forces {
+        Some(_) => Some(BalanceCheck::new(model)?),
+        None => None,
+    };
+    let mut balance_table = balance.as_ref().map(|b| {
+        let labels = b
+            .rows()
+            .iter()
+            .map(|&k| format!("unbalanced_{}", model.coordinates[k].name))
+            .collect();
+        let mut t = Table::new("Joint Reaction balance", labels);
+        t.description = vec![
+            "unbalanced_<coordinate>: generalized force (N m or N) the actuator forces, external"
+                .into(),
+            "loads and passive forces leave unbalanced at the kinematic accelerations.".into(),
+            String::new(),
+        ];
+        t
+    });
     let mut out = output::table(model, &keys, &inputs.output);
     let mut row = vec![0.0; out.ncols()];
     let mut actuation = vec![0.0; n_act];
@@ -222,11 +259,118 @@ pub fn run(model: &Model, inputs: &JraInputs) -> Result<JraRun, JraError> {
             )));
         }
         out.push_row(t, &row)?;
+        if let (Some(b), Some(bt)) = (balance.as_mut(), balance_table.as_mut()) {
+            b.add_frame(
+                model,
+                &solver.kin,
+                t,
+                solver.required(),
+                solver.reserve(),
+                solver.unbalanced(),
+            );
+            bt.push_row(t, b.last_frame())?;
+        }
+    }
+    let mut differences = Vec::new();
+    if let (Some(u), Some(p)) = (&upstream, &inputs.forces) {
+        let own = OwnSettings {
+            coordinates_file: &path,
+            lowpass_hz: filtered.as_ref().and(inputs.lowpass),
+            time_range: out.time.first().zip(out.time.last()).map(|(&a, &b)| [a, b]),
+            external_loads_file: inputs.external_loads.as_deref(),
+            model_file: None,
+            time_tolerance: force_interval,
+        };
+        differences = u.differences(&own);
+        warnings.extend(differences.iter().map(|d| format!("{}: {d}", p.display())));
+    }
+    let balance = balance.map(|b| b.report(model));
+    if let (Some(report), Some(p), Some(f)) = (&balance, &inputs.forces, &forces) {
+        let causes = Causes {
+            settings_differ: !differences.is_empty(),
+            ignored_columns: &f.ignored,
+        };
+        warnings.extend(balance_warnings(
+            model,
+            report,
+            p,
+            inputs.accelerations,
+            &causes,
+        ));
     }
     Ok(JraRun {
         table: out,
         warnings,
+        balance,
+        balance_table,
+        upstream,
     })
+}
+
+/// What is known about why forces may not balance the motion.
+struct Causes<'a> {
+    /// The force file's recorded settings differ from this run's.
+    settings_differ: bool,
+    /// The force file's columns that are not actuators of the model.
+    ignored_columns: &'a [String],
+}
+
+/// One warning per unbalanced coordinate of `report`, naming the likely cause.
+fn balance_warnings(
+    model: &Model,
+    report: &BalanceReport,
+    forces: &Path,
+    mode: Accelerations,
+    causes: &Causes<'_>,
+) -> Vec<String> {
+    let consequence = match mode {
+        Accelerations::Kinematics => "the joint reactions carry it",
+        Accelerations::ForwardDynamics => {
+            "forward dynamics turns it into accelerations the coordinates do not have"
+        }
+    };
+    let mut cause = if causes.settings_differ {
+        "the settings the forces were computed with differ from msk-jra's (see above)".to_string()
+    } else {
+        "forces computed from differently filtered kinematics (msk-jra's --lowpass must be \
+         msk-so's), over a different time range, on a different model or with other external \
+         loads; or a static optimization that did not balance this coordinate (see its \
+         diagnostics file)"
+            .to_string()
+    };
+    if let Some(first) = causes.ignored_columns.first() {
+        cause.push_str(&format!(
+            "; the force file has {} columns that are not actuators of this model ({first:?}...): \
+             if they are actuators the optimization had (msk-so --actuators), give them to \
+             msk-jra too",
+            causes.ignored_columns.len()
+        ));
+    }
+    report
+        .unbalanced()
+        .map(|c| {
+            let coordinate = &model.coordinates[c.coordinate];
+            let unit = match coordinate.motion_type {
+                MotionType::Translational => "N",
+                _ => "N m",
+            };
+            format!(
+                "{}: the forces leave coordinate {:?} unbalanced by {:.3} {unit} RMS over {} \
+                 frames (largest {:.3} {unit} at t = {} s), {:.0} % of the {:.3} {unit} RMS \
+                 its motion needs; the reserve and residual actuators supplied {:.3} {unit} \
+                 RMS; {consequence}. Likely cause: {cause}",
+                forces.display(),
+                coordinate.name,
+                c.unbalanced_rms,
+                report.frames,
+                c.unbalanced_max.0,
+                c.unbalanced_max.1,
+                100.0 * c.unbalanced_rms / c.required_rms.max(f64::MIN_POSITIVE),
+                c.required_rms,
+                c.reserve_rms,
+            )
+        })
+        .collect()
 }
 
 /// A JointReaction run described by an AnalyzeTool setup.
@@ -238,7 +382,8 @@ pub struct SetupRun {
     pub force_set_files: Vec<PathBuf>,
     /// Whether they replace the model's forces (`replace_force_set`).
     pub replace_force_set: bool,
-    /// The inputs (accelerations: kinematics; callers may change it).
+    /// The inputs (accelerations: forward dynamics, as OpenSim's
+    /// JointReaction; callers may change it).
     pub inputs: JraInputs,
     /// `<results_directory>/<tool>_<analysis>_ReactionLoads.sto`.
     pub output_file: PathBuf,
@@ -308,7 +453,7 @@ pub fn read_setup(path: &Path) -> Result<SetupRun, JraError> {
             joints: joint_names.clone(),
             on: apply_on_bodies.clone(),
             frames: express_in_frame.clone(),
-            accelerations: Accelerations::Kinematics,
+            accelerations: Accelerations::ForwardDynamics,
             time_range,
             lowpass,
             step_interval: analysis.step_interval,
