@@ -1,8 +1,10 @@
 //! OpenSim's `testJointReactions`: SinglePin and DoublePendulum3D, plain
-//! and FrameKeyword setups, reproduce their standards within 1e-5 per
-//! column (OpenSim's RMS metric, columns matched by label), with OpenSim's
-//! forward-dynamics accelerations. The kinematic accelerations are
-//! reported too: they differ from the standards by the spline error.
+//! and FrameKeyword setups, reproduce their standards (OpenSim's RMS
+//! metric, columns matched by label) with the accelerations `read_setup`
+//! chooses, OpenSim's forward dynamics: within 1e-8 per column, the
+//! standards' own digits (upstream asserts 1e-5). The kinematic
+//! accelerations are reported too: they miss by the spline error, 8e-3 to
+//! 1.2e-2.
 
 use std::path::Path;
 
@@ -20,9 +22,10 @@ fn check(test: &str, setup: &str, standard: &str) {
     let dir = setup_path.parent().unwrap_or(Path::new("."));
     let standard = read_storage(&dir.join(standard)).expect("standard");
     let mut s = read_setup(&setup_path).expect("setup");
+    assert_eq!(s.inputs.accelerations, Accelerations::ForwardDynamics);
     let model = msk_model::osim::read(&s.model_file).expect("model").model;
     for (mode, bound) in [
-        (Accelerations::ForwardDynamics, 1e-5),
+        (Accelerations::ForwardDynamics, 1e-8),
         (Accelerations::Kinematics, f64::INFINITY),
     ] {
         s.inputs.accelerations = mode;
