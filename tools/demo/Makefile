@@ -14,6 +14,9 @@ MSK_MODEL ?= $(BIN)/msk-model
 IK ?= $(BIN)/msk-ik
 ID ?= $(BIN)/msk-id
 
+# Low-pass cutoff (Hz) of the coordinates in every dynamics stage.
+LOWPASS ?= 6
+
 MODEL := $(FIXTURES)/models/lifting_75kg.osim
 TRIAL ?= stoop_natural
 TRUTH := $(FIXTURES)/trials/$(TRIAL)_coordinates.mot
@@ -51,7 +54,7 @@ $(R)_ik.mot $(R)_ik_marker_errors.sto &: $(MODEL) $(MARKERS) | $(OUT)
 # the pelvis residuals carry its weight while it is held).
 $(R)_id.sto: $(MODEL) $(R)_ik.mot $(PLATES) $(PLATE_DATA)
 	$(ID) --model $(MODEL) --coordinates $(R)_ik.mot --external-loads $(PLATES) \
-	  --exclude Muscles --lowpass 6 --out $@ --residuals $(R)_residuals.sto
+	  --exclude Muscles --lowpass $(LOWPASS) --out $@ --residuals $(R)_residuals.sto
 
 # Kinematics of the recovered motion, as OpenSim's analyses write them.
 $(R)_kinematics/demo_BodyKinematics_pos_global.sto: $(MODEL) $(R)_ik.mot

@@ -25,7 +25,9 @@
 #
 # ID, SO and JRA run over the handling phase for every approach (the
 # models of approaches 2 to 4 hold the box, so they only apply there), so
-# the approaches are compared over the same frames.
+# the approaches are compared over the same frames, and all three low-pass
+# the coordinates at LOWPASS: JRA's kinematics must be the ones SO balanced
+# (msk-jra warns when they are not).
 #
 # Variables: TRIALS, APPROACHES, OUT, BIN, MODEL, BOX_MASS, LOWPASS,
 # THRESHOLD, A5_FLAGS, WELD_FLAGS, REFERENCE, LIMIT.
@@ -39,6 +41,7 @@ TRIALS ?= stoop_slow stoop_natural stoop_fast squat_slow squat_natural squat_fas
 APPROACHES ?= 1 2 3 4 5
 MODEL ?= $(FIXTURES)/models/lifting_75kg.osim
 BOX_MASS ?= 10
+# Low-pass cutoff (Hz) of the coordinates in ID, SO and JRA alike.
 LOWPASS ?= 6
 THRESHOLD ?= 0.6
 # Agreement: the trend lines' x approach (D-SI.7) and the safe limit (N).
@@ -153,11 +156,11 @@ $(OUT)/%/so/so_StaticOptimization_force.sto: $$(call prep,$$*) $$(call coords_of
 	  --time $(call window,$*) --prefix so --out-dir $(OUT)/$*/so > $(OUT)/$*/so.log
 
 # Joint reactions on the lower vertebra of each level, in its frame.
-$(OUT)/%/jra.sto: $(OUT)/%/so/so_StaticOptimization_force.sto
-	$(JRA) --model $(call model_of,$*) --coordinates $(call coords_of,$*) --forces $< \
+$(OUT)/%/jra.sto: $(OUT)/%/so/so_StaticOptimization_force.sto $(RESIDUALS)
+	$(JRA) --model $(call model_of,$*) --actuators $(RESIDUALS) --coordinates $(call coords_of,$*) --forces $< \
 	  --external-loads $(call loads_of,$*) --joints $(JOINTS) --on child --in child \
 	  --resultant --decompose L5_S1 --decompose L4_L5 --decompose L1_L2 \
-	  --time $(call window,$*) --out $@ 2> $(OUT)/$*/jra.log
+	  --lowpass $(LOWPASS) --time $(call window,$*) --out $@ 2> $(OUT)/$*/jra.log
 
 # The comparison of the approaches on one trial (last stage).
 $(OUT)/%_compare.csv: $$(foreach a,$(APPROACHES),$(OUT)/$$*/a$$(a)/jra.sto $(OUT)/$$*/a$$(a)/id.sto) $(OUT)/%_phases.txt

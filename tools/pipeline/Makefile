@@ -42,8 +42,9 @@ NORMALIZE ?= $(BIN)/msk-normalize
 # SO=msk-scso (or msk-so) names a workspace binary; anything else is a path.
 SO_BIN := $(if $(filter msk-so msk-scso,$(SO)),$(BIN)/$(SO),$(SO))
 SO_PREFIX := $(if $(filter msk-scso,$(notdir $(SO))),scso,so)
-# msk-so reports the lowpass padding unless the window is given; both take --time.
-SO_FLAGS := $(if $(filter msk-so,$(notdir $(SO))),--lowpass $(LOWPASS))
+# msk-so and msk-scso filter as ID and JRA do (another SO binary gets no
+# flag); every stage gets the same window, TIME_FLAG.
+SO_FLAGS := $(if $(filter msk-so msk-scso,$(notdir $(SO))),--lowpass $(LOWPASS))
 RESIDUALS := $(HERE)residual_actuators.xml
 JOINTS := L5_S1,L4_L5,L1_L2
 TIME_FLAG = $(if $(TIME),--time $(TIME),--time $(call trial_span,$(1)))
@@ -95,7 +96,7 @@ LOADS = $(OUT)/$*_hands$(APPROACH)/external_loads.xml
 # Inverse dynamics; the pelvis residuals measure what the loads miss.
 $(OUT)/%_id.sto: $(OUT)/%_ik.mot $(OUT)/%_hands$(APPROACH)/external_loads.xml $(MODEL)
 	$(ID) --model $(MODEL) --coordinates $< --external-loads $(LOADS) \
-	  --exclude Muscles --lowpass $(LOWPASS) $(if $(TIME),--time $(TIME)) \
+	  --exclude Muscles --lowpass $(LOWPASS) $(call TIME_FLAG,$*) \
 	  --out $@ --residuals $(OUT)/$*_residuals.sto > $(OUT)/$*_id.log
 
 # Static optimization (muscles, the model's limb reserves, pelvis residuals).
@@ -106,8 +107,8 @@ $(OUT)/%_$(SO_PREFIX)/$(SO_PREFIX)_StaticOptimization_force.sto: $(OUT)/%_ik.mot
 
 # Joint reactions on the lower vertebra of each level, in its frame, with
 # compression along its y axis and the two shears.
-$(OUT)/%_jra_$(SO_PREFIX).sto: $(OUT)/%_$(SO_PREFIX)/$(SO_PREFIX)_StaticOptimization_force.sto $(OUT)/%_ik.mot
-	$(JRA) --model $(MODEL) --coordinates $(OUT)/$*_ik.mot --forces $< \
+$(OUT)/%_jra_$(SO_PREFIX).sto: $(OUT)/%_$(SO_PREFIX)/$(SO_PREFIX)_StaticOptimization_force.sto $(OUT)/%_ik.mot $(RESIDUALS)
+	$(JRA) --model $(MODEL) --actuators $(RESIDUALS) --coordinates $(OUT)/$*_ik.mot --forces $< \
 	  --external-loads $(LOADS) --joints $(JOINTS) --on child --in child \
 	  --resultant --decompose L5_S1 --decompose L4_L5 --decompose L1_L2 \
 	  --lowpass $(LOWPASS) $(call TIME_FLAG,$*) --out $@ 2> $(OUT)/$*_jra.log
