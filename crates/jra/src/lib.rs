@@ -21,14 +21,23 @@
 //! gravity, the model's passive forces, external loads and the actuator
 //! forces of a force file (muscle tensions along their paths). The
 //! accelerations are the coordinates' spline derivatives
-//! ([`Accelerations::Kinematics`]) or, as OpenSim does, the forward
-//! dynamics of the applied forces, `M qddot = tau_applied - bias`
-//! ([`Accelerations::ForwardDynamics`]).
+//! ([`Accelerations::Kinematics`], the default of `--model` runs) or, as
+//! OpenSim does, the forward dynamics of the applied forces, `M qddot =
+//! tau_applied - bias`, with the constraints enforced
+//! ([`Accelerations::ForwardDynamics`], the default with an AnalyzeTool
+//! setup).
+//!
+//! With a force file, [`balance`] checks that the forces produce the
+//! motion msk-jra computes and [`upstream`] that the settings recorded in
+//! the file's header (msk-so's) are msk-jra's own.
 //!
 //! - [`selection`]: joints, bodies and frames resolved from names.
 //! - [`actuators`]: the model's actuators, the force file, and the body
 //!   and generalized forces each actuator applies.
 //! - [`solver::JointReaction`]: the per-frame solver (allocation-free).
+//! - [`constrained`]: forward dynamics with constraints (Lagrange multipliers).
+//! - [`balance`]: the generalized forces the given forces leave unbalanced.
+//! - [`upstream`]: the force file's recorded settings against msk-jra's.
 //! - [`lowpass`]: the optional low-pass filter of the coordinates.
 //! - [`output`]: OpenSim's column labels and the spine helpers
 //!   (resultant, compression and shear).
@@ -37,6 +46,7 @@
 
 pub mod actuators;
 pub mod balance;
+pub mod constrained;
 pub mod lowpass;
 pub mod output;
 pub mod selection;

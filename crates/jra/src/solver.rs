@@ -13,6 +13,7 @@ use msk_model::Model;
 use nalgebra::Vector3;
 
 use crate::actuators::ActuatorSet;
+use crate::constrained::Constraints;
 use crate::selection::{ExpressFrame, ReactionKey};
 use crate::JraError;
 
@@ -24,8 +25,9 @@ pub enum Accelerations {
     #[default]
     Kinematics,
     /// OpenSim's choice: the accelerations the applied forces produce,
-    /// `M(q) qddot = tau_applied - C(q, qdot) + G(q)`. Constraints are
-    /// ignored and locked coordinates are not held.
+    /// `M(q) qddot = tau_applied - C(q, qdot) + G(q)`, with the model's
+    /// constraints, locked and prescribed coordinates enforced
+    /// ([`crate::constrained`]) and their forces in the reactions.
     ForwardDynamics,
 }
 
@@ -66,6 +68,10 @@ pub struct JointReaction<'m> {
     passive: Vec<bool>,
     loads: LoadSet,
     mode: Accelerations,
+    constraints: Option<Constraints>,
+    /// The positions solved (coupled coordinates assembled under forward
+    /// dynamics).
+    q: Vec<f64>,
     tau: Vec<f64>,
     mass: Vec<f64>,
     qddot: Vec<f64>,
@@ -101,9 +107,17 @@ impl<'m> JointReaction<'m> {
                 }
             }
         }
+        let constraints = match mode {
+            Accelerations::Kinematics => None,
+            Accelerations::ForwardDynamics => Constraints::new(model).unwrap_or_else(|e| {
+                warnings.push(format!("forward dynamics without the constraints: {e}"));
+                None
+            }),
+        };
         let kin = Data::new(model);
         let n = model.coordinates.len();
         Self {
+            constraints,
             model,
             dynamics: DynamicsData::new(model, &kin),
             applied: AppliedForces::new(model),
@@ -113,6 +127,7 @@ impl<'m> JointReaction<'m> {
             passive,
             loads,
             mode,
+            q: vec![0.0; n],
             tau: vec![0.0; n],
             mass: vec![0.0; n * n],
             qddot: vec![0.0; n],
@@ -172,7 +187,11 @@ impl<'m> JointReaction<'m> {
         actuation: Option<&[f64]>,
     ) -> Result<(), JraError> {
         let model = self.model;
-        kinematics::update_positions(model, &mut self.kin, q);
+        self.q.copy_from_slice(q);
+        if let Some(c) = &self.constraints {
+            c.assemble_positions(&mut self.q);
+        }
+        kinematics::update_positions(model, &mut self.kin, &self.q);
         kinematics::update_velocities(model, &mut self.kin, qdot);
         kinematics::update_accelerations(model, &mut self.kin, qddot);
         self.applied.clear();
@@ -242,7 +261,8 @@ impl<'m> JointReaction<'m> {
         }
     }
 
-    /// `qddot = M^-1 (-tau(qddot = 0))`, by an in-place Cholesky factor.
+    /// `qddot = M^-1 (-tau(qddot = 0))`, by an in-place Cholesky factor,
+    /// then corrected for the constraints (whose forces join `applied`).
     fn forward_dynamics(&mut self, t: f64) -> Result<(), JraError> {
         let model = self.model;
         let n = model.coordinates.len();
@@ -268,6 +288,18 @@ impl<'m> JointReaction<'m> {
             *xi = -ti;
         }
         cholesky_solve(&self.mass, n, &mut self.qddot);
+        if let Some(c) = self.constraints.as_mut() {
+            // `kin` is still at qddot = 0: its accelerations are the
+            // velocity-product terms the constraint rows need.
+            c.correct(
+                model,
+                &self.kin,
+                t,
+                &self.mass,
+                &mut self.qddot,
+                &mut self.applied,
+            )?;
+        }
         Ok(())
     }
 

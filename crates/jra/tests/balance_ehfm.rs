@@ -119,7 +119,11 @@ fn unfiltered_reactions_on_filtered_forces_are_reported() {
             c.floor
         );
     }
-    assert!(lines(&matched.warnings, "(msk_").is_empty(), "{:#?}", matched.warnings);
+    assert!(
+        lines(&matched.warnings, "(msk_").is_empty(),
+        "{:#?}",
+        matched.warnings
+    );
 
     let mismatched = jra(None);
     let warned = lines(&mismatched.warnings, "unbalanced by");
@@ -134,6 +138,10 @@ fn unfiltered_reactions_on_filtered_forces_are_reported() {
     if records_lowpass {
         let w = lines(&mismatched.warnings, "(msk_lowpass_hz)");
         assert_eq!(w.len(), 1, "{:#?}", mismatched.warnings);
-        assert!(w[0].contains("6 Hz") && w[0].contains("--lowpass 6"), "{}", w[0]);
+        assert!(
+            w[0].contains("6 Hz") && w[0].contains("--lowpass 6"),
+            "{}",
+            w[0]
+        );
     }
 }

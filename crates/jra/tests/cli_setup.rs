@@ -42,20 +42,29 @@ fn run_setup(setup: &Path, cwd: &Path, extra: &[&str]) {
 
 #[test]
 fn setup_writes_opensim_file_with_opensim_accelerations() {
-    let Some(setup) = reference_file("setup_writes_opensim_file_with_opensim_accelerations", SETUP)
-    else {
+    let Some(setup) = reference_file(
+        "setup_writes_opensim_file_with_opensim_accelerations",
+        SETUP,
+    ) else {
         return;
     };
     let tmp = tempfile::tempdir().unwrap();
     let results = tmp.path().join("results");
-    run_setup(&setup, tmp.path(), &["--results-dir", results.to_str().unwrap()]);
+    run_setup(
+        &setup,
+        tmp.path(),
+        &["--results-dir", results.to_str().unwrap()],
+    );
     let out = results.join(OUTPUT);
     let text = std::fs::read_to_string(&out).unwrap();
     let first = text.lines().nth(12).unwrap();
     assert_eq!(first.split('\t').next().unwrap().len(), 28, "{first}");
     assert!(text.starts_with("Joint Reaction Loads\nversion=1\nnRows=302\nnColumns=19\n"));
     let worst = worst_against_standard(&setup, &out);
-    assert!(worst < 1e-8, "forward dynamics by default: worst column RMS {worst}");
+    assert!(
+        worst < 1e-8,
+        "forward dynamics by default: worst column RMS {worst}"
+    );
 
     run_setup(
         &setup,
@@ -68,7 +77,10 @@ fn setup_writes_opensim_file_with_opensim_accelerations() {
         ],
     );
     let worst = worst_against_standard(&setup, &out);
-    assert!(worst > 1e-3, "the flag chooses the spline accelerations: {worst}");
+    assert!(
+        worst > 1e-3,
+        "the flag chooses the spline accelerations: {worst}"
+    );
 }
 
 /// A copy of the SinglePin setup with absolute input paths and
@@ -115,6 +127,10 @@ fn missing_results_directories_are_created() {
     assert!(worst_against_standard(&reference, &out) < 1e-8);
 
     let given = tmp.path().join("given/deeper");
-    run_setup(&setup, &elsewhere, &["--results-dir", given.to_str().unwrap()]);
+    run_setup(
+        &setup,
+        &elsewhere,
+        &["--results-dir", given.to_str().unwrap()],
+    );
     assert!(given.join(OUTPUT).is_file());
 }
