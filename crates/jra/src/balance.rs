@@ -27,10 +27,13 @@
 //! [`RELATIVE_LIMIT`] of its required RMS and a floor scaled by the body
 //! weight `W` (total mass times gravity): [`FORCE_FLOOR`] `x W` for a
 //! translation, [`MOMENT_FLOOR`] `x W` (N m per N) for any other
-//! coordinate. A static optimization that converged on the same kinematics
-//! leaves `u` at its solver tolerance (1e-6 of `required` and below);
-//! the EHF&M fixtures with 6 Hz forces and unfiltered joint reactions
-//! leave 30 % to 20 times `required` (`tests/balance.rs`).
+//! coordinate (3.7 N and 0.74 N m for the 75 kg lifting model). On the
+//! EHF&M fixtures as `tools/ehfm/Makefile` runs them (ID, SO and JRA at
+//! 6 Hz) no coordinate comes near: the largest imbalance of the 30 runs is
+//! 0.19 N RMS (pelvis_ty, where SO's resampled frames meet JRA's file
+//! rows). With the reactions unfiltered on the same forces, 25 to 29 of
+//! the 29 free coordinates are unbalanced in every run, by 5 % to 106 % of
+//! what they need and 1.5 N m at the least (`tests/balance_ehfm.rs`).
 
 use msk_model::dense::{cholesky, cholesky_solve};
 use msk_model::kinematics::{frame_jacobian, Data};

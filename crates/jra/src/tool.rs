@@ -6,6 +6,13 @@
 //! absolute index in the file is a multiple of n (`Analysis::proceed`).
 //! Speeds: the coordinate splines' derivatives ([`msk_model::motion`]) or,
 //! from a states file, its `<coordinate>_u` (or `.../speed`) columns.
+//! Accelerations: as [`JraInputs::accelerations`] says; a setup read by
+//! [`read_setup`] asks for OpenSim's, forward dynamics.
+//!
+//! With a forces file, [`run`] also reports whether the forces balance the
+//! motion ([`crate::balance`], one warning per unbalanced coordinate with
+//! its likely cause) and which settings recorded in the file's header
+//! differ from this run's ([`crate::upstream`]).
 
 use std::path::{Path, PathBuf};
 
