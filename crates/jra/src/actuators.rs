@@ -229,6 +229,25 @@ fn moving_term(
     }
 }
 
+/// Whether `label` is a record value OpenSim's ForceReporter writes for a
+/// force that is not an actuator (msk-so's force file holds them too): an
+/// ExternalForce's `<body>_<force>_F|p|T<x|y|z>`, or any column named
+/// after another force of the model (`<force>` or `<force>_<record>`).
+fn is_record_column(model: &Model, label: &str) -> bool {
+    const SUFFIXES: [&str; 9] = [
+        "_Fx", "_Fy", "_Fz", "_px", "_py", "_pz", "_Tx", "_Ty", "_Tz",
+    ];
+    let external = SUFFIXES.iter().any(|s| label.ends_with(s))
+        && model
+            .bodies
+            .iter()
+            .any(|b| label.len() > b.name.len() && label.starts_with(&format!("{}_", b.name)));
+    let other_force = model.forces.iter().any(|f| {
+        !is_actuator(&f.kind) && (label == f.name || label.starts_with(&format!("{}_", f.name)))
+    });
+    external || other_force
+}
+
 /// A force file mapped onto the model's actuators.
 #[derive(Debug, Clone)]
 pub struct ActuatorForces {
@@ -239,14 +258,16 @@ pub struct ActuatorForces {
     row: Vec<f64>,
     /// Notes (extra columns ignored).
     pub warnings: Vec<String>,
-    /// The columns that name no actuator of the model.
+    /// The columns that name no actuator of the model (other forces'
+    /// record columns aside).
     pub ignored: Vec<String>,
 }
 
 impl ActuatorForces {
     /// Map `table` (read from `path`) onto `set`: every actuator must have
-    /// a column of its name; extra columns are ignored with a warning
-    /// (OpenSim does the same). Values must be finite.
+    /// a column of its name; extra columns are ignored, with a warning
+    /// unless they are other forces' record columns (OpenSim warns about
+    /// every extra column). Values must be finite.
     pub fn new(
         model: &Model,
         set: &ActuatorSet,
@@ -291,7 +312,7 @@ impl ActuatorForces {
             .labels
             .iter()
             .enumerate()
-            .filter(|(j, _)| !columns.contains(j))
+            .filter(|(j, l)| !columns.contains(j) && !is_record_column(model, l))
             .map(|(_, l)| l.clone())
             .collect();
         if !extra.is_empty() {
@@ -324,5 +345,59 @@ impl ActuatorForces {
         for (o, &c) in out.iter_mut().zip(&self.columns) {
             *o = self.row[c];
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use msk_model::builder::{ModelBuilder, Offset};
+    use msk_model::model::Force;
+
+    #[test]
+    fn other_forces_record_columns_are_not_reported_as_extra() {
+        let mut b = ModelBuilder::new("pendulum");
+        b.add_body(
+            "link",
+            1.0,
+            Vector3::zeros(),
+            [0.1, 0.1, 0.1, 0.0, 0.0, 0.0],
+        );
+        b.add_pin_joint(
+            "pin",
+            "ground",
+            Offset::identity(),
+            "link",
+            Offset::identity(),
+            "q",
+        );
+        let mut model = b.build().unwrap();
+        model.forces.push(Force {
+            name: "motor".into(),
+            class: "CoordinateActuator".into(),
+            applies_force: true,
+            kind: ForceKind::CoordinateActuator {
+                coordinate: 0,
+                optimal_force: 1.0,
+                control: [-1.0, 1.0],
+            },
+            extra: Vec::new(),
+        });
+        let set = ActuatorSet::new(&model).unwrap();
+        let labels = [
+            "motor",
+            "link_grf_Fx",
+            "link_grf_pz",
+            "residual_q",
+            "link_other",
+        ];
+        let mut t = Table::new("f", labels.iter().map(|s| s.to_string()).collect());
+        t.push_row(0.0, &[1.0; 5]).unwrap();
+        let f = ActuatorForces::new(&model, &set, t, Path::new("f.sto")).unwrap();
+        assert_eq!(
+            f.ignored,
+            vec!["residual_q".to_string(), "link_other".into()]
+        );
+        assert_eq!(f.warnings.len(), 1);
     }
 }

@@ -29,7 +29,7 @@ use crate::lowpass::lowpass;
 use crate::output::{self, OutputOptions};
 use crate::selection::{self, ReactionKey};
 use crate::solver::{Accelerations, JointReaction};
-use crate::upstream::{OwnSettings, Upstream};
+use crate::upstream::{OwnSettings, Upstream, WINDOW_TOLERANCE};
 use crate::JraError;
 
 /// The kinematic input.
@@ -286,7 +286,7 @@ pub fn run(model: &Model, inputs: &JraInputs) -> Result<JraRun, JraError> {
             time_range: out.time.first().zip(out.time.last()).map(|(&a, &b)| [a, b]),
             external_loads_file: inputs.external_loads.as_deref(),
             model_file: None,
-            time_tolerance: force_interval,
+            time_tolerance: WINDOW_TOLERANCE * force_interval,
         };
         differences = u.differences(&own);
         warnings.extend(differences.iter().map(|d| format!("{}: {d}", p.display())));

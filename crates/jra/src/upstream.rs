@@ -12,8 +12,8 @@
 //! ```
 //!
 //! [`Upstream::differences`] names every one that differs from msk-jra's
-//! run (paths compared after resolving them, time ranges to one row
-//! interval of the forces file): forces
+//! run (paths compared after resolving them, time ranges to 1.5 row
+//! intervals of the forces file): forces
 //! computed from other kinematics do not balance the motion msk-jra
 //! computes, and the difference goes into the reactions. A file without
 //! these keys (OpenSim's own, or an older msk-so's) is not checked.
@@ -50,11 +50,15 @@ pub struct OwnSettings<'a> {
     pub external_loads_file: Option<&'a Path>,
     /// The model file, when known.
     pub model_file: Option<&'a Path>,
-    /// Time ranges whose ends differ by less are the same window (s): the
-    /// forces file's row interval, as a filter's resampling shifts rows by
-    /// less than one interval.
+    /// Time ranges whose ends differ by less are the same window (s):
+    /// [`WINDOW_TOLERANCE`] force-file row intervals.
     pub time_tolerance: f64,
 }
+
+/// Row intervals by which a range's ends may differ and still be the same
+/// window: a filter's resampling shifts the rows by less than one, and
+/// msk-so keeps the resampled row just before the window's start.
+pub const WINDOW_TOLERANCE: f64 = 1.5;
 
 fn same_path(a: &Path, b: &Path) -> bool {
     let resolve = |p: &Path| {
