@@ -241,7 +241,7 @@ impl BalanceCheck {
         self.remove_constraint_share(model, kin);
         for (i, &u) in self.projected.iter().enumerate() {
             self.sum_unbalanced[i] += u * u;
-            if !(u.abs() <= self.max_unbalanced[i].0) {
+            if self.frames == 0 || u.abs() > self.max_unbalanced[i].0 {
                 self.max_unbalanced[i] = (u.abs(), t);
             }
         }
