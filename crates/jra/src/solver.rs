@@ -13,6 +13,7 @@ use msk_model::Model;
 use nalgebra::Vector3;
 
 use crate::actuators::ActuatorSet;
+use crate::constrained::Constraints;
 use crate::selection::{ExpressFrame, ReactionKey};
 use crate::JraError;
 
@@ -24,9 +25,18 @@ pub enum Accelerations {
     #[default]
     Kinematics,
     /// OpenSim's choice: the accelerations the applied forces produce,
-    /// `M(q) qddot = tau_applied - C(q, qdot) + G(q)`. Constraints are
-    /// ignored and locked coordinates are not held.
+    /// `M(q) qddot = tau_applied - C(q, qdot) + G(q)`, with the model's
+    /// constraints, locked and prescribed coordinates enforced
+    /// ([`crate::constrained`]) and their forces in the reactions.
     ForwardDynamics,
+}
+
+/// Which generalized-force share an inverse dynamics pass fills.
+#[derive(Debug, Clone, Copy)]
+enum Share {
+    Required,
+    Reserve,
+    Unbalanced,
 }
 
 /// A reaction as reported: force, moment about the point, and the point of
@@ -58,9 +68,22 @@ pub struct JointReaction<'m> {
     passive: Vec<bool>,
     loads: LoadSet,
     mode: Accelerations,
+    constraints: Option<Constraints>,
+    /// The positions solved (coupled coordinates assembled under forward
+    /// dynamics).
+    q: Vec<f64>,
     tau: Vec<f64>,
     mass: Vec<f64>,
     qddot: Vec<f64>,
+    /// Per coordinate, at the kinematic accelerations: what the motion
+    /// needs beyond gravity, passive forces and external loads.
+    required: Vec<f64>,
+    /// Per coordinate: what the non-muscle actuators (reserves, residuals)
+    /// supply.
+    reserve: Vec<f64>,
+    /// Per coordinate: what no applied force supplies (`required` minus
+    /// every actuator's share).
+    unbalanced: Vec<f64>,
 }
 
 impl<'m> JointReaction<'m> {
@@ -84,9 +107,17 @@ impl<'m> JointReaction<'m> {
                 }
             }
         }
+        let constraints = match mode {
+            Accelerations::Kinematics => None,
+            Accelerations::ForwardDynamics => Constraints::new(model).unwrap_or_else(|e| {
+                warnings.push(format!("forward dynamics without the constraints: {e}"));
+                None
+            }),
+        };
         let kin = Data::new(model);
         let n = model.coordinates.len();
         Self {
+            constraints,
             model,
             dynamics: DynamicsData::new(model, &kin),
             applied: AppliedForces::new(model),
@@ -96,9 +127,13 @@ impl<'m> JointReaction<'m> {
             passive,
             loads,
             mode,
+            q: vec![0.0; n],
             tau: vec![0.0; n],
             mass: vec![0.0; n * n],
             qddot: vec![0.0; n],
+            required: vec![0.0; n],
+            reserve: vec![0.0; n],
+            unbalanced: vec![0.0; n],
         }
     }
 
@@ -117,9 +152,32 @@ impl<'m> JointReaction<'m> {
         &self.qddot
     }
 
-    /// Solve one frame at time `t`: `q`, `qdot`, the kinematic `qddot`
-    /// (ignored under forward dynamics) and one actuation per actuator
-    /// (`None`: actuators apply nothing).
+    /// Per coordinate, at the kinematic accelerations of the last solve:
+    /// the generalized force the motion needs beyond gravity, the passive
+    /// forces and the external loads (inverse dynamics, `M qddot + C - G -
+    /// f_passive - f_external`).
+    pub fn required(&self) -> &[f64] {
+        &self.required
+    }
+
+    /// Per coordinate: the generalized force the non-muscle actuators
+    /// (reserve and residual actuators) applied in the last solve.
+    pub fn reserve(&self) -> &[f64] {
+        &self.reserve
+    }
+
+    /// Per coordinate, at the kinematic accelerations: what the applied
+    /// forces leave unbalanced (`required` minus every actuator's
+    /// generalized force; zero when the forces produce the motion).
+    pub fn unbalanced(&self) -> &[f64] {
+        &self.unbalanced
+    }
+
+    /// Solve one frame at time `t`: `q`, `qdot`, the kinematic `qddot` and
+    /// one actuation per actuator (`None`: actuators apply nothing). The
+    /// reactions are at the kinematic accelerations or at those of forward
+    /// dynamics (the mode); [`JointReaction::unbalanced`] is always at the
+    /// kinematic ones.
     pub fn solve(
         &mut self,
         t: f64,
@@ -129,33 +187,82 @@ impl<'m> JointReaction<'m> {
         actuation: Option<&[f64]>,
     ) -> Result<(), JraError> {
         let model = self.model;
-        kinematics::update_positions(model, &mut self.kin, q);
+        self.q.copy_from_slice(q);
+        if let Some(c) = &self.constraints {
+            c.assemble_positions(&mut self.q);
+        }
+        kinematics::update_positions(model, &mut self.kin, &self.q);
         kinematics::update_velocities(model, &mut self.kin, qdot);
+        kinematics::update_accelerations(model, &mut self.kin, qddot);
         self.applied.clear();
         add_passive_forces(model, &self.kin, &self.passive, &mut self.applied);
         self.loads.apply(t, &self.kin, &mut self.applied);
+        // Inverse dynamics is affine in the applied forces: adding the
+        // actuators in two groups separates the reserves' share.
+        self.inverse_dynamics_into(Share::Required);
         if let Some(values) = actuation {
-            for (a, &v) in values.iter().enumerate() {
-                self.actuators
-                    .apply(model, &self.kin, a, v, &mut self.path_ws, &mut self.applied);
-            }
+            self.apply_actuators(values, false);
+            self.inverse_dynamics_into(Share::Reserve);
+            self.apply_actuators(values, true);
+        } else {
+            self.reserve.fill(0.0);
         }
+        self.inverse_dynamics_into(Share::Unbalanced);
         match self.mode {
             Accelerations::Kinematics => self.qddot.copy_from_slice(qddot),
-            Accelerations::ForwardDynamics => self.forward_dynamics(t)?,
+            Accelerations::ForwardDynamics => {
+                self.forward_dynamics(t)?;
+                kinematics::update_accelerations(model, &mut self.kin, &self.qddot);
+                inverse_dynamics(
+                    model,
+                    &self.kin,
+                    &mut self.dynamics,
+                    &self.applied,
+                    &mut self.tau,
+                );
+            }
         }
-        kinematics::update_accelerations(model, &mut self.kin, &self.qddot);
+        Ok(())
+    }
+
+    /// Add the forces of the muscles (`muscles`) or of the other actuators.
+    fn apply_actuators(&mut self, values: &[f64], muscles: bool) {
+        for (a, &v) in values.iter().enumerate() {
+            if self.actuators.is_muscle(self.model, a) == muscles {
+                self.actuators.apply(
+                    self.model,
+                    &self.kin,
+                    a,
+                    v,
+                    &mut self.path_ws,
+                    &mut self.applied,
+                );
+            }
+        }
+    }
+
+    /// Inverse dynamics under the forces applied so far, into one share.
+    fn inverse_dynamics_into(&mut self, share: Share) {
         inverse_dynamics(
-            model,
+            self.model,
             &self.kin,
             &mut self.dynamics,
             &self.applied,
             &mut self.tau,
         );
-        Ok(())
+        match share {
+            Share::Required => self.required.copy_from_slice(&self.tau),
+            Share::Reserve => {
+                for ((r, q), t) in self.reserve.iter_mut().zip(&self.required).zip(&self.tau) {
+                    *r = q - t;
+                }
+            }
+            Share::Unbalanced => self.unbalanced.copy_from_slice(&self.tau),
+        }
     }
 
-    /// `qddot = M^-1 (-tau(qddot = 0))`, by an in-place Cholesky factor.
+    /// `qddot = M^-1 (-tau(qddot = 0))`, by an in-place Cholesky factor,
+    /// then corrected for the constraints (whose forces join `applied`).
     fn forward_dynamics(&mut self, t: f64) -> Result<(), JraError> {
         let model = self.model;
         let n = model.coordinates.len();
@@ -181,6 +288,18 @@ impl<'m> JointReaction<'m> {
             *xi = -ti;
         }
         cholesky_solve(&self.mass, n, &mut self.qddot);
+        if let Some(c) = self.constraints.as_mut() {
+            // `kin` is still at qddot = 0: its accelerations are the
+            // velocity-product terms the constraint rows need.
+            c.correct(
+                model,
+                &self.kin,
+                t,
+                &self.mass,
+                &mut self.qddot,
+                &mut self.applied,
+            )?;
+        }
         Ok(())
     }
 
