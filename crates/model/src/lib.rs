@@ -19,11 +19,13 @@
 //! - [`loads`]: ExternalLoads resolved against a model and evaluated in time.
 //! - [`filter`]: OpenSim's padding, resampling and Butterworth low-pass.
 //! - [`motion`]: a coordinates file turned into q, q-dot, q-ddot per frame.
-//! - [`muscle`], [`path`], [`wrap`]: muscle curves, path geometry, moment arms.
+//! - [`muscle`], [`path`], [`wrap`]: muscle curves and dynamics, path geometry, moment arms.
+//! - [`analyses`]: AnalyzeTool's PointKinematics, BodyKinematics and MuscleAnalysis.
 //!
 //! What it assumes: OpenSim 4.6 semantics as documented in
 //! `shared/methods/opensim_notes.md`.
 
+pub mod analyses;
 pub mod builder;
 pub mod coupler;
 pub mod dense;

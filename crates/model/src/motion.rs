@@ -12,11 +12,21 @@
 //! accelerations as its first and second derivatives. The coordinate
 //! values themselves are the table's, not the spline's.
 //!
-//! Not done: `lowpass_cutoff_frequency_for_coordinates` filtering, speeds
-//! read from a speeds or states file.
+//! [`StatesMotion`] adds what `AnalyzeTool::loadStatesFromFile` does before:
+//! with `lowpass_cutoff_frequency_for_coordinates`, the table is padded by
+//! half its rows each side, resampled when its steps are uneven and
+//! low-passed forward and backward ([`crate::filter::lowpass_padded`], the
+//! pre-processing every stage shares); the frames are then the filtered
+//! storage's rows within the data's own time span (never the padding), each
+//! with its row index in that storage, which is what an analysis's
+//! `step_interval` counts (`AnalyzeTool::run`, `Analysis::proceed`).
+//!
+//! Not done: speeds read from a speeds or states file (they are always the
+//! spline's derivative).
 
 use std::path::{Path, PathBuf};
 
+use crate::filter::{lowpass_padded, min_time_step, FilterError};
 use crate::formats::storage::{read_storage, Table};
 use crate::formats::FormatError;
 use crate::gcvspl::{GcvError, GcvSplineSet};
@@ -75,6 +85,15 @@ pub enum MotionError {
         /// The spline error.
         #[source]
         source: GcvError,
+    },
+    /// The coordinates could not be low-pass filtered.
+    #[error("{file}: low-pass filtering the coordinates: {source}")]
+    Filter {
+        /// File (or table name).
+        file: String,
+        /// The filter error.
+        #[source]
+        source: FilterError,
     },
     /// The model's couplers are not supported.
     #[error("{file}: {source}")]
@@ -236,5 +255,162 @@ impl Motion {
     /// Accelerations of frame `i`.
     pub fn qddot(&self, i: usize) -> &[f64] {
         &self.qddot[i * self.n..(i + 1) * self.n]
+    }
+
+    /// The motion restricted to `frames` (indices into this motion, in the
+    /// order given).
+    pub fn select(&self, frames: &[usize]) -> Self {
+        let n = self.n;
+        let pick = |v: &[f64]| -> Vec<f64> {
+            frames
+                .iter()
+                .flat_map(|&f| v[f * n..(f + 1) * n].iter().copied())
+                .collect()
+        };
+        Self {
+            time: frames.iter().map(|&f| self.time[f]).collect(),
+            n,
+            q: pick(&self.q),
+            qdot: pick(&self.qdot),
+            qddot: pick(&self.qddot),
+            columns: self.columns.clone(),
+        }
+    }
+}
+
+/// A motion as AnalyzeTool's states storage holds it: optionally
+/// low-passed, with every frame's row index in that storage.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StatesMotion {
+    /// The frames (the data's time span only).
+    pub motion: Motion,
+    /// Row index of each frame in the states storage, counting the rows
+    /// the filter's padding added before the data.
+    pub storage_rows: Vec<usize>,
+    /// The cutoff the filter used (Hz; lowered to 0.49 of the sampling
+    /// rate when above half of it); `None` when unfiltered.
+    pub cutoff: Option<f64>,
+}
+
+impl StatesMotion {
+    /// Read a `.mot`/`.sto` file; `lowpass` is the cutoff in Hz (`None`,
+    /// zero or negative: unfiltered).
+    pub fn read(
+        model: &Model,
+        path: &Path,
+        options: &MotionOptions,
+        lowpass: Option<f64>,
+    ) -> Result<Self, MotionError> {
+        let table = read_storage(path)?;
+        let mut options = options.clone();
+        options.file.get_or_insert_with(|| path.to_path_buf());
+        Self::from_table(model, &table, &options, lowpass)
+    }
+
+    /// Build from a table. `options.time_range`, when given, keeps the
+    /// frames with `start <= t <= end` after filtering.
+    pub fn from_table(
+        model: &Model,
+        table: &Table,
+        options: &MotionOptions,
+        lowpass: Option<f64>,
+    ) -> Result<Self, MotionError> {
+        let file = options
+            .file
+            .as_ref()
+            .map_or_else(|| table.name.clone(), |p| p.display().to_string());
+        let Some(fc) = lowpass.filter(|&fc| fc > 0.0) else {
+            let motion = Motion::from_table(model, table, options)?;
+            // Without a filter the storage is the table itself (the rows
+            // `Motion::from_table` keeps).
+            let storage_rows = (0..table.nrows())
+                .filter(|&i| {
+                    let t = table.time[i];
+                    options.time_range.is_none_or(|[a, b]| t >= a && t <= b)
+                })
+                .collect();
+            return Ok(Self {
+                motion,
+                storage_rows,
+                cutoff: None,
+            });
+        };
+        if table.nrows() == 0 {
+            return Err(MotionError::Empty {
+                file,
+                range: String::new(),
+            });
+        }
+        let columns: Vec<Vec<f64>> = (0..table.ncols())
+            .map(|j| table.column(j).collect())
+            .collect();
+        let filtered =
+            lowpass_padded(&table.time, &columns, fc).map_err(|source| MotionError::Filter {
+                file: file.clone(),
+                source,
+            })?;
+        let mut storage = Table::new(table.name.clone(), table.labels.clone());
+        storage.in_degrees = table.in_degrees;
+        let mut row = vec![0.0; filtered.columns.len()];
+        for (i, &t) in filtered.time.iter().enumerate() {
+            for (r, c) in row.iter_mut().zip(&filtered.columns) {
+                *r = c[i];
+            }
+            storage.push_row(t, &row)?;
+        }
+        // All rows, so that the splines see the padding as OpenSim's do.
+        let all = Motion::from_table(
+            model,
+            &storage,
+            &MotionOptions {
+                time_range: None,
+                ..options.clone()
+            },
+        )?;
+        // A resampled grid is shifted from the data's times by rounding:
+        // the data span is taken to half a step either side.
+        let (first, last) = (table.time[0], table.time[table.nrows() - 1]);
+        let half_step = 0.5 * min_time_step(&all.time);
+        let keep: Vec<usize> = (0..all.len())
+            .filter(|&i| {
+                let t = all.time[i];
+                t >= first - half_step
+                    && t <= last + half_step
+                    && options.time_range.is_none_or(|[a, b]| t >= a && t <= b)
+            })
+            .collect();
+        if keep.is_empty() {
+            return Err(MotionError::Empty {
+                file,
+                range: options
+                    .time_range
+                    .map_or_else(String::new, |[a, b]| format!(" in [{a}, {b}]")),
+            });
+        }
+        Ok(Self {
+            motion: all.select(&keep),
+            storage_rows: keep,
+            cutoff: filtered.cutoff,
+        })
+    }
+
+    /// The frames an analysis records between `initial` and `final_time`
+    /// with `step_interval` n, as `AnalyzeTool::run` calls it: from the
+    /// last frame at or before `initial` (the first frame if none) to the
+    /// last frame at or before `final_time`, keeping the first, the last
+    /// and every frame whose storage row index is a multiple of n.
+    pub fn analysis_frames(
+        &self,
+        initial: f64,
+        final_time: f64,
+        step_interval: usize,
+    ) -> Vec<usize> {
+        let time = &self.motion.time;
+        let at_or_before = |t: f64| time.iter().rposition(|&x| x <= t).unwrap_or(0);
+        let (start, end) = (at_or_before(initial), at_or_before(final_time));
+        let step = step_interval.max(1);
+        (start..=end)
+            .filter(|&f| f == start || f == end || self.storage_rows[f] % step == 0)
+            .collect()
     }
 }

@@ -96,6 +96,12 @@ impl DeGrooteParams {
         ((1.0 + C3) / C1).ln() / (1.0 + self.tendon_strain_at_one_norm_force - C2)
     }
 
+    /// Normalized tendon length at normalized tendon force f_T
+    /// (`calcTendonForceLengthInverseCurve`): ln((f_T + c3)/c1)/k_T + c2.
+    pub fn tendon_force_length_inverse(&self, normalized_tendon_force: f64) -> f64 {
+        ((normalized_tendon_force + C3) / C1).ln() / self.tendon_stiffness() + C2
+    }
+
     /// f_T(strain) = c1 exp(k_T (1 + strain - c2)) - c3.
     pub fn tendon_force_length(&self, strain: f64) -> [f64; 2] {
         let kt = self.tendon_stiffness();

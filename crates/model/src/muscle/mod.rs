@@ -34,12 +34,15 @@
 
 pub mod bezier;
 pub mod degroote;
+pub mod dynamics;
+pub mod equilibrium;
 pub mod millard;
 pub mod pennation;
 pub mod schutte;
 pub mod thelen;
 
 pub use degroote::DeGrooteParams;
+pub use dynamics::{FiberStateVariable, MuscleDynamics, StatefulMuscle};
 pub use millard::MillardCurves;
 pub use pennation::FixedWidthPennation;
 pub use schutte::SchutteMuscle;

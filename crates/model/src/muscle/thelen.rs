@@ -157,10 +157,23 @@ impl ThelenParams {
     /// f_V from normalized fibre velocity by Newton on Thelen's eq. 6/7,
     /// started at f_V = 1, as `calcfvInv` (same steps, so the same result).
     pub fn force_velocity_inverse(&self, a: f64, fal: f64, v: f64) -> Result<f64, MuscleError> {
+        self.force_velocity_inverse_to(a, fal, v, FV_INV_TOL, FV_INV_MAX_ITER)
+    }
+
+    /// [`force_velocity_inverse`](Self::force_velocity_inverse) to another
+    /// tolerance and iteration limit (`initMuscleState` passes its own).
+    pub fn force_velocity_inverse_to(
+        &self,
+        a: f64,
+        fal: f64,
+        v: f64,
+        tolerance: f64,
+        max_iterations: usize,
+    ) -> Result<f64, MuscleError> {
         let mut ferr = 1.0_f64;
         let mut iter = 0;
         let mut fm = a * fal;
-        while ferr.abs() >= FV_INV_TOL && iter < FV_INV_MAX_ITER {
+        while ferr.abs() >= tolerance && iter < max_iterations {
             ferr = self.fiber_velocity_from_force(a, fal, fm) - v;
             let d = self.fiber_velocity_from_force_derivative(a, fal, fm);
             if d.abs() > super::pennation::SIGNIFICANT_REAL {
@@ -168,7 +181,7 @@ impl ThelenParams {
             }
             iter += 1;
         }
-        if ferr.abs() < FV_INV_TOL {
+        if ferr.abs() < tolerance {
             Ok((fm / (a * fal)).max(0.0))
         } else {
             Err(MuscleError::NoConvergence {

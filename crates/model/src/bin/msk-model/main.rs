@@ -1,7 +1,9 @@
-//! `msk-model`: inspect OpenSim models and export their kinematics.
+//! `msk-model`: inspect OpenSim models, export their kinematics and run
+//! AnalyzeTool's kinematics and muscle analyses.
 //!
 //! Exit codes: 0 success, 2 bad input or usage, 1 failure during computation.
 
+mod analyze;
 mod failure;
 mod inspect;
 mod kinematics_export;
@@ -37,6 +39,10 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Run the PointKinematics, BodyKinematics and MuscleAnalysis analyses
+    /// an AnalyzeTool setup names, with their own properties, into its
+    /// results_directory (`<tool>_<analysis>_<suffix>.sto`).
+    Analyze(analyze::AnalyzeArgs),
     /// Model marker positions in ground for every frame of a motion
     /// (`.trc` in metres, or `.sto` with `<marker>_tx/_ty/_tz` columns).
     Markers(kinematics_export::MarkersArgs),
@@ -47,8 +53,8 @@ enum Command {
     /// angles, velocities and accelerations of bodies and of the whole body
     /// (`<prefix>_BodyKinematics_pos_global|vel_global|acc_global.sto`).
     BodyKinematics(kinematics_export::BodyArgs),
-    /// OpenSim's MuscleAnalysis files (lengths, fibre kinematics, moment
-    /// arms) along a coordinates motion.
+    /// OpenSim's MuscleAnalysis files (lengths, fibre kinematics, forces,
+    /// powers, moment arms and moments) along a coordinates motion.
     MuscleAnalysis(muscle_analysis::MuscleAnalysisArgs),
 }
 
@@ -69,6 +75,7 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
+        Command::Analyze(args) => analyze::analyze(&args),
         Command::MuscleAnalysis(args) => muscle_analysis::run(args),
         Command::Inspect { model, json } => {
             let loaded = msk_model::osim::read(&model).input("reading the model")?;
