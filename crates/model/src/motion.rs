@@ -19,7 +19,9 @@
 //! pre-processing every stage shares); the frames are then the filtered
 //! storage's rows within the data's own time span (never the padding), each
 //! with its row index in that storage, which is what an analysis's
-//! `step_interval` counts (`AnalyzeTool::run`, `Analysis::proceed`).
+//! `step_interval` counts (`AnalyzeTool::run`, `Analysis::proceed`). A row
+//! repeating the previous row's time is dropped first (OpenSim would
+//! resample at its 100000-sample cap instead, the smallest step being 0).
 //!
 //! Not done: speeds read from a speeds or states file (they are always the
 //! spline's derivative).
@@ -85,6 +87,20 @@ pub enum MotionError {
         /// The spline error.
         #[source]
         source: GcvError,
+    },
+    /// A time is smaller than the one before it.
+    #[error(
+        "{file}: time {time} at row {row} goes back from {previous}; expected increasing times"
+    )]
+    TimeGoesBack {
+        /// File (or table name).
+        file: String,
+        /// Data row (1-based).
+        row: usize,
+        /// Its time.
+        time: f64,
+        /// The time before it.
+        previous: f64,
     },
     /// The coordinates could not be low-pass filtered.
     #[error("{file}: low-pass filtering the coordinates: {source}")]
@@ -278,6 +294,33 @@ impl Motion {
     }
 }
 
+/// The rows of `table` with strictly increasing times: a row repeating
+/// the previous time is dropped (recorders often write the last row twice,
+/// and neither a spline nor the filter's step can use it); a time going
+/// back is an error.
+fn increasing_rows(table: &Table, file: &str) -> Result<Table, MotionError> {
+    let mut out = Table::new(table.name.clone(), table.labels.clone());
+    out.in_degrees = table.in_degrees;
+    for i in 0..table.nrows() {
+        if let Some(&previous) = out.time.last() {
+            let time = table.time[i];
+            if time < previous {
+                return Err(MotionError::TimeGoesBack {
+                    file: file.to_string(),
+                    row: i + 1,
+                    time,
+                    previous,
+                });
+            }
+            if time == previous {
+                continue;
+            }
+        }
+        out.push_row(table.time[i], table.row(i))?;
+    }
+    Ok(out)
+}
+
 /// A motion as AnalyzeTool's states storage holds it: optionally
 /// low-passed, with every frame's row index in that storage.
 #[derive(Debug, Clone, PartialEq)]
@@ -319,6 +362,13 @@ impl StatesMotion {
             .file
             .as_ref()
             .map_or_else(|| table.name.clone(), |p| p.display().to_string());
+        let deduplicated;
+        let table = if table.time.windows(2).any(|w| w[1] <= w[0]) {
+            deduplicated = increasing_rows(table, &file)?;
+            &deduplicated
+        } else {
+            table
+        };
         let Some(fc) = lowpass.filter(|&fc| fc > 0.0) else {
             let motion = Motion::from_table(model, table, options)?;
             // Without a filter the storage is the table itself (the rows

@@ -104,6 +104,10 @@ pub struct MuscleDynamics {
     pub normalized_fiber_length: f64,
     /// Pennation angle (rad).
     pub pennation_angle: f64,
+    /// The class's cosine of the pennation angle (DeGroote's is the fibre
+    /// length along the tendon over the fibre length, negative when the
+    /// path is shorter than the tendon).
+    pub cos_pennation: f64,
     /// Fibre velocity (m/s, lengthening positive).
     pub fiber_velocity: f64,
     /// Fibre velocity / (v_max l_opt).
@@ -287,8 +291,8 @@ impl StatefulMuscle {
         };
         d.activation = a;
         d.length = length;
-        d.active_fiber_force_along_tendon = d.active_fiber_force * d.pennation_angle.cos();
-        d.passive_fiber_force_along_tendon = d.passive_fiber_force * d.pennation_angle.cos();
+        d.active_fiber_force_along_tendon = d.active_fiber_force * d.cos_pennation;
+        d.passive_fiber_force_along_tendon = d.passive_fiber_force * d.cos_pennation;
         d.muscle_actuator_power = -speed * d.tendon_force;
         Ok(d)
     }
@@ -331,6 +335,7 @@ impl StatefulMuscle {
             tendon_length: lt,
             normalized_fiber_length: ln,
             pennation_angle: phi,
+            cos_pennation: cos,
             fiber_velocity: v,
             normalized_fiber_velocity: vn,
             pennation_angular_velocity: dphi,
@@ -375,6 +380,7 @@ impl StatefulMuscle {
             tendon_length: s.tendon_length,
             normalized_fiber_length: s.normalized_fiber_length,
             pennation_angle: s.pennation_angle,
+            cos_pennation: s.cos_pennation,
             fiber_velocity: v,
             normalized_fiber_velocity: vn,
             pennation_angular_velocity: dphi,
@@ -468,6 +474,7 @@ impl StatefulMuscle {
             tendon_length: lt,
             normalized_fiber_length: ln,
             pennation_angle: phi,
+            cos_pennation: cos,
             fiber_velocity: v,
             normalized_fiber_velocity: vn,
             pennation_angular_velocity: dphi,
@@ -593,6 +600,7 @@ fn degroote(
         tendon_length: lt,
         normalized_fiber_length: ln,
         pennation_angle: phi,
+        cos_pennation: cos,
         fiber_velocity: v,
         normalized_fiber_velocity: vn,
         pennation_angular_velocity: dphi,
