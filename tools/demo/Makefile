@@ -15,6 +15,9 @@ IK ?= $(BIN)/msk-ik
 ID ?= $(BIN)/msk-id
 
 MODEL := $(FIXTURES)/models/lifting_75kg.osim
+# Coordinates low-pass (Hz) before velocities and accelerations are taken,
+# as for inverse dynamics.
+LOWPASS ?= 6
 TRIAL ?= stoop_natural
 TRUTH := $(FIXTURES)/trials/$(TRIAL)_coordinates.mot
 MARKERS := $(FIXTURES)/trials/$(TRIAL)_markers.trc
@@ -51,13 +54,15 @@ $(R)_ik.mot $(R)_ik_marker_errors.sto &: $(MODEL) $(MARKERS) | $(OUT)
 # the pelvis residuals carry its weight while it is held).
 $(R)_id.sto: $(MODEL) $(R)_ik.mot $(PLATES) $(PLATE_DATA)
 	$(ID) --model $(MODEL) --coordinates $(R)_ik.mot --external-loads $(PLATES) \
-	  --exclude Muscles --lowpass 6 --out $@ --residuals $(R)_residuals.sto
+	  --exclude Muscles --lowpass $(LOWPASS) --out $@ --residuals $(R)_residuals.sto
 
-# Kinematics of the recovered motion, as OpenSim's analyses write them.
+# Kinematics of the recovered motion, as OpenSim's analyses write them
+# (coordinates low-passed first: unfiltered IK coordinates give body
+# accelerations of tens of m/s^2 that jump frame to frame).
 $(R)_kinematics/demo_BodyKinematics_pos_global.sto: $(MODEL) $(R)_ik.mot
-	$(MSK_MODEL) body-kinematics --model $(MODEL) --coordinates $(R)_ik.mot \
+	$(MSK_MODEL) body-kinematics --model $(MODEL) --coordinates $(R)_ik.mot --lowpass $(LOWPASS) \
 	  --prefix demo --out-dir $(R)_kinematics
 
 $(R)_kinematics/demo_PointKinematics_hand_r_pos.sto: $(MODEL) $(R)_ik.mot
-	$(MSK_MODEL) point-kinematics --model $(MODEL) --coordinates $(R)_ik.mot \
+	$(MSK_MODEL) point-kinematics --model $(MODEL) --coordinates $(R)_ik.mot --lowpass $(LOWPASS) \
 	  --body hand_r --point-name hand_r --prefix demo --out-dir $(R)_kinematics

@@ -11,7 +11,9 @@
 //! and go to `<results_directory>/<name>_ik_marker_errors.sto` and
 //! `..._ik_model_marker_locations.sto`; `--results-dir` moves them, and so
 //! does `--out` (reports then go beside the motion), so that nothing is
-//! written next to a read-only setup. Everything is computed before the
+//! written next to a read-only setup. With a setup, the folders of the
+//! outputs are created when missing (OpenSim creates its results
+//! directory). Everything is computed before the
 //! first file is written, and each file is written atomically: on error,
 //! nothing is written. Exit codes: 0 success, 2 bad input or usage, 1
 //! computation failure.
@@ -242,6 +244,20 @@ pub fn run_cli(cli: &Cli) -> Result<Summary, IkError> {
     let result = run(&model, &markers, tasks, &options, &markers_source)?;
     warnings.extend(result.warnings.iter().cloned());
 
+    if cli.setup.is_some() {
+        // OpenSim creates the results directory its reports go to; the
+        // folders of every output are created here, so that a setup's
+        // `Results/...` paths work on a fresh checkout.
+        for path in std::iter::once(&plan.out).chain(&plan.errors).chain(&plan.locations) {
+            let dir = parent_of(path);
+            std::fs::create_dir_all(&dir).map_err(|e| {
+                IkError::input(
+                    dir.display().to_string(),
+                    format!("cannot create the results folder: {e}"),
+                )
+            })?;
+        }
+    }
     let write = WriteOptions::default();
     let mut written = Vec::new();
     write_storage(&plan.out, &result.motion_table(&model), &write)?;
