@@ -248,7 +248,10 @@ pub fn run_cli(cli: &Cli) -> Result<Summary, IkError> {
         // OpenSim creates the results directory its reports go to; the
         // folders of every output are created here, so that a setup's
         // `Results/...` paths work on a fresh checkout.
-        for path in std::iter::once(&plan.out).chain(&plan.errors).chain(&plan.locations) {
+        for path in std::iter::once(&plan.out)
+            .chain(&plan.errors)
+            .chain(&plan.locations)
+        {
             let dir = parent_of(path);
             std::fs::create_dir_all(&dir).map_err(|e| {
                 IkError::input(

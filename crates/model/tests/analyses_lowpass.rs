@@ -28,7 +28,9 @@ fn tip_acceleration(t: f64) -> [f64; 2] {
 
 /// Uniform noise in [-1, 1] from a fixed linear congruential sequence.
 fn noise(i: usize) -> f64 {
-    let mut x = (i as u64).wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    let mut x = (i as u64)
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     x ^= x >> 33;
     x = x.wrapping_mul(0xff51afd7ed558ccd);
     x ^= x >> 33;
@@ -40,12 +42,13 @@ fn noise(i: usize) -> f64 {
 fn errors(dir: &std::path::Path, lowpass: Option<&str>) -> (f64, f64) {
     let out = dir.join(format!("out_{}", lowpass.unwrap_or("none")));
     let mot = dir.join("noisy.mot");
-    let mut args: Vec<&OsStr> = vec![
-        OsStr::new("point-kinematics"),
-        OsStr::new("--model"),
-    ];
+    let mut args: Vec<&OsStr> = vec![OsStr::new("point-kinematics"), OsStr::new("--model")];
     let model = model_path();
-    args.extend([model.as_os_str(), OsStr::new("--coordinates"), mot.as_os_str()]);
+    args.extend([
+        model.as_os_str(),
+        OsStr::new("--coordinates"),
+        mot.as_os_str(),
+    ]);
     args.extend(["--body", "rod", "--point", "0 -1 0", "--point-name", "tip"].map(OsStr::new));
     args.extend([OsStr::new("--out-dir"), out.as_os_str()]);
     if let Some(hz) = lowpass {
@@ -57,7 +60,9 @@ fn errors(dir: &std::path::Path, lowpass: Option<&str>) -> (f64, f64) {
     let (mut sum, mut n, mut jump) = (0.0, 0, 0.0f64);
     for (f, &t) in acc.time.iter().enumerate() {
         if f > 0 {
-            jump = jump.max((x[f] - x[f - 1]).abs()).max((y[f] - y[f - 1]).abs());
+            jump = jump
+                .max((x[f] - x[f - 1]).abs())
+                .max((y[f] - y[f - 1]).abs());
         }
         if (0.5..=3.5).contains(&t) {
             let [ax, ay] = tip_acceleration(t);
@@ -85,7 +90,10 @@ fn lowpass_brings_accelerations_to_the_truth() {
          6 Hz {filtered:.4} (jump {filtered_jump:.4}); peak {peak:.2}"
     );
     assert!(filtered < 0.03 * peak, "filtered RMS error {filtered}");
-    assert!(raw > 10.0 * filtered, "unfiltered {raw} vs filtered {filtered}");
+    assert!(
+        raw > 10.0 * filtered,
+        "unfiltered {raw} vs filtered {filtered}"
+    );
     // Smooth: at 120 Hz a 0.5 Hz swing changes its acceleration by about
     // peak * 2 pi * 0.5 / 120 = 0.15 m/s^2 a frame.
     assert!(filtered_jump < 0.3, "filtered jump {filtered_jump}");

@@ -80,8 +80,15 @@ fn analyze_runs_every_named_analysis_with_its_own_properties() {
     let setup = fixture_setup(dir.path());
     let results = dir.path().join("Results/nested");
     assert!(!results.exists());
-    let stderr = run_ok(&[OsStr::new("analyze"), OsStr::new("--setup"), setup.as_os_str()]);
-    assert!(stderr.contains("SO"), "the StaticOptimization is reported as not run: {stderr}");
+    let stderr = run_ok(&[
+        OsStr::new("analyze"),
+        OsStr::new("--setup"),
+        setup.as_os_str(),
+    ]);
+    assert!(
+        stderr.contains("SO"),
+        "the StaticOptimization is reported as not run: {stderr}"
+    );
 
     let mut want: Vec<String> = Vec::new();
     for q in msk_model::analyses::muscles::QUANTITIES {
@@ -103,10 +110,18 @@ fn analyze_runs_every_named_analysis_with_its_own_properties() {
     // 0.5 s and 2.5 s are rows 32 and 160; the storage has 100 padding rows.
     let ma = read(&results.join("run_MA_TendonForce.sto"));
     assert_eq!(ma.labels, ["thelen", "degroote"]);
-    assert_times(&ma, &expected_rows(201, true, 32, 160, 10), "MuscleAnalysis");
+    assert_times(
+        &ma,
+        &expected_rows(201, true, 32, 160, 10),
+        "MuscleAnalysis",
+    );
     let tip = read(&results.join("run_Tip_tip_pos.sto"));
     assert_eq!(tip.labels, ["tip_X", "tip_Y", "tip_Z"]);
-    assert_times(&tip, &expected_rows(201, true, 32, 160, 1), "PointKinematics");
+    assert_times(
+        &tip,
+        &expected_rows(201, true, 32, 160, 1),
+        "PointKinematics",
+    );
     let bk = read(&results.join("run_BK_acc_bodyLocal.sto"));
     let bk_labels: Vec<&str> = bk.labels.iter().map(String::as_str).collect();
     assert_eq!(
@@ -139,7 +154,10 @@ fn analyze_runs_every_named_analysis_with_its_own_properties() {
         .skip_while(|l| !l.starts_with("time"))
         .nth(1)
         .expect("a data row");
-    let decimals = line.split_whitespace().nth(1).and_then(|v| v.split('.').nth(1));
+    let decimals = line
+        .split_whitespace()
+        .nth(1)
+        .and_then(|v| v.split('.').nth(1));
     assert_eq!(decimals.map(str::len), Some(10), "{line}");
 }
 
@@ -185,7 +203,11 @@ fn step_interval_counts_storage_rows_as_opensim() {
         let analyses = "<MuscleAnalysis name=\"MuscleAnalysis\"><step_interval>10</step_interval>\
                         <moment_arm_coordinate_list>x_b</moment_arm_coordinate_list></MuscleAnalysis>";
         let setup = write_setup(dir.path(), &format!("s{n}"), &tool, analyses);
-        run_ok(&[OsStr::new("analyze"), OsStr::new("--setup"), setup.as_os_str()]);
+        run_ok(&[
+            OsStr::new("analyze"),
+            OsStr::new("--setup"),
+            setup.as_os_str(),
+        ]);
         let table = read(
             &dir.path()
                 .join(format!("out_{n}_{lowpass}/s{n}_MuscleAnalysis_Length.sto")),
@@ -210,9 +232,17 @@ fn setup_without_times_analyses_zero_to_one_second() {
     );
     let analyses = "<PointKinematics name=\"PK\"><body_name>rod</body_name><point_name>p</point_name></PointKinematics>";
     let setup = write_setup(dir.path(), "t", &tool, analyses);
-    run_ok(&[OsStr::new("analyze"), OsStr::new("--setup"), setup.as_os_str()]);
+    run_ok(&[
+        OsStr::new("analyze"),
+        OsStr::new("--setup"),
+        setup.as_os_str(),
+    ]);
     let table = read(&dir.path().join("out/t_PK_p_pos.sto"));
-    assert_times(&table, &expected_rows(201, false, 0, 64, 1), "default 0 to 1 s");
+    assert_times(
+        &table,
+        &expected_rows(201, false, 0, 64, 1),
+        "default 0 to 1 s",
+    );
 }
 
 #[test]
@@ -228,11 +258,48 @@ fn compute_moments_false_and_unknown_names_as_opensim() {
                     <moment_arm_coordinate_list>x_b</moment_arm_coordinate_list>\
                     <compute_moments>false</compute_moments></MuscleAnalysis>";
     let setup = write_setup(dir.path(), "m", &tool, analyses);
-    let stderr = run_ok(&[OsStr::new("analyze"), OsStr::new("--setup"), setup.as_os_str()]);
+    let stderr = run_ok(&[
+        OsStr::new("analyze"),
+        OsStr::new("--setup"),
+        setup.as_os_str(),
+    ]);
     assert!(stderr.contains("no_such_muscle"), "{stderr}");
     let files = files_in(&dir.path().join("out"));
     assert_eq!(files.len(), 18, "no moment-arm or moment files: {files:?}");
     assert!(files.iter().all(|f| !f.contains("Moment")));
     let table = read(&dir.path().join("out/m_MuscleAnalysis_FiberLength.sto"));
     assert_eq!(table.labels, ["degroote"]);
+}
+
+#[test]
+fn markers_reads_model_motion_window_and_filter_from_a_setup() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let setup = fixture_setup(dir.path());
+    let out = dir.path().join("markers.sto");
+    run_ok(&[
+        OsStr::new("markers"),
+        OsStr::new("--setup"),
+        setup.as_os_str(),
+        OsStr::new("--out"),
+        out.as_os_str(),
+    ]);
+    let table = read(&out);
+    assert_eq!(table.labels, ["tip_tx", "tip_ty", "tip_tz"]);
+    assert_times(
+        &table,
+        &expected_rows(201, false, 32, 160, 1),
+        "0.5 to 2.5 s",
+    );
+    // The tip of the rod on the pin at (0, 2, 0): (sin theta, 2 - cos theta).
+    let (x, y) = (
+        analyses_support::column(&table, "tip_tx"),
+        analyses_support::column(&table, "tip_ty"),
+    );
+    for (f, &t) in table.time.iter().enumerate() {
+        let th = smooth(t)[2];
+        assert!(
+            (x[f] - th.sin()).abs() < 2e-3 && (y[f] - (2.0 - th.cos())).abs() < 2e-3,
+            "t={t}"
+        );
+    }
 }

@@ -37,7 +37,10 @@ const DEFAULT_STATE: [(&str, [f64; 3]); 2] = [
 fn check(test: &str, equilibrate: bool, expected: &[(&str, [f64; 3])]) {
     let (Some(model), Some(motion)) = (
         reference_file(test, "opensim-models/arm26/arm26.osim"),
-        reference_file(test, "opensim-core/staticopt_arm26/arm26_InverseKinematics.mot"),
+        reference_file(
+            test,
+            "opensim-core/staticopt_arm26/arm26_InverseKinematics.mot",
+        ),
     ) else {
         return;
     };
@@ -69,7 +72,9 @@ fn check(test: &str, equilibrate: bool, expected: &[(&str, [f64; 3])]) {
         .success();
     let mut worst = 0.0f64;
     for (name, values) in expected {
-        let path = dir.path().join(format!("Results/arm26_MuscleAnalysis_{name}.sto"));
+        let path = dir
+            .path()
+            .join(format!("Results/arm26_MuscleAnalysis_{name}.sto"));
         let table = read_storage(&path).expect(name);
         assert_eq!(table.nrows(), 13, "{name}: 121 rows at step 10");
         let row = table
@@ -98,5 +103,9 @@ fn arm26_equilibrium_forces_match_opensim() {
 
 #[test]
 fn arm26_default_fiber_state_forces_match_opensim() {
-    check("arm26_default_fiber_state_forces_match_opensim", false, &DEFAULT_STATE);
+    check(
+        "arm26_default_fiber_state_forces_match_opensim",
+        false,
+        &DEFAULT_STATE,
+    );
 }

@@ -43,8 +43,18 @@ fn thelen_isometric(a: f64) -> f64 {
 /// De Groote's active f_L, passive f_PE and f_V.
 fn degroote_curves(ln: f64, vn: f64) -> (f64, f64, f64) {
     let b = [
-        [0.8150671134243542, 1.055033428970575, 0.162384573599574, 0.063303448465465],
-        [0.433004984392647, 0.716775413397760, -0.029947116970696, 0.200356847296188],
+        [
+            0.8150671134243542,
+            1.055033428970575,
+            0.162384573599574,
+            0.063303448465465,
+        ],
+        [
+            0.433004984392647,
+            0.716775413397760,
+            -0.029947116970696,
+            0.200356847296188,
+        ],
         [0.1, 1.0, 0.353553390593274, 0.0],
     ];
     let fal: f64 = b
@@ -62,10 +72,7 @@ fn degroote_curves(ln: f64, vn: f64) -> (f64, f64, f64) {
 
 fn run(dir: &std::path::Path, extra: &[&OsStr]) -> std::path::PathBuf {
     let out = dir.join("out");
-    let mut args: Vec<&OsStr> = vec![
-        OsStr::new("muscle-analysis"),
-        OsStr::new("--model"),
-    ];
+    let mut args: Vec<&OsStr> = vec![OsStr::new("muscle-analysis"), OsStr::new("--model")];
     let model = model_path();
     args.push(model.as_os_str());
     args.extend_from_slice(extra);
@@ -85,7 +92,11 @@ fn rigid_tendon_forces_match_the_curves_by_hand() {
     let mot = write_motion(dir.path(), "motion.mot", &times_64hz(65), motion);
     let out = run(dir.path(), &[OsStr::new("--coordinates"), mot.as_os_str()]);
     let file = |q: &str| read(&out.join(format!("sliders_MuscleAnalysis_{q}.sto")));
-    let (tendon, active, passive) = (file("TendonForce"), file("ActiveFiberForce"), file("PassiveFiberForce"));
+    let (tendon, active, passive) = (
+        file("TendonForce"),
+        file("ActiveFiberForce"),
+        file("PassiveFiberForce"),
+    );
     let (velocity, power) = (file("FiberVelocity"), file("MuscleActuatorPower"));
     let (arm_a, moment_a) = (file("MomentArm_x_a"), file("Moment_x_a"));
     let (arm_b, moment_b) = (file("MomentArm_x_b"), file("Moment_x_b"));
@@ -93,26 +104,57 @@ fn rigid_tendon_forces_match_the_curves_by_hand() {
 
     // 8 decimals are written; the forces are hundreds of newtons.
     let close = |a: f64, b: f64, what: &str| {
-        assert!((a - b).abs() <= 1e-7 * b.abs().max(1.0), "{what}: {a} vs {b}");
+        assert!(
+            (a - b).abs() <= 1e-7 * b.abs().max(1.0),
+            "{what}: {a} vs {b}"
+        );
     };
     let thelen = thelen_isometric(0.2);
     for (f, &t) in tendon.time.iter().enumerate() {
         close(column(&tendon, "thelen")[f], thelen, "Thelen tendon force");
         close(column(&velocity, "thelen")[f], 0.0, "Thelen fibre velocity");
-        close(column(&arm_a, "thelen")[f], -1.0, "Thelen moment arm about x_a");
+        close(
+            column(&arm_a, "thelen")[f],
+            -1.0,
+            "Thelen moment arm about x_a",
+        );
         close(column(&moment_a, "thelen")[f], -thelen, "Thelen moment");
-        close(column(&arm_b, "thelen")[f], 0.0, "Thelen moment arm about x_b");
+        close(
+            column(&arm_b, "thelen")[f],
+            0.0,
+            "Thelen moment arm about x_b",
+        );
 
         let length = 0.30 + 0.05 * t;
         let (ln, vn) = ((length - 0.18) / 0.12, 0.05 / (10.0 * 0.12));
         let (fal, fpe, fv) = degroote_curves(ln, vn);
         let (a, f0) = (0.5, 500.0);
-        close(column(&active, "degroote")[f], f0 * a * fal * fv, "DeGroote active force");
-        close(column(&passive, "degroote")[f], f0 * fpe, "DeGroote passive force");
+        close(
+            column(&active, "degroote")[f],
+            f0 * a * fal * fv,
+            "DeGroote active force",
+        );
+        close(
+            column(&passive, "degroote")[f],
+            f0 * fpe,
+            "DeGroote passive force",
+        );
         let total = f0 * (a * fal * fv + fpe);
-        close(column(&tendon, "degroote")[f], total, "DeGroote tendon force");
-        close(column(&velocity, "degroote")[f], 0.05, "DeGroote fibre velocity");
-        close(column(&power, "degroote")[f], -0.05 * total, "DeGroote actuator power");
+        close(
+            column(&tendon, "degroote")[f],
+            total,
+            "DeGroote tendon force",
+        );
+        close(
+            column(&velocity, "degroote")[f],
+            0.05,
+            "DeGroote fibre velocity",
+        );
+        close(
+            column(&power, "degroote")[f],
+            -0.05 * total,
+            "DeGroote actuator power",
+        );
         close(column(&arm_b, "degroote")[f], -1.0, "DeGroote moment arm");
         close(column(&moment_b, "degroote")[f], -total, "DeGroote moment");
     }
@@ -121,14 +163,27 @@ fn rigid_tendon_forces_match_the_curves_by_hand() {
 #[test]
 fn a_states_file_gives_the_activation() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let labels = ["x_a", "x_b", "theta", "thelen.activation", "/forceset/degroote/activation"];
+    let labels = [
+        "x_a",
+        "x_b",
+        "theta",
+        "thelen.activation",
+        "/forceset/degroote/activation",
+    ];
     let mut table = Table::new("states", labels.iter().map(|s| s.to_string()).collect());
     for t in times_64hz(65) {
         let [xa, xb, th] = motion(t);
         table.push_row(t, &[xa, xb, th, 0.6, 0.25]).expect("row");
     }
     let states = dir.path().join("states.sto");
-    write_storage(&states, &table, &WriteOptions { precision: Precision::RoundTrip }).expect("states");
+    write_storage(
+        &states,
+        &table,
+        &WriteOptions {
+            precision: Precision::RoundTrip,
+        },
+    )
+    .expect("states");
     let out = run(dir.path(), &[OsStr::new("--states"), states.as_os_str()]);
     let tendon = read(&out.join("sliders_MuscleAnalysis_TendonForce.sto"));
     let active = read(&out.join("sliders_MuscleAnalysis_ActiveFiberForce.sto"));

@@ -108,4 +108,73 @@ impl DeGrooteParams {
         let ex = (kt * (1.0 + strain - C2)).exp();
         [C1 * ex - C3, C1 * kt * ex]
     }
+
+    /// Forces, velocities and powers at path length `length`, lengthening
+    /// speed `speed`, activation `a` (not clamped) and normalized tendon
+    /// force state (ignored with a rigid tendon): `calcMuscleLengthInfoHelper`,
+    /// `calcFiberVelocityInfoHelper` (explicit tendon dynamics) and
+    /// `calcMuscleDynamicsInfoHelper`.
+    pub fn dynamics(
+        &self,
+        length: f64,
+        speed: f64,
+        a: f64,
+        normalized_tendon_force: f64,
+        rigid: bool,
+    ) -> super::MuscleDynamics {
+        let g = self.geometry;
+        let width = g.optimal_fiber_length * g.pennation_angle_at_optimal.sin();
+        let ntl = if rigid {
+            1.0
+        } else {
+            self.tendon_force_length_inverse(normalized_tendon_force)
+        };
+        let lt = g.tendon_slack_length * ntl;
+        let along = length - lt;
+        let lf = (along * along + width * width).sqrt();
+        let ln = lf / g.optimal_fiber_length;
+        let cos = along / lf;
+        let phi = (width / lf).asin();
+        let fal = self.active_force_length(ln)[0];
+        let fpe = self.passive_force_length(ln)[0];
+        let vmax = g.max_speed();
+        let (v, vn, fv, tendon_velocity) = if rigid {
+            let v = speed * cos;
+            (v, v / vmax, Self::force_velocity(v / vmax)[0], 0.0)
+        } else {
+            let fv = (normalized_tendon_force / cos - fpe) / (a * fal);
+            let vn = Self::force_velocity_inverse(fv);
+            let v = vn * vmax;
+            (v, vn, fv, speed - v / cos)
+        };
+        let dphi = -v / lf * (width / along);
+        let f0 = g.max_isometric_force;
+        let active = f0 * a * fal * fv;
+        let elastic = f0 * fpe;
+        let damping = f0 * self.fiber_damping * vn;
+        let total = active + elastic + damping;
+        let tendon_force = if rigid {
+            total * cos
+        } else {
+            f0 * normalized_tendon_force
+        };
+        super::MuscleDynamics {
+            fiber_length: lf,
+            tendon_length: lt,
+            normalized_fiber_length: ln,
+            pennation_angle: phi,
+            cos_pennation: cos,
+            fiber_velocity: v,
+            normalized_fiber_velocity: vn,
+            pennation_angular_velocity: dphi,
+            tendon_force,
+            fiber_force: total,
+            active_fiber_force: active,
+            passive_fiber_force: elastic + damping,
+            fiber_active_power: -(active + damping) * v,
+            fiber_passive_power: -elastic * v,
+            tendon_power: -tendon_force * tendon_velocity,
+            ..super::MuscleDynamics::default()
+        }
+    }
 }

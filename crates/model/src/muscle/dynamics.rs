@@ -28,7 +28,7 @@
 
 use super::millard::{ActiveForceLengthCurve, ForceVelocityCurve, ForceVelocityInverseCurve};
 use super::pennation::SIGNIFICANT_REAL;
-use super::{DeGrooteParams, MuscleError, MuscleModel};
+use super::{MuscleError, MuscleModel};
 use crate::model::{Force, ForceKind};
 
 /// Millard's `MIN_NONZERO_DAMPING_COEFFICIENT`: below it the fibre is undamped.
@@ -287,7 +287,7 @@ impl StatefulMuscle {
             (MuscleModel::Millard(_), rigid) => {
                 self.millard(length, speed, a, fiber_state, rigid)?
             }
-            (MuscleModel::DeGroote(p), rigid) => degroote(p, length, speed, a, fiber_state, rigid),
+            (MuscleModel::DeGroote(p), rigid) => p.dynamics(length, speed, a, fiber_state, rigid),
         };
         d.activation = a;
         d.length = length;
@@ -542,75 +542,5 @@ fn damped_fiber_velocity(
             what: "Millard2012EquilibriumMuscle damped fibre velocity",
             value: fse,
         })
-    }
-}
-
-/// DeGrooteFregly2016Muscle (`calc...InfoHelper`, explicit tendon dynamics).
-fn degroote(
-    p: &DeGrooteParams,
-    length: f64,
-    speed: f64,
-    a: f64,
-    normalized_tendon_force: f64,
-    rigid: bool,
-) -> MuscleDynamics {
-    let g = p.geometry;
-    let width = g.optimal_fiber_length * g.pennation_angle_at_optimal.sin();
-    let ntl = if rigid {
-        1.0
-    } else {
-        p.tendon_force_length_inverse(normalized_tendon_force)
-    };
-    let lt = g.tendon_slack_length * ntl;
-    let along = length - lt;
-    let lf = (along * along + width * width).sqrt();
-    let ln = lf / g.optimal_fiber_length;
-    let cos = along / lf;
-    let phi = (width / lf).asin();
-    let fal = p.active_force_length(ln)[0];
-    let fpe = p.passive_force_length(ln)[0];
-    let vmax = g.max_speed();
-    let (v, vn, fv, tendon_velocity) = if rigid {
-        let v = speed * cos;
-        (
-            v,
-            v / vmax,
-            DeGrooteParams::force_velocity(v / vmax)[0],
-            0.0,
-        )
-    } else {
-        let fv = (normalized_tendon_force / cos - fpe) / (a * fal);
-        let vn = DeGrooteParams::force_velocity_inverse(fv);
-        let v = vn * vmax;
-        (v, vn, fv, speed - v / cos)
-    };
-    let dphi = -v / lf * (width / along);
-    let f0 = g.max_isometric_force;
-    let active = f0 * a * fal * fv;
-    let elastic = f0 * fpe;
-    let damping = f0 * p.fiber_damping * vn;
-    let total = active + elastic + damping;
-    let tendon_force = if rigid {
-        total * cos
-    } else {
-        f0 * normalized_tendon_force
-    };
-    MuscleDynamics {
-        fiber_length: lf,
-        tendon_length: lt,
-        normalized_fiber_length: ln,
-        pennation_angle: phi,
-        cos_pennation: cos,
-        fiber_velocity: v,
-        normalized_fiber_velocity: vn,
-        pennation_angular_velocity: dphi,
-        tendon_force,
-        fiber_force: total,
-        active_fiber_force: active,
-        passive_fiber_force: elastic + damping,
-        fiber_active_power: -(active + damping) * v,
-        fiber_passive_power: -elastic * v,
-        tendon_power: -tendon_force * tendon_velocity,
-        ..MuscleDynamics::default()
     }
 }

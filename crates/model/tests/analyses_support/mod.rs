@@ -14,12 +14,7 @@ pub fn model_path() -> PathBuf {
 
 /// Write a motion of the model's coordinates `x_a`, `x_b`, `theta`
 /// (radians) sampled at `times`.
-pub fn write_motion(
-    dir: &Path,
-    name: &str,
-    times: &[f64],
-    q: impl Fn(f64) -> [f64; 3],
-) -> PathBuf {
+pub fn write_motion(dir: &Path, name: &str, times: &[f64], q: impl Fn(f64) -> [f64; 3]) -> PathBuf {
     let mut table = Table::new("motion", vec!["x_a".into(), "x_b".into(), "theta".into()]);
     for &t in times {
         table.push_row(t, &q(t)).expect("row");
