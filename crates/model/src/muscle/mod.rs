@@ -14,6 +14,11 @@
 //! Thelen and Millard share the fixed-width pennation model ([`pennation`]);
 //! DeGroote computes the same geometry inline without clamping.
 //!
+//! [`dynamics`] evaluates a muscle's forces, velocities and powers at a
+//! state (activation and fibre state, with each class's defaults), as
+//! MuscleAnalysis reports them; [`equilibrium`] solves the fibre state of
+//! an elastic tendon as `Model::equilibrateMuscles` does.
+//!
 //! `Schutte1993Muscle_Deprecated` has its own type, [`SchutteMuscle`]
 //! (curves and the isometric equilibrium fibre length), outside
 //! [`MuscleModel`].
