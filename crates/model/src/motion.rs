@@ -460,7 +460,7 @@ impl StatesMotion {
         let (start, end) = (at_or_before(initial), at_or_before(final_time));
         let step = step_interval.max(1);
         (start..=end)
-            .filter(|&f| f == start || f == end || self.storage_rows[f] % step == 0)
+            .filter(|&f| f == start || f == end || self.storage_rows[f].is_multiple_of(step))
             .collect()
     }
 }

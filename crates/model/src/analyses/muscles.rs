@@ -83,6 +83,15 @@ pub struct MuscleAnalysisSpec {
     pub strict_names: bool,
 }
 
+/// Where the muscles' states come from besides the defaults.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct MuscleStates<'a> {
+    /// The states table, when the motion came from one.
+    pub table: Option<&'a Table>,
+    /// `solve_for_equilibrium_for_auxiliary_states`.
+    pub equilibrate: bool,
+}
+
 /// How a selected muscle is evaluated.
 enum Kind {
     /// A class with ported dynamics.
@@ -293,20 +302,17 @@ impl MuscleAnalysis {
         Ok(out)
     }
 
-    /// The tables of every frame of `motion`. `states` is the states
-    /// table when the motion came from one; `equilibrate` is
-    /// `solve_for_equilibrium_for_auxiliary_states`.
+    /// The tables of every frame of `motion`.
     pub fn run(
         &self,
         model: &Model,
         paths: &PathSet,
         coupling: &Coupling,
         motion: &Motion,
-        states: Option<&Table>,
-        equilibrate: bool,
+        states: MuscleStates<'_>,
         warnings: &mut Vec<String>,
     ) -> Result<Vec<Output>, AnalysisError> {
-        let columns = self.state_columns(motion, states, equilibrate, warnings)?;
+        let columns = self.state_columns(motion, states.table, states.equilibrate, warnings)?;
         let nm = self.selected.len();
         let nc = self.coordinates.len();
         let stride = nm * (NQ + 2 * nc);

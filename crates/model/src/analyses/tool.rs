@@ -23,7 +23,7 @@
 use std::path::PathBuf;
 
 use super::kinematics::{BodyKinematics, PointKinematics};
-use super::muscles::{MuscleAnalysis, MuscleAnalysisSpec};
+use super::muscles::{MuscleAnalysis, MuscleAnalysisSpec, MuscleStates};
 use super::{AnalysisError, Output};
 use crate::formats::setup::{AnalysisKind, AnalyzeSetup};
 use crate::formats::{read_storage, Table};
@@ -229,8 +229,10 @@ pub fn run(setup: &AnalyzeSetup, overrides: &Overrides) -> Result<ToolRun, Analy
                     paths,
                     coupling,
                     &motion,
-                    states_table.as_ref(),
-                    equilibrate,
+                    MuscleStates {
+                        table: states_table.as_ref(),
+                        equilibrate,
+                    },
                     &mut warnings,
                 )?
             }

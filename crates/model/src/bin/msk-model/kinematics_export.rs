@@ -140,11 +140,14 @@ fn load_markers_motion(args: &MarkersArgs) -> Result<(Model, PathBuf, Motion), F
     for w in &loaded.warnings {
         eprintln!("warning: {w}");
     }
-    let mut options = MotionOptions::default();
-    options.time_range = match (&args.time, &setup) {
+    let time_range = match (&args.time, &setup) {
         (Some(range), _) => Some([range[0], range[1]]),
         (None, Some(s)) => Some([s.initial_time.unwrap_or(0.0), s.final_time.unwrap_or(1.0)]),
         (None, None) => None,
+    };
+    let options = MotionOptions {
+        time_range,
+        ..MotionOptions::default()
     };
     let lowpass = args.lowpass.or_else(|| {
         setup
