@@ -1,7 +1,15 @@
 //! `msk-model inspect`: what a model contains, as text or JSON.
+//!
+//! The JSON form reports every property msk reads and uses, under OpenSim's
+//! property names ([`properties`] describes the conventions), so that a
+//! script can compare it with OpenSim's getters on the same file.
+
+mod properties;
 
 use msk_model::model::{Constraint, ForceKind, Model, MotionType, WrapShape};
+use properties::MuscleProperties;
 use serde::Serialize;
+use serde_json::Value;
 
 /// The summary printed by `inspect`; its JSON form is stable for scripts.
 #[derive(Serialize)]
@@ -14,10 +22,10 @@ pub struct Summary<'a> {
     bodies: Vec<BodySummary<'a>>,
     joints: Vec<JointSummary<'a>>,
     coordinates: Vec<CoordinateSummary<'a>>,
-    constraints: Vec<NamedClass<'a>>,
+    constraints: Vec<Value>,
     markers: Vec<MarkerSummary<'a>>,
-    muscles: Vec<NamedClass<'a>>,
-    other_forces: Vec<NamedClass<'a>>,
+    muscles: Vec<MuscleProperties<'a>>,
+    other_forces: Vec<Value>,
     wrap_objects: Vec<WrapSummary<'a>>,
     ignored: Vec<IgnoredSummary<'a>>,
     warnings: &'a [String],
@@ -43,6 +51,8 @@ struct BodySummary<'a> {
     name: &'a str,
     mass: f64,
     mass_center: [f64; 3],
+    /// `[Ixx, Iyy, Izz, Ixy, Ixz, Iyz]` about the mass centre, as OpenSim writes it.
+    inertia: [f64; 6],
 }
 
 #[derive(Serialize)]
@@ -51,6 +61,8 @@ struct JointSummary<'a> {
     class: &'static str,
     parent: &'a str,
     child: &'a str,
+    parent_frame: Value,
+    child_frame: Value,
     coordinates: Vec<&'a str>,
 }
 
@@ -61,15 +73,11 @@ struct CoordinateSummary<'a> {
     motion_type: &'static str,
     range: [f64; 2],
     default_value: f64,
+    default_speed_value: f64,
     locked: bool,
     clamped: bool,
     prescribed: bool,
-}
-
-#[derive(Serialize)]
-struct NamedClass<'a> {
-    name: &'a str,
-    class: &'a str,
+    is_free_to_satisfy_constraints: bool,
 }
 
 #[derive(Serialize)]
@@ -77,6 +85,7 @@ struct MarkerSummary<'a> {
     name: &'a str,
     body: &'a str,
     location: [f64; 3],
+    fixed: bool,
 }
 
 #[derive(Serialize)]
@@ -84,6 +93,12 @@ struct WrapSummary<'a> {
     name: &'a str,
     body: &'a str,
     shape: &'static str,
+    active: bool,
+    quadrant: &'a str,
+    translation: [f64; 3],
+    xyz_body_rotation: [f64; 3],
+    #[serde(flatten)]
+    dimensions: Value,
 }
 
 #[derive(Serialize)]
@@ -114,23 +129,15 @@ impl<'a> Summary<'a> {
     /// Summarize `model`; `warnings` are those of loading it.
     pub fn new(model: &'a Model, warnings: &'a [String]) -> Self {
         let body_name = |i: usize| model.bodies[i].name.as_str();
-        let muscles: Vec<NamedClass<'a>> = model
-            .forces
-            .iter()
-            .filter(|f| matches!(f.kind, ForceKind::Muscle(_)))
-            .map(|f| NamedClass {
-                name: &f.name,
-                class: &f.class,
-            })
+        let muscles: Vec<MuscleProperties<'a>> = model
+            .muscles()
+            .map(|(f, m)| MuscleProperties::new(model, f, m))
             .collect();
-        let other_forces: Vec<NamedClass<'a>> = model
+        let other_forces: Vec<Value> = model
             .forces
             .iter()
             .filter(|f| !matches!(f.kind, ForceKind::Muscle(_)))
-            .map(|f| NamedClass {
-                name: &f.name,
-                class: &f.class,
-            })
+            .map(|f| properties::other_force(model, f))
             .collect();
         let counts = Counts {
             bodies: model.bodies.len(),
@@ -162,6 +169,7 @@ impl<'a> Summary<'a> {
                     name: &b.name,
                     mass: b.mass,
                     mass_center: b.mass_center.into(),
+                    inertia: b.inertia,
                 })
                 .collect(),
             joints: model
@@ -172,6 +180,8 @@ impl<'a> Summary<'a> {
                     class: j.kind.class_name(),
                     parent: body_name(j.parent_frame.body),
                     child: body_name(j.child_frame.body),
+                    parent_frame: properties::frame(model, &j.parent_frame),
+                    child_frame: properties::frame(model, &j.child_frame),
                     coordinates: j
                         .coordinates
                         .iter()
@@ -188,18 +198,17 @@ impl<'a> Summary<'a> {
                     motion_type: motion_type_name(c.motion_type),
                     range: c.range,
                     default_value: c.default_value,
+                    default_speed_value: c.default_speed,
                     locked: c.locked,
                     clamped: c.clamped,
                     prescribed: c.prescribed,
+                    is_free_to_satisfy_constraints: c.free_to_satisfy_constraints,
                 })
                 .collect(),
             constraints: model
                 .constraints
                 .iter()
-                .map(|c| NamedClass {
-                    name: c.name(),
-                    class: c.class_name(),
-                })
+                .map(|c| properties::constraint(model, c))
                 .collect(),
             markers: model
                 .markers
@@ -208,6 +217,7 @@ impl<'a> Summary<'a> {
                     name: &m.name,
                     body: body_name(m.body),
                     location: m.location.into(),
+                    fixed: m.fixed,
                 })
                 .collect(),
             muscles,
@@ -219,6 +229,11 @@ impl<'a> Summary<'a> {
                     name: &w.name,
                     body: body_name(w.body),
                     shape: shape_name(&w.shape),
+                    active: w.active,
+                    quadrant: &w.quadrant,
+                    translation: w.translation.into(),
+                    xyz_body_rotation: w.xyz_body_rotation.into(),
+                    dimensions: properties::wrap_shape(&w.shape),
                 })
                 .collect(),
             ignored: model
@@ -297,7 +312,6 @@ impl<'a> Summary<'a> {
         }
         for (title, list) in [
             ("constraints", &self.constraints),
-            ("muscles", &self.muscles),
             ("other forces", &self.other_forces),
         ] {
             if list.is_empty() {
@@ -305,7 +319,27 @@ impl<'a> Summary<'a> {
             }
             let _ = writeln!(s, "\n{title}:");
             for item in list {
-                let _ = writeln!(s, "  {:<32} {}", item.name, item.class);
+                let field = |k: &str| item[k].as_str().unwrap_or("");
+                let _ = writeln!(s, "  {:<32} {}", field("name"), field("class"));
+            }
+        }
+        if !self.muscles.is_empty() {
+            let _ = writeln!(
+                s,
+                "\nmuscles:                          class                          F0 (N)   l_opt (m)  l_ts (m)  control"
+            );
+            for m in &self.muscles {
+                let _ = writeln!(
+                    s,
+                    "  {:<32} {:<28} {:>8.1} {:>10.4} {:>9.4}  [{}, {}]",
+                    m.name(),
+                    m.class(),
+                    m.max_isometric_force.0,
+                    m.optimal_fiber_length.0,
+                    m.tendon_slack_length.0,
+                    m.min_control.0,
+                    m.max_control.0
+                );
             }
         }
         if !self.markers.is_empty() {

@@ -1,0 +1,395 @@
+//! Every property msk reads and uses, per component, under OpenSim's
+//! property names, for `inspect --json`.
+//!
+//! A script compares these with OpenSim's getters on the same file
+//! (`Body::getMass`, `Coordinate::getRangeMin`, `ScalarActuator::getMinControl`,
+//! `Object::getPropertyByName(name)` for class-specific parameters).
+//! Conventions a script needs:
+//! - numbers that are not finite (actuator control bounds) are the strings
+//!   `"Inf"`, `"-Inf"` and `"NaN"`, as OpenSim writes them in XML;
+//! - a frame (`parent_frame`, `child_frame`, `frame1`, ...) is reported as
+//!   the body it is fixed on (`body`) and its `translation` and `orientation`
+//!   (body-fixed X-Y-Z, rad) in that body: chains of offset frames are
+//!   composed, so this is OpenSim's `findTransformInBaseFrame`;
+//! - points (`location`, `point`, `pointA`, path points) are in the body
+//!   the component names, after any offset frame was composed;
+//! - `parameters` holds the numeric class-specific properties (read, or
+//!   filled with OpenSim's class defaults and the document's `<defaults>`);
+//!   `properties` the other single-valued ones as written (`true`, `explicit`).
+
+use std::collections::BTreeMap;
+
+use msk_model::function::Function;
+use msk_model::model::{BodyFrame, Constraint, Force, ForceKind, Model, Muscle, WrapShape};
+use serde::ser::{Serialize, Serializer};
+use serde_json::{json, Map, Value};
+
+/// A number as JSON: finite values as numbers, the others as OpenSim's text.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Num(pub f64);
+
+impl Serialize for Num {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let v = self.0;
+        if v.is_finite() {
+            s.serialize_f64(v)
+        } else if v.is_nan() {
+            s.serialize_str("NaN")
+        } else if v > 0.0 {
+            s.serialize_str("Inf")
+        } else {
+            s.serialize_str("-Inf")
+        }
+    }
+}
+
+fn num(v: f64) -> Value {
+    serde_json::to_value(Num(v)).unwrap_or(Value::Null)
+}
+
+fn vec3(v: &nalgebra::Vector3<f64>) -> Value {
+    json!([num(v.x), num(v.y), num(v.z)])
+}
+
+/// The OpenSim class of a function.
+pub fn function_class(f: &Function) -> &'static str {
+    match f {
+        Function::Constant(_) => "Constant",
+        Function::Linear { .. } => "LinearFunction",
+        Function::Polynomial(_) => "PolynomialFunction",
+        Function::SimmSpline(_) => "SimmSpline",
+        Function::PiecewiseLinear(_) => "PiecewiseLinearFunction",
+        Function::PiecewiseConstant(_) => "PiecewiseConstantFunction",
+        Function::GcvSpline(_) => "GCVSpline",
+        Function::Multiplier { .. } => "MultiplierFunction",
+        Function::Step { .. } => "StepFunction",
+        Function::Sine { .. } => "Sine",
+    }
+}
+
+fn body_name(model: &Model, body: usize) -> &str {
+    &model.bodies[body].name
+}
+
+/// A frame as its body, translation and orientation in that body.
+pub fn frame(model: &Model, f: &BodyFrame) -> Value {
+    json!({
+        "name": f.name,
+        "body": body_name(model, f.body),
+        "translation": vec3(&f.translation),
+        "orientation": vec3(&f.orientation),
+    })
+}
+
+fn coordinate_name(model: &Model, c: usize) -> &str {
+    &model.coordinates[c].name
+}
+
+/// A constraint's properties.
+pub fn constraint(model: &Model, c: &Constraint) -> Value {
+    let mut v = json!({ "name": c.name(), "class": c.class_name() });
+    let extra = match c {
+        Constraint::CoordinateCoupler {
+            enforced,
+            independent,
+            dependent,
+            function,
+            scale_factor,
+            ..
+        } => json!({
+            "isEnforced": enforced,
+            "independent_coordinate_names": independent
+                .iter()
+                .map(|&i| coordinate_name(model, i))
+                .collect::<Vec<_>>(),
+            "dependent_coordinate_name": coordinate_name(model, *dependent),
+            "coupled_coordinates_function": function_class(function),
+            "scale_factor": num(*scale_factor),
+        }),
+        Constraint::Weld {
+            enforced,
+            frame1,
+            frame2,
+            ..
+        } => json!({
+            "isEnforced": enforced,
+            "frame1": frame(model, frame1),
+            "frame2": frame(model, frame2),
+        }),
+        Constraint::Point {
+            enforced,
+            body1,
+            location1,
+            body2,
+            location2,
+            ..
+        } => json!({
+            "isEnforced": enforced,
+            "body_1": body_name(model, *body1),
+            "location_body_1": vec3(location1),
+            "body_2": body_name(model, *body2),
+            "location_body_2": vec3(location2),
+        }),
+    };
+    merge(&mut v, extra);
+    v
+}
+
+fn merge(into: &mut Value, from: Value) {
+    if let (Value::Object(a), Value::Object(b)) = (into, from) {
+        a.extend(b);
+    }
+}
+
+/// A muscle's properties.
+#[derive(serde::Serialize)]
+pub struct MuscleProperties<'a> {
+    name: &'a str,
+    class: &'a str,
+    #[serde(rename = "appliesForce")]
+    applies_force: bool,
+    /// F0 (N).
+    pub max_isometric_force: Num,
+    /// Optimal fibre length (m).
+    pub optimal_fiber_length: Num,
+    /// Tendon slack length (m).
+    pub tendon_slack_length: Num,
+    pennation_angle_at_optimal: Num,
+    max_contraction_velocity: Num,
+    /// Lower control bound.
+    pub min_control: Num,
+    /// Upper control bound.
+    pub max_control: Num,
+    ignore_tendon_compliance: bool,
+    parameters: BTreeMap<&'a str, Num>,
+    properties: BTreeMap<&'a str, &'a str>,
+    path: Value,
+}
+
+impl<'a> MuscleProperties<'a> {
+    /// The properties of muscle `m` of force `f`.
+    pub fn new(model: &'a Model, f: &'a Force, m: &'a Muscle) -> Self {
+        Self {
+            name: &f.name,
+            class: &f.class,
+            applies_force: f.applies_force,
+            max_isometric_force: Num(m.max_isometric_force),
+            optimal_fiber_length: Num(m.optimal_fiber_length),
+            tendon_slack_length: Num(m.tendon_slack_length),
+            pennation_angle_at_optimal: Num(m.pennation_angle_at_optimal),
+            max_contraction_velocity: Num(m.max_contraction_velocity),
+            min_control: Num(m.control[0]),
+            max_control: Num(m.control[1]),
+            ignore_tendon_compliance: m.ignore_tendon_compliance,
+            parameters: m
+                .parameters
+                .iter()
+                .map(|(k, v)| (k.as_str(), Num(*v)))
+                .collect(),
+            properties: simple_properties(f),
+            path: path(model, &m.path),
+        }
+    }
+
+    /// Name.
+    pub fn name(&self) -> &str {
+        self.name
+    }
+
+    /// Class.
+    pub fn class(&self) -> &str {
+        self.class
+    }
+}
+
+/// Single-valued properties kept as text (flags, modes).
+fn simple_properties(f: &Force) -> BTreeMap<&str, &str> {
+    f.extra
+        .iter()
+        .filter(|e| e.children.is_empty() && e.attributes.is_empty())
+        .map(|e| (e.tag.as_str(), e.text.trim()))
+        .collect()
+}
+
+fn path(model: &Model, p: &msk_model::model::GeometryPath) -> Value {
+    json!({
+        "points": p.points.iter().map(|pt| json!({
+            "name": pt.name,
+            "body": body_name(model, pt.body),
+            "location": vec3(&pt.location),
+        })).collect::<Vec<_>>(),
+        "wrap_objects": p.wraps.iter()
+            .map(|w| model.wrap_objects[w.wrap_object].name.as_str())
+            .collect::<Vec<_>>(),
+    })
+}
+
+/// A force other than a muscle: its class-specific properties.
+pub fn other_force(model: &Model, f: &Force) -> Value {
+    let mut v = json!({
+        "name": f.name,
+        "class": f.class,
+        "appliesForce": f.applies_force,
+    });
+    let control = |c: &[f64; 2]| (num(c[0]), num(c[1]));
+    let props = match &f.kind {
+        ForceKind::CoordinateActuator {
+            coordinate,
+            optimal_force,
+            control: c,
+        } => {
+            let (lo, hi) = control(c);
+            json!({
+                "coordinate": coordinate_name(model, *coordinate),
+                "optimal_force": num(*optimal_force),
+                "min_control": lo, "max_control": hi,
+            })
+        }
+        ForceKind::PointActuator {
+            body,
+            point,
+            point_is_global,
+            direction,
+            force_is_global,
+            optimal_force,
+            control: c,
+        } => {
+            let (lo, hi) = control(c);
+            json!({
+                "body": body_name(model, *body),
+                "point": vec3(point),
+                "point_is_global": point_is_global,
+                "direction": vec3(direction),
+                "force_is_global": force_is_global,
+                "optimal_force": num(*optimal_force),
+                "min_control": lo, "max_control": hi,
+            })
+        }
+        ForceKind::TorqueActuator {
+            body_a,
+            body_b,
+            axis,
+            torque_is_global,
+            optimal_force,
+            control: c,
+        } => {
+            let (lo, hi) = control(c);
+            json!({
+                "bodyA": body_name(model, *body_a),
+                "bodyB": body_name(model, *body_b),
+                "axis": vec3(axis),
+                "torque_is_global": torque_is_global,
+                "optimal_force": num(*optimal_force),
+                "min_control": lo, "max_control": hi,
+            })
+        }
+        ForceKind::PointToPointActuator {
+            body_a,
+            point_a,
+            body_b,
+            point_b,
+            points_are_global,
+            optimal_force,
+            control: c,
+        } => {
+            let (lo, hi) = control(c);
+            json!({
+                "bodyA": body_name(model, *body_a),
+                "pointA": vec3(point_a),
+                "bodyB": body_name(model, *body_b),
+                "pointB": vec3(point_b),
+                "points_are_global": points_are_global,
+                "optimal_force": num(*optimal_force),
+                "min_control": lo, "max_control": hi,
+            })
+        }
+        ForceKind::Bushing {
+            frame1,
+            frame2,
+            rotational_stiffness,
+            translational_stiffness,
+            rotational_damping,
+            translational_damping,
+        } => json!({
+            "frame1": frame(model, frame1),
+            "frame2": frame(model, frame2),
+            "rotational_stiffness": vec3(rotational_stiffness),
+            "translational_stiffness": vec3(translational_stiffness),
+            "rotational_damping": vec3(rotational_damping),
+            "translational_damping": vec3(translational_damping),
+        }),
+        ForceKind::CoordinateLimit {
+            coordinate,
+            upper_stiffness,
+            upper_limit,
+            lower_stiffness,
+            lower_limit,
+            damping,
+            transition,
+        } => json!({
+            "coordinate": coordinate_name(model, *coordinate),
+            "upper_stiffness": num(*upper_stiffness),
+            "upper_limit": num(*upper_limit),
+            "lower_stiffness": num(*lower_stiffness),
+            "lower_limit": num(*lower_limit),
+            "damping": num(*damping),
+            "transition": num(*transition),
+        }),
+        ForceKind::PointToPointSpring {
+            body1,
+            point1,
+            body2,
+            point2,
+            stiffness,
+            rest_length,
+        } => json!({
+            "body1": body_name(model, *body1),
+            "point1": vec3(point1),
+            "body2": body_name(model, *body2),
+            "point2": vec3(point2),
+            "stiffness": num(*stiffness),
+            "rest_length": num(*rest_length),
+        }),
+        ForceKind::Ligament {
+            path: p,
+            resting_length,
+            pcsa_force,
+            force_length_curve,
+        } => json!({
+            "resting_length": num(*resting_length),
+            "pcsa_force": num(*pcsa_force),
+            "force_length_curve": function_class(force_length_curve),
+            "path": path(model, p),
+        }),
+        ForceKind::Muscle(_) | ForceKind::Other => Value::Object(Map::new()),
+    };
+    merge(&mut v, props);
+    v
+}
+
+/// A wrap object's shape properties.
+pub fn wrap_shape(shape: &WrapShape) -> Value {
+    match shape {
+        WrapShape::Cylinder { radius, length } => {
+            json!({ "radius": num(*radius), "length": num(*length) })
+        }
+        WrapShape::Sphere { radius } => json!({ "radius": num(*radius) }),
+        WrapShape::Ellipsoid { dimensions } => json!({ "dimensions": vec3(dimensions) }),
+        WrapShape::Torus {
+            inner_radius,
+            outer_radius,
+        } => json!({ "inner_radius": num(*inner_radius), "outer_radius": num(*outer_radius) }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn non_finite_numbers_are_opensim_text() {
+        let text = serde_json::to_string(&[Num(1.5), Num(f64::INFINITY), Num(f64::NEG_INFINITY)])
+            .expect("serializes");
+        assert_eq!(text, r#"[1.5,"Inf","-Inf"]"#);
+    }
+}
