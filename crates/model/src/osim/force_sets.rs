@@ -3,19 +3,25 @@
 //! joint reaction analysis do.
 //!
 //! An actuator-set file is an `OpenSimDocument` holding a `ForceSet`. Its
-//! objects are merged into the model's ForceSet at the XML level before the
-//! model is built, so every force class and version upgrade the reader knows
-//! applies to them too: appended in file order, skipping names already
-//! present (OpenSim's `ForceSet::append` with duplicate names disallowed),
-//! or replacing the model's forces. Coordinates and bodies the actuators
-//! name are checked against the model first, so an error names the
-//! actuator file and line.
+//! objects are upgraded at the file's version, given the file's
+//! `<defaults>` and, under them, the model's (OpenSim's registry of default
+//! objects is process-wide, and the model registers its own first; see
+//! [`super::defaults`]), then merged into the model's upgraded ForceSet, so
+//! every force class the reader knows applies to them too: appended in file
+//! order, skipping names already present (OpenSim's `ForceSet::append` with
+//! duplicate names disallowed), or replacing the model's forces. Coordinates
+//! and bodies the actuators name are checked against the model first, so an
+//! error names the actuator file and line.
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 
-use super::{parse, read, Loaded, OsimError};
+use super::defaults::DocumentDefaults;
+use super::upgrade::{upgrade, upgrade_default_object, upgrade_force_object};
+use super::{read, Loaded, OsimError};
 use crate::xml::{element_error, Document, Element, XmlError};
+
+const EXPECTED_FORCE_SET: &str = "expected an OpenSimDocument holding a ForceSet with <objects>";
 
 /// Read `model_path` and merge the ForceSets of `force_set_files` into it.
 pub fn read_with_force_sets(
@@ -26,48 +32,74 @@ pub fn read_with_force_sets(
     if force_set_files.is_empty() && !replace {
         return read(model_path);
     }
-    let mut doc = Document::read(model_path)?;
+    let doc = Document::read(model_path)?;
     let names = model_names(&doc.root);
+    let mut warnings = Vec::new();
+    let mut up = upgrade(doc.root, model_path, &mut warnings)?;
     let mut present: HashSet<String> = if replace {
         HashSet::new()
     } else {
-        model_force_names(&doc.root)
+        model_force_names(&up.model)
     };
+    let mut registry = up.defaults.clone();
     let mut added = Vec::new();
     for file in force_set_files {
-        let set = Document::read(file)?;
-        let objects = force_set_objects(&set.root).ok_or_else(|| {
-            set.error(
-                &set.root,
-                "expected an OpenSimDocument holding a ForceSet with <objects>",
-            )
-        })?;
+        let mut set = Document::read(file)?;
+        let version = document_version(&set, &set.root)?;
+        let Some(set_root) = force_set_mut(&mut set.root) else {
+            return Err(set.error(&set.root, EXPECTED_FORCE_SET).into());
+        };
+        let own = DocumentDefaults::take(set_root, |o| upgrade_default_object(o, version));
+        registry = registry.overridden_by(&own);
+        let objects = set_root
+            .children
+            .iter()
+            .find(|c| c.tag == "objects")
+            .ok_or_else(|| element_error(file, set_root, EXPECTED_FORCE_SET))?;
         for object in &objects.children {
             check_references(file, object, &names)?;
             let name = object.attr("name").unwrap_or("").to_string();
             if present.insert(name) {
-                added.push(object.clone());
+                let mut object = object.clone();
+                upgrade_force_object(&mut object, version);
+                registry.apply_to_tree(&mut object);
+                added.push(object);
             }
         }
     }
-    let root_line = doc.root.clone();
-    let model = doc
-        .root
-        .children
-        .iter_mut()
-        .find(|c| c.tag == "Model")
-        .ok_or_else(|| element_error(model_path, &root_line, "no <Model> element"))?;
-    let objects = child_or_insert(child_or_insert(model, "ForceSet"), "objects");
+    let objects = child_or_insert(child_or_insert(&mut up.model, "ForceSet"), "objects");
     if replace {
         objects.children.clear();
     }
     objects.children.extend(added);
-    parse(&doc.root.to_document_string(), model_path)
+    let model = super::read::build(&up, model_path, &mut warnings)?;
+    Ok(Loaded { model, warnings })
 }
 
-fn model_force_names(root: &Element) -> HashSet<String> {
-    root.child("Model")
-        .and_then(|m| m.child("ForceSet"))
+/// The `Version` of an actuator file (10500 without an `OpenSimDocument` root).
+fn document_version(doc: &Document, root: &Element) -> Result<u32, XmlError> {
+    if root.tag != "OpenSimDocument" {
+        return Ok(0);
+    }
+    match root.attr("Version") {
+        Some(v) => v
+            .trim()
+            .parse()
+            .map_err(|_| doc.error(root, format!("Version must be an integer, found {v:?}"))),
+        None => Ok(0),
+    }
+}
+
+fn force_set_mut(root: &mut Element) -> Option<&mut Element> {
+    if root.tag == "ForceSet" {
+        return Some(root);
+    }
+    root.children.iter_mut().find(|c| c.tag == "ForceSet")
+}
+
+fn model_force_names(model: &Element) -> HashSet<String> {
+    model
+        .child("ForceSet")
         .and_then(|f| f.child("objects"))
         .map(|o| {
             o.children
@@ -87,15 +119,6 @@ fn child_or_insert<'e>(parent: &'e mut Element, tag: &str) -> &'e mut Element {
         }
     };
     &mut parent.children[position]
-}
-
-fn force_set_objects(root: &Element) -> Option<&Element> {
-    let set = if root.tag == "ForceSet" {
-        root
-    } else {
-        root.child("ForceSet")?
-    };
-    set.child("objects")
 }
 
 /// Coordinate and body names declared anywhere in the model document.

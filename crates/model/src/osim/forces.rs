@@ -1,5 +1,6 @@
 //! Forces: muscles of every class, actuators and passive elements.
 
+use super::defaults::{self, LIGAMENT_CURVE};
 use super::frames::{vec3_or_zero, FrameTable};
 use super::functions::function_property;
 use super::paths::read_path;
@@ -72,11 +73,57 @@ pub fn is_muscle(class: &str) -> bool {
     class.contains("Muscle") || class == "ActivationFiberLengthMuscle"
 }
 
-fn control(r: &Reading<'_>, f: &Element) -> Result<[f64; 2], XmlError> {
+fn muscle_control(r: &Reading<'_>, f: &Element) -> Result<[f64; 2], XmlError> {
     Ok([
-        r.child_f64_or(f, "min_control", 0.0)?,
+        r.child_f64_or(f, "min_control", defaults::muscle_min_control(&f.tag))?,
         r.child_f64_or(f, "max_control", 1.0)?,
     ])
+}
+
+/// Class parameters the element leaves out, with OpenSim's defaults.
+fn fill_muscle_defaults(
+    class: &str,
+    parameters: &mut Vec<(String, f64)>,
+    extra: &mut Vec<Element>,
+) {
+    let present = |name: &str, parameters: &[(String, f64)], extra: &[Element]| {
+        parameters.iter().any(|(n, _)| n == name) || extra.iter().any(|e| e.tag == name)
+    };
+    for (name, value) in defaults::muscle_parameters(class) {
+        if !present(name, parameters, extra) {
+            parameters.push(((*name).to_string(), *value));
+        }
+    }
+    for (name, text) in defaults::muscle_text_properties(class) {
+        if !present(name, parameters, extra) {
+            extra.push(Element::new(name).with_text(text));
+        }
+    }
+}
+
+/// OpenSim's `initSystem` rejects a Thelen or Millard muscle whose
+/// `min_control` is below its `minimum_activation` (Thelen2003Muscle.cpp,
+/// Millard2012EquilibriumMuscle.cpp `extendFinalizeFromProperties`).
+fn check_min_control(
+    name: &str,
+    class: &str,
+    control: [f64; 2],
+    parameters: &[(String, f64)],
+) -> Option<String> {
+    if !matches!(class, "Thelen2003Muscle" | "Millard2012EquilibriumMuscle") {
+        return None;
+    }
+    let minimum_activation = parameters
+        .iter()
+        .find(|(n, _)| n == "minimum_activation")
+        .map(|(_, v)| *v)?;
+    (control[0] < minimum_activation).then(|| {
+        format!(
+            "muscle {name} ({class}): min_control {} is below minimum_activation {minimum_activation}; \
+             OpenSim 4.6 refuses to initialize such a model",
+            control[0]
+        )
+    })
 }
 
 /// Children of `f` other than `typed`, kept verbatim.
@@ -88,8 +135,13 @@ fn untyped(f: &Element, typed: &[&str]) -> Vec<Element> {
         .collect()
 }
 
-/// Read one force element.
-pub fn read_force(ctx: &ForceContext<'_, '_>, f: &Element) -> Result<Force, XmlError> {
+/// Read one force element; properties it leaves out take OpenSim's class
+/// defaults ([`super::defaults`]).
+pub fn read_force(
+    ctx: &ForceContext<'_, '_>,
+    f: &Element,
+    warnings: &mut Vec<String>,
+) -> Result<Force, XmlError> {
     let r = ctx.r;
     let name = f.name().to_string();
     let owner = format!("<{}> {name}", f.tag);
@@ -101,23 +153,31 @@ pub fn read_force(ctx: &ForceContext<'_, '_>, f: &Element) -> Result<Force, XmlE
             .ok_or_else(|| r.error(f, format!("missing <GeometryPath> in muscle {name}")))?;
         let path = read_path(ctx, path_el, &format!("muscle {name}"))?;
         let mut parameters = Vec::new();
+        // For a class whose properties are known, a number OpenSim's class
+        // does not have (an old Thelen's `Vmax`) stays XML: OpenSim ignores it.
+        let known = defaults::muscle_parameters(&f.tag);
         for c in &f.children {
             if MUSCLE_TYPED.contains(&c.tag.as_str()) {
                 continue;
             }
+            let is_parameter = known.is_empty() || known.iter().any(|(n, _)| *n == c.tag);
             match (c.children.is_empty(), parse_f64(&c.text)) {
-                (true, Some(v)) if !c.text.trim().is_empty() => parameters.push((c.tag.clone(), v)),
+                (true, Some(v)) if is_parameter && !c.text.trim().is_empty() => {
+                    parameters.push((c.tag.clone(), v))
+                }
                 _ => extra.push(c.clone()),
             }
         }
-        let req = |tag: &str| r.f64(r.required(f, tag)?);
+        fill_muscle_defaults(&f.tag, &mut parameters, &mut extra);
+        let control = muscle_control(r, f)?;
+        warnings.extend(check_min_control(&name, &f.tag, control, &parameters));
         ForceKind::Muscle(Muscle {
-            max_isometric_force: req("max_isometric_force")?,
-            optimal_fiber_length: req("optimal_fiber_length")?,
-            tendon_slack_length: req("tendon_slack_length")?,
+            max_isometric_force: r.child_f64_or(f, "max_isometric_force", 1000.0)?,
+            optimal_fiber_length: r.child_f64_or(f, "optimal_fiber_length", 0.1)?,
+            tendon_slack_length: r.child_f64_or(f, "tendon_slack_length", 0.2)?,
             pennation_angle_at_optimal: r.child_f64_or(f, "pennation_angle_at_optimal", 0.0)?,
             max_contraction_velocity: r.child_f64_or(f, "max_contraction_velocity", 10.0)?,
-            control: control(r, f)?,
+            control,
             ignore_tendon_compliance: r.child_bool_or(f, "ignore_tendon_compliance", false)?,
             parameters,
             path,
@@ -288,8 +348,11 @@ pub fn read_force(ctx: &ForceContext<'_, '_>, f: &Element) -> Result<Force, XmlE
                     r.error(f, format!("missing <GeometryPath> in ligament {name}"))
                 })?;
                 let context = || format!("<force_length_curve> of ligament {name}");
-                let curve = function_property(r, f, "force_length_curve", &context)?
-                    .ok_or_else(|| r.error(f, "missing <force_length_curve>"))?;
+                let curve = match function_property(r, f, "force_length_curve", &context)? {
+                    Some(c) => c,
+                    None => ligament_default_curve()
+                        .map_err(|e| r.error(f, format!("default force_length_curve: {e}")))?,
+                };
                 extra = untyped(f, typed)
                     .into_iter()
                     .filter(|c| {
@@ -329,4 +392,9 @@ fn actuator_control(r: &Reading<'_>, f: &Element) -> Result<[f64; 2], XmlError> 
         r.child_f64_or(f, "min_control", f64::NEG_INFINITY)?,
         r.child_f64_or(f, "max_control", f64::INFINITY)?,
     ])
+}
+
+fn ligament_default_curve() -> Result<crate::function::Function, crate::function::FunctionError> {
+    let (x, y) = LIGAMENT_CURVE;
+    crate::function::Function::simm_spline(x.to_vec(), y.to_vec())
 }

@@ -217,23 +217,9 @@ pub fn build_axes(
             Some(t) => function_property(r, t, "function", &context)?,
             None => None,
         };
-        let function = match function {
-            Some(f) => f,
-            None => match indices.len() {
-                0 => Function::Constant(0.0),
-                1 => Function::identity(),
-                _ => {
-                    return Err(r.error(
-                        ta.unwrap_or(st),
-                        format!(
-                            "{} needs a function of its {} coordinates",
-                            context(),
-                            indices.len()
-                        ),
-                    ))
-                }
-            },
-        };
+        // TransformAxis's default function is Constant(0), coordinates or not
+        // (TransformAxis.cpp): such an axis does not move.
+        let function = function.unwrap_or(Function::Constant(0.0));
         axes_raw.push(TransformAxis {
             coordinates: indices,
             axis,

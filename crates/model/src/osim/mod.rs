@@ -6,6 +6,7 @@
 //! [`Model`] ([`read`]). The builder therefore only knows one layout.
 //! Writing produces a Version 40000 document that OpenSim 4.x reads.
 
+pub mod defaults;
 mod force_sets;
 mod forces;
 mod frames;

@@ -117,7 +117,7 @@ fn read_point(ctx: &ForceContext<'_, '_>, p: &Element, owner: &str) -> Result<Pa
             })?;
             let range = match p.child("range") {
                 Some(c) => r.f64_n::<2>(c)?,
-                None => [-0.1, 0.1],
+                None => [0.0, 0.0],
             };
             PathPointKind::Conditional { coordinate, range }
         }
@@ -178,19 +178,23 @@ pub fn read_wrap_object(
     body: BodyIndex,
 ) -> Result<Option<WrapObject>, XmlError> {
     let shape = match w.tag.as_str() {
+        // Defaults of WrapCylinder.cpp, WrapSphere.cpp, WrapEllipsoid.cpp, WrapTorus.cpp.
         "WrapCylinder" => WrapShape::Cylinder {
-            radius: r.f64(r.required(w, "radius")?)?,
+            radius: r.child_f64_or(w, "radius", 1.0)?,
             length: r.child_f64_or(w, "length", 1.0)?,
         },
         "WrapSphere" => WrapShape::Sphere {
-            radius: r.f64(r.required(w, "radius")?)?,
+            radius: r.child_f64_or(w, "radius", 0.05)?,
         },
         "WrapEllipsoid" => WrapShape::Ellipsoid {
-            dimensions: Vector3::from(r.f64_n::<3>(r.required(w, "dimensions")?)?),
+            dimensions: match w.child("dimensions") {
+                Some(d) => Vector3::from(r.f64_n::<3>(d)?),
+                None => Vector3::repeat(0.05),
+            },
         },
         "WrapTorus" => WrapShape::Torus {
-            inner_radius: r.f64(r.required(w, "inner_radius")?)?,
-            outer_radius: r.f64(r.required(w, "outer_radius")?)?,
+            inner_radius: r.child_f64_or(w, "inner_radius", 0.01)?,
+            outer_radius: r.child_f64_or(w, "outer_radius", 0.05)?,
         },
         _ => return Ok(None),
     };

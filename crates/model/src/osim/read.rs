@@ -108,9 +108,18 @@ pub fn build(up: &Upgraded, path: &Path, warnings: &mut Vec<String>) -> Result<M
             }
             None => [0.0; 6],
         };
+        // OpenSim's default mass is NaN, which Body::getMassProperties rejects.
+        let mass = r.f64(r.required(b, "mass")?)?;
+        if mass < 0.0 {
+            return Err(r.error(
+                b,
+                format!("body {name}: mass must not be negative, found {mass}"),
+            ));
+        }
+        let inertia = effective_inertia(&name, mass, inertia, warnings);
         bodies.push(Body {
             name,
-            mass: r.child_f64_or(b, "mass", 0.0)?,
+            mass,
             mass_center: vec3_or_zero(&r, b, "mass_center")?,
             inertia,
             joint: None,
@@ -293,7 +302,7 @@ pub fn build(up: &Upgraded, path: &Path, warnings: &mut Vec<String>) -> Result<M
     // Forces.
     let mut forces = Vec::new();
     for f in set_objects(m, "ForceSet") {
-        let force = read_force(&ctx, f)?;
+        let force = read_force(&ctx, f, warnings)?;
         if force.kind == crate::model::ForceKind::Other {
             warnings.push(format!(
                 "{}:{}: force <{}> {} is not modelled; kept as XML",
@@ -386,6 +395,25 @@ pub fn build(up: &Upgraded, path: &Path, warnings: &mut Vec<String>) -> Result<M
     };
     model.tree_order = super::tree::multibody_tree_order(&model, warnings);
     Ok(model)
+}
+
+/// `Body::getInertia`: a massless body's inertia is zero whatever the file
+/// says (OpenSim warns and resets it).
+fn effective_inertia(
+    name: &str,
+    mass: f64,
+    inertia: [f64; 6],
+    warnings: &mut Vec<String>,
+) -> [f64; 6] {
+    use crate::muscle::pennation::SIGNIFICANT_REAL;
+    let norm = inertia.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if mass.abs() <= SIGNIFICANT_REAL && norm > SIGNIFICANT_REAL {
+        warnings.push(format!(
+            "body {name} is massless but has a nonzero inertia; the inertia is zero, as OpenSim resets it"
+        ));
+        return [0.0; 6];
+    }
+    inertia
 }
 
 /// A point given in `frame`, expressed in the frame's body.

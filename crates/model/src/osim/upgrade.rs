@@ -5,11 +5,16 @@
 //! `CustomJoint.cpp`, `Coordinate.cpp`, `Muscle.cpp`, `GeometryPath.cpp`,
 //! `PathPoint.cpp`, `TwoFrameLinker.h`, and the type renames of
 //! `RegisterTypes_*.cpp`). The rewrites are keyed on what the tree holds,
-//! so that files whose `Version` does not match their content still load.
-//! The model builder only ever sees the 4.x layout.
+//! so that files whose `Version` does not match their content still load,
+//! except where OpenSim keys a rewrite on the version alone (muscle control
+//! bounds before 30513). The document's `<defaults>` block is upgraded the
+//! same way and applied to every component of its classes
+//! ([`super::defaults`]). The model builder only ever sees the 4.x layout.
 
 use std::path::Path;
 
+use super::defaults::DocumentDefaults;
+use super::forces::is_muscle;
 use crate::xml::{element_error, Element, XmlError};
 
 /// The upgraded `<Model>` element and the version it was written in.
@@ -17,8 +22,29 @@ use crate::xml::{element_error, Element, XmlError};
 pub struct Upgraded {
     /// `Version` of the `OpenSimDocument` (0 when the root is a bare `<Model>`).
     pub version: u32,
-    /// The `<Model>` element, rewritten to the 4.x layout.
+    /// The `<Model>` element, rewritten to the 4.x layout, with its
+    /// `<defaults>` applied and removed.
     pub model: Element,
+    /// The model's `<defaults>` objects, upgraded: OpenSim keeps them
+    /// registered, so they also apply to actuator files read afterwards.
+    pub defaults: DocumentDefaults,
+}
+
+/// The version OpenSim assumes for a document without `OpenSimDocument`
+/// root (`XMLDocument::getRootDataElement`).
+const VERSION_OF_BARE_ROOT: u32 = 10500;
+
+/// Muscles written before this version may carry `min_control` 0 and
+/// `max_control` 1 by mistake; OpenSim drops both (`Muscle::updateFromXMLNode`).
+const MUSCLE_CONTROLS_TRUSTED_FROM: u32 = 30513;
+
+/// The version a document's rewrites are keyed on.
+pub fn effective_version(version: u32) -> u32 {
+    if version == 0 {
+        VERSION_OF_BARE_ROOT
+    } else {
+        version
+    }
 }
 
 /// Class renames applied everywhere (OpenSim's `Object::renameType` table).
@@ -80,8 +106,9 @@ pub fn upgrade(
             }
         }
     };
+    let defaults = DocumentDefaults::take(&mut model, |o| upgrade_default_object(o, version));
     rename_types(&mut model, false);
-    upgrade_bodies_and_joints(&mut model, path, warnings)?;
+    upgrade_bodies_and_joints(&mut model, version, path, warnings)?;
     if let Some(markers) = set_objects_mut(&mut model, "MarkerSet") {
         for marker in &mut markers.children {
             body_to_socket(marker, "body", "socket_parent_frame");
@@ -89,7 +116,7 @@ pub fn upgrade(
     }
     if let Some(forces) = set_objects_mut(&mut model, "ForceSet") {
         for force in &mut forces.children {
-            upgrade_force(force);
+            upgrade_force(force, version);
         }
     }
     if let Some(constraints) = set_objects_mut(&mut model, "ConstraintSet") {
@@ -105,7 +132,75 @@ pub fn upgrade(
             }
         }
     }
-    Ok(Upgraded { version, model })
+    name_unnamed_components(&mut model);
+    defaults.apply_to_tree(&mut model);
+    Ok(Upgraded {
+        version,
+        model,
+        defaults,
+    })
+}
+
+/// Components without a name are named after their class, in lower case
+/// (`Component::finalizeFromProperties`, for nameless pre-4.0 components).
+fn name_unnamed_components(model: &mut Element) {
+    for set in [
+        "BodySet",
+        "JointSet",
+        "ForceSet",
+        "MarkerSet",
+        "ConstraintSet",
+    ] {
+        if let Some(objects) = set_objects_mut(model, set) {
+            for c in &mut objects.children {
+                if c.name().is_empty() {
+                    c.attributes.retain(|(k, _)| k != "name");
+                    c.attributes
+                        .push(("name".into(), c.tag.to_ascii_lowercase()));
+                }
+            }
+        }
+    }
+}
+
+/// Upgrade one object of a ForceSet read from another document (an
+/// actuator file) of version `version`, as the model's own are.
+pub fn upgrade_force_object(force: &mut Element, version: u32) {
+    if let Some((_, new)) = FORCE_RENAMES.iter().find(|(old, _)| *old == force.tag) {
+        force.tag = (*new).to_string();
+    }
+    rename_types(force, false);
+    upgrade_force(force, version);
+}
+
+/// Upgrade an object of a `<defaults>` block. An object under an old class
+/// name is emptied: OpenSim looks the block up under the new name only.
+pub fn upgrade_default_object(object: &mut Element, version: u32) {
+    let renamed = RENAMES
+        .iter()
+        .chain(FORCE_RENAMES)
+        .any(|(old, _)| *old == object.tag);
+    if renamed {
+        object.children.clear();
+        return;
+    }
+    for child in &mut object.children {
+        rename_types(child, false);
+    }
+    let tag = object.tag.as_str();
+    if tag.ends_with("Constraint") {
+        disabled_to(object, "isEnforced");
+    } else if is_muscle(tag)
+        || ["Actuator", "Force", "Spring", "Ligament"]
+            .iter()
+            .any(|s| tag.ends_with(s))
+    {
+        upgrade_force(object, version);
+    } else if tag == "Body" {
+        inertia_to_vec6(object, version);
+    } else if tag == "Marker" {
+        body_to_socket(object, "body", "socket_parent_frame");
+    }
 }
 
 fn rename_types(e: &mut Element, in_force_set: bool) {
@@ -193,7 +288,10 @@ fn disabled_to(e: &mut Element, new: &str) {
     }
 }
 
-/// A PhysicalOffsetFrame element.
+/// A PhysicalOffsetFrame element made from an old joint's or linker's
+/// location and orientation. OpenSim writes them through a default
+/// `ostream` (`XMLDocument::addPhysicalOffsetFrame30505_30517`), so the
+/// frame holds them to six significant digits.
 fn offset_frame(
     name: &str,
     parent: &str,
@@ -204,9 +302,23 @@ fn offset_frame(
     let mut f = Element::new("PhysicalOffsetFrame").with_attr("name", name);
     f.line = line;
     f.children.push(text_el("socket_parent", parent, line));
-    f.children.push(text_el("translation", translation, line));
-    f.children.push(text_el("orientation", orientation, line));
+    f.children
+        .push(text_el("translation", six_digit_text(translation), line));
+    f.children
+        .push(text_el("orientation", six_digit_text(orientation), line));
     f
+}
+
+/// Numbers of `text` to six significant digits (unchanged if not numbers).
+fn six_digit_text(text: &str) -> String {
+    match crate::xml::parse_f64_list(text) {
+        Some(values) => values
+            .iter()
+            .map(|&v| six_significant_digits(v).to_string())
+            .collect::<Vec<_>>()
+            .join(" "),
+        None => text.to_string(),
+    }
 }
 
 fn take_text(e: &mut Element, tag: &str) -> Option<String> {
@@ -259,8 +371,12 @@ fn body_is_first(frames: &Element, body: &str) -> bool {
         .is_some_and(|f| f.name() == format!("{body}_offset"))
 }
 
-fn upgrade_force(force: &mut Element) {
+fn upgrade_force(force: &mut Element, version: u32) {
     disabled_to(force, "appliesForce");
+    if is_muscle(&force.tag) && effective_version(version) < MUSCLE_CONTROLS_TRUSTED_FROM {
+        drop_if_equal(force, "min_control", 0.0);
+        drop_if_equal(force, "max_control", 1.0);
+    }
     if force.tag == "BushingForce" {
         two_frames_from_bodies(force);
     }
@@ -283,6 +399,17 @@ fn upgrade_force(force: &mut Element) {
         if e.tag == "GeometryPath" {
             upgrade_path(e);
         }
+    }
+}
+
+/// Remove `<tag>` when it holds `value` (`SimTK::isNumericallyEqual`).
+fn drop_if_equal(e: &mut Element, tag: &str, value: f64) {
+    let equal = e
+        .child_text(tag)
+        .and_then(crate::xml::parse_f64)
+        .is_some_and(|v| (v - value).abs() <= 1e-14 * v.abs().max(value.abs()).max(1.0));
+    if equal {
+        take_child(e, tag);
     }
 }
 
@@ -309,6 +436,7 @@ fn upgrade_path(path: &mut Element) {
 /// Bodies: Vec6 inertia, old ground to `<Ground>`, nested joints to a JointSet.
 fn upgrade_bodies_and_joints(
     model: &mut Element,
+    version: u32,
     path: &Path,
     warnings: &mut Vec<String>,
 ) -> Result<(), XmlError> {
@@ -318,7 +446,7 @@ fn upgrade_bodies_and_joints(
     if let Some(bodies) = set_objects_mut(model, "BodySet") {
         let mut kept = Vec::with_capacity(bodies.children.len());
         for mut body in std::mem::take(&mut bodies.children) {
-            inertia_to_vec6(&mut body);
+            inertia_to_vec6(&mut body, version);
             let nested = take_child(&mut body, "Joint");
             body.children
                 .retain(|c| !OLD_VISUALS.contains(&c.tag.as_str()));
@@ -362,17 +490,46 @@ fn upgrade_bodies_and_joints(
     Ok(())
 }
 
-fn inertia_to_vec6(body: &mut Element) {
-    if body.child("inertia").is_some() || body.child("inertia_xx").is_none() {
+/// Bodies before 30500 hold `inertia_xx` ... `inertia_yz`. OpenSim
+/// (`Body::updateFromXMLNode`) starts from `1 1 1 0 0 0`, takes the
+/// components present, and writes them through a default `ostream`, i.e. to
+/// six significant digits; a body that also has `<inertia>` keeps that one.
+fn inertia_to_vec6(body: &mut Element, version: u32) {
+    let old_layout = body.child("inertia_xx").is_some()
+        || (effective_version(version) < OLD_INERTIA_UNTIL && body.tag == "Body");
+    if !old_layout {
         return;
     }
     let line = body.child("inertia_xx").map_or(body.line, |c| c.line);
-    let parts: Vec<String> = ["xx", "yy", "zz", "xy", "xz", "yz"]
+    let mut inertia = [1.0, 1.0, 1.0, 0.0, 0.0, 0.0];
+    for (value, s) in inertia.iter_mut().zip(["xx", "yy", "zz", "xy", "xz", "yz"]) {
+        if let Some(v) =
+            take_text(body, &format!("inertia_{s}")).and_then(|t| crate::xml::parse_f64(&t))
+        {
+            *value = v;
+        }
+    }
+    if body.child("inertia").is_some() {
+        return;
+    }
+    let parts: Vec<String> = inertia
         .iter()
-        .map(|s| take_text(body, &format!("inertia_{s}")).unwrap_or_else(|| "0".into()))
+        .map(|&v| six_significant_digits(v).to_string())
         .collect();
     body.children
         .push(text_el("inertia", parts.join(" "), line));
+}
+
+/// The version from which bodies hold a six-vector `<inertia>`.
+const OLD_INERTIA_UNTIL: u32 = 30500;
+
+/// `v` rounded as C++'s default `ostream << double` prints it (`%g`, six
+/// significant digits).
+fn six_significant_digits(v: f64) -> f64 {
+    if !v.is_finite() || v == 0.0 {
+        return v;
+    }
+    format!("{v:.5e}").parse().unwrap_or(v)
 }
 
 /// A joint nested in its child body (before 30505) in the 4.x layout.

@@ -15,12 +15,15 @@
 //!   the component names, after any offset frame was composed;
 //! - `parameters` holds the numeric class-specific properties (read, or
 //!   filled with OpenSim's class defaults and the document's `<defaults>`);
-//!   `properties` the other single-valued ones as written (`true`, `explicit`).
+//!   `properties` the other single-valued ones as written (`true`, `explicit`);
+//!   `not_in_class` the single-valued elements the file gives that OpenSim's
+//!   class does not have (OpenSim ignores them; msk keeps them for writing).
 
 use std::collections::BTreeMap;
 
 use msk_model::function::Function;
 use msk_model::model::{BodyFrame, Constraint, Force, ForceKind, Model, Muscle, WrapShape};
+use msk_model::osim::defaults;
 use serde::ser::{Serialize, Serializer};
 use serde_json::{json, Map, Value};
 
@@ -163,6 +166,7 @@ pub struct MuscleProperties<'a> {
     ignore_tendon_compliance: bool,
     parameters: BTreeMap<&'a str, Num>,
     properties: BTreeMap<&'a str, &'a str>,
+    not_in_class: Vec<&'a str>,
     path: Value,
 }
 
@@ -186,7 +190,8 @@ impl<'a> MuscleProperties<'a> {
                 .iter()
                 .map(|(k, v)| (k.as_str(), Num(*v)))
                 .collect(),
-            properties: simple_properties(f),
+            properties: simple_properties(f, true),
+            not_in_class: simple_properties(f, false).into_keys().collect(),
             path: path(model, &m.path),
         }
     }
@@ -202,11 +207,17 @@ impl<'a> MuscleProperties<'a> {
     }
 }
 
-/// Single-valued properties kept as text (flags, modes).
-fn simple_properties(f: &Force) -> BTreeMap<&str, &str> {
+/// Single-valued elements kept as text (flags, modes): those of the
+/// muscle's class (`known`), or those the class does not have.
+fn simple_properties(f: &Force, known: bool) -> BTreeMap<&str, &str> {
+    let class_known = !defaults::muscle_parameters(&f.class).is_empty();
+    let in_class = |tag: &str| {
+        !class_known || defaults::muscle_text_properties(&f.class).any(|(name, _)| name == tag)
+    };
     f.extra
         .iter()
         .filter(|e| e.children.is_empty() && e.attributes.is_empty())
+        .filter(|e| in_class(&e.tag) == known)
         .map(|e| (e.tag.as_str(), e.text.trim()))
         .collect()
 }
