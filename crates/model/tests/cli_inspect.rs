@@ -184,3 +184,55 @@ fn usage_errors_exit_2() {
         .assert()
         .code(2);
 }
+
+#[test]
+fn json_reports_every_property_under_opensims_names() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let model = dir.path().join("m.osim");
+    std::fs::write(
+        &model,
+        r#"<OpenSimDocument Version="40000"><Model name="m">
+<defaults><CoordinateActuator name="default"><optimal_force>300</optimal_force></CoordinateActuator></defaults>
+<BodySet><objects><Body name="b"><mass>2</mass><mass_center>0 0.1 0</mass_center><inertia>0.1 0.2 0.3 0.01 0.02 0.03</inertia></Body></objects></BodySet>
+<JointSet><objects><PinJoint name="j"><socket_parent_frame>g_offset</socket_parent_frame><socket_child_frame>/bodyset/b</socket_child_frame>
+<coordinates><Coordinate name="q"><default_speed_value>0.5</default_speed_value></Coordinate></coordinates>
+<frames><PhysicalOffsetFrame name="g_offset"><socket_parent>/ground</socket_parent><translation>0 1 0</translation></PhysicalOffsetFrame></frames>
+</PinJoint></objects></JointSet>
+<ForceSet><objects>
+<Thelen2003Muscle name="t"><KshapeActive>0.5</KshapeActive><GeometryPath name="path"><PathPointSet><objects>
+<PathPoint name="p1"><socket_parent_frame>/ground</socket_parent_frame></PathPoint>
+<PathPoint name="p2"><socket_parent_frame>/bodyset/b</socket_parent_frame></PathPoint>
+</objects></PathPointSet></GeometryPath></Thelen2003Muscle>
+<CoordinateActuator name="ca"><coordinate>q</coordinate></CoordinateActuator>
+</objects></ForceSet></Model></OpenSimDocument>"#,
+    )
+    .expect("write");
+    let summary = inspect_json(&model);
+    let body = &summary["bodies"][1];
+    assert_eq!(
+        body["inertia"],
+        serde_json::json!([0.1, 0.2, 0.3, 0.01, 0.02, 0.03])
+    );
+    let joint = &summary["joints"][0];
+    assert_eq!(joint["parent_frame"]["body"], "ground");
+    assert_eq!(
+        joint["parent_frame"]["translation"],
+        serde_json::json!([0.0, 1.0, 0.0])
+    );
+    assert_eq!(summary["coordinates"][0]["default_speed_value"], 0.5);
+    let muscle = &summary["muscles"][0];
+    assert_eq!(muscle["class"], "Thelen2003Muscle");
+    assert_eq!(muscle["min_control"], 0.01);
+    assert_eq!(muscle["max_control"], 1.0);
+    assert_eq!(muscle["max_isometric_force"], 1000.0);
+    assert_eq!(muscle["parameters"]["KshapeActive"], 0.5);
+    assert_eq!(muscle["parameters"]["KshapePassive"], 5.0);
+    assert_eq!(muscle["parameters"]["activation_time_constant"], 0.015);
+    assert_eq!(muscle["properties"]["ignore_activation_dynamics"], "false");
+    assert_eq!(muscle["path"]["points"][1]["body"], "b");
+    let actuator = &summary["other_forces"][0];
+    assert_eq!(actuator["optimal_force"], 300.0, "from <defaults>");
+    assert_eq!(actuator["min_control"], "-Inf");
+    assert_eq!(actuator["max_control"], "Inf");
+    assert_eq!(actuator["coordinate"], "q");
+}
