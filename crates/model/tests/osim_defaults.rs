@@ -326,3 +326,54 @@ fn a_model_with_defaults_round_trips_with_every_default_written() {
         ForceKind::CoordinateActuator { control, .. } if control == [f64::NEG_INFINITY, f64::INFINITY]
     ));
 }
+
+#[test]
+fn written_functions_use_the_spelling_every_opensim_property_reads() {
+    // OpenSim ignores <SimmSpline name="coupled_coordinates_function"> for an
+    // optional property and <X name="function"> inside a MultiplierFunction:
+    // it then failed with "no Function is defined" / "_osFunction is NULL".
+    let text = r#"<OpenSimDocument Version="40000"><Model name="m">
+<BodySet><objects><Body name="b"><mass>1</mass></Body></objects></BodySet>
+<JointSet><objects><CustomJoint name="j"><socket_parent_frame>/ground</socket_parent_frame><socket_child_frame>/bodyset/b</socket_child_frame>
+<coordinates><Coordinate name="q"/><Coordinate name="r"><prescribed_function><Constant><value>0.5</value></Constant></prescribed_function></Coordinate></coordinates>
+<SpatialTransform>
+<TransformAxis name="rotation1"><coordinates>q</coordinates><axis>1 0 0</axis><LinearFunction name="function"><coefficients>1 0</coefficients></LinearFunction></TransformAxis>
+<TransformAxis name="translation1"><coordinates>q</coordinates><axis>1 0 0</axis>
+<MultiplierFunction name="function"><function><SimmSpline><x>0 1 2</x><y>0 1 4</y></SimmSpline></function><scale>2</scale></MultiplierFunction></TransformAxis>
+<TransformAxis name="translation2"><coordinates>r</coordinates><axis>0 1 0</axis><LinearFunction name="function"><coefficients>1 0</coefficients></LinearFunction></TransformAxis>
+</SpatialTransform></CustomJoint></objects></JointSet>
+<ConstraintSet><objects><CoordinateCouplerConstraint name="c">
+<coupled_coordinates_function><LinearFunction><coefficients>2 0</coefficients></LinearFunction></coupled_coordinates_function>
+<independent_coordinate_names>q</independent_coordinate_names><dependent_coordinate_name>r</dependent_coordinate_name>
+</CoordinateCouplerConstraint></objects></ConstraintSet>
+</Model></OpenSimDocument>"#;
+    let first = parse(text).model;
+    let written = osim::to_string(&first);
+    let doc = msk_model::xml::Document::parse(&written, Path::new("w.osim")).expect("xml");
+    let mut wrapped = 0;
+    let mut stack = vec![&doc.root];
+    while let Some(e) = stack.pop() {
+        for prop in [
+            "coupled_coordinates_function",
+            "prescribed_function",
+            "function",
+        ] {
+            if let Some(p) = e.child(prop) {
+                assert_eq!(p.children.len(), 1, "<{prop}> holds one function object");
+                wrapped += 1;
+            }
+            assert!(
+                !e.children.iter().any(|c| c.attr("name") == Some(prop)),
+                "abbreviated <Class name=\"{prop}\"> in <{}>",
+                e.tag
+            );
+        }
+        stack.extend(e.children.iter());
+    }
+    // Six transform axes, the multiplier's inner function, the coupler, the prescribed function.
+    assert_eq!(wrapped, 9);
+    let second = parse(&written).model;
+    assert_eq!(first.constraints, second.constraints);
+    assert_eq!(first.joints, second.joints);
+    assert_eq!(first.coordinates, second.coordinates);
+}

@@ -135,6 +135,28 @@ fn untyped(f: &Element, typed: &[&str]) -> Vec<Element> {
         .collect()
 }
 
+/// OpenSim's ActivationFiberLengthMuscle (Thelen2003Muscle) and the
+/// `_Deprecated` muscles throw in `extendAddToSystem` when either flag is
+/// true (`ActivationFiberLengthMuscle.cpp`).
+fn check_unimplemented_flags(
+    r: &Reading<'_>,
+    name: &str,
+    f: &Element,
+) -> Result<Vec<String>, XmlError> {
+    let affected = f.tag == "Thelen2003Muscle" || f.tag.ends_with("Muscle_Deprecated");
+    let mut out = Vec::new();
+    for flag in ["ignore_tendon_compliance", "ignore_activation_dynamics"] {
+        if affected && r.child_bool_or(f, flag, false)? {
+            out.push(format!(
+                "muscle {name} ({}): {flag} true is not implemented for this class in OpenSim 4.6, \
+                 which refuses to initialize the model",
+                f.tag
+            ));
+        }
+    }
+    Ok(out)
+}
+
 /// Read one force element; properties it leaves out take OpenSim's class
 /// defaults ([`super::defaults`]).
 pub fn read_force(
@@ -171,6 +193,7 @@ pub fn read_force(
         fill_muscle_defaults(&f.tag, &mut parameters, &mut extra);
         let control = muscle_control(r, f)?;
         warnings.extend(check_min_control(&name, &f.tag, control, &parameters));
+        warnings.extend(check_unimplemented_flags(r, &name, f)?);
         ForceKind::Muscle(Muscle {
             max_isometric_force: r.child_f64_or(f, "max_isometric_force", 1000.0)?,
             optimal_fiber_length: r.child_f64_or(f, "optimal_fiber_length", 0.1)?,

@@ -144,9 +144,16 @@ pub fn nums_el(tag: &str, v: &[f64]) -> Element {
     Element::new(tag).with_text(nums(v))
 }
 
-/// The 4.x element of a function held by property `prop`.
+/// The element of a function held by property `prop`, as OpenSim 4.6
+/// writes it: `<prop><Class>..</Class></prop>`. The older
+/// `<Class name="prop">` form is read but not accepted by every 4.6
+/// property (a coupler's `coupled_coordinates_function` fails to load).
 pub fn function_element(f: &Function, prop: &str) -> Element {
-    let e = |class: &str| Element::new(class).with_attr("name", prop);
+    Element::new(prop).with_child(function_body(f))
+}
+
+fn function_body(f: &Function) -> Element {
+    let e = Element::new;
     match f {
         Function::Constant(c) => e("Constant").with_child(num_el("value", *c)),
         Function::Linear { slope, intercept } => {
