@@ -9,7 +9,7 @@ CARGO ?= cargo
 OUT ?= out
 BIN := target/release
 
-.PHONY: demo test build build-demo fixtures bench clean pipeline bench-pipeline
+.PHONY: demo test build build-demo fixtures bench clean pipeline bench-pipeline conformance
 DEMO_TRIALS ?= stoop_natural
 # The binaries the demo runs: building only these skips msk-scso, msk-scale
 # and msk-fixtures (the generator), about a tenth of a fresh release build.
@@ -50,6 +50,25 @@ test:
 
 bench:
 	$(CARGO) bench --workspace
+
+# `make conformance` (not part of `make test`): OpenSim 4.6 from PyPI in its own
+# virtual environment under target/, the release binaries the cases run, then
+# tools/conformance over every case of tools/conformance/cases.toml, writing
+# docs/conformance.md and target/conformance/results.json.
+# CONFORMANCE_FLAGS="--only REGEX" runs some cases only (the report then holds those).
+PYTHON ?= python3
+CONFORMANCE_VENV := target/conformance-venv
+CONFORMANCE_BINS := msk-model msk-ik msk-id msk-so msk-jra msk-scale msk-ehfm
+CONFORMANCE_FLAGS ?=
+
+$(CONFORMANCE_VENV)/installed:
+	$(PYTHON) -m venv $(CONFORMANCE_VENV)
+	$(CONFORMANCE_VENV)/bin/python -m pip install --quiet --disable-pip-version-check opensim==4.6 numpy
+	touch $@
+
+conformance: $(CONFORMANCE_VENV)/installed
+	$(CARGO) build --release $(addprefix --bin ,$(CONFORMANCE_BINS))
+	PYTHONPATH=tools/conformance $(CONFORMANCE_VENV)/bin/python -m conformance $(CONFORMANCE_FLAGS)
 
 clean:
 	rm -rf $(OUT)

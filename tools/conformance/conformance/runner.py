@@ -1,0 +1,86 @@
+"""Running msk's release binaries and timing both sides.
+
+`Msk.run` calls one binary (single-threaded, `RAYON_NUM_THREADS=1`, so
+that its cost compares with OpenSim's single-threaded tools) and raises
+`MskError` with the tail of its stderr when it exits non-zero.
+
+Costs are measured as two runs of the same stage: over the full window
+(N frames) and over a short one (n frames, usually 1). The steady cost
+per frame is `(T_N - T_n) / (N - n)`; the start-up is what remains of the
+short run, `T_n - n * per_frame` (model loading, file reading, splines,
+the first frame's set-up). msk runs are repeated and the fastest taken;
+OpenSim runs once. When the two runs differ by less than the timer's
+noise (3 ms) the per-frame cost is reported as an upper bound.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import time
+from typing import Callable
+
+from .rows import Timing
+
+# Two runs of the same binary differ by a few milliseconds on an idle
+# machine: differences below this are not a measurement.
+RESOLUTION_S = 0.003
+
+
+class MskError(RuntimeError):
+    """An msk binary exited non-zero."""
+
+
+class Msk:
+    def __init__(self, bin_dir: str, log_dir: str):
+        self.bin_dir = bin_dir
+        self.log_dir = log_dir
+        self.env = dict(os.environ, RAYON_NUM_THREADS="1")
+        self.last_stdout = ""
+
+    def run(self, binary: str, args: list[str], log: str | None = None) -> float:
+        """Run `binary args`; return the wall time in seconds."""
+        exe = os.path.join(self.bin_dir, binary)
+        cmd = [exe, *[str(a) for a in args]]
+        t0 = time.perf_counter()
+        p = subprocess.run(cmd, capture_output=True, text=True, env=self.env)
+        dt = time.perf_counter() - t0
+        self.last_stdout = p.stdout
+        if log:
+            os.makedirs(self.log_dir, exist_ok=True)
+            with open(os.path.join(self.log_dir, log), "w") as f:
+                f.write("$ " + " ".join(cmd) + "\n" + p.stdout + p.stderr)
+        if p.returncode != 0:
+            tail = (p.stderr.strip() or p.stdout.strip()).splitlines()[-3:]
+            raise MskError(f"{binary} exited {p.returncode}: " + " / ".join(tail))
+        return dt
+
+
+def two_window(run_full: Callable[[], float], frames_full: int,
+               run_short: Callable[[], float] | None, frames_short: int,
+               repeats: int = 1, method: str = "") -> Timing:
+    """Start-up and per-frame cost from a full and a short run (see module docs)."""
+    full = min(run_full() for _ in range(max(repeats, 1)))
+    if run_short is None or frames_full <= frames_short:
+        return Timing(startup_s=None, per_frame_ms=1e3 * full / max(frames_full, 1),
+                      frames=frames_full, method=method or "total / frames")
+    short = min(run_short() for _ in range(max(repeats, 1)))
+    method = method or f"({frames_full} - {frames_short} frames) difference"
+    if full - short < RESOLUTION_S:
+        # The frames cost less than the timer's noise between two runs: an upper bound.
+        per_frame = RESOLUTION_S / (frames_full - frames_short)
+        return Timing(startup_s=short, per_frame_ms=1e3 * per_frame, frames=frames_full,
+                      method=method + "; below resolution, upper bound", upper_bound=True)
+    per_frame = (full - short) / (frames_full - frames_short)
+    startup = max(short - frames_short * per_frame, 0.0)
+    return Timing(startup_s=startup, per_frame_ms=1e3 * per_frame, frames=frames_full,
+                  method=method)
+
+
+def timed(fn: Callable[[], object]) -> Callable[[], float]:
+    """Wrap `fn` so that calling it returns its wall time."""
+    def run() -> float:
+        t0 = time.perf_counter()
+        fn()
+        return time.perf_counter() - t0
+    return run

@@ -1,0 +1,1 @@
+"""Stage runners: one module per stage, each `run(ctx, spec) -> list[Row]`."""

@@ -1,0 +1,136 @@
+"""Inverse dynamics, static optimization and joint reactions from setups.
+
+ID: OpenSim's InverseDynamicsTool against `msk-id --setup`; SO: AnalyzeTool
+with its StaticOptimization against `msk-so --setup` (activations and
+forces, two rows); JRA: AnalyzeTool with its JointReaction against
+`msk-jra --setup`. Both sides read the same relocated setup (see
+`common.py`); a stage's `set` may point an input at an earlier stage's
+OpenSim output (`coordinates_file = "@ik.motion"`, `forces_file =
+"@so.force"`), so that each stage is fed what OpenSim's previous stage
+produced. Each run's outputs are registered as `<label>.<output>`.
+"""
+
+from __future__ import annotations
+
+import glob
+import os
+
+from ..context import SideError
+from .common import ToolRun, count_rows, sto_name
+
+
+def _analysis_name(tool, cls: str) -> str:
+    el = tool.find(f".//{cls}")
+    return el.get("name", cls) if el is not None else cls
+
+
+def inverse_dynamics(ctx, spec) -> list:
+    run = ToolRun(ctx, spec, "id")
+    out_name = sto_name(os.path.basename((run.tool.findtext("output_gen_force_file") or "inverse_dynamics.sto").strip()))
+    theirs = os.path.join(run.osim_dir, out_name)
+    run.run_osim("id", lambda: count_rows(theirs))
+    mine = os.path.join(run.msk_dir, out_name)
+    run.run_msk("msk-id", ["--setup", run.msk_setup, "--out", mine],
+                ["--setup", run.msk_short, "--out", os.path.join(run.msk_short_dir, out_name)])
+    ctx.produced[f"{run.label}.forces"] = theirs
+    return [run.row("generalized forces (N, N m)", theirs, mine, spec["tolerance"],
+                    spec.get("tolerance_kind", "N or N m, RMS per column"),
+                    spec.get("tolerance_source", ""), spec.get("standard"),
+                    known=spec.get("known_difference"))]
+
+
+def _find(folder: str, suffix: str) -> str:
+    hits = sorted(glob.glob(os.path.join(folder, f"*{suffix}")))
+    if not hits:
+        raise SideError("msk" if "/msk/" in folder else "OpenSim", f"no *{suffix} in {folder}")
+    return hits[0]
+
+
+def static_optimization(ctx, spec) -> list:
+    run = ToolRun(ctx, spec, "so")
+    analysis = _analysis_name(run.tool, "StaticOptimization")
+    base = f"{run.name}_{analysis}"
+    theirs_act = os.path.join(run.osim_dir, f"{base}_activation.sto")
+    theirs_force = os.path.join(run.osim_dir, f"{base}_force.sto")
+    run.run_osim("analyze", lambda: count_rows(theirs_act))
+    run.run_msk("msk-so", ["--setup", run.msk_setup, "--out-dir", run.msk_dir],
+                ["--setup", run.msk_short, "--out-dir", run.msk_short_dir],
+                repeats=int(spec.get("msk_repeats", 3)))
+    ctx.produced[f"{run.label}.force"] = theirs_force
+    ctx.produced[f"{run.label}.activation"] = theirs_act
+    mine_act = os.path.join(run.msk_dir, f"{base}_activation.sto")
+    mine_force = os.path.join(run.msk_dir, f"{base}_force.sto")
+    if not os.path.exists(mine_act):
+        mine_act = _find(run.msk_dir, "_activation.sto")
+        mine_force = _find(run.msk_dir, "_force.sto")
+    rows = [
+        run.row("activations", theirs_act, mine_act, spec.get("tolerance", 0.025),
+                "activation, RMS per actuator", spec.get("tolerance_source", ""),
+                spec.get("standard_activation"), known=spec.get("known_difference")),
+        run.row("forces (N, N m)", theirs_force, mine_force, spec.get("force_tolerance", 4.0),
+                "N or N m, RMS per column", spec.get("force_tolerance_source", spec.get("tolerance_source", "")),
+                spec.get("standard_force"), known=spec.get("known_difference_force")),
+    ]
+    return rows
+
+
+def joint_reaction(ctx, spec) -> list:
+    run = ToolRun(ctx, spec, "jra")
+    analysis = _analysis_name(run.tool, "JointReaction")
+    name = f"{run.name}_{analysis}_ReactionLoads.sto"
+    theirs = os.path.join(run.osim_dir, name)
+    run.run_osim("analyze", lambda: count_rows(theirs))
+    run.run_msk("msk-jra", ["--setup", run.msk_setup, "--results-dir", run.msk_dir],
+                ["--setup", run.msk_short, "--results-dir", run.msk_short_dir])
+    mine = os.path.join(run.msk_dir, name)
+    if not os.path.exists(mine):
+        mine = _find(run.msk_dir, "_ReactionLoads.sto")
+    ctx.produced[f"{run.label}.reactions"] = theirs
+    return [run.row("reaction loads (N, N m, m)", theirs, mine, spec.get("tolerance", 1e-5),
+                    spec.get("tolerance_kind", "N, N m or m, RMS per column"),
+                    spec.get("tolerance_source", ""), spec.get("standard"),
+                    known=spec.get("known_difference"))]
+
+
+def muscle_analysis(ctx, spec) -> list:
+    """AnalyzeTool's MuscleAnalysis from a setup against `msk-model muscle-analysis --setup`.
+
+    `quantities` names the files compared (e.g. ["Length"], ["FiberLength"]);
+    OpenSim names them `<tool>_<analysis>_<quantity>.sto` (an unnamed
+    analysis gives a double underscore). A `standard` with component-output
+    labels (`/forceset/<muscle>|length`) is matched by muscle name.
+    """
+    run = ToolRun(ctx, spec, "ma")
+    el = run.tool.find(".//MuscleAnalysis")
+    analysis = el.get("name", "") if el is not None else "MuscleAnalysis"
+    quantities = spec.get("quantities", ["Length"])
+    theirs = {q: os.path.join(run.osim_dir, f"{run.name}_{analysis}_{q}.sto") for q in quantities}
+    run.run_osim("analyze", lambda: count_rows(theirs[quantities[0]]))
+    run.run_msk("msk-model", ["muscle-analysis", "--setup", run.msk_setup, "--out-dir", run.msk_dir],
+                ["muscle-analysis", "--setup", run.msk_short, "--out-dir", run.msk_short_dir])
+    rows = []
+    for q in quantities:
+        mine = os.path.join(run.msk_dir, os.path.basename(theirs[q]))
+        renamed = None
+        if not os.path.exists(mine):
+            hits = sorted(glob.glob(os.path.join(run.msk_dir, f"*_{q}.sto")))
+            if hits:
+                renamed, mine = os.path.basename(hits[0]), hits[0]
+        standard = spec.get("standard") if q == quantities[0] else None
+        r = run.row(f"{q} (m)" if "Length" in q else q, theirs[q], mine, spec.get("tolerance", 1e-6),
+                    spec.get("tolerance_kind", "m, RMS per muscle"), spec.get("tolerance_source", ""),
+                    None, known=spec.get("known_difference"))
+        if standard and os.path.exists(mine):
+            from ..compare import column_rms, worst
+            from ..sto import read_table
+            std = read_table(ctx.resolve(standard))
+            std.labels = [l.split("|")[0].rsplit("/", 1)[-1] if "|" in l else l for l in std.labels]
+            ws = worst(column_rms(read_table(mine), std))
+            wo = worst(column_rms(read_table(theirs[q]), std))
+            r.details["vs_standard"] = {"msk": [ws.rms, ws.label] if ws else None,
+                                        "opensim": [wo.rms, wo.label] if wo else None}
+        if renamed:
+            r.reason = (r.reason + "; " if r.reason else "") + \
+                f"msk names the file {renamed}, OpenSim {os.path.basename(theirs[q])}"
+        rows.append(r)
+    return rows
