@@ -31,14 +31,15 @@ REL_TOL = 1e-12
 
 REQUIRED = {
     "body": ["mass", "mass_center", "inertia"],
-    "joint": ["class", "parent", "child", "coordinates", "parent_offset.translation",
-              "parent_offset.orientation", "child_offset.translation", "child_offset.orientation"],
+    "joint": ["class", "parent", "child", "coordinates", "parent_frame.translation",
+              "parent_frame.orientation", "child_frame.translation", "child_frame.orientation"],
     "coordinate": ["motion_type", "range", "default_value", "default_speed_value", "locked",
                    "clamped", "prescribed"],
     "marker": ["body", "location"],
     "muscle": ["class", "max_isometric_force", "optimal_fiber_length", "tendon_slack_length",
                "pennation_angle_at_optimal", "max_contraction_velocity", "min_control",
-               "max_control"],
+               "max_control", "path.wrap_objects"],
+    "wrap": ["class", "body", "active", "quadrant", "translation", "xyz_body_rotation"],
     "force": ["class"],
     "actuator": ["class", "optimal_force", "min_control", "max_control"],
     "constraint": ["class"],
@@ -51,9 +52,11 @@ def _vec(v) -> list[float]:
     return [float(v.get(i)) for i in range(v.size())] if hasattr(v, "size") else list(v)
 
 
-def _transform(frame) -> dict:
+def _frame(prefix: str, frame) -> dict:
     x = frame.findTransformInBaseFrame()
-    return {"translation": _vec(x.p()), "orientation": _vec(x.R().convertRotationToBodyFixedXYZ())}
+    return {f"{prefix}.name": frame.getName(), f"{prefix}.body": frame.findBaseFrame().getName(),
+            f"{prefix}.translation": _vec(x.p()),
+            f"{prefix}.orientation": _vec(x.R().convertRotationToBodyFixedXYZ())}
 
 
 def _scalar_properties(osim, obj, prefix: str = "", depth: int = 0) -> dict:
@@ -84,9 +87,9 @@ def _scalar_properties(osim, obj, prefix: str = "", depth: int = 0) -> dict:
             elif t == "string":
                 out[name] = osim.PropertyHelper.getValueString(p)
             elif t == "Vec3":
-                out[name] = _vec(osim.PropertyHelper.getValueVec3(p))
+                out[name] = _vec(osim.PropertyHelper.getValueVec3(p, 0))
             elif t == "Vec6":
-                out[name] = _vec(osim.PropertyHelper.getValueVec6(p))
+                out[name] = _vec(osim.PropertyHelper.getValueVec6(p, 0))
         except Exception:
             pass
     return out
@@ -94,24 +97,29 @@ def _scalar_properties(osim, obj, prefix: str = "", depth: int = 0) -> dict:
 
 def opensim_properties(osim, model, state) -> dict:
     """{kind: {name: {field: value}}} from OpenSim's getters."""
-    out = {k: {} for k in ("body", "joint", "coordinate", "marker", "force", "constraint")}
+    out = {k: {} for k in KINDS}
     for b in model.getBodySet():
         inertia = b.getInertia()
         out["body"][b.getName()] = {
             "mass": b.getMass(), "mass_center": _vec(b.getMassCenter()),
             "inertia": _vec(inertia.getMoments()) + _vec(inertia.getProducts()),
         }
+        ws = b.getWrapObjectSet()
+        for k in range(ws.getSize()):
+            w = ws.get(k)
+            d = {"class": w.getConcreteClassName(), "body": b.getName()}
+            d.update(_scalar_properties(osim, w))
+            out["wrap"][w.getName()] = d
     for j in model.getJointSet():
-        out["joint"][j.getName()] = {
+        d = {
             "class": j.getConcreteClassName(),
             "parent": j.getParentFrame().findBaseFrame().getName(),
             "child": j.getChildFrame().findBaseFrame().getName(),
             "coordinates": [j.get_coordinates(i).getName() for i in range(j.numCoordinates())],
-            "parent_offset.translation": _transform(j.getParentFrame())["translation"],
-            "parent_offset.orientation": _transform(j.getParentFrame())["orientation"],
-            "child_offset.translation": _transform(j.getChildFrame())["translation"],
-            "child_offset.orientation": _transform(j.getChildFrame())["orientation"],
         }
+        d.update(_frame("parent_frame", j.getParentFrame()))
+        d.update(_frame("child_frame", j.getChildFrame()))
+        out["joint"][j.getName()] = d
     for c in model.getCoordinateSet():
         out["coordinate"][c.getName()] = {
             "joint": c.getJoint().getName(),
@@ -122,12 +130,14 @@ def opensim_properties(osim, model, state) -> dict:
             "locked": bool(c.getDefaultLocked()),
             "clamped": bool(c.getDefaultClamped()),
             "prescribed": bool(c.getDefaultIsPrescribed()),
+            "is_free_to_satisfy_constraints": bool(c.get_is_free_to_satisfy_constraints()),
         }
     for m in model.getMarkerSet():
         x = m.getParentFrame().findTransformInBaseFrame()
         loc = x.shiftFrameStationToBase(m.get_location())
         out["marker"][m.getName()] = {
             "body": m.getParentFrame().findBaseFrame().getName(), "location": _vec(loc),
+            "fixed": bool(m.get_fixed()),
         }
     for f in model.getForceSet():
         d = {"class": f.getConcreteClassName()}
@@ -144,6 +154,20 @@ def opensim_properties(osim, model, state) -> dict:
             d["tendon_slack_length"] = mus.getTendonSlackLength()
             d["pennation_angle_at_optimal"] = mus.getPennationAngleAtOptimalFiberLength()
             d["max_contraction_velocity"] = mus.getMaxContractionVelocity()
+            gp = mus.getGeometryPath()
+            pws = gp.getWrapSet()
+            d["path.wrap_objects"] = [pws.get(k).getWrapObjectName() for k in range(pws.getSize())]
+            pps = gp.getPathPointSet()
+            for k in range(pps.getSize()):
+                pt = pps.get(k)
+                if pt.getConcreteClassName() not in ("PathPoint", "ConditionalPathPoint"):
+                    continue
+                x = pt.getParentFrame().findTransformInBaseFrame()
+                loc = x.shiftFrameStationToBase(osim.PathPoint.safeDownCast(pt).get_location()) \
+                    if pt.getConcreteClassName() == "PathPoint" else \
+                    x.shiftFrameStationToBase(osim.ConditionalPathPoint.safeDownCast(pt).get_location())
+                d[f"path.point.{pt.getName()}.body"] = pt.getParentFrame().findBaseFrame().getName()
+                d[f"path.point.{pt.getName()}.location"] = _vec(loc)
         elif act is not None:
             d["kind"] = "actuator"
             ca = osim.CoordinateActuator.safeDownCast(f)
@@ -165,19 +189,47 @@ def opensim_properties(osim, model, state) -> dict:
     return out
 
 
+KINDS = ("body", "joint", "coordinate", "marker", "force", "constraint", "wrap")
+
+
+def _value(v):
+    """msk's JSON conventions: non-finite numbers as text, booleans as text in `properties`."""
+    if isinstance(v, str):
+        if v in ("Inf", "inf", "Infinity"):
+            return math.inf
+        if v in ("-Inf", "-inf", "-Infinity"):
+            return -math.inf
+        if v == "NaN":
+            return math.nan
+        if v.strip().lower() in ("true", "false"):
+            return v.strip().lower() == "true"
+    if isinstance(v, list):
+        return [_value(x) for x in v]
+    return v
+
+
 def _flatten(d: dict, prefix: str = "") -> dict:
     out = {}
     for k, v in d.items():
-        if isinstance(v, dict):
+        if k in ("parameters", "properties") and isinstance(v, dict):
+            out.update(_flatten(v, prefix))
+        elif k == "not_in_class":
+            continue
+        elif k == "path" and isinstance(v, dict):
+            out[f"{prefix}path.wrap_objects"] = v.get("wrap_objects", [])
+            for pt in v.get("points", []):
+                out[f"{prefix}path.point.{pt.get('name')}.body"] = pt.get("body")
+                out[f"{prefix}path.point.{pt.get('name')}.location"] = _value(pt.get("location"))
+        elif isinstance(v, dict):
             out.update(_flatten(v, f"{prefix}{k}."))
         else:
-            out[f"{prefix}{k}"] = v
+            out[f"{prefix}{k}"] = _value(v)
     return out
 
 
 def msk_properties(summary: dict) -> tuple[dict, dict]:
     """msk's JSON as {kind: {name: {field: value}}}, and its ignored components."""
-    out = {k: {} for k in ("body", "joint", "coordinate", "marker", "force", "constraint")}
+    out = {k: {} for k in KINDS}
     for b in summary.get("bodies", []):
         out["body"][b["name"]] = _flatten({k: v for k, v in b.items() if k != "name"})
     for j in summary.get("joints", []):
@@ -192,6 +244,11 @@ def msk_properties(summary: dict) -> tuple[dict, dict]:
             out["force"][f["name"]] = _flatten({k: v for k, v in f.items() if k != "name"})
     for c in summary.get("constraints", []):
         out["constraint"][c["name"]] = _flatten({k: v for k, v in c.items() if k != "name"})
+    for w in summary.get("wrap_objects", []):
+        d = _flatten({k: v for k, v in w.items() if k != "name"})
+        if "shape" in d:
+            d["class"] = d.pop("shape")
+        out["wrap"][w["name"]] = d
     ignored = {i.get("name", ""): i for i in summary.get("ignored", [])}
     return out, ignored
 
@@ -229,6 +286,7 @@ def _fmt(v) -> str:
 def compare(osim_props: dict, msk_props: dict, ignored: dict) -> dict:
     compared = 0
     mismatches = []
+    only_opensim: dict[str, int] = {}
     not_reported: dict[str, int] = {}
     missing = []
     unsupported = []
@@ -246,7 +304,11 @@ def compare(osim_props: dict, msk_props: dict, ignored: dict) -> dict:
                 if f not in mine:
                     not_reported[f"{req_kind}.{f}"] = not_reported.get(f"{req_kind}.{f}", 0) + 1
             for f, v in fields.items():
-                if f == "kind" or f not in mine:
+                if f == "kind":
+                    continue
+                if f not in mine:
+                    key = f"{req_kind}.{'path.point' if f.startswith('path.point') else f}"
+                    only_opensim[key] = only_opensim.get(key, 0) + 1
                     continue
                 compared += 1
                 d = _difference(v, mine[f])
@@ -254,7 +316,7 @@ def compare(osim_props: dict, msk_props: dict, ignored: dict) -> dict:
                     mismatches.append((d, f"{kind} {name}.{f}: OpenSim {_fmt(v)}, msk {_fmt(mine[f])}"))
     mismatches.sort(key=lambda x: -x[0] if not math.isnan(x[0]) else -math.inf)
     return {"compared": compared, "mismatches": mismatches, "not_reported": not_reported,
-            "missing": missing, "unsupported": unsupported}
+            "missing": missing, "unsupported": unsupported, "only_opensim": only_opensim}
 
 
 def run(ctx, spec) -> list[Row]:
@@ -284,6 +346,7 @@ def run(ctx, spec) -> list[Row]:
         "not_reported": result["not_reported"],
         "missing_in_msk": result["missing"][:50],
         "unsupported": result["unsupported"][:50],
+        "opensim_fields_msk_does_not_report": result["only_opensim"],
     }
     row.osim = Timing(startup_s=startup, per_frame_ms=None, frames=None,
                       method=f"load + initSystem; reading every property {1e3 * (osim_s - startup):.0f} ms")

@@ -13,10 +13,12 @@
   each frame; `offsets` adds constants to coordinates (e.g. lifting the
   pelvis clear of a model's foot-ground contact spheres). Its reserves
   (`reserves.xml`): a CoordinateActuator on every unlocked independent
-  coordinate that no muscle crosses (no muscle has path points both inside
-  and outside the subtree of the coordinate's joint; the free base's six
-  are among them), optimal force `reserve_force` (default 100, as msk's SO
-  benchmark adds them), controls unbounded.
+  coordinate, controls unbounded: optimal force `reserve_force` (default
+  100, as msk's SO benchmark adds them) on those no muscle crosses (no
+  muscle has path points both inside and outside the subtree of the
+  coordinate's joint; the free base's six are among them), and a weak
+  `crossed_reserve_force` (default 1; 0 for none) on the others, without
+  which OpenSim finds both spine models too weak for the motion.
 
 Every path a generated setup names is absolute.
 """
@@ -165,9 +167,14 @@ def trunk_motion(ctx, spec) -> tuple[str, str]:
     crossed = _crossed_coordinates(osim, model)
     acts = []
     for c in coords:
-        if c.getDefaultLocked() or c.getName() in dependent or c.getName() in crossed:
+        if c.getDefaultLocked() or c.getName() in dependent:
             continue
-        f = spec.get("reserve_force", 100.0)
+        if c.getName() in crossed:
+            f = spec.get("crossed_reserve_force", 1.0)
+            if not f:
+                continue
+        else:
+            f = spec.get("reserve_force", 100.0)
         acts.append(f"""      <CoordinateActuator name="reserve_{escape(c.getName())}">
         <coordinate>{escape(c.getName())}</coordinate>
         <optimal_force>{f}</optimal_force>
