@@ -21,14 +21,23 @@
 //! gravity, the model's passive forces, external loads and the actuator
 //! forces of a force file (muscle tensions along their paths). The
 //! accelerations are the coordinates' spline derivatives
-//! ([`Accelerations::Kinematics`]) or, as OpenSim does, the forward
-//! dynamics of the applied forces, `M qddot = tau_applied - bias`
-//! ([`Accelerations::ForwardDynamics`]).
+//! ([`Accelerations::Kinematics`], the default of `--model` runs) or, as
+//! OpenSim does, the forward dynamics of the applied forces, `M qddot =
+//! tau_applied - bias`, with the constraints enforced
+//! ([`Accelerations::ForwardDynamics`], the default with an AnalyzeTool
+//! setup).
+//!
+//! With a force file, [`balance`] checks that the forces produce the
+//! motion msk-jra computes and [`upstream`] that the settings recorded in
+//! the file's header (msk-so's) are msk-jra's own.
 //!
 //! - [`selection`]: joints, bodies and frames resolved from names.
 //! - [`actuators`]: the model's actuators, the force file, and the body
 //!   and generalized forces each actuator applies.
 //! - [`solver::JointReaction`]: the per-frame solver (allocation-free).
+//! - [`constrained`]: forward dynamics with constraints (Lagrange multipliers).
+//! - [`balance`]: the generalized forces the given forces leave unbalanced.
+//! - [`upstream`]: the force file's recorded settings against msk-jra's.
 //! - [`lowpass`]: the optional low-pass filter of the coordinates.
 //! - [`output`]: OpenSim's column labels and the spine helpers
 //!   (resultant, compression and shear).
@@ -36,13 +45,17 @@
 //!   setup.
 
 pub mod actuators;
+pub mod balance;
+pub mod constrained;
 pub mod lowpass;
 pub mod output;
 pub mod selection;
 pub mod solver;
 pub mod tool;
+pub mod upstream;
 
 pub use actuators::{ActuatorForces, ActuatorSet};
+pub use balance::{BalanceCheck, BalanceReport, CoordinateBalance};
 pub use output::{Decompose, OutputOptions};
 pub use selection::{ExpressFrame, ReactionKey};
 pub use solver::{Accelerations, JointReaction, Reaction};
@@ -75,12 +88,23 @@ pub enum JraError {
         /// What was found and what was expected.
         message: String,
     },
+    /// The model cannot be analysed as it is (e.g. couplers that form a loop).
+    #[error("{0}")]
+    InvalidModel(String),
     /// A joint, body or frame name does not exist in the model.
     #[error("{0}")]
     Selection(String),
     /// The command line or settings are inconsistent.
     #[error("{0}")]
     Usage(String),
+    /// An output could not be written (e.g. its directory not created).
+    #[error("{}: {message}", path.display())]
+    Output {
+        /// The file or directory.
+        path: PathBuf,
+        /// What failed.
+        message: String,
+    },
     /// The computation failed (singular mass matrix, non-finite results).
     #[error("{0}")]
     Computation(String),
@@ -92,7 +116,7 @@ impl JraError {
     pub fn exit_code(&self) -> i32 {
         match self {
             Self::Format(e) if matches!(**e, msk_model::formats::FormatError::Write { .. }) => 1,
-            Self::Computation(_) => 1,
+            Self::Computation(_) | Self::Output { .. } => 1,
             _ => 2,
         }
     }
