@@ -12,18 +12,21 @@
 //! observed position expressed in its body.
 //!
 //! The static pose is solved, by default, as OpenSim solves it
-//! ([`PoseSolver::Assembler`]: Simbody's Assembler, L-BFGS-B stopping at
-//! the AssemblySolver's accuracy 1e-4, see [`crate::assembler`]). That
-//! stops short of the optimum, and the markers are moved at that pose, so
-//! only this reproduces OpenSim's placed markers (gait2354: to 1e-6 m,
-//! against up to 8.8 mm from the exact optimum; the stop is iterate-exact:
-//! L-BFGS-B stops there after 51 iterations, and one iteration later the
-//! markers would be 6.5e-5 m off, fourteen earlier 7 mm). [`PoseSolver::Optimum`]
-//! solves the same objective to convergence with msk-ik (a lower
-//! objective, markers placed at the true least-squares pose); it is also
-//! what the assembler path falls back to, with a warning, for models that
-//! OpenSim assembles with constraints (couplers, loops, locked
-//! coordinates), where Simbody uses its interior-point optimizer instead.
+//! ([`PoseSolver::Assembler`]: Simbody's Assembler at the
+//! AssemblySolver's accuracy 1e-4, see [`crate::assembler`]: L-BFGS-B for
+//! a model without constraint errors, IPOPT for one with couplers, locked
+//! or prescribed coordinates). That stops short of the optimum, and the
+//! markers are moved at that pose, so only this reproduces OpenSim's
+//! placed markers: where a coordinate is poorly determined by the
+//! markers (forearm rotation, a patella), the stop decides it.
+//! [`PoseSolver::Optimum`] solves the same objective to convergence with
+//! msk-ik (a lower objective, markers placed at the true least-squares
+//! pose); it is also what the assembler path falls back to, with a
+//! warning, for models the replay declines (weld or point constraints,
+//! IPOPT paths not replayed).
+//!
+//! The static pose is written as the MarkerPlacer writes it, a states
+//! storage of the placed model ([`crate::states`]).
 
 use nalgebra::{Point3, Vector3};
 
@@ -34,11 +37,11 @@ use msk_model::formats::Table;
 use msk_model::kinematics::{self, Data};
 use msk_model::model::Model;
 
-use crate::assembler::{assemble, OPENSIM_ACCURACY};
+use crate::assembler::{assemble, AssemblyRun, OPENSIM_ACCURACY};
 use crate::error::ScaleError;
-use crate::lbfgsb::Report;
 use crate::markers::delete_unused_markers;
 use crate::measure::find_frame_range;
+use crate::states::static_pose_states;
 
 /// How the static pose is solved.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -99,13 +102,14 @@ pub struct Placement {
     pub deleted_markers: usize,
     /// Markers moved.
     pub moved_markers: usize,
-    /// The static pose as a motion (degrees), for `output_motion_file`.
+    /// The static pose as the MarkerPlacer's states storage, for
+    /// `output_motion_file` ([`crate::states`]).
     pub motion: Table,
     /// Non-fatal remarks.
     pub warnings: Vec<String>,
-    /// How L-BFGS-B ended, when the assembler solved the pose (None: the
-    /// exact optimum was solved).
-    pub assembler: Option<Report>,
+    /// How the assembler's optimizer ended, when it solved the pose
+    /// (None: the exact optimum was solved).
+    pub assembler: Option<AssemblyRun>,
 }
 
 /// Place the markers of `model` (already scaled) on the static trial
@@ -206,9 +210,23 @@ pub fn place_markers(
     match options.solver {
         PoseSolver::Optimum { accuracy: a } => accuracy = a,
         PoseSolver::Assembler { accuracy } => {
-            match assemble(model, &tasks, &pose.positions, t0, accuracy) {
+            // Locked coordinates with a coordinate task are locked out of
+            // the problem (`AssemblySolver::setupGoals`).
+            let held: Vec<usize> = setup
+                .tasks
+                .iter()
+                .filter(|t| t.apply && t.kind == msk_model::formats::setup::IkTaskKind::Coordinate)
+                .filter_map(|t| model.coordinate_index(&t.name))
+                .filter(|&k| model.coordinates[k].locked)
+                .collect();
+            match assemble(model, &tasks, &pose.positions, t0, accuracy, &held) {
                 Ok(a) => {
-                    let solved = assembled_run(model, &tasks, &pose, &a.q, a.report.iterations);
+                    let iterations = match &a.run {
+                        AssemblyRun::Untouched => 0,
+                        AssemblyRun::QuasiNewton(r) => r.iterations,
+                        AssemblyRun::InteriorPoint(r) => r.iterations,
+                    };
+                    let solved = assembled_run(model, &tasks, &pose, &a.q, iterations);
                     warnings.extend(tasks.warnings.iter().cloned());
                     let mut placed = finish(
                         model,
@@ -221,7 +239,7 @@ pub fn place_markers(
                         [t0, t1],
                         deleted_markers,
                     )?;
-                    placed.assembler = Some(a.report);
+                    placed.assembler = Some(a.run);
                     return Ok(placed);
                 }
                 Err(why) => {
@@ -313,8 +331,9 @@ fn finish(
 ) -> Result<Placement, ScaleError> {
     let q = solved.q.clone();
     let errors = solved.errors[0];
-    let motion = solved.motion_table(model);
+    let (motion, state_warnings) = static_pose_states(model, &q, t0);
     warnings.extend(solved.warnings);
+    warnings.extend(state_warnings);
 
     let mut moved_markers = 0;
     if options.move_model_markers {
