@@ -14,6 +14,11 @@
 //! Thelen and Millard share the fixed-width pennation model ([`pennation`]);
 //! DeGroote computes the same geometry inline without clamping.
 //!
+//! [`dynamics`] evaluates a muscle's forces, velocities and powers at a
+//! state (activation and fibre state, with each class's defaults), as
+//! MuscleAnalysis reports them; [`equilibrium`] solves the fibre state of
+//! an elastic tendon as `Model::equilibrateMuscles` does.
+//!
 //! `Schutte1993Muscle_Deprecated` has its own type, [`SchutteMuscle`]
 //! (curves and the isometric equilibrium fibre length), outside
 //! [`MuscleModel`].
@@ -34,12 +39,15 @@
 
 pub mod bezier;
 pub mod degroote;
+pub mod dynamics;
+pub mod equilibrium;
 pub mod millard;
 pub mod pennation;
 pub mod schutte;
 pub mod thelen;
 
 pub use degroote::DeGrooteParams;
+pub use dynamics::{FiberStateVariable, MuscleDynamics, StatefulMuscle};
 pub use millard::MillardCurves;
 pub use pennation::FixedWidthPennation;
 pub use schutte::SchutteMuscle;
