@@ -9,7 +9,7 @@ CARGO ?= cargo
 OUT ?= out
 BIN := target/release
 
-.PHONY: demo test build build-demo fixtures bench clean pipeline bench-pipeline conformance
+.PHONY: demo test build build-demo fixtures bench clean pipeline bench-pipeline conformance figures
 DEMO_TRIALS ?= stoop_natural
 # The binaries the demo runs: building only these skips msk-scso, msk-scale
 # and msk-fixtures (the generator), about a tenth of a fresh release build.
@@ -32,6 +32,14 @@ demo: build-demo
 # `make pipeline` runs all six fixture trials (make -j2 pipeline for two cores).
 pipeline: build
 	$(MAKE) -C tools/pipeline OUT=$(abspath $(OUT))/pipeline BIN=$(abspath $(BIN)) FIXTURES=$(abspath fixtures)
+
+# `make figures` regenerates docs/figures.md from the six trials' pipeline and
+# EHF&M outputs (every figure the docs state about the fixtures).
+figures: build
+	$(MAKE) -j2 -C tools/pipeline OUT=$(abspath $(OUT))/pipeline BIN=$(abspath $(BIN)) FIXTURES=$(abspath fixtures)
+	$(MAKE) -j2 -C tools/ehfm all OUT=$(abspath $(OUT))/ehfm BIN=$(abspath $(BIN)) FIXTURES=$(abspath fixtures)
+	python3 tools/docs/figures.py --bin $(BIN) --fixtures fixtures --pipeline $(OUT)/pipeline \
+	  --ehfm $(OUT)/ehfm > docs/figures.md.tmp && mv docs/figures.md.tmp docs/figures.md
 
 bench-pipeline: build
 	tools/bench/bench.sh $(abspath $(BIN)) $(abspath $(OUT))/bench
