@@ -134,8 +134,9 @@ fn unfiltered_reactions_on_filtered_forces_are_reported() {
             "{name} not reported: {warned:#?}"
         );
     }
-    assert!(warned[0].contains("--lowpass"), "{}", warned[0]);
     if records_lowpass {
+        // The header's settings name the cause once, above the imbalances.
+        assert!(warned[0].contains("(see above)"), "{}", warned[0]);
         let w = lines(&mismatched.warnings, "(msk_lowpass_hz)");
         assert_eq!(w.len(), 1, "{:#?}", mismatched.warnings);
         assert!(
@@ -143,5 +144,7 @@ fn unfiltered_reactions_on_filtered_forces_are_reported() {
             "{}",
             w[0]
         );
+    } else {
+        assert!(warned[0].contains("--lowpass"), "{}", warned[0]);
     }
 }

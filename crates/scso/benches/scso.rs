@@ -96,6 +96,7 @@ fn cyclist_model() -> Option<Model> {
 fn cyclist() -> Option<Case> {
     let mut model = cyclist_model()?;
     msk_so::add_uncrossed_reserves(&mut model, 100.0).ok()?;
+    frames::add_weak_reserves(&mut model, 1.0);
     let frames = default_frames(&model);
     Some(Case {
         label: "cyclist lumbar",

@@ -218,6 +218,7 @@ fn real_models(c: &mut Criterion) {
             };
             let mut m = msk_model::osim::read(&d.join(file)).expect(name).model;
             msk_so::add_uncrossed_reserves(&mut m, 100.0).expect("reserves");
+            frames::add_weak_reserves(&mut m, 1.0);
             let f = default_frames(&m);
             if name == "cyclist" {
                 // Both hands on one handlebar: a WeldConstraint between the

@@ -1,12 +1,12 @@
 //! The dual active-set solver on the benchmark's cyclist frames
 //! (`spine-models/fatls_cyclist`, 520 muscles, reserves on the 9
-//! coordinates no muscle crosses, 16 frames near the default pose as
-//! `benches/so.rs` draws them): every frame is solved by the dual solver
-//! itself, warm-started from the previous one, with no stall (before the
-//! flat-row search, frames 1 and 5 stalled on a row crossed only by
-//! saturated muscles and went to the interior point), with the equality
-//! rows to 1e-12 relative and the p = 2 KKT conditions to rounding
-//! (stationarity 1e-12, complementarity 1e-14, as for gait2392).
+//! coordinates no muscle crosses and weak reserves on the others, which
+//! OpenSim's minimum activation of 0.01 makes some frames need; 16 frames
+//! near the default pose as `benches/so.rs` draws them): every frame is
+//! solved by the dual solver itself, warm-started from the previous one,
+//! with no stall, with the equality rows to 1e-12 relative and the p = 2
+//! KKT conditions to rounding (stationarity 1e-12, complementarity 1e-14,
+//! as for gait2392).
 
 mod common;
 #[path = "../benches/support/frames.rs"]
@@ -29,6 +29,7 @@ fn cyclist_frames_converge_in_the_dual_solver() {
         .unwrap()
         .model;
     msk_so::add_uncrossed_reserves(&mut m, 100.0).expect("reserves");
+    frames::add_weak_reserves(&mut m, 1.0);
     let frames = default_frames(&m);
     let so = msk_so::ModelSo::new(&m, Default::default(), msk_so::SoOptions::default()).unwrap();
     let problem = so.system().problem();

@@ -27,3 +27,39 @@ pub fn default_frames(model: &msk_model::Model) -> msk_so::Frames {
     }
     f
 }
+
+/// A weak reserve (`<coordinate>_weak_reserve`, `optimal_force`, unbounded
+/// control) on every unlocked coordinate no actuator drives yet. With
+/// OpenSim's default minimum activation of 0.01 the cyclist's muscles
+/// cannot balance some of these frames alone (clarabel proves frames 0 to
+/// 2 and 13 to 15 infeasible without them); a weak reserve costs
+/// `(M / optimal_force)^2`, so the muscles still carry what they can.
+pub fn add_weak_reserves(model: &mut msk_model::Model, optimal_force: f64) {
+    use msk_model::model::{Force, ForceKind};
+    let driven: Vec<usize> = model
+        .forces
+        .iter()
+        .filter_map(|f| match f.kind {
+            ForceKind::CoordinateActuator { coordinate, .. } => Some(coordinate),
+            _ => None,
+        })
+        .collect();
+    for k in 0..model.coordinates.len() {
+        let c = &model.coordinates[k];
+        if c.locked || driven.contains(&k) {
+            continue;
+        }
+        let name = format!("{}_weak_reserve", c.name);
+        model.forces.push(Force {
+            name,
+            class: "CoordinateActuator".into(),
+            applies_force: true,
+            kind: ForceKind::CoordinateActuator {
+                coordinate: k,
+                optimal_force,
+                control: [f64::NEG_INFINITY, f64::INFINITY],
+            },
+            extra: Vec::new(),
+        });
+    }
+}
