@@ -35,6 +35,8 @@ def main(argv=None) -> int:
     p.add_argument("--reference", default=os.environ.get(
         "MSK_REFERENCE_DIR", os.path.join(root, "..", "shared", "reference")))
     p.add_argument("--only", default=None, help="regular expression on case names")
+    p.add_argument("--reuse-others", action="store_true",
+                   help="with --only: report the other cases from their rows of an earlier run")
     p.add_argument("--list", action="store_true")
     p.add_argument("--no-report", action="store_true")
     args = p.parse_args(argv)
@@ -42,7 +44,10 @@ def main(argv=None) -> int:
     args.out = os.path.abspath(args.out)
     with open(args.cases, "rb") as f:
         cases = tomllib.load(f)["case"]
+    reused = []
     if args.only:
+        if args.reuse_others:
+            reused = [c for c in cases if not re.search(args.only, c["name"])]
         cases = [c for c in cases if re.search(args.only, c["name"])]
     if args.list:
         for c in cases:
@@ -95,6 +100,16 @@ def main(argv=None) -> int:
         bad = sum(1 for r in rows if r["status"] not in ("pass", "difference"))
         print(f"{case['name']}: {len(rows)} rows, {bad} not passing, {time.perf_counter() - t0:.1f} s",
               flush=True)
+    from .context import slug
+    for case in reused:
+        rows_file = os.path.join(args.out, slug(case["name"]), "rows.json")
+        if os.path.exists(rows_file):
+            with open(rows_file) as f:
+                all_rows.extend(json.load(f))
+        else:
+            all_rows.append(failed(case["name"], case.get("model", "").split(":", 1)[-1], "worker",
+                                   "the whole case", "not run (--reuse-others found no earlier rows)").to_json())
+    cases = cases + reused
     elapsed = time.perf_counter() - started
     meta = {
         "date": datetime.datetime.now().isoformat(timespec="seconds"),
@@ -105,6 +120,7 @@ def main(argv=None) -> int:
         "msk_commit": _git(root, "rev-parse", "--short", "HEAD"),
         "msk_dirty": bool(_git(root, "status", "--porcelain", "--untracked-files=no")),
         "cases": len(cases),
+        "reused_cases": len(reused),
         "models": len({c.get("model") for c in cases if c.get("model")}),
     }
     results = os.path.join(args.out, "results.json")

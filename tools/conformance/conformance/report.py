@@ -62,7 +62,9 @@ def write(path: str, meta: dict, rows: list[dict]) -> None:
     w("")
     w(f"- Run: {meta.get('date')}, {meta.get('elapsed_s')} s in all, {meta.get('machine')}; "
       f"OpenSim {meta.get('opensim')} (PyPI `opensim`), Python {meta.get('python')}; msk "
-      f"{meta.get('msk_commit')}{' with uncommitted changes' if meta.get('msk_dirty') else ''}.")
+      f"{meta.get('msk_commit')}{' with uncommitted changes' if meta.get('msk_dirty') else ''}"
+      + (f"; {meta['reused_cases']} cases' rows reused from an earlier run (`--reuse-others`)"
+         if meta.get("reused_cases") else "") + ".")
     w(f"- {len(cases)} cases on {len(models)} models, {len(rows)} rows: "
       + ", ".join(f"{counts[s]} {s}" for s in STATUS_ORDER) + ".")
     w("")

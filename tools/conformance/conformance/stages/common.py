@@ -143,7 +143,11 @@ class ToolRun:
                 "opensim": [wo.rms, wo.label] if wo else None,
             }
         r.judge(known)
-        if r.status == "pass" and missing:
+        unmodelled = _unmodelled_record_columns(ctx, t_theirs, missing)
+        if r.status == "pass" and missing and unmodelled:
+            r.status = "difference"
+            r.reason = unmodelled
+        elif r.status == "pass" and missing:
             r.status = "FAIL"
             r.reason = f"{len(missing)} of OpenSim's columns missing in msk ({', '.join(missing[:4])})"
         elif r.status != "pass" and missing and not r.reason:
@@ -158,3 +162,30 @@ def count_rows(path: str) -> int:
 def sto_name(name: str) -> str:
     """OpenSim appends `.sto` to output names without an extension."""
     return name if os.path.splitext(name)[1] else name + ".sto"
+
+
+def _unmodelled_record_columns(ctx, theirs, missing: list[str]) -> str:
+    """A reason when every missing column is a record of a force msk does not
+    model (`msk-model inspect`'s "ignored" list) and is 0 throughout OpenSim's
+    file; else "" (the missing columns are then a failure)."""
+    import json
+    if not missing:
+        return ""
+    path = ctx.path("msk", "inspect.json")
+    if not os.path.exists(path):
+        return ""
+    with open(path) as f:
+        ignored = {i.get("name", ""): i.get("class", "") for i in json.load(f).get("ignored", [])}
+    owners = {}
+    for label in missing:
+        owner = next((n for n in ignored if n and label.startswith(n + ".")), None)
+        if owner is None:
+            return ""
+        owners[owner] = ignored[owner]
+    largest = max(float(abs(theirs.column(l)).max()) for l in missing)
+    if largest != 0.0:
+        return ""
+    classes = sorted(set(owners.values()))
+    return (f"{len(missing)} of OpenSim's columns are the records of {len(owners)} forces msk does "
+            f"not model ({', '.join(classes)}; `msk-model inspect` lists them), all 0 in OpenSim's "
+            f"file for this motion")

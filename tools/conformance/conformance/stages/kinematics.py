@@ -141,6 +141,7 @@ def bodies(ctx, spec) -> list[Row]:
         with open(setup, "w") as f:
             f.write(analyze_setup(name, ctx.model_path, motion, res, BODY_KINEMATICS))
         return setup, res
+    from_api = False
     try:
         with ctx.side("OpenSim"):
             timing, res = osim_analysis(ctx, poses, make_setup)
@@ -150,7 +151,22 @@ def bodies(ctx, spec) -> list[Row]:
         # fails at some random poses (singular mass matrix): positions then
         # come from the API directly, as the analysis computes them.
         theirs, timing = _api_bodies(ctx, poses)
+        from_api = True
         timing.method += f"; AnalyzeTool's BodyKinematics failed ({str(e)[:120]})"
+    note = ""
+    if model.getConstraintSet().getSize() > 0 and not from_api:
+        # AnalyzeTool projects each frame's coordinates onto the model's
+        # constraints (to its own tolerance) before the analyses see them,
+        # so its file is not the exact pose msk is given: compare with
+        # OpenSim's API at the exact pose, and report how far the file is.
+        api, _ = _api_bodies(ctx, poses)
+        labels = [l for l in theirs.labels if l[-2:] in ("_X", "_Y", "_Z")]
+        off = worst(column_rms(theirs, api, labels))
+        if off:
+            note = (f"compared with OpenSim's API at the exact poses; OpenSim's AnalyzeTool "
+                    f"BodyKinematics file is {off.rms:.2g} m RMS ({off.label}) from them, because "
+                    f"AnalyzeTool projects the coordinates onto the model's constraints")
+        theirs = api
     mdir, tdir = ctx.folder("msk", "bodies"), ctx.folder("msk", "bodies_timing")
 
     def bodies_run(motion, folder, log=None):
@@ -189,6 +205,8 @@ def bodies(ctx, spec) -> list[Row]:
     rows[1].worst_rms, rows[1].worst_column = worst_rot, worst_body
     for r in rows:
         r.judge(spec.get("known_difference"))
+        if note and not r.reason:
+            r.reason = note
     return rows
 
 

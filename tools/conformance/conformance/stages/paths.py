@@ -97,9 +97,55 @@ def run(ctx, spec) -> list[Row]:
             worst_ma, worst_col = w.rms, f"{coord}: {w.label}"
     rows[1].worst_rms, rows[1].worst_column = worst_ma, worst_col
     rows[1].details = {"moment_arm_files": files, "missing_in_msk": missing}
+    if worst_col and worst_ma > PATH_TOL:
+        coord, muscle = worst_col.split(": ", 1)
+        theirs_ma = read_table(os.path.join(setups["full"][1], f"{prefix}MomentArm_{coord}.sto"))
+        mine_ma = read_table(os.path.join(mdir, f"{prefix}MomentArm_{coord}.sto"))
+        d_osim, d_msk = _departure_from_length_derivative(
+            ctx, poses, muscle, coord, theirs_ma.column(muscle), mine_ma.column(muscle))
+        rows[1].details["length_derivative_check"] = {
+            "pair": worst_col, "osim_unit_tension_vs_dLdq": d_osim, "msk_vs_dLdq": d_msk}
+        rows[1].reason = (
+            f"{worst_col}: OpenSim's unit-tension moment arm is {d_osim:.2g} m RMS from -dL/dq "
+            f"of its own path (central differences), msk's {d_msk:.2g} m")
     for r in rows:
+        note = r.reason
         r.judge(spec.get("known_difference"))
+        if note and r.reason != note:
+            r.reason = f"{r.reason} ({note})"
+        elif note:
+            r.reason = note
     if missing:
         rows[1].status = "FAIL"
         rows[1].reason = f"msk wrote no moment-arm file for {len(missing)} coordinates ({', '.join(missing[:5])})"
     return rows
+
+
+def _departure_from_length_derivative(ctx, poses, muscle, coord, theirs, mine, h=1e-6):
+    """RMS over the poses of each tool's moment arm minus OpenSim's -dL/dq (central differences).
+
+    The coordinate is moved by +-h with the others held and the model's
+    constraints re-assembled, so a coupler's dependent coordinate follows.
+    """
+    model, state = ctx.osim_model()
+    coords = list(model.getCoordinateSet())
+    target = model.getCoordinateSet().get(coord)
+    path = model.getMuscles().get(muscle)
+    constrained = model.getConstraintSet().getSize() > 0
+
+    def length(i, dq):
+        for c, v in zip(coords, poses.table.data[i]):
+            c.setValue(state, float(v), False)
+        target.setValue(state, target.getValue(state) + dq, False)
+        if constrained:
+            model.assemble(state)
+        model.realizePosition(state)
+        return path.getLength(state)
+
+    d_osim = d_msk = 0.0
+    n = min(poses.frames, len(theirs), len(mine))
+    for i in range(n):
+        dldq = -(length(i, h) - length(i, -h)) / (2.0 * h)
+        d_osim += (theirs[i] - dldq) ** 2
+        d_msk += (mine[i] - dldq) ** 2
+    return math.sqrt(d_osim / n), math.sqrt(d_msk / n)

@@ -278,6 +278,29 @@ def _difference(a, b) -> float:
     return math.inf
 
 
+def _is_triple(v) -> bool:
+    return isinstance(v, list) and len(v) == 3 and all(isinstance(x, (int, float)) for x in v)
+
+
+def _body_fixed_xyz(angles) -> "np.ndarray":
+    import numpy as np
+    r = np.eye(3)
+    for axis, a in enumerate(angles):
+        c, s_ = math.cos(a), math.sin(a)
+        m = np.eye(3)
+        i, j = [(1, 2), (0, 2), (0, 1)][axis]
+        m[i, i], m[j, j] = c, c
+        m[i, j], m[j, i] = (-s_, s_) if axis != 1 else (s_, -s_)
+        r = r @ m
+    return r
+
+
+def _rotation_difference(a, b) -> float:
+    """Largest element difference of the two rotations (0 for equivalent triples)."""
+    import numpy as np
+    return float(np.max(np.abs(_body_fixed_xyz(a) - _body_fixed_xyz(b))))
+
+
 def _fmt(v) -> str:
     s = json.dumps(v) if not isinstance(v, float) else repr(v)
     return s if len(s) < 60 else s[:57] + "..."
@@ -311,7 +334,13 @@ def compare(osim_props: dict, msk_props: dict, ignored: dict) -> dict:
                     only_opensim[key] = only_opensim.get(key, 0) + 1
                     continue
                 compared += 1
-                d = _difference(v, mine[f])
+                if f.endswith("orientation") and _is_triple(v) and _is_triple(mine[f]):
+                    # Body-fixed XYZ angles: one rotation has several triples
+                    # (OpenSim's getter converts the frame's rotation back, an
+                    # upgraded file keeps its own), so compare the rotations.
+                    d = _rotation_difference(v, mine[f])
+                else:
+                    d = _difference(v, mine[f])
                 if d > REL_TOL:
                     mismatches.append((d, f"{kind} {name}.{f}: OpenSim {_fmt(v)}, msk {_fmt(mine[f])}"))
     mismatches.sort(key=lambda x: -x[0] if not math.isnan(x[0]) else -math.inf)
