@@ -1,0 +1,33 @@
+# Settings of the lifting-trials workflow (tools/workflow/Snakefile).
+# Override any of them with `--config key=value` (make workflow passes
+# root, bin and out). Relative paths are relative to `root`, the repository.
+
+# The samples table: one row per trial (see docs/workflow.md).
+samples: tools/workflow/samples.tsv
+# The msk-* release binaries.
+bin: target/release
+
+# The EHF&M approaches run on every trial (tools/ehfm/Makefile's APPROACHES).
+approaches: [1, 2, 3, 4, 5]
+# Low-pass cutoff (Hz) of the coordinates in ID, SO and JRA alike.
+lowpass: 6
+# Hand-acceleration threshold of the motion cycle (msk-ehfm cycle).
+threshold: 0.6
+# Approach 5: GCV-smoothed box coordinates, +-5 cm grips (+-10 cm vertically).
+a5_flags: "--gcv --grip 0.05 0.10 0.05"
+# Approaches 3 and 4: welds from the hand-to-box pose averaged over handling.
+weld_flags: "--weld-average"
+# Static optimization: msk-so, or msk-scso (stability-constrained SO).
+so: msk-so
+# The pelvis residual actuators ID, SO and JRA get.
+residuals: tools/pipeline/residual_actuators.xml
+# Joints of the JRA (each also decomposed into compression and shears).
+joints: [L5_S1, L4_L5, L1_L2]
+# msk-ehfm agreement: the trend lines' x approach and the safe limit (N).
+reference: 2
+limit: 3400
+# Time normalization (msk-normalize timenorm, as tools/pipeline): the
+# approaches normalized, the points over the handling cycle, the columns.
+normalize_approaches: [1, 2, 3, 4, 5]
+points: 101
+curve_columns: [L5_S1_compression, L5_S1_shear_x, L5_S1_shear_z, L4_L5_compression, L4_L5_shear_x, L1_L2_compression, L1_L2_shear_x]
