@@ -80,3 +80,45 @@ conformance: $(CONFORMANCE_VENV)/installed
 
 clean:
 	rm -rf $(OUT)
+
+# `make workflow` (not part of `make test`): the lifting-trials workflow
+# (tools/workflow/Snakefile, docs/workflow.md): the samples table
+# tools/workflow/samples.tsv in, every trial's chain out into $(OUT)/workflow,
+# with Snakemake from PyPI in its own virtual environment under target/ and
+# WORKFLOW_CORES (2) cores. `make workflow-slurm` runs the same workflow
+# through SLURM (tools/slurm/start.sh starts a single-node one here).
+# WORKFLOW_FLAGS: more snakemake options (-n, --forcerun so, --forceall);
+# WORKFLOW_CONFIG: config overrides (samples=my.tsv so=msk-scso).
+# With BIN set to another folder its binaries are used and nothing is built.
+.PHONY: workflow workflow-slurm workflow-bins workflow-check
+WORKFLOW_VENV := target/workflow-venv
+WORKFLOW_OUT ?= $(OUT)/workflow
+WORKFLOW_CORES ?= 2
+WORKFLOW_FLAGS ?=
+WORKFLOW_CONFIG ?=
+WORKFLOW_BINS := msk-ik msk-id msk-ehfm msk-so msk-scso msk-jra msk-normalize msk-scale
+WORKFLOW_BUILD := $(if $(filter target/release,$(BIN)),workflow-bins)
+SNAKEMAKE = $(WORKFLOW_VENV)/bin/snakemake --snakefile $(abspath tools/workflow/Snakefile) \
+  --directory $(abspath $(WORKFLOW_OUT)) --config bin=$(abspath $(BIN)) $(WORKFLOW_CONFIG)
+
+$(WORKFLOW_VENV)/installed: tools/workflow/requirements.txt
+	$(PYTHON) -m venv $(WORKFLOW_VENV)
+	$(WORKFLOW_VENV)/bin/python -m pip install --quiet --disable-pip-version-check -r $<
+	touch $@
+
+workflow-bins:
+	$(CARGO) build --release $(addprefix --bin ,$(WORKFLOW_BINS))
+
+workflow: $(WORKFLOW_VENV)/installed $(WORKFLOW_BUILD)
+	@mkdir -p $(WORKFLOW_OUT)
+	$(SNAKEMAKE) --cores $(WORKFLOW_CORES) $(WORKFLOW_FLAGS)
+
+workflow-slurm: $(WORKFLOW_VENV)/installed $(WORKFLOW_BUILD)
+	tools/slurm/start.sh
+	@mkdir -p $(WORKFLOW_OUT)
+	$(SNAKEMAKE) --profile $(abspath tools/workflow/profiles/slurm) $(WORKFLOW_FLAGS)
+
+# Byte-identity with tools/ehfm's Makefile, -c1 against -c2, a resumed run
+# (tools/workflow/check.sh; --slurm also through SLURM).
+workflow-check: $(WORKFLOW_VENV)/installed $(WORKFLOW_BUILD)
+	tools/workflow/check.sh $(abspath $(BIN)) $(abspath target/workflow-check) $(CHECK_FLAGS)
