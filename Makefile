@@ -89,6 +89,8 @@ clean:
 # through SLURM (tools/slurm/start.sh starts a single-node one here).
 # WORKFLOW_FLAGS: more snakemake options (-n, --forcerun so, --forceall);
 # WORKFLOW_CONFIG: config overrides (samples=my.tsv so=msk-scso).
+# WORKFLOW_GROUP=trial (workflow-slurm): one SLURM job per trial, its jobs
+# run inside on WORKFLOW_CORES cores, instead of one SLURM job per job.
 # With BIN set to another folder its binaries are used and nothing is built.
 .PHONY: workflow workflow-slurm workflow-bins workflow-check
 WORKFLOW_VENV := target/workflow-venv
@@ -98,6 +100,10 @@ WORKFLOW_FLAGS ?=
 WORKFLOW_CONFIG ?=
 WORKFLOW_BINS := msk-ik msk-id msk-ehfm msk-so msk-scso msk-jra msk-normalize msk-scale
 WORKFLOW_BUILD := $(if $(filter target/release,$(BIN)),workflow-bins)
+WORKFLOW_GROUP ?=
+WORKFLOW_GROUP_RULES := ik cycle approach1 approach2 approach_weld ik_box approach5 id so jra normalize compare
+WORKFLOW_GROUP_FLAGS = $(if $(WORKFLOW_GROUP),--groups $(patsubst %,%=$(WORKFLOW_GROUP),$(WORKFLOW_GROUP_RULES)) \
+  --cores $(WORKFLOW_CORES))
 SNAKEMAKE = $(WORKFLOW_VENV)/bin/snakemake --snakefile $(abspath tools/workflow/Snakefile) \
   --directory $(abspath $(WORKFLOW_OUT)) --config bin=$(abspath $(BIN)) $(WORKFLOW_CONFIG)
 
@@ -113,10 +119,15 @@ workflow: $(WORKFLOW_VENV)/installed $(WORKFLOW_BUILD)
 	@mkdir -p $(WORKFLOW_OUT)
 	$(SNAKEMAKE) --cores $(WORKFLOW_CORES) $(WORKFLOW_FLAGS)
 
+# On a real cluster: WORKFLOW_SLURM_START= (SLURM is there already) and
+# WORKFLOW_PROFILE=your/profile (docs/workflow.md).
+WORKFLOW_SLURM_START ?= tools/slurm/start.sh
+WORKFLOW_PROFILE ?= tools/workflow/profiles/slurm
+
 workflow-slurm: $(WORKFLOW_VENV)/installed $(WORKFLOW_BUILD)
-	tools/slurm/start.sh
+	$(WORKFLOW_SLURM_START)
 	@mkdir -p $(WORKFLOW_OUT)
-	$(SNAKEMAKE) --profile $(abspath tools/workflow/profiles/slurm) $(WORKFLOW_FLAGS)
+	$(SNAKEMAKE) --profile $(abspath $(WORKFLOW_PROFILE)) $(WORKFLOW_GROUP_FLAGS) $(WORKFLOW_FLAGS)
 
 # Byte-identity with tools/ehfm's Makefile, -c1 against -c2, a resumed run
 # (tools/workflow/check.sh; --slurm also through SLURM).

@@ -23,8 +23,12 @@ cpus=$(nproc)
 # MemTotal in MiB, less 5 % so slurmd's own count is never below it.
 memory=$(awk '/^MemTotal:/ {printf "%d", $2 / 1024 * 0.95}' /proc/meminfo)
 mkdir -p /etc/slurm "$STATE/slurmctld" "$STATE/slurmd"
+new=$(mktemp)
 sed -e "s|@HOST@|$host|g" -e "s|@CPUS@|$cpus|g" -e "s|@MEMORY@|$memory|g" \
-  -e "s|@STATE@|$STATE|g" "$HERE/slurm.conf.in" > "$CONF"
+  -e "s|@STATE@|$STATE|g" "$HERE/slurm.conf.in" > "$new"
+changed=yes
+cmp -s "$new" "$CONF" && changed=no
+mv "$new" "$CONF" && chmod 644 "$CONF"
 echo "start.sh: $CONF for $host, CPUs=$cpus, RealMemory=$memory MiB"
 
 # munge: a key (the package makes one; make one if not), then the daemon as
@@ -41,7 +45,12 @@ if ! munge -n </dev/null >/dev/null 2>&1; then
 fi
 
 running() { [ -s "$1" ] && kill -0 "$(cat "$1")" 2>/dev/null; }
-running "$STATE/slurmctld.pid" || slurmctld
+# Daemons already up reread a changed slurm.conf.
+if running "$STATE/slurmctld.pid"; then
+  [ "$changed" = no ] || scontrol reconfigure
+else
+  slurmctld
+fi
 running "$STATE/slurmd.pid" || slurmd
 
 # Wait for the node to be idle (it starts as unknown, or down after a

@@ -51,7 +51,8 @@ run() {
   jobs=$(grep -c 'Finished jobid: .* (Rule: [a-z_0-9]*)' "$log" || true)
   jobs=$((jobs - $(grep -c 'Finished jobid: .* (Rule: all)' "$log" || true)))
   awk -v n="$name" -v j="$jobs" -v t0="$t0" -v t1="$t1" -v l="$(cut -d' ' -f1 /proc/loadavg)" \
-    'BEGIN {s = t1 - t0; printf "%-22s %4d jobs %7.1f s %6.1f jobs/min (load %s)\n", n, j, s, (j ? j * 60 / s : 0), l}' \
+    'BEGIN {s = t1 - t0; if (j) printf "%-24s %4d jobs %7.1f s %6.1f jobs/min (load %s)\n", n, j, s, j * 60 / s, l
+            else printf "%-24s           %7.1f s (load %s)\n", n, s, l}' \
     | tee -a "$DIR/throughput.txt"
 }
 
@@ -75,7 +76,7 @@ echo "3. resume after deleting $DELETED"
 find "$OUT" -type f -not -path '*/.snakemake/*' -printf '%P %T@\n' | sort > "$DIR/mtimes.before"
 rm "$OUT/$DELETED"
 "${SMK[@]}" -c2 -n > "$DIR/resume-dry.log" 2>&1
-sed -n '/^Job stats:/,/^total/p' "$DIR/resume-dry.log" | sed 's/^/  /'
+sed -n '/^Job stats:/,/^total/{p;/^total/q}' "$DIR/resume-dry.log" | sed 's/^/  /'
 # The jobs a log plans or runs, as rule:trial/approach, sorted (`all` left out).
 jobs_of() {
   awk 'function emit() { if (r != "" && r != "all") print (w == "" ? r : r ":" w); r = ""; w = "" }
