@@ -19,6 +19,9 @@ a5_flags: "--gcv --grip 0.05 0.10 0.05"
 weld_flags: "--weld-average"
 # Static optimization: msk-so, or msk-scso (stability-constrained SO).
 so: msk-so
+# More flags for it, e.g. --allow-infeasible (msk-scso finds the fixture
+# trials' frames infeasible under its stability constraint and exits 1).
+so_flags: ""
 # The pelvis residual actuators ID, SO and JRA get.
 residuals: tools/pipeline/residual_actuators.xml
 # Joints of the JRA (each also decomposed into compression and shears).
