@@ -32,8 +32,12 @@ APPROACH=3
 DELETED=$TRIAL/a$APPROACH/so/so_StaticOptimization_force.sto
 EXPECTED="agreement compare:$TRIAL jra:$TRIAL/$APPROACH normalize:$TRIAL/$APPROACH so:$TRIAL/$APPROACH"
 
-rm -rf "$DIR" && mkdir -p "$DIR"
 fail() { echo "check.sh: FAIL: $*" >&2; exit 1; }
+# DIR is emptied first: only a folder this script made (or a new one).
+if [ -e "$DIR" ] && [ ! -e "$DIR/.workflow-check" ] && [ -n "$(ls -A "$DIR")" ]; then
+  fail "$DIR is not empty and not a check.sh folder"
+fi
+rm -rf "$DIR" && mkdir -p "$DIR" && touch "$DIR/.workflow-check"
 files() { (cd "$1" && find . -type f -not -path './.snakemake/*' | sort); }
 # same A B LIST: every file of LIST identical in A and B.
 same() {
