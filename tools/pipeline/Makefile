@@ -44,7 +44,11 @@ SO_BIN := $(if $(filter msk-so msk-scso,$(SO)),$(BIN)/$(SO),$(SO))
 SO_PREFIX := $(if $(filter msk-scso,$(notdir $(SO))),scso,so)
 # msk-so and msk-scso filter as ID and JRA do (another SO binary gets no
 # flag); every stage gets the same window, TIME_FLAG.
-SO_FLAGS := $(if $(filter msk-so msk-scso,$(notdir $(SO))),--lowpass $(LOWPASS))
+# msk-scso: the stability of the five lumbar levels (the thesis' SCSO); its
+# default, every joint, asks the hips for a stiffness their muscles lack.
+SCSO_JOINTS ?= --joints L5_S1,L4_L5,L3_L4,L2_L3,L1_L2 --axes x,z
+SO_FLAGS := $(if $(filter msk-so msk-scso,$(notdir $(SO))),--lowpass $(LOWPASS)) \
+  $(if $(filter msk-scso,$(notdir $(SO))),$(SCSO_JOINTS))
 RESIDUALS := $(HERE)residual_actuators.xml
 JOINTS := L5_S1,L4_L5,L1_L2
 TIME_FLAG = $(if $(TIME),--time $(TIME),--time $(call trial_span,$(1)))
