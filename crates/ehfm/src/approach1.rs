@@ -8,7 +8,7 @@
 
 use std::path::Path;
 
-use msk_model::formats::MarkerTable;
+use msk_formats::MarkerTable;
 use msk_model::model::Model;
 use nalgebra::Vector3;
 
@@ -104,7 +104,7 @@ pub fn hand_loads(
             point: Vec::with_capacity(markers.nframes()),
         };
         for (i, &t) in markers.time.iter().enumerate() {
-            let p = markers.frame(i)[k];
+            let p = Vector3::from(markers.frame(i)[k]);
             let on = cycle.is_handling(t);
             if on && !p.iter().all(|v| v.is_finite()) {
                 return Err(EhfmError::input(

@@ -87,16 +87,16 @@ pub fn implied_hand_force(
 /// marker acceleration from a quintic GCVSPL fit of its trajectory
 /// (`smoothing`: `ErrorVariance(0)` interpolates).
 pub fn implied_forces(
-    markers: &msk_model::formats::MarkerTable,
+    markers: &msk_formats::MarkerTable,
     hand_markers: &[String],
     added_mass: f64,
     gravity: &Vector3<f64>,
-    smoothing: msk_model::gcvspl::FitMode,
+    smoothing: msk_signal::gcvspl::FitMode,
     source: &Path,
 ) -> Result<Vec<Vec<Vector3<f64>>>, EhfmError> {
     let markers = markers.to_meters();
     let n = markers.nframes();
-    let mut fitter = msk_model::gcvspl::Fitter::new(5, &markers.time, None)
+    let mut fitter = msk_signal::gcvspl::Fitter::new(5, &markers.time, None)
         .map_err(|e| EhfmError::input(source, format!("marker times: {e}")))?;
     let mut out = vec![vec![Vector3::zeros(); hand_markers.len()]; n];
     let mut column = vec![0.0; n];

@@ -27,12 +27,12 @@
 
 use std::path::Path;
 
+use msk_formats::MarkerTable;
 use msk_ik::{run, RunOptions, Tasks};
 use msk_model::builder::{ModelBuilder, Offset};
-use msk_model::formats::MarkerTable;
-use msk_model::gcvspl::{FitMode, Fitter, Spline};
 use msk_model::kinematics::{self, Data};
 use msk_model::model::Model;
+use msk_signal::gcvspl::{FitMode, Fitter, Spline};
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 
 use crate::boxspec::BoxSpec;
@@ -390,7 +390,7 @@ pub fn run_approach5(
             .markers
             .iter()
             .zip(&columns)
-            .map(|((_, p), &k)| (sim.p + sim.q * p - frame[k]).norm())
+            .map(|((_, p), &k)| (sim.p + sim.q * p - Vector3::from(frame[k])).norm())
             .collect();
         out.marker_distance.push(row);
     };

@@ -88,9 +88,10 @@ impl BoxSpec {
     /// Box pose (box frame in ground) that best fits `frame[columns]` in
     /// the least-squares sense (Kabsch's SVD solution). `None` when a
     /// marker is missing (NaN) or the fit is degenerate.
-    pub fn pose(&self, frame: &[Vector3<f64>], columns: &[usize]) -> Option<Isometry3<f64>> {
+    pub fn pose(&self, frame: &[[f64; 3]], columns: &[usize]) -> Option<Isometry3<f64>> {
         let n = columns.len() as f64;
-        let measured: Vec<Vector3<f64>> = columns.iter().map(|&k| frame[k]).collect();
+        let measured: Vec<Vector3<f64>> =
+            columns.iter().map(|&k| Vector3::from(frame[k])).collect();
         if measured.iter().any(|p| !p.iter().all(|v| v.is_finite())) {
             return None;
         }
@@ -121,11 +122,11 @@ mod tests {
     fn pose_recovers_a_rigid_motion() {
         let b = BoxSpec::standard();
         let truth = Isometry3::new(Vector3::new(0.3, 1.0, -0.2), Vector3::new(0.2, -0.4, 0.7));
-        let frame: Vec<Vector3<f64>> = b
+        let frame: Vec<[f64; 3]> = b
             .markers
             .iter()
             .map(|(_, p)| truth * nalgebra::Point3::from(*p))
-            .map(|p| p.coords)
+            .map(|p| p.coords.into())
             .collect();
         let cols: Vec<usize> = (0..8).collect();
         let fit = b.pose(&frame, &cols).unwrap();

@@ -20,7 +20,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use msk_model::formats::Table;
+use msk_formats::Table;
 use msk_normalize::timenorm::{cycle_peaks, percent_axis, relative_difference, resample};
 
 use crate::EhfmError;

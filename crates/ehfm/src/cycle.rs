@@ -5,7 +5,7 @@
 //! the two hands' acceleration magnitudes, from either
 //!
 //! - the hand markers (RMC3, LMC3 by default), each coordinate fitted with
-//!   Woltring's quintic GCV smoothing spline ([`msk_model::gcvspl`]) and
+//!   Woltring's quintic GCV smoothing spline ([`msk_signal::gcvspl`]) and
 //!   differentiated twice: the smoothing is chosen by generalized
 //!   cross-validation, or from the marker noise when its standard
 //!   deviation is given (GCVSPL mode 3); or
@@ -23,11 +23,11 @@
 
 use std::path::Path;
 
-use msk_model::formats::MarkerTable;
-use msk_model::gcvspl::{FitMode, Fitter};
+use msk_formats::MarkerTable;
 use msk_model::kinematics::{self, Data};
 use msk_model::model::Model;
 use msk_model::motion::Motion;
+use msk_signal::gcvspl::{FitMode, Fitter};
 
 use crate::EhfmError;
 
@@ -166,7 +166,7 @@ pub fn hand_signal_from_markers(
         }
         for (i, a) in acc.iter().enumerate() {
             out.acceleration[i] += a.norm() / hands;
-            out.height[i] += markers.frame(i)[k].dot(up) / hands;
+            out.height[i] += nalgebra::Vector3::from(markers.frame(i)[k]).dot(up) / hands;
         }
     }
     Ok(out)

@@ -52,7 +52,7 @@ use std::path::PathBuf;
 pub enum EhfmError {
     /// A data file could not be read or written.
     #[error(transparent)]
-    Format(#[from] msk_model::formats::FormatError),
+    Format(#[from] msk_formats::FormatError),
     /// A model could not be read or written.
     #[error(transparent)]
     Model(#[from] msk_model::osim::OsimError),
@@ -86,7 +86,7 @@ impl EhfmError {
     pub fn exit_code(&self) -> i32 {
         match self {
             Self::Computation(_) => 1,
-            Self::Format(msk_model::formats::FormatError::Write { .. }) => 1,
+            Self::Format(msk_formats::FormatError::Write { .. }) => 1,
             Self::Model(msk_model::osim::OsimError::Write { .. }) => 1,
             Self::Ik(e) if !e.is_bad_input() => 1,
             _ => 2,

@@ -8,7 +8,7 @@
 
 use std::path::{Path, PathBuf};
 
-use msk_model::formats::{
+use msk_formats::{
     read_external_loads, read_storage, write_external_loads, write_storage, ExternalForce,
     ExternalLoads, Precision, Table, WriteOptions,
 };

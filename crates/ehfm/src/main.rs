@@ -13,10 +13,10 @@ use msk_ehfm::approach5::{run_approach5, Options};
 use msk_ehfm::boxspec::BoxSpec;
 use msk_ehfm::cycle::{self, Cycle, CycleOptions};
 use msk_ehfm::{approach2, loads, weld_frame, welded, EhfmError};
-use msk_model::formats::read_trc;
-use msk_model::gcvspl::FitMode;
+use msk_formats::read_trc;
 use msk_model::model::Model;
 use msk_model::motion::{Motion, MotionOptions};
+use msk_signal::gcvspl::FitMode;
 use nalgebra::Vector3;
 
 /// Hand-load (EHF&M) modelling approaches for box lifting (thesis ch. 4).
@@ -175,7 +175,7 @@ fn spec(c: &Common) -> BoxSpec {
 
 struct Loaded {
     model: Model,
-    markers: msk_model::formats::MarkerTable,
+    markers: msk_formats::MarkerTable,
     cycle: Cycle,
 }
 
@@ -356,10 +356,10 @@ fn compare_cmd(a: &CompareArgs) -> Result<(), EhfmError> {
     for &k in &a.approaches {
         let folder = a.dir.join(format!("a{k}"));
         let jra_path = folder.join("jra.sto");
-        let jra = msk_model::formats::read_storage(&jra_path)?;
+        let jra = msk_formats::read_storage(&jra_path)?;
         let res_path = folder.join("residuals.sto");
         let residuals = if res_path.exists() {
-            Some((msk_model::formats::read_storage(&res_path)?, res_path))
+            Some((msk_formats::read_storage(&res_path)?, res_path))
         } else {
             None
         };

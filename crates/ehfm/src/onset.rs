@@ -29,7 +29,7 @@
 
 use std::path::Path;
 
-use msk_model::formats::MarkerTable;
+use msk_formats::MarkerTable;
 use nalgebra::{Matrix3, Vector3};
 
 use crate::cycle::{Cycle, CycleOptions};
@@ -206,7 +206,7 @@ pub fn refine(
             let mut hands = Vec::new();
             for &c in &columns {
                 p.clear();
-                p.extend((a..=b).map(|i| markers.frame(i)[c]));
+                p.extend((a..=b).map(|i| Vector3::from(markers.frame(i)[c])));
                 if p.iter().any(|x| !x.iter().all(|v| v.is_finite())) {
                     return Err(EhfmError::input(
                         source,
@@ -259,7 +259,7 @@ pub fn refine(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use msk_model::formats::LengthUnit;
+    use msk_formats::LengthUnit;
 
     /// Hands at rest, then `a = v s` from `t0` (and mirrored into rest at
     /// `t3`): the refined instants are the analytic crossings, whatever
@@ -286,6 +286,7 @@ mod tests {
                     }
                 })
             })
+            .map(|p: Vector3<f64>| p.into())
             .collect();
         let markers = MarkerTable {
             marker_names: vec!["RMC3".into(), "LMC3".into()],

@@ -53,7 +53,7 @@ use crate::EhfmError;
 pub fn handling_hand_poses(
     model: &Model,
     motion: &msk_model::motion::Motion,
-    markers: &msk_model::formats::MarkerTable,
+    markers: &msk_formats::MarkerTable,
     spec: &BoxSpec,
     columns: &[usize],
     window: [f64; 2],
@@ -197,7 +197,7 @@ pub const FINALISTS: usize = 4;
 struct WeldFit<'a> {
     model: &'a Model,
     motion: &'a msk_model::motion::Motion,
-    markers: &'a msk_model::formats::MarkerTable,
+    markers: &'a msk_formats::MarkerTable,
     spec: &'a BoxSpec,
     hands: &'a Hands,
     box_pose: &'a Isometry3<f64>,

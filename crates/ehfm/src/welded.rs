@@ -75,7 +75,7 @@ pub fn weld_box(
     model: &Model,
     q1: &[f64],
     spec: &BoxSpec,
-    frame: &[Vector3<f64>],
+    frame: &[[f64; 3]],
     columns: &[usize],
     hands: &Hands,
     constraint: bool,

@@ -7,7 +7,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
-use msk_model::formats::{write_storage, Precision, Table, WriteOptions};
+use msk_formats::{write_storage, Precision, Table, WriteOptions};
 use msk_normalize::icc::icc_a1;
 use predicates::str::contains;
 

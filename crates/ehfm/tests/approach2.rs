@@ -8,7 +8,7 @@ mod support;
 use std::path::Path;
 
 use msk_ehfm::approach2::implied_forces;
-use msk_model::gcvspl::FitMode;
+use msk_signal::gcvspl::FitMode;
 
 #[test]
 fn implied_hand_forces_match_static_loads_at_rest_and_differ_by_m_a_when_fast() {

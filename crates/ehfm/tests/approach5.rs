@@ -9,7 +9,7 @@ use std::path::Path;
 
 use msk_ehfm::approach5::{run_approach5, Options};
 use msk_ehfm::boxspec::BoxSpec;
-use msk_model::gcvspl::FitMode;
+use msk_signal::gcvspl::FitMode;
 
 fn range(name: &str) -> [f64; 2] {
     let e = support::events(name);

@@ -5,7 +5,7 @@
 mod support;
 
 use assert_cmd::Command;
-use msk_model::formats::{read_external_loads, read_storage, read_trc, write_trc};
+use msk_formats::{read_external_loads, read_storage, read_trc, write_trc};
 use predicates::str::contains;
 
 fn base(sub: &str, model: &str, markers: &std::path::Path, out: &std::path::Path) -> Command {

@@ -8,7 +8,7 @@ use std::path::Path;
 
 use msk_ehfm::cycle::{detect, hand_signal_from_markers, CycleOptions};
 use msk_ehfm::onset::{refine, OnsetWindow};
-use msk_model::formats::read_trc;
+use msk_formats::read_trc;
 use nalgebra::Vector3;
 
 const FRAME: f64 = 1.0 / 120.0;

@@ -17,16 +17,16 @@ use msk_ehfm::cycle::{detect, hand_signal_from_markers, CycleOptions};
 use msk_ehfm::loads::write_merged;
 use msk_ehfm::onset::{refine, OnsetWindow};
 use msk_ehfm::welded::weld_box;
+use msk_formats::{read_trc, write_storage, WriteOptions};
 use msk_id::tool::{run as run_id, IdOptions};
 use msk_ik::{run as run_ik, RunOptions, Tasks};
-use msk_model::formats::{read_trc, write_storage, WriteOptions};
-use msk_model::gcvspl::FitMode;
 use msk_model::loads::LoadSet;
 use msk_model::model::Model;
+use msk_signal::gcvspl::FitMode;
 
 /// RMS of the vertical (ground Y) base residual force over `range`.
 fn vertical_rms(model: &Model, motion: &Path, loads: &Path, range: [f64; 2]) -> f64 {
-    let table = msk_model::formats::read_storage(motion).unwrap();
+    let table = msk_formats::read_storage(motion).unwrap();
     let loads = LoadSet::read(model, loads).unwrap();
     let options = IdOptions {
         lowpass: Some(6.0),

@@ -31,8 +31,8 @@ use msk_ehfm::approach1::Hands;
 use msk_ehfm::boxspec::BoxSpec;
 use msk_ehfm::weld_frame::handling_hand_poses;
 use msk_ehfm::welded::weld_box_at;
+use msk_formats::MarkerTable;
 use msk_ik::IkRun;
-use msk_model::formats::MarkerTable;
 use msk_model::kinematics::{self, Data};
 use msk_model::model::Model;
 use msk_model::motion::Motion;
@@ -142,7 +142,9 @@ fn averaged_weld_is_the_true_grip_and_fits_as_well_as_the_t1_weld() {
 
     // The true grip: the generating coordinates and the noise-free box.
     kinematics::update_positions(model, &mut data, &s.trial.q[i1]);
-    let truth = spec.pose(s.trial.frame_markers(i1), &s.columns).unwrap();
+    let truth = spec
+        .pose(&s.trial.frame_marker_row(i1), &s.columns)
+        .unwrap();
     let truth = IsometryMatrix3::from_parts(truth.translation, truth.rotation.to_rotation_matrix());
     let measured =
         IsometryMatrix3::from_parts(s.pose.translation, s.pose.rotation.to_rotation_matrix());

@@ -17,7 +17,7 @@ fn half_boxes_weld_to_the_hands_at_t1_and_reload() {
     let (model, trial) = support::generate("stoop_natural");
     let spec = BoxSpec::standard();
     let i1 = support::handling(&trial).i1;
-    let frame = trial.frame_markers(i1);
+    let frame = &trial.frame_marker_row(i1)[..];
     let columns = spec.marker_columns(&trial.marker_names).unwrap();
     let dir = tempfile::tempdir().unwrap();
     for constraint in [true, false] {
@@ -51,7 +51,7 @@ fn half_boxes_weld_to_the_hands_at_t1_and_reload() {
             let m = &back.markers[back.marker_index(name).unwrap()];
             let p = data.body_pose[m.body] * nalgebra::Point3::from(m.location);
             let k = trial.marker_names.iter().position(|n| n == name).unwrap();
-            worst = worst.max((p.coords - frame[k]).norm());
+            worst = worst.max((p.coords - nalgebra::Vector3::from(frame[k])).norm());
         }
         eprintln!("constraint {constraint}: worst box marker offset at t1 {worst:.2e} m");
         assert!(worst < 1e-9);
@@ -84,7 +84,7 @@ fn averaged_weld_equals_t1_weld_for_a_rigid_grip() {
     let columns = spec.marker_columns(&trial.marker_names).unwrap();
     let motion = support::motion(&trial.time, trial.q.concat(), model.coordinates.len());
     let markers = support::marker_table(&trial, false);
-    let pose = spec.pose(trial.frame_markers(i1), &columns).unwrap();
+    let pose = spec.pose(&trial.frame_marker_row(i1), &columns).unwrap();
     let hands = Hands::default();
     let averaged = handling_hand_poses(
         &model,

@@ -33,7 +33,7 @@ fn approach3_ik_keeps_the_box_loop_closed_on_the_fast_trial() {
         &model,
         &trial.q[i1],
         &spec,
-        trial.frame_markers(i1),
+        &trial.frame_marker_row(i1),
         &columns,
         &Hands::default(),
         true,

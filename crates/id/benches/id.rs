@@ -9,11 +9,11 @@ use std::hint::black_box;
 use std::path::PathBuf;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use msk_id::loads::LoadSet;
+use msk_formats::read_storage;
 use msk_id::tool::{run, IdOptions, InverseDynamics};
-use msk_model::formats::read_storage;
-use msk_model::reference::reference_file;
+use msk_model::loads::LoadSet;
 use msk_model::{osim, Model};
+use msk_test_support::reference::reference_file;
 
 fn load(relative: &str) -> Option<Model> {
     let path = reference_file("bench_id", relative)?;

@@ -2,14 +2,15 @@
 //! splines, frames) to see where a whole-trial run spends its time.
 use std::time::Instant;
 
+use msk_formats::read_storage;
 use msk_id::coordinates::{CoordinateOptions, CoordinateTrajectories};
-use msk_id::loads::LoadSet;
-use msk_model::formats::read_storage;
+use msk_model::loads::LoadSet;
 
 fn main() {
-    let Some(dir) =
-        msk_model::reference::reference_file("profile_trial", "opensim-core/inversedynamics")
-    else {
+    let Some(dir) = msk_test_support::reference::reference_file(
+        "profile_trial",
+        "opensim-core/inversedynamics",
+    ) else {
         return;
     };
     let model = msk_model::osim::read(&dir.join("subject01.osim"))

@@ -3,7 +3,7 @@
 //!
 //! 1. if a cutoff is given: `Storage::pad(size / 2)` (time too), resample
 //!    at the smallest step if the sampling is not uniform, then the
-//!    forward-backward Butterworth filter of [`crate::filter`];
+//!    forward-backward Butterworth filter of [`msk_signal::filter`];
 //! 2. degrees to radians for rotational coordinates if the file is in degrees;
 //! 3. a quintic interpolating GCV spline per coordinate (`GCVSplineSet(5,
 //!    storage)`), whose 1st and 2nd derivatives give `qdot` and `qddot`.
@@ -14,13 +14,13 @@
 
 use std::path::{Path, PathBuf};
 
-use msk_model::formats::Table;
-use msk_model::gcvspl::GcvSplineSet;
+use msk_formats::Table;
 use msk_model::model::MotionType;
 use msk_model::Model;
+use msk_signal::gcvspl::GcvSplineSet;
 
-use crate::filter::lowpass_padded;
 use crate::IdError;
+use msk_signal::filter::lowpass_padded;
 
 /// How the coordinates are processed.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -20,11 +20,6 @@ pub mod residuals;
 pub mod setup;
 pub mod tool;
 
-// These three live in msk-model, which SO and JRA use too; the paths below
-// keep working for callers of msk-id.
-pub use msk_model::formats::compare;
-pub use msk_model::{filter, loads};
-
 use std::path::PathBuf;
 
 /// Why inverse dynamics could not run.
@@ -32,7 +27,7 @@ use std::path::PathBuf;
 pub enum IdError {
     /// A data or setup file could not be read or is malformed.
     #[error(transparent)]
-    Format(Box<msk_model::formats::FormatError>),
+    Format(Box<msk_formats::FormatError>),
     /// The model file could not be read.
     #[error(transparent)]
     Model(Box<msk_model::osim::OsimError>),
@@ -59,15 +54,15 @@ impl IdError {
     /// Process exit code: 2 for bad input or usage, 1 for a failed computation.
     pub fn exit_code(&self) -> i32 {
         match self {
-            Self::Format(e) if matches!(**e, msk_model::formats::FormatError::Write { .. }) => 1,
+            Self::Format(e) if matches!(**e, msk_formats::FormatError::Write { .. }) => 1,
             Self::Computation(_) => 1,
             _ => 2,
         }
     }
 }
 
-impl From<msk_model::formats::FormatError> for IdError {
-    fn from(e: msk_model::formats::FormatError) -> Self {
+impl From<msk_formats::FormatError> for IdError {
+    fn from(e: msk_formats::FormatError) -> Self {
         Self::Format(Box::new(e))
     }
 }

@@ -15,11 +15,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
-use msk_id::loads::LoadSet;
+use msk_formats::{read_storage, write_storage, WriteOptions};
 use msk_id::setup::IdSetup;
 use msk_id::tool::{run, IdOptions};
 use msk_id::IdError;
-use msk_model::formats::{read_storage, write_storage, WriteOptions};
+use msk_model::loads::LoadSet;
 
 /// Inverse dynamics as OpenSim's InverseDynamicsTool computes it.
 #[derive(Debug, Parser)]

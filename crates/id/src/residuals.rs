@@ -3,7 +3,7 @@
 //! exert on the base through that joint) expressed in ground at the
 //! whole-body mass centre, with their RMS over the trial.
 
-use msk_model::formats::Table;
+use msk_formats::Table;
 use msk_model::kinematics::mass_center_position;
 use msk_model::model::{JointIndex, MotionType};
 use msk_model::Model;

@@ -1,12 +1,12 @@
 //! The `InverseDynamicsTool` setup file, read through the shared setup
-//! reader (`msk_model::formats::setup`: includes, relative paths, `\`
+//! reader (`msk_formats::setup`: includes, relative paths, `\`
 //! separators, `Unassigned`), plus what the ID tool itself does with it:
 //! the output file name keeps only its file part and gets `.sto` when it has
 //! no extension, and properties OpenSim 4 no longer reads are reported.
 
 use std::path::{Path, PathBuf};
 
-use msk_model::formats::setup::SetupFile;
+use msk_formats::setup::SetupFile;
 
 use crate::IdError;
 

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
-use msk_model::reference::reference_file;
+use msk_test_support::reference::reference_file;
 use predicates::str::contains;
 
 fn id_dir(test: &str) -> Option<PathBuf> {

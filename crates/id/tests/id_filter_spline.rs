@@ -6,10 +6,10 @@
 //! gives 1/2 (-6 dB), with no phase shift. The quintic interpolating
 //! spline's derivatives are checked against those of a sum of sines.
 
+use msk_formats::Table;
 use msk_id::coordinates::{CoordinateOptions, CoordinateTrajectories};
-use msk_id::filter::Butterworth3;
 use msk_model::builder::{ModelBuilder, Offset};
-use msk_model::formats::Table;
+use msk_signal::filter::Butterworth3;
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 

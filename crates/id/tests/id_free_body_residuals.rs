@@ -2,11 +2,11 @@
 //! `m (a - g)` and `dH/dt = I alpha + omega x I omega` (Newton-Euler), and
 //! its translational generalized forces `m (a - g)`.
 
-use msk_id::loads::LoadSet;
 use msk_id::residuals::{free_base, Residuals};
 use msk_id::tool::InverseDynamics;
 use msk_model::builder::{ModelBuilder, Offset};
 use msk_model::kinematics::body_mass_center;
+use msk_model::loads::LoadSet;
 use nalgebra::Vector3;
 
 const MASS: f64 = 7.5;

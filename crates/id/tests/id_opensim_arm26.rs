@@ -3,9 +3,9 @@
 //! column (OpenSim's tolerance), through the command-line tool.
 
 use assert_cmd::Command;
-use msk_id::compare::compare_column_rms;
-use msk_model::formats::read_storage;
-use msk_model::reference::reference_file;
+use msk_formats::compare::compare_column_rms;
+use msk_formats::read_storage;
+use msk_test_support::reference::reference_file;
 
 #[test]
 fn arm26_setup_reproduces_opensim() {

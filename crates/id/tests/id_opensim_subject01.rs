@@ -4,9 +4,9 @@
 //! printed; columns above 0.1 are listed.
 
 use assert_cmd::Command;
-use msk_id::compare::compare_column_rms;
-use msk_model::formats::read_storage;
-use msk_model::reference::reference_file;
+use msk_formats::compare::compare_column_rms;
+use msk_formats::read_storage;
+use msk_test_support::reference::reference_file;
 
 #[test]
 fn subject01_setup_reproduces_opensim() {

@@ -7,8 +7,8 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use msk_formats::trc::{read_trc, LengthUnit, MarkerTable};
 use msk_ik::{Settings, Solver, Tasks};
-use msk_model::formats::trc::{read_trc, LengthUnit, MarkerTable};
 use msk_model::model::Model;
 
 #[path = "../tests/support/mod.rs"]
@@ -35,15 +35,15 @@ fn bench_trial(c: &mut Criterion, name: &str, model: &Model, markers: &MarkerTab
 fn gait2354(c: &mut Criterion) {
     let dir = "opensim-core/inversekinematics";
     let (Some(model_path), Some(trc), Some(tasks_path)) = (
-        msk_model::reference::reference_file(
+        msk_test_support::reference::reference_file(
             "bench gait2354",
             &format!("{dir}/subject01_simbody.osim"),
         ),
-        msk_model::reference::reference_file(
+        msk_test_support::reference::reference_file(
             "bench gait2354",
             &format!("{dir}/subject01_synthetic_marker_data.trc"),
         ),
-        msk_model::reference::reference_file(
+        msk_test_support::reference::reference_file(
             "bench gait2354",
             &format!("{dir}/gait2354_IK_Tasks_uniform.xml"),
         ),
@@ -66,7 +66,7 @@ fn gait2354(c: &mut Criterion) {
 }
 
 fn lumbar(c: &mut Criterion) {
-    let Some(path) = msk_model::reference::reference_file(
+    let Some(path) = msk_test_support::reference::reference_file(
         "bench lumbar",
         "spine-models/lfb_pose2sim/Model_Pose2Sim_muscles_flex.osim",
     ) else {

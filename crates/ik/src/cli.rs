@@ -22,10 +22,10 @@ use std::path::{Path, PathBuf};
 
 use clap::Parser;
 
-use msk_model::formats::setup::{ik_tasks, IkTask, SetupFile};
-use msk_model::formats::storage::{read_storage, write_storage, WriteOptions};
-use msk_model::formats::trc::read_trc;
-use msk_model::xml::{Document, Element, Reading};
+use msk_formats::setup::{ik_tasks, IkTask, SetupFile};
+use msk_formats::storage::{read_storage, write_storage, WriteOptions};
+use msk_formats::trc::read_trc;
+use msk_formats::xml::{Document, Element, Reading};
 
 use crate::error::IkError;
 use crate::tasks::Tasks;
@@ -111,7 +111,7 @@ fn plan(cli: &Cli, warnings: &mut Vec<String>) -> Result<Plan, IkError> {
         }
         None => None,
     };
-    let from_setup = |f: &dyn Fn(&msk_model::formats::setup::IkSetup) -> Option<PathBuf>| {
+    let from_setup = |f: &dyn Fn(&msk_formats::setup::IkSetup) -> Option<PathBuf>| {
         setup.as_ref().and_then(|(_, ik)| f(ik))
     };
     let model = cli
@@ -190,7 +190,7 @@ fn parent_of(p: &Path) -> PathBuf {
 /// Read an IKTaskSet file (root `<IKTaskSet>`, optionally inside
 /// `<OpenSimDocument>`).
 pub fn read_task_set(path: &Path) -> Result<Vec<IkTask>, IkError> {
-    let doc = Document::read(path).map_err(msk_model::formats::FormatError::from)?;
+    let doc = Document::read(path).map_err(msk_formats::FormatError::from)?;
     let root = if doc.root.tag == "OpenSimDocument" {
         doc.root
             .children

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 pub enum IkError {
     /// A data, model or setup file could not be read or is malformed.
     #[error(transparent)]
-    Format(#[from] msk_model::formats::FormatError),
+    Format(#[from] msk_formats::FormatError),
     /// The model file could not be read.
     #[error("{path}: {message}")]
     Model {

@@ -28,7 +28,7 @@
 //! use msk_ik::{tasks::Tasks, tool::{run, RunOptions}};
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
 //! let model = msk_model::osim::read("model.osim".as_ref())?.model;
-//! let markers = msk_model::formats::read_trc("trial.trc".as_ref())?.to_meters();
+//! let markers = msk_formats::read_trc("trial.trc".as_ref())?.to_meters();
 //! let tasks = Tasks::resolve(&model, &markers.marker_names, &[], None, "trial.trc", "-")?;
 //! let result = run(&model, &markers, tasks, &RunOptions::default(), "trial.trc")?;
 //! println!("{} frames", result.times.len());

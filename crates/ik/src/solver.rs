@@ -347,9 +347,9 @@ impl<'m> Solver<'m> {
 
     /// Set the goals for time `t`: marker observations `frame` (the marker
     /// file's row, metres, NaN = missing) and the coordinate targets.
-    pub fn set_frame(&mut self, t: f64, frame: &[Vector3<f64>]) {
+    pub fn set_frame(&mut self, t: f64, frame: &[[f64; 3]]) {
         for (i, task) in self.tasks.markers.iter().enumerate() {
-            let o = frame[task.column];
+            let o = Vector3::from(frame[task.column]);
             let finite = o.iter().all(|v| v.is_finite());
             self.observed[i] = if finite { o } else { Vector3::zeros() };
             self.weight[i] = if finite { task.weight } else { 0.0 };

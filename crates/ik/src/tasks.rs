@@ -14,10 +14,10 @@
 //!   coordinates and on coordinates `free_to_satisfy_constraints` get no
 //!   goal (the locked value is held anyway).
 
-use msk_model::formats::setup::{CoordinateValueType, IkTask, IkTaskKind};
-use msk_model::formats::Table;
-use msk_model::gcvspl::GcvSplineSet;
+use msk_formats::setup::{CoordinateValueType, IkTask, IkTaskKind};
+use msk_formats::Table;
 use msk_model::model::{CoordIndex, Model, MotionType};
+use msk_signal::gcvspl::GcvSplineSet;
 
 use crate::error::IkError;
 

@@ -8,8 +8,8 @@
 
 use nalgebra::Vector3;
 
-use msk_model::formats::trc::MarkerTable;
-use msk_model::formats::Table;
+use msk_formats::trc::MarkerTable;
+use msk_formats::Table;
 use msk_model::model::{Model, MotionType};
 
 use crate::error::IkError;

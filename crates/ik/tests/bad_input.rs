@@ -6,10 +6,9 @@
 use std::path::PathBuf;
 
 use assert_cmd::Command;
-use msk_model::formats::storage::read_storage;
-use msk_model::formats::trc::{read_trc, write_trc};
-use msk_model::reference::reference_file;
-use nalgebra::Vector3;
+use msk_formats::storage::read_storage;
+use msk_formats::trc::{read_trc, write_trc};
+use msk_test_support::reference::reference_file;
 use predicates::str::contains;
 
 fn inputs(test: &str) -> Option<(PathBuf, PathBuf)> {
@@ -92,7 +91,7 @@ fn frame_with_every_marker_missing_is_skipped_with_a_warning() {
     let nm = table.nmarkers();
     let blank = 5;
     for p in &mut table.positions[blank * nm..(blank + 1) * nm] {
-        *p = Vector3::new(f64::NAN, f64::NAN, f64::NAN);
+        *p = [f64::NAN; 3];
     }
     // Keep 10 frames to stay quick.
     table.time.truncate(10);

@@ -7,7 +7,7 @@ mod support;
 
 use msk_ik::constraints::{CoordinateMap, LoopConstraints};
 use msk_model::kinematics::{self, Data};
-use msk_model::reference::reference_file;
+use msk_test_support::reference::reference_file;
 
 #[test]
 fn coupler_chain_rule_matches_finite_differences() {

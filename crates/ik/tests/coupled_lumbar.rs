@@ -7,9 +7,9 @@
 
 mod support;
 
+use msk_formats::trc::{read_trc, write_trc, LengthUnit};
 use msk_ik::{run, RunOptions, Tasks};
-use msk_model::formats::trc::{read_trc, write_trc, LengthUnit};
-use msk_model::reference::reference_file;
+use msk_test_support::reference::reference_file;
 
 #[test]
 fn stoop_is_recovered_with_couplers_holding() {

@@ -21,8 +21,8 @@
 mod support;
 
 use msk_fixtures::closed_loop::{lift_model_with, lift_pose_with, Arms};
+use msk_formats::trc::{LengthUnit, MarkerTable};
 use msk_ik::{run, FrameStatus, RunOptions, Tasks};
-use msk_model::formats::trc::{LengthUnit, MarkerTable};
 use msk_model::kinematics::{self, body_frame_transform, Data};
 use msk_model::model::{Constraint, Model};
 use nalgebra::{DMatrix, DVector, Vector3};
@@ -65,7 +65,7 @@ fn marker_cost(
     model: &Model,
     data: &mut Data,
     q: &[f64],
-    observed: &[Vector3<f64>],
+    observed: &[[f64; 3]],
 ) -> (f64, DVector<f64>) {
     kinematics::update_positions(model, data, q);
     let n = q.len();
@@ -73,7 +73,7 @@ fn marker_cost(
     let (mut cost, mut grad) = (0.0, DVector::zeros(n));
     let mut jac = vec![0.0; 3 * n];
     for (m, o) in model.markers.iter().zip(observed) {
-        let e = kinematics::station_position(model, data, m.body, &m.location) - o;
+        let e = kinematics::station_position(model, data, m.body, &m.location) - Vector3::from(*o);
         cost += 0.5 * w * e.norm_squared();
         kinematics::station_jacobian(model, data, m.body, &m.location, &mut jac);
         for k in 0..n {

@@ -5,12 +5,13 @@
 //! translations is OpenSim's tolerance; we hold them to 1 mm), and its
 //! total squared marker error must not exceed that of OpenSim's solution.
 
+use msk_formats::storage::read_storage;
+use msk_formats::trc::read_trc;
 use msk_ik::cli::{run_cli, Cli};
-use msk_model::formats::storage::read_storage;
-use msk_model::formats::trc::read_trc;
 use msk_model::kinematics::{self, Data};
 use msk_model::model::MotionType;
-use msk_model::reference::reference_file;
+use msk_test_support::reference::reference_file;
+use nalgebra::Vector3;
 
 #[test]
 fn subject01_setup_reproduces_opensim_ik() {
@@ -134,7 +135,7 @@ fn subject01_setup_reproduces_opensim_ik() {
             .map(|&(m, d)| {
                 let mk = &model.markers[m];
                 let p = kinematics::station_position(&model, &data, mk.body, &mk.location);
-                (p - frame[d]).norm_squared()
+                (p - Vector3::from(frame[d])).norm_squared()
             })
             .sum();
         let ours_total = summary.run.errors[i][0];

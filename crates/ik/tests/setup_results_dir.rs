@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use assert_cmd::Command;
-use msk_model::formats::storage::read_storage;
+use msk_formats::storage::read_storage;
 
 fn fixture(relative: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -12,8 +12,8 @@ use msk_jra::{Accelerations, ActuatorSet, JointReaction};
 use msk_model::loads::LoadSet;
 use msk_model::model::ForceKind;
 use msk_model::motion::{Motion, MotionOptions};
-use msk_model::reference::reference_file;
 use msk_model::Model;
+use msk_test_support::reference::reference_file;
 
 fn forces(model: &Model, set: &ActuatorSet) -> Vec<f64> {
     set.forces

@@ -15,8 +15,8 @@
 
 use std::path::{Path, PathBuf};
 
+use msk_formats::Table;
 use msk_model::dynamics::AppliedForces;
-use msk_model::formats::Table;
 use msk_model::kinematics::Data;
 use msk_model::model::ForceKind;
 use msk_model::path::{evaluate_path, PathSet, PathWorkspace, PreparedKind};

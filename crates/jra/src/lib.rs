@@ -67,7 +67,7 @@ use std::path::PathBuf;
 pub enum JraError {
     /// A data or setup file could not be read or is malformed.
     #[error(transparent)]
-    Format(Box<msk_model::formats::FormatError>),
+    Format(Box<msk_formats::FormatError>),
     /// The model file could not be read.
     #[error(transparent)]
     Model(Box<msk_model::osim::OsimError>),
@@ -115,15 +115,15 @@ impl JraError {
     /// computation or an output that could not be written.
     pub fn exit_code(&self) -> i32 {
         match self {
-            Self::Format(e) if matches!(**e, msk_model::formats::FormatError::Write { .. }) => 1,
+            Self::Format(e) if matches!(**e, msk_formats::FormatError::Write { .. }) => 1,
             Self::Computation(_) | Self::Output { .. } => 1,
             _ => 2,
         }
     }
 }
 
-impl From<msk_model::formats::FormatError> for JraError {
-    fn from(e: msk_model::formats::FormatError) -> Self {
+impl From<msk_formats::FormatError> for JraError {
+    fn from(e: msk_formats::FormatError) -> Self {
         Self::Format(Box::new(e))
     }
 }

@@ -3,16 +3,16 @@
 //! `lowpass_cutoff_frequency_for_coordinates`): every column padded by
 //! half its length (reflected and negated), resampled to the smallest step
 //! when the steps are uneven, then the 3rd-order Butterworth filter run
-//! forward and backward ([`msk_model::filter`]), then splined back onto the
+//! forward and backward ([`msk_signal::filter`]), then splined back onto the
 //! file's own (padded) times, so the frames are the file's rows. The padded rows stay in the
 //! returned table so the spline has no end effects; the caller keeps the
 //! frames to the original time range.
 
 use std::path::Path;
 
-use msk_model::filter::lowpass_padded;
-use msk_model::formats::Table;
-use msk_model::gcvspl::GcvSplineSet;
+use msk_formats::Table;
+use msk_signal::filter::lowpass_padded;
+use msk_signal::gcvspl::GcvSplineSet;
 
 use crate::JraError;
 

@@ -21,10 +21,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, ValueEnum};
+use msk_formats::{write_storage, Precision, WriteOptions};
 use msk_jra::output::{Decompose, OutputOptions};
 use msk_jra::tool::{read_setup, run, JraInputs, KinematicInput};
 use msk_jra::{Accelerations, JraError};
-use msk_model::formats::{write_storage, Precision, WriteOptions};
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 enum AccelerationSource {

@@ -12,7 +12,7 @@
 //!   child, as the y axis of a vertebra frame points superiorly) and the
 //!   other two components, in x-y-z order.
 
-use msk_model::formats::Table;
+use msk_formats::Table;
 use msk_model::model::JointIndex;
 use msk_model::Model;
 

@@ -16,8 +16,8 @@
 
 use std::path::{Path, PathBuf};
 
-use msk_model::formats::setup::{AnalysisKind, SetupFile};
-use msk_model::formats::{read_storage, Precision, Table};
+use msk_formats::setup::{AnalysisKind, SetupFile};
+use msk_formats::{read_storage, Precision, Table};
 use msk_model::loads::LoadSet;
 use msk_model::model::MotionType;
 use msk_model::motion::{Motion, MotionOptions};

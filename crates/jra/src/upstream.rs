@@ -20,7 +20,7 @@
 
 use std::path::{Path, PathBuf};
 
-use msk_model::formats::Table;
+use msk_formats::Table;
 
 /// The `msk_*` settings of a force file (each `None` when absent).
 #[derive(Debug, Clone, Default, PartialEq)]

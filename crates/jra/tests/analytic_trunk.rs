@@ -9,9 +9,9 @@
 use std::path::Path;
 
 use assert_cmd::Command;
+use msk_formats::external_loads::{write_external_loads, ExternalForce, ExternalLoads};
+use msk_formats::{read_storage, write_storage, Table, WriteOptions};
 use msk_model::builder::{ModelBuilder, Offset};
-use msk_model::formats::external_loads::{write_external_loads, ExternalForce, ExternalLoads};
-use msk_model::formats::{read_storage, write_storage, Table, WriteOptions};
 use msk_model::model::{Force, ForceKind};
 use nalgebra::{Rotation3, Vector3};
 
@@ -109,7 +109,7 @@ fn write_inputs(dir: &Path) {
         &dir.join("load.mot"),
         &load,
         &WriteOptions {
-            precision: msk_model::formats::Precision::RoundTrip,
+            precision: msk_formats::Precision::RoundTrip,
         },
     )
     .unwrap();

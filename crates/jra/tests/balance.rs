@@ -12,11 +12,11 @@
 use std::f64::consts::PI;
 use std::path::Path;
 
+use msk_formats::{write_storage, Precision, Table, WriteOptions};
 use msk_jra::output::OutputOptions;
 use msk_jra::tool::{run, JraInputs, KinematicInput};
 use msk_jra::Accelerations;
 use msk_model::builder::{ModelBuilder, Offset};
-use msk_model::formats::{write_storage, Precision, Table, WriteOptions};
 use msk_model::model::{BodyFrame, Constraint, Force, ForceKind, Model};
 use nalgebra::Vector3;
 

@@ -71,7 +71,7 @@ fn unfiltered_reactions_on_filtered_forces_are_reported() {
     let config = msk_so::cli::config(&args).unwrap();
     msk_so::cli::run(&config, false, &so_dir).expect("SO");
     let forces = so_dir.join("so_StaticOptimization_force.sto");
-    let records_lowpass = msk_model::formats::read_storage(&forces)
+    let records_lowpass = msk_formats::read_storage(&forces)
         .unwrap()
         .metadata
         .iter()

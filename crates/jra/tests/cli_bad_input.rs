@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use assert_cmd::Command;
-use msk_model::formats::{write_storage, Table, WriteOptions};
+use msk_formats::{write_storage, Table, WriteOptions};
 use nalgebra::Vector3;
 use predicates::str::contains;
 

@@ -13,9 +13,9 @@
 use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
-use msk_model::formats::compare::compare_column_rms;
-use msk_model::formats::read_storage;
-use msk_model::reference::reference_file;
+use msk_formats::compare::compare_column_rms;
+use msk_formats::read_storage;
+use msk_test_support::reference::reference_file;
 
 const SETUP: &str = "opensim-core/jointreaction/SinglePin_Setup_JointReaction_FrameKeyword.xml";
 const STANDARD: &str = "std_SinglePin_JointReaction_ReactionLoads_FrameKeyword.sto";

@@ -9,8 +9,8 @@ use std::f64::consts::PI;
 use std::path::Path;
 
 use assert_cmd::Command;
+use msk_formats::{read_storage, write_storage, Precision, Table, WriteOptions};
 use msk_model::builder::{ModelBuilder, Offset};
-use msk_model::formats::{read_storage, write_storage, Precision, Table, WriteOptions};
 use msk_model::model::{Force, ForceKind};
 use nalgebra::Vector3;
 

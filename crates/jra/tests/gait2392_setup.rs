@@ -15,7 +15,7 @@
 
 use msk_jra::tool::{read_setup, run};
 use msk_jra::{Accelerations, ActuatorSet};
-use msk_model::reference::reference_file;
+use msk_test_support::reference::reference_file;
 
 mod common;
 

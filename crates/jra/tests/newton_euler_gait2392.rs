@@ -14,7 +14,7 @@ use msk_jra::{Accelerations, ActuatorSet, JointReaction};
 use msk_model::kinematics::body_mass_center;
 use msk_model::loads::LoadSet;
 use msk_model::motion::{Motion, MotionOptions};
-use msk_model::reference::reference_file;
+use msk_test_support::reference::reference_file;
 use nalgebra::Vector3;
 
 #[test]

@@ -8,11 +8,11 @@
 
 use std::path::Path;
 
+use msk_formats::compare::compare_column_rms;
+use msk_formats::read_storage;
 use msk_jra::tool::{read_setup, run};
 use msk_jra::Accelerations;
-use msk_model::formats::compare::compare_column_rms;
-use msk_model::formats::read_storage;
-use msk_model::reference::reference_file;
+use msk_test_support::reference::reference_file;
 
 fn check(test: &str, setup: &str, standard: &str) {
     let Some(setup_path) = reference_file(test, &format!("opensim-core/jointreaction/{setup}"))

@@ -9,8 +9,8 @@ use msk_model::osim;
 use msk_model::path::{
     evaluate_path, moment_arms, moment_arms_exact, Coupling, PathSet, PathWorkspace,
 };
-use msk_model::reference::reference_file;
 use msk_model::Model;
+use msk_test_support::reference::reference_file;
 use std::hint::black_box;
 
 /// Eight poses about the middle of each coordinate's range.

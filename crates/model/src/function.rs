@@ -5,6 +5,8 @@
 //! (`OpenSim/Common/SimmSpline.cpp`, `PiecewiseLinearFunction.cpp`,
 //! `PolynomialFunction.h`, `GCVSpline.cpp`, `MultiplierFunction.cpp`).
 
+use msk_signal::gcvspl::{self, GcvError};
+
 /// A function of one or more arguments, as read from an `.osim`.
 ///
 /// Construction goes through the constructors (`Function::simm_spline` etc.)
@@ -99,6 +101,47 @@ pub struct GcvSpline {
     pub weights: Vec<f64>,
     /// Spline coefficients, one per knot.
     pub coefficients: Vec<f64>,
+}
+
+impl GcvSpline {
+    /// An OpenSim `GCVSpline` fitted as `GCVSpline::createSimTKFunction`
+    /// does: unit weights, GCV when `error_variance < 0`, else the
+    /// error-variance mode.
+    pub fn fit(
+        half_order: usize,
+        error_variance: f64,
+        x: Vec<f64>,
+        y: Vec<f64>,
+    ) -> Result<Self, GcvError> {
+        let coefficients = gcvspl::opensim_coefficients(half_order, error_variance, &x, &y)?;
+        let weights = vec![1.0; x.len()];
+        Ok(Self {
+            half_order,
+            error_variance,
+            knots: Knots { x, y },
+            weights,
+            coefficients,
+        })
+    }
+
+    /// Recompute the coefficients from the knots and error variance, as
+    /// OpenSim does before first evaluating a stored `GCVSpline`.
+    pub fn refit(&mut self) -> Result<(), GcvError> {
+        self.coefficients = gcvspl::opensim_coefficients(
+            self.half_order,
+            self.error_variance,
+            &self.knots.x,
+            &self.knots.y,
+        )?;
+        Ok(())
+    }
+
+    /// Value, first and second derivative at `x` from the stored half order,
+    /// knots and coefficients ([`gcvspl::eval_stored`]; NaN for data GCVSPL
+    /// cannot evaluate).
+    pub fn eval(&self, x: f64) -> [f64; 3] {
+        gcvspl::eval_stored(self.half_order, &self.knots.x, &self.coefficients, x)
+    }
 }
 
 /// TINY_NUMBER of `SimmMacros.h`: the smallest knot spacing SimmSpline uses.
@@ -328,7 +371,7 @@ impl Function {
                 let i = k.x.partition_point(|&xi| xi < x).min(k.x.len() - 1);
                 [k.y[i], 0.0, 0.0]
             }
-            Self::GcvSpline(s) => crate::gcvspl::eval_function(s, x),
+            Self::GcvSpline(s) => s.eval(x),
             Self::Multiplier { function, scale } => {
                 let [f, df, ddf] = function.eval(x);
                 [scale * f, scale * df, scale * ddf]

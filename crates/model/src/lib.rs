@@ -26,14 +26,12 @@
 //! `shared/methods/opensim_notes.md`.
 
 pub mod analyses;
+#[cfg(any(test, feature = "builder"))]
 pub mod builder;
 pub mod coupler;
 pub mod dense;
 pub mod dynamics;
-pub mod filter;
-pub mod formats;
 pub mod function;
-pub mod gcvspl;
 pub mod kinematics;
 pub mod loads;
 pub mod model;
@@ -41,9 +39,7 @@ pub mod motion;
 pub mod muscle;
 pub mod osim;
 pub mod path;
-pub mod reference;
 pub mod wrap;
-pub mod xml;
 
 pub use function::Function;
 pub use model::Model;

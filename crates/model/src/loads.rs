@@ -8,14 +8,14 @@
 use std::path::{Path, PathBuf};
 
 use crate::dynamics::AppliedForces;
-use crate::formats::{read_external_loads, read_storage, ExternalLoads, Table};
-use crate::gcvspl::{GcvSplineSet, Spline};
 use crate::kinematics::Data;
 use crate::model::BodyIndex;
 use crate::Model;
+use msk_formats::{read_external_loads, read_storage, ExternalLoads, Table};
+use msk_signal::gcvspl::{GcvSplineSet, Spline};
 use nalgebra::{Point3, Vector3};
 
-use crate::formats::FormatError;
+use msk_formats::FormatError;
 
 /// Why a set of external loads could not be resolved against a model.
 #[derive(Debug, thiserror::Error)]

@@ -12,7 +12,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::function::Function;
-use crate::xml::Element;
+use msk_formats::xml::Element;
 
 /// Index of a body in [`Model::bodies`] (0 is ground).
 pub type BodyIndex = usize;

@@ -15,7 +15,7 @@
 //! [`StatesMotion`] adds what `AnalyzeTool::loadStatesFromFile` does before:
 //! with `lowpass_cutoff_frequency_for_coordinates`, the table is padded by
 //! half its rows each side, resampled when its steps are uneven and
-//! low-passed forward and backward ([`crate::filter::lowpass_padded`], the
+//! low-passed forward and backward ([`msk_signal::filter::lowpass_padded`], the
 //! pre-processing every stage shares); the frames are then the filtered
 //! storage's rows within the data's own time span (never the padding), each
 //! with its row index in that storage, which is what an analysis's
@@ -28,12 +28,12 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::filter::{lowpass_padded, min_time_step, FilterError};
-use crate::formats::storage::{read_storage, Table};
-use crate::formats::FormatError;
-use crate::gcvspl::{GcvError, GcvSplineSet};
 use crate::model::{CoordIndex, Model, MotionType};
 use crate::path::{Coupling, CouplingError};
+use msk_formats::storage::{read_storage, Table};
+use msk_formats::FormatError;
+use msk_signal::filter::{lowpass_padded, min_time_step, FilterError};
+use msk_signal::gcvspl::{GcvError, GcvSplineSet};
 
 /// Options of [`Motion::from_table`].
 #[derive(Debug, Clone, Default)]

@@ -32,7 +32,7 @@ fn smooth(t: f64) -> [f64; 3] {
     [0.31 + 0.01 * s, 0.30 + 0.05 * t, 0.5 * s]
 }
 
-fn assert_times(table: &msk_model::formats::Table, rows: &[usize], what: &str) {
+fn assert_times(table: &msk_formats::Table, rows: &[usize], what: &str) {
     let want: Vec<f64> = rows.iter().map(|&i| i as f64 / 64.0).collect();
     assert_eq!(table.nrows(), want.len(), "{what}: rows {:?}", table.time);
     for (a, b) in table.time.iter().zip(&want) {

@@ -2,7 +2,7 @@
 //! through `--json`, and bad models rejected with exit code 2.
 
 use assert_cmd::Command;
-use msk_model::reference::reference_file;
+use msk_test_support::reference::reference_file;
 use serde_json::Value;
 
 fn inspect_json(path: &std::path::Path) -> Value {
@@ -90,7 +90,8 @@ fn reference_model_counts() {
 
 #[test]
 fn every_reference_model_inspects() {
-    let Some(dir) = msk_model::reference::reference_dir("every_reference_model_inspects") else {
+    let Some(dir) = msk_test_support::reference::reference_dir("every_reference_model_inspects")
+    else {
         return;
     };
     let mut stack = vec![dir];

@@ -4,9 +4,10 @@
 use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
-use msk_model::formats::storage::{read_storage, Table};
-use msk_model::formats::trc::read_trc;
-use msk_model::reference::reference_file;
+use msk_formats::storage::{read_storage, Table};
+use msk_formats::trc::read_trc;
+use msk_test_support::reference::reference_file;
+use nalgebra::Vector3;
 
 fn msk_model() -> Command {
     Command::cargo_bin("msk-model").expect("binary built")
@@ -67,7 +68,7 @@ fn markers_at_opensim_ik_solution_match_the_trial() {
             if !expected.iter().all(|v| v.is_finite()) {
                 continue;
             }
-            sum += (ours.frame(frame)[k] - expected).norm_squared();
+            sum += (Vector3::from(ours.frame(frame)[k]) - Vector3::from(expected)).norm_squared();
             n += 1;
         }
         assert!(n > 20, "frame {frame}: only {n} markers compared");
@@ -95,7 +96,7 @@ fn markers_at_opensim_ik_solution_match_the_trial() {
     let table = read_storage(&sto_out).expect("sto reads");
     let name = &ours.marker_names[0];
     let tx = column(&table, &format!("{name}_tx"));
-    assert!((tx[0] - ours.frame(0)[0].x).abs() < 1e-7);
+    assert!((tx[0] - ours.frame(0)[0][0]).abs() < 1e-7);
 }
 
 fn single_pin() -> Option<(PathBuf, PathBuf)> {

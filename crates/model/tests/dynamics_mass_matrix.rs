@@ -9,8 +9,8 @@ use kinematics_support::{knee, tree, Motion};
 use msk_model::dynamics::{inverse_dynamics, mass_matrix, AppliedForces, DynamicsData};
 use msk_model::kinematics::{self, body_mass_center, Data};
 use msk_model::osim;
-use msk_model::reference::reference_file;
 use msk_model::Model;
+use msk_test_support::reference::reference_file;
 
 const TIMES: [f64; 3] = [0.1, 0.9, 2.3];
 

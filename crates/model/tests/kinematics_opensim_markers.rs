@@ -4,12 +4,13 @@
 //! the joint transforms (axis order, frame offsets, spline translations)
 //! shows up as centimetres of residual.
 
-use msk_model::formats::storage::read_storage;
-use msk_model::formats::trc::read_trc;
+use msk_formats::storage::read_storage;
+use msk_formats::trc::read_trc;
 use msk_model::kinematics::{self, Data};
 use msk_model::model::MotionType;
 use msk_model::osim;
-use msk_model::reference::reference_file;
+use msk_test_support::reference::reference_file;
+use nalgebra::Vector3;
 
 #[test]
 fn markers_at_opensim_ik_solution_match_the_data() {
@@ -63,12 +64,12 @@ fn markers_at_opensim_ik_solution_match_the_data() {
         let mut frame_sq = 0.0;
         let mut frame_n = 0;
         for &(m, i) in &pairs {
-            if !observed[i].x.is_finite() {
+            if !observed[i][0].is_finite() {
                 continue;
             }
             let marker = &model.markers[m];
             let p = kinematics::station_position(&model, &data, marker.body, &marker.location);
-            let e = (p - observed[i]).norm_squared();
+            let e = (p - Vector3::from(observed[i])).norm_squared();
             worst_marker = worst_marker.max(e.sqrt());
             frame_sq += e;
             frame_n += 1;

@@ -5,7 +5,7 @@ mod kinematics_support;
 
 use kinematics_support::check_finite_differences;
 use msk_model::osim;
-use msk_model::reference::reference_file;
+use msk_test_support::reference::reference_file;
 
 const TIMES: [f64; 4] = [0.0, 0.6, 1.7, 3.2];
 const TOL: f64 = 1e-6;

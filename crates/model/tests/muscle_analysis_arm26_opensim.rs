@@ -14,8 +14,8 @@
 //! that state gives, as in OpenSim.
 
 use assert_cmd::Command;
-use msk_model::formats::read_storage;
-use msk_model::reference::reference_file;
+use msk_formats::read_storage;
+use msk_test_support::reference::reference_file;
 
 /// (file, [TRIlong, BIClong, BRA]) at t = 0.4166663, with equilibrium.
 const EQUILIBRIUM: [(&str, [f64; 3]); 7] = [

@@ -5,8 +5,8 @@
 //! 1e-4 m of `std_BothLegs_fiberLength.sto`, OpenSim's tolerance.
 
 use assert_cmd::Command;
-use msk_model::formats::read_storage;
-use msk_model::reference::reference_file;
+use msk_formats::read_storage;
+use msk_test_support::reference::reference_file;
 
 #[test]
 fn bothlegs_setup_fiber_lengths_match_opensim() {

@@ -10,13 +10,13 @@ mod path_support;
 use std::path::Path;
 
 use assert_cmd::Command;
-use msk_model::formats::{read_storage, write_storage, Precision, WriteOptions};
+use msk_formats::{read_storage, write_storage, Precision, WriteOptions};
 use msk_model::kinematics::{update_positions, update_velocities, Data};
 use msk_model::model::MotionType;
 use msk_model::motion::{Motion, MotionOptions};
 use msk_model::osim;
 use msk_model::path::{evaluate_path, moment_arms, Coupling, PathSet, PathWorkspace};
-use msk_model::reference::reference_file;
+use msk_test_support::reference::reference_file;
 
 fn run_on(test: &str, relative: &str, arm_coordinates: &[&str]) {
     let Some(model_path) = reference_file(test, relative) else {

@@ -26,7 +26,7 @@ mod analyses_support;
 use std::ffi::OsStr;
 
 use analyses_support::{column, model_path, read, run_ok, times_64hz, write_motion};
-use msk_model::formats::storage::{write_storage, Precision, Table, WriteOptions};
+use msk_formats::storage::{write_storage, Precision, Table, WriteOptions};
 
 fn motion(t: f64) -> [f64; 3] {
     [0.31, 0.30 + 0.05 * t, 0.0]

@@ -3,9 +3,9 @@
 //! multiplier of each class (StaticOptimizationTarget.cpp l.91-93 calls
 //! `calcInextensibleTendonActiveFiberForce(s, 1.0)`).
 
+use msk_formats::xml::Element;
 use msk_model::model::{Force, ForceKind, GeometryPath, Muscle};
 use msk_model::muscle::{MuscleError, MuscleModel};
-use msk_model::xml::Element;
 
 fn force(class: &str, alpha_opt: f64, parameters: &[(&str, f64)], extra: Vec<Element>) -> Force {
     Force {

@@ -9,12 +9,12 @@
 //! constant patella coordinates follow the knee through their couplers
 //! (without that, the quadriceps are up to 47 mm too long).
 
-use msk_model::formats::storage::read_storage;
+use msk_formats::storage::read_storage;
 use msk_model::kinematics::{update_positions, Data};
 use msk_model::muscle::SchutteMuscle;
 use msk_model::osim;
 use msk_model::path::{evaluate_path, Coupling, PathSet, PathWorkspace};
-use msk_model::reference::reference_file;
+use msk_test_support::reference::reference_file;
 
 #[test]
 fn bothlegs_schutte_fiber_lengths_match_opensim() {

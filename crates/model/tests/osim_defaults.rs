@@ -349,7 +349,7 @@ fn written_functions_use_the_spelling_every_opensim_property_reads() {
 </Model></OpenSimDocument>"#;
     let first = parse(text).model;
     let written = osim::to_string(&first);
-    let doc = msk_model::xml::Document::parse(&written, Path::new("w.osim")).expect("xml");
+    let doc = msk_formats::xml::Document::parse(&written, Path::new("w.osim")).expect("xml");
     let mut wrapped = 0;
     let mut stack = vec![&doc.root];
     while let Some(e) = stack.pop() {

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use msk_model::model::{ForceKind, MotionType};
 use msk_model::osim;
-use msk_model::reference::{reference_dir, reference_file};
+use msk_test_support::reference::{reference_dir, reference_file};
 
 fn osim_files(dir: &Path, out: &mut Vec<PathBuf>) {
     let Ok(entries) = std::fs::read_dir(dir) else {

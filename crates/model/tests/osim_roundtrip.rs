@@ -4,10 +4,10 @@
 
 use std::path::{Path, PathBuf};
 
+use msk_formats::xml::Element;
 use msk_model::model::{ForceKind, GeometryPath, Model};
 use msk_model::osim;
-use msk_model::reference::reference_dir;
-use msk_model::xml::Element;
+use msk_test_support::reference::reference_dir;
 
 fn osim_files(dir: &Path, out: &mut Vec<PathBuf>) {
     let Ok(entries) = std::fs::read_dir(dir) else {

@@ -5,7 +5,7 @@
 
 use msk_model::model::{Model, MotionType};
 use msk_model::osim;
-use msk_model::reference::reference_file;
+use msk_test_support::reference::reference_file;
 
 fn columns(test: &str, rel: &str) -> Option<Vec<String>> {
     let path = reference_file(test, rel)?;

@@ -10,7 +10,7 @@ use msk_model::kinematics::{update_positions, Data};
 use msk_model::motion::{Motion, MotionOptions};
 use msk_model::osim;
 use msk_model::path::{evaluate_path, moment_arms_exact, Coupling, PathSet, PathWorkspace};
-use msk_model::reference::reference_file;
+use msk_test_support::reference::reference_file;
 
 struct Counting;
 

@@ -13,11 +13,11 @@
 
 mod path_support;
 
-use msk_model::formats::storage::read_storage;
+use msk_formats::storage::read_storage;
 use msk_model::motion::{Motion, MotionOptions};
 use msk_model::osim;
 use msk_model::path::PathSet;
-use msk_model::reference::reference_file;
+use msk_test_support::reference::reference_file;
 
 fn check(test: &str, two_wraps: bool) {
     let dir = "opensim-core/pathlengths_rajagopal_armless";

@@ -9,8 +9,8 @@
 use msk_model::model::{ForceKind, PathPointKind};
 use msk_model::osim;
 use msk_model::path::{PathError, PathSet};
-use msk_model::reference::reference_file;
 use msk_model::Model;
+use msk_test_support::reference::reference_file;
 
 fn arm26(test: &str) -> Option<(String, Model)> {
     let path = reference_file(test, "opensim-core/staticopt_arm26/arm26.osim")?;

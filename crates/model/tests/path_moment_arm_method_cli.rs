@@ -8,14 +8,14 @@
 use std::path::Path;
 
 use assert_cmd::Command;
-use msk_model::formats::{read_storage, Table};
+use msk_formats::{read_storage, Table};
 use msk_model::kinematics::{update_positions, Data};
 use msk_model::motion::{Motion, MotionOptions};
 use msk_model::osim;
 use msk_model::path::{
     evaluate_path, moment_arms_with, Coupling, MomentArmMethod, PathSet, PathWorkspace,
 };
-use msk_model::reference::reference_file;
+use msk_test_support::reference::reference_file;
 
 const COORDINATE: &str = "r_shoulder_elev";
 

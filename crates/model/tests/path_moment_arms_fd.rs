@@ -52,9 +52,9 @@ use msk_model::osim;
 use msk_model::path::{
     evaluate_path, moment_arms, moment_arms_exact, Coupling, PathSet, PathWorkspace,
 };
-use msk_model::reference::reference_file;
 use msk_model::wrap::PathElement;
 use msk_model::Model;
+use msk_test_support::reference::reference_file;
 
 const H: f64 = 1e-6;
 const TOL: f64 = 1e-7;

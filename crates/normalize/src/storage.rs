@@ -1,11 +1,9 @@
 //! `.sto`/`.mot` input and output through the model crate's storage
-//! module (`msk_model::formats::storage`): this crate has no parser of its own.
+//! module (`msk_formats::storage`): this crate has no parser of its own.
 
 use crate::error::{NormalizeError, Result};
 use crate::io::DataTable;
-use msk_model::formats::{
-    read_storage, write_storage, FormatError, Precision, Table, WriteOptions,
-};
+use msk_formats::{read_storage, write_storage, FormatError, Precision, Table, WriteOptions};
 use std::path::Path;
 
 fn convert(e: FormatError) -> NormalizeError {

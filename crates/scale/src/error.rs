@@ -7,7 +7,7 @@ use std::path::PathBuf;
 pub enum ScaleError {
     /// A setup, marker or data file could not be read or is malformed.
     #[error(transparent)]
-    Format(#[from] msk_model::formats::FormatError),
+    Format(#[from] msk_formats::FormatError),
     /// A model file could not be read or written.
     #[error("{path}: {message}")]
     Model {

@@ -7,9 +7,9 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 
-use msk_model::formats::FormatError;
+use msk_formats::xml::{Document, Element, Reading};
+use msk_formats::FormatError;
 use msk_model::model::{Marker, Model};
-use msk_model::xml::{Document, Element, Reading};
 
 use crate::error::ScaleError;
 

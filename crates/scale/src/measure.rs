@@ -15,8 +15,8 @@
 
 use nalgebra::Vector3;
 
-use msk_model::formats::setup::Measurement;
-use msk_model::formats::trc::MarkerTable;
+use msk_formats::setup::Measurement;
+use msk_formats::trc::MarkerTable;
 use msk_model::kinematics::{self, Data};
 use msk_model::model::Model;
 
@@ -145,7 +145,7 @@ pub fn measure(
         let (mut total, mut count) = (0.0, 0usize);
         for row in frames.0..=frames.1 {
             let f = markers.frame(row);
-            let d: Vector3<f64> = f[data_idx[1]] - f[data_idx[0]];
+            let d: Vector3<f64> = Vector3::from(f[data_idx[1]]) - Vector3::from(f[data_idx[0]]);
             let d = d.norm();
             if d.is_finite() {
                 total += d;

@@ -30,10 +30,10 @@
 
 use nalgebra::{Point3, Vector3};
 
+use msk_formats::setup::MarkerPlacerSetup;
+use msk_formats::trc::MarkerTable;
+use msk_formats::Table;
 use msk_ik::{run, FrameReport, FrameStatus, IkRun, RunOptions, Settings, Tasks};
-use msk_model::formats::setup::MarkerPlacerSetup;
-use msk_model::formats::trc::MarkerTable;
-use msk_model::formats::Table;
 use msk_model::kinematics::{self, Data};
 use msk_model::model::Model;
 
@@ -151,7 +151,7 @@ pub fn place_markers(
     let mut ik_frame = vec![Vector3::zeros(); nm];
     for &row in &in_range {
         for (a, p) in ik_frame.iter_mut().zip(trial.frame(row)) {
-            *a += p;
+            *a += Vector3::from(*p);
         }
     }
     for a in &mut ik_frame {
@@ -171,7 +171,7 @@ pub fn place_markers(
     for (k, out) in move_frame.iter_mut().enumerate() {
         let (mut sum, mut n) = (Vector3::zeros(), 0usize);
         for row in start..=end {
-            let p = trial.frame(row)[k];
+            let p = Vector3::from(trial.frame(row)[k]);
             if p.iter().all(|v| v.is_finite()) {
                 sum += p;
                 n += 1;
@@ -197,7 +197,7 @@ pub fn place_markers(
         marker_names: trial.marker_names.clone(),
         time: vec![t0],
         frame_numbers: vec![1],
-        positions: ik_frame,
+        positions: ik_frame.iter().map(|&p| p.into()).collect(),
         data_rate: trial.data_rate,
         camera_rate: trial.camera_rate,
         units: trial.units,
@@ -215,11 +215,11 @@ pub fn place_markers(
             let held: Vec<usize> = setup
                 .tasks
                 .iter()
-                .filter(|t| t.apply && t.kind == msk_model::formats::setup::IkTaskKind::Coordinate)
+                .filter(|t| t.apply && t.kind == msk_formats::setup::IkTaskKind::Coordinate)
                 .filter_map(|t| model.coordinate_index(&t.name))
                 .filter(|&k| model.coordinates[k].locked)
                 .collect();
-            match assemble(model, &tasks, &pose.positions, t0, accuracy, &held) {
+            match assemble(model, &tasks, &ik_frame, t0, accuracy, &held) {
                 Ok(a) => {
                     let iterations = match &a.run {
                         AssemblyRun::Untouched => 0,
@@ -290,7 +290,7 @@ fn assembled_run(
         let m = &model.markers[task.marker];
         let p = kinematics::station_position(model, &data, m.body, &m.location);
         locations.extend_from_slice(p.as_slice());
-        let o = pose.positions[task.column];
+        let o = Vector3::from(pose.positions[task.column]);
         if o.iter().all(|v| v.is_finite()) {
             let e = (p - o).norm_squared();
             total += e;

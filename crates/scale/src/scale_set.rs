@@ -5,8 +5,8 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 
+use msk_formats::xml::{Document, Element, Reading};
 use msk_model::model::{BodyIndex, Model};
-use msk_model::xml::{Document, Element, Reading};
 
 use crate::error::ScaleError;
 
@@ -116,7 +116,7 @@ impl ScaleSet {
 
     /// Read a `<ScaleSet>` file (any version).
     pub fn read(path: &Path) -> Result<Self, ScaleError> {
-        let doc = Document::read(path).map_err(msk_model::formats::FormatError::from)?;
+        let doc = Document::read(path).map_err(msk_formats::FormatError::from)?;
         let r = Reading { path };
         let set = doc.root.find("ScaleSet").ok_or_else(|| {
             ScaleError::input(path.display().to_string(), "expected a <ScaleSet> element")
@@ -138,7 +138,7 @@ impl ScaleSet {
     }
 }
 
-fn fmt(e: msk_model::xml::XmlError) -> ScaleError {
+fn fmt(e: msk_formats::xml::XmlError) -> ScaleError {
     ScaleError::Format(e.into())
 }
 

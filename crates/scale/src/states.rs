@@ -28,7 +28,7 @@
 //! states are not known is reported in the warnings. Numbers are written
 //! to round-trip exactly (OpenSim prints 8 decimals).
 
-use msk_model::formats::Table;
+use msk_formats::Table;
 use msk_model::model::{Force, ForceKind, Model};
 use msk_model::muscle::pennation::SIGNIFICANT_REAL;
 use msk_model::muscle::{MillardCurves, MuscleModel};

@@ -12,10 +12,10 @@
 
 use std::path::{Path, PathBuf};
 
-use msk_model::formats::atomic::write_atomic_str;
-use msk_model::formats::setup::{ScaleSetup, SetupFile};
-use msk_model::formats::storage::{read_storage, write_storage_to, Precision, WriteOptions};
-use msk_model::formats::trc::{read_trc, MarkerTable};
+use msk_formats::atomic::write_atomic_str;
+use msk_formats::setup::{ScaleSetup, SetupFile};
+use msk_formats::storage::{read_storage, write_storage_to, Precision, WriteOptions};
+use msk_formats::trc::{read_trc, MarkerTable};
 use msk_model::model::Model;
 
 use crate::apply::{scale_model, set_total_mass, ScaleReport};
@@ -80,11 +80,9 @@ impl ScaleRun {
         let mut written = Vec::new();
         for o in &self.outputs {
             if let Some(dir) = o.path.parent().filter(|d| !d.as_os_str().is_empty()) {
-                std::fs::create_dir_all(dir).map_err(|source| {
-                    msk_model::formats::FormatError::Write {
-                        path: o.path.clone(),
-                        source,
-                    }
+                std::fs::create_dir_all(dir).map_err(|source| msk_formats::FormatError::Write {
+                    path: o.path.clone(),
+                    source,
                 })?;
             }
             write_atomic_str(&o.path, &o.text)?;
@@ -324,7 +322,7 @@ pub fn run_setup(
                 precision: Precision::RoundTrip,
             };
             write_storage_to(&mut buf, &placed.motion, &exact).map_err(|source| {
-                msk_model::formats::FormatError::Write {
+                msk_formats::FormatError::Write {
                     path: p.clone(),
                     source,
                 }

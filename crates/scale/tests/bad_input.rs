@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use assert_cmd::Command;
-use msk_model::reference::reference_file;
+use msk_test_support::reference::reference_file;
 
 /// A ScaleTool setup in `dir` using the reference gait2354 model, with
 /// one measurement on `pair`, static trial `trc` and `time_range`.

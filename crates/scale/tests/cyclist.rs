@@ -4,9 +4,9 @@
 //! its static pose is OpenSim's.
 
 use msk_model::kinematics::{self, Data};
-use msk_model::reference::reference_file;
 use msk_scale::assembler::AssemblyRun;
 use msk_scale::tool::{run_setup_file, ToolOptions};
+use msk_test_support::reference::reference_file;
 use nalgebra::{Point3, Vector3};
 
 #[test]
@@ -67,7 +67,7 @@ fn cyclist_scales_with_its_setup_and_loads() {
     // Marker placement: at the static pose, each moved marker sits on its
     // averaged observation.
     let placement = run.placement.as_ref().unwrap();
-    let trial = msk_model::formats::read_trc(&dir.join("s01_static.trc"))
+    let trial = msk_formats::read_trc(&dir.join("s01_static.trc"))
         .unwrap()
         .to_meters();
     let mut data = Data::new(&model);
@@ -88,7 +88,7 @@ fn cyclist_scales_with_its_setup_and_loads() {
         let k = trial.marker_index(&m.name).unwrap();
         let (mut s, mut n) = (Vector3::zeros(), 0);
         for r in start..=end {
-            let p = trial.frame(r)[k];
+            let p = Vector3::from(trial.frame(r)[k]);
             if p.iter().all(|v| v.is_finite()) {
                 s += p;
                 n += 1;

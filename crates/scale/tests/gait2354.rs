@@ -9,14 +9,14 @@
 
 mod common;
 
+use msk_formats::setup::SetupFile;
+use msk_formats::trc::{read_trc, MarkerTable};
 use msk_ik::{RunOptions, Settings, Tasks};
-use msk_model::formats::setup::SetupFile;
-use msk_model::formats::trc::{read_trc, MarkerTable};
-use msk_model::reference::reference_file;
 use msk_scale::assembler::AssemblyRun;
 use msk_scale::placer::{PlacerOptions, OPTIMUM};
 use msk_scale::tool::{run_setup_file, ToolOptions};
 use msk_scale::ScaleSet;
+use msk_test_support::reference::reference_file;
 use nalgebra::Vector3;
 
 const DIR: &str = "opensim-core/scale_gait2354";
@@ -157,7 +157,7 @@ fn gait2354_exact_static_pose_is_lower_than_opensims_stopping_point() {
     let mut frame = vec![Vector3::zeros(); trial.nmarkers()];
     for &r in &rows {
         for (a, p) in frame.iter_mut().zip(trial.frame(r)) {
-            *a += p;
+            *a += Vector3::from(*p);
         }
     }
     for a in &mut frame {
@@ -185,7 +185,7 @@ fn gait2354_exact_static_pose_is_lower_than_opensims_stopping_point() {
     let pose = MarkerTable {
         time: vec![1.0],
         frame_numbers: vec![1],
-        positions: frame.clone(),
+        positions: frame.iter().map(|&p| p.into()).collect(),
         orig_num_frames: 1,
         ..trial.clone()
     };

@@ -3,7 +3,7 @@
 //! 1e-12, total mass exact, inertias with the masses, geometry untouched.
 
 use assert_cmd::Command;
-use msk_model::reference::reference_file;
+use msk_test_support::reference::reference_file;
 
 fn check(name: &str, rel: &str) {
     let Some(path) = reference_file(name, rel) else {

@@ -3,11 +3,11 @@
 
 use nalgebra::Vector3;
 
+use msk_formats::storage::{read_storage, write_storage_to, Precision, WriteOptions};
 use msk_model::builder::{ModelBuilder, Offset};
-use msk_model::formats::storage::{read_storage, write_storage_to, Precision, WriteOptions};
-use msk_model::reference::reference_file;
 use msk_scale::states::static_pose_states;
 use msk_scale::tool::{run_setup_file, ToolOptions};
+use msk_test_support::reference::reference_file;
 
 /// Header and columns on a small model without muscles: value and speed
 /// of each coordinate by joint, in radians.

@@ -4,8 +4,8 @@
 mod common;
 
 use msk_model::model::ForceKind;
-use msk_model::reference::reference_file;
 use msk_scale::tool::{run_setup_file, ToolOptions};
+use msk_test_support::reference::reference_file;
 
 #[test]
 fn toy_ligament_model_matches_opensim() {

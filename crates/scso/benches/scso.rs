@@ -33,11 +33,11 @@ use frames::default_frames;
 use msk_model::loads::LoadSet;
 use msk_model::model::Model;
 use msk_model::path::Coupling;
-use msk_model::reference::reference_file;
 use msk_scso::geometry::Axis;
 use msk_scso::system::DEFAULT_PENALTY;
 use msk_scso::{PartTimes, ScsoSystem, StabilitySpec, WarmStart, Workspace};
 use msk_so::{FrameOutcome, Frames, ModelSo, SoOptions};
+use msk_test_support::reference::reference_file;
 
 struct Case {
     label: &'static str,
@@ -59,7 +59,7 @@ fn gait2392() -> Option<Case> {
     let model = msk_so::load_model(&c.model, &c.actuators, c.replace_force_set)
         .ok()?
         .model;
-    let table = msk_model::formats::read_storage(&c.coordinates).ok()?;
+    let table = msk_formats::read_storage(&c.coordinates).ok()?;
     let frames = msk_so::frames(&model, &table, &c.coordinates, &c.states).ok()?;
     let loads = msk_so::read_loads(&model, c.external_loads.as_deref()).ok()?;
     Some(Case {

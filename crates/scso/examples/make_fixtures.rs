@@ -15,7 +15,7 @@
 
 use std::path::Path;
 
-use msk_model::formats::{
+use msk_formats::{
     write_external_loads, write_storage, ExternalForce, ExternalLoads, Precision, Table,
     WriteOptions,
 };

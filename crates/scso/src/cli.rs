@@ -214,7 +214,7 @@ pub fn prepare(args: &Args) -> Result<Prepared, ScsoError> {
     let frames = if args.static_frames {
         static_frames(&model, &config.coordinates, config.states.time_range)?
     } else {
-        let table = msk_model::formats::read_storage(&config.coordinates)?;
+        let table = msk_formats::read_storage(&config.coordinates)?;
         msk_so::frames(&model, &table, &config.coordinates, &config.states)?
     };
     Ok(Prepared {
@@ -236,7 +236,7 @@ pub fn static_frames(
     range: Option<[f64; 2]>,
 ) -> Result<Frames, ScsoError> {
     use msk_model::model::MotionType;
-    let table = msk_model::formats::read_storage(path)?;
+    let table = msk_formats::read_storage(path)?;
     let n = model.coordinates.len();
     let columns: Vec<Option<usize>> = model
         .coordinates

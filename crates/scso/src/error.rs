@@ -23,7 +23,7 @@ pub enum ScsoError {
     Motion(#[from] msk_model::motion::MotionError),
     /// A storage file could not be read or written.
     #[error(transparent)]
-    Format(#[from] msk_model::formats::FormatError),
+    Format(#[from] msk_formats::FormatError),
     /// The command line or an option file is inconsistent.
     #[error("{0}")]
     Usage(String),

@@ -3,7 +3,7 @@
 //! columns) and the stability table, each header recording the run's
 //! settings ([`ScsoResult::record_settings`]).
 
-use msk_model::formats::{write_storage, Precision, Table, WriteOptions};
+use msk_formats::{write_storage, Precision, Table, WriteOptions};
 use msk_so::{FrameStatus, Frames, RunSettings, SoTables, FRAMES_PER_CHUNK};
 use std::path::{Path, PathBuf};
 

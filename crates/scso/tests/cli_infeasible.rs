@@ -44,13 +44,12 @@ fn infeasible_stability_is_reported_and_exits_1() {
         "{err}"
     );
     assert!(err.contains("t = 4: EquilibriumInfeasible"), "{err}");
-    let st = msk_model::formats::read_storage(&dir.path().join("scso_SCSO_stability.sto")).unwrap();
+    let st = msk_formats::read_storage(&dir.path().join("scso_SCSO_stability.sto")).unwrap();
     let status = common::col(&st, "status");
     let time = st.time.clone();
-    let diag = msk_model::formats::read_storage(
-        &dir.path().join("scso_StaticOptimization_diagnostics.sto"),
-    )
-    .unwrap();
+    let diag =
+        msk_formats::read_storage(&dir.path().join("scso_StaticOptimization_diagnostics.sto"))
+            .unwrap();
     let res = common::col(&diag, "residual_relative");
     let rows: Vec<String> = st
         .labels

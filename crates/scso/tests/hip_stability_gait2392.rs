@@ -8,8 +8,8 @@
 #![allow(clippy::needless_range_loop)]
 
 use assert_cmd::Command;
-use msk_model::formats::{read_storage, Table};
-use msk_model::reference::reference_file;
+use msk_formats::{read_storage, Table};
+use msk_test_support::reference::reference_file;
 
 fn col(t: &Table, label: &str) -> Vec<f64> {
     let j = t

@@ -39,7 +39,7 @@ fn every_output_records_the_settings_and_the_force_file_has_opensims_columns() {
             continue;
         }
         files += 1;
-        let t = msk_model::formats::read_storage(&path).unwrap();
+        let t = msk_formats::read_storage(&path).unwrap();
         let get = |k: &str| {
             t.metadata
                 .iter()
@@ -63,12 +63,10 @@ fn every_output_records_the_settings_and_the_force_file_has_opensims_columns() {
         "activation, force, diagnostics, stability, SO activation; {stderr}"
     );
     let force =
-        msk_model::formats::read_storage(&dir.path().join("scso_StaticOptimization_force.sto"))
+        msk_formats::read_storage(&dir.path().join("scso_StaticOptimization_force.sto")).unwrap();
+    let activation =
+        msk_formats::read_storage(&dir.path().join("scso_StaticOptimization_activation.sto"))
             .unwrap();
-    let activation = msk_model::formats::read_storage(
-        &dir.path().join("scso_StaticOptimization_activation.sto"),
-    )
-    .unwrap();
     assert_eq!(force.name, "ModelForces");
     let load: Vec<String> = ["Fx", "Fy", "Fz", "px", "py", "pz"]
         .iter()

@@ -13,7 +13,7 @@ use common::{sim1, sim1_with};
 use msk_scso::ScsoStatus;
 use msk_so::FrameStatus;
 
-fn max_diff(a: &msk_model::formats::Table, b: &msk_model::formats::Table) -> f64 {
+fn max_diff(a: &msk_formats::Table, b: &msk_formats::Table) -> f64 {
     a.data
         .iter()
         .zip(&b.data)

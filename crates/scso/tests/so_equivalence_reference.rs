@@ -7,9 +7,9 @@
 //! the activations agree to 1e-8.
 
 use clap::Parser;
-use msk_model::formats::Table;
-use msk_model::reference::reference_file;
+use msk_formats::Table;
 use msk_so::{frames, load_model, read_loads, ModelSo};
+use msk_test_support::reference::reference_file;
 
 /// Largest difference, and the column and SO value where it occurs.
 fn max_diff(a: &Table, b: &Table) -> (f64, String, f64) {
@@ -29,7 +29,7 @@ fn so_activations(setup: &std::path::Path, out: &std::path::Path) -> Table {
     let model = load_model(&c.model, &c.actuators, c.replace_force_set)
         .unwrap()
         .model;
-    let table = msk_model::formats::read_storage(&c.coordinates).unwrap();
+    let table = msk_formats::read_storage(&c.coordinates).unwrap();
     let fr = frames(&model, &table, &c.coordinates, &c.states).unwrap();
     let loads = read_loads(&model, c.external_loads.as_deref()).unwrap();
     let so = ModelSo::new(&model, loads, c.options).unwrap();

@@ -15,11 +15,11 @@
 //! which moves activations by up to 2.6e-3.
 
 use clap::Parser;
-use msk_model::reference::reference_file;
 use msk_scso::cli::{prepare, system, Args, Prepared};
 use msk_scso::run::{run_trial, ScsoResult};
 use msk_scso::{WarmStart, Workspace};
 use msk_so::SolverChoice;
+use msk_test_support::reference::reference_file;
 
 fn run(p: &Prepared, solver: SolverChoice, warm: WarmStart) -> ScsoResult {
     let sys = system(p).unwrap();

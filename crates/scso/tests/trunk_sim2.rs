@@ -11,7 +11,7 @@ use common::{col, sim2};
 const BACK: [&str; 6] = ["ES1_R", "ES2_R", "ES3_R", "ES1_L", "ES2_L", "ES3_L"];
 const ABS: [&str; 6] = ["RA_R", "EO_R", "IO_R", "RA_L", "EO_L", "IO_L"];
 
-fn mean(t: &msk_model::formats::Table, names: &[&str], f: usize) -> f64 {
+fn mean(t: &msk_formats::Table, names: &[&str], f: usize) -> f64 {
     names.iter().map(|m| col(t, m)[f]).sum::<f64>() / names.len() as f64
 }
 

@@ -166,11 +166,11 @@ fn scaling(c: &mut Criterion) {
 /// Per-frame SO of real models: kinematics, inverse dynamics, muscle
 /// paths and moment arms, optimal forces, and the solve, single-threaded.
 fn real_models(c: &mut Criterion) {
-    use msk_model::reference::reference_file;
+    use msk_test_support::reference::reference_file;
     use std::path::PathBuf;
     let mut cases: Vec<(&str, msk_model::Model, msk_so::Frames, Option<PathBuf>)> = Vec::new();
     let trial = |model: &msk_model::Model, mot: &std::path::Path, range: [f64; 2]| {
-        let table = msk_model::formats::read_storage(mot).expect("motion");
+        let table = msk_formats::read_storage(mot).expect("motion");
         let opts = msk_so::StateOptions {
             time_range: Some(range),
             ..Default::default()

@@ -10,8 +10,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
-use msk_model::formats::read_storage;
-use msk_model::formats::setup::{AnalysisKind, SetupFile};
+use msk_formats::read_storage;
+use msk_formats::setup::{AnalysisKind, SetupFile};
 
 use crate::actuators::{actuators, load_model, ActuatorKind};
 use crate::barrier::IPOPT_MU_PER_TOLERANCE;

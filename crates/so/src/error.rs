@@ -24,10 +24,10 @@ pub enum SoError {
     Osim(#[from] msk_model::osim::OsimError),
     /// An XML file could not be read.
     #[error(transparent)]
-    Xml(#[from] msk_model::xml::XmlError),
+    Xml(#[from] msk_formats::xml::XmlError),
     /// A storage file could not be read or written.
     #[error(transparent)]
-    Format(#[from] msk_model::formats::FormatError),
+    Format(#[from] msk_formats::FormatError),
     /// A frame could not be computed (non-finite generalized forces...).
     #[error("computation: {0}")]
     Computation(String),

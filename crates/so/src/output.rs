@@ -14,7 +14,7 @@
 
 use std::path::{Path, PathBuf};
 
-use msk_model::formats::{write_storage, Precision, Table, WriteOptions};
+use msk_formats::{write_storage, Precision, Table, WriteOptions};
 
 use crate::error::SoError;
 use crate::frame::FrameOutcome;

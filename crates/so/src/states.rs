@@ -3,7 +3,7 @@
 //!
 //! 1. Optional low-pass filtering exactly as the tools do it (pad by half
 //!    the rows, resample if the sampling is not uniform, forward-backward
-//!    3rd-order Butterworth: `msk_model::filter`).
+//!    3rd-order Butterworth: `msk_signal::filter`).
 //! 2. `msk_model::motion::Motion::from_table` on every row: degrees to
 //!    radians, coupler-dependent coordinates recomputed, and `qdot` from a
 //!    quintic GCV spline of `q` (`formCompleteStorages`).
@@ -20,11 +20,11 @@
 
 use std::path::Path;
 
-use msk_model::filter::{lowpass_padded, min_time_step};
-use msk_model::formats::Table;
-use msk_model::gcvspl::GcvSplineSet;
+use msk_formats::Table;
 use msk_model::motion::{Motion, MotionOptions};
 use msk_model::Model;
+use msk_signal::filter::{lowpass_padded, min_time_step};
+use msk_signal::gcvspl::GcvSplineSet;
 
 use crate::error::SoError;
 

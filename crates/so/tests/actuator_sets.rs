@@ -4,8 +4,8 @@
 
 use std::path::PathBuf;
 
-use msk_model::reference::reference_file;
 use msk_so::{actuators, load_model, ActuatorKind};
+use msk_test_support::reference::reference_file;
 
 #[test]
 fn gait10dof_actuators_match_the_standard_columns() {
@@ -22,7 +22,7 @@ fn gait10dof_actuators_match_the_standard_columns() {
     )
     .unwrap();
     let acts = actuators(&loaded.model).unwrap();
-    let std = msk_model::formats::read_storage(
+    let std = msk_formats::read_storage(
         &dir.join("std_walk_subject01_ankle_spring_StaticOptimization_activation.sto"),
     )
     .unwrap();

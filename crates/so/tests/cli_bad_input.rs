@@ -1,7 +1,7 @@
 //! Bad input to `msk-so`: clear error, exit code 2, nothing written.
 
 use assert_cmd::Command;
-use msk_model::reference::reference_file;
+use msk_test_support::reference::reference_file;
 use predicates::prelude::*;
 use predicates::str::contains;
 
@@ -46,8 +46,7 @@ fn motion_missing_a_coordinate_that_muscles_cross() {
         return;
     };
     let tmp = tempfile::tempdir().unwrap();
-    let mut t =
-        msk_model::formats::read_storage(&dir.join("walk_subject01_Kinematics_q.sto")).unwrap();
+    let mut t = msk_formats::read_storage(&dir.join("walk_subject01_Kinematics_q.sto")).unwrap();
     let k = t.column_index("knee_angle_r").unwrap();
     let nc = t.ncols();
     let data: Vec<f64> = (0..t.nrows())
@@ -57,7 +56,7 @@ fn motion_missing_a_coordinate_that_muscles_cross() {
     t.labels.remove(k);
     t.data = data;
     let mot = tmp.path().join("q.sto");
-    msk_model::formats::write_storage(&mot, &t, &Default::default()).unwrap();
+    msk_formats::write_storage(&mot, &t, &Default::default()).unwrap();
     let out = tmp.path().join("out");
     Command::cargo_bin("msk-so")
         .unwrap()

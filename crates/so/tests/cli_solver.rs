@@ -4,8 +4,8 @@
 //! name is a usage error (exit code 2, nothing written).
 
 use assert_cmd::Command;
-use msk_model::formats::read_storage;
-use msk_model::reference::reference_file;
+use msk_formats::read_storage;
+use msk_test_support::reference::reference_file;
 use predicates::str::contains;
 
 #[test]

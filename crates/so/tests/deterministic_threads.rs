@@ -4,8 +4,8 @@
 //! muscles, 121 frames: eight chunks) with rayon pools of 1 and 2
 //! threads, and against each frame solved cold.
 
-use msk_model::reference::reference_file;
 use msk_so::{frames, FrameOutcome, ModelSo, SoOptions, SolverChoice, StateOptions};
+use msk_test_support::reference::reference_file;
 
 #[test]
 fn one_and_two_threads_give_identical_activations() {
@@ -17,7 +17,7 @@ fn one_and_two_threads_give_identical_activations() {
     };
     let model = msk_model::osim::read(&d.join("arm26.osim")).unwrap().model;
     let mot = d.join("arm26_InverseKinematics.mot");
-    let table = msk_model::formats::read_storage(&mot).unwrap();
+    let table = msk_formats::read_storage(&mot).unwrap();
     let states = frames(&model, &table, &mot, &StateOptions::default()).unwrap();
     assert!(states.len() > 2 * msk_so::FRAMES_PER_CHUNK);
     let so = ModelSo::new(&model, Default::default(), SoOptions::default()).unwrap();

@@ -14,8 +14,8 @@ mod frames;
 
 use common::kkt_violation;
 use frames::default_frames;
-use msk_model::reference::reference_file;
 use msk_so::{DualActiveSet, DualSettings, Solution, Solver, SolverStatus};
+use msk_test_support::reference::reference_file;
 
 #[test]
 fn cyclist_frames_converge_in_the_dual_solver() {

@@ -13,8 +13,8 @@
 mod common;
 
 use common::kkt_violation;
-use msk_model::reference::reference_file;
 use msk_so::{frames, FrameOutcome, ModelSo, SoOptions, SolverChoice, SolverStatus, StateOptions};
+use msk_test_support::reference::reference_file;
 
 #[test]
 fn gait2392_frames_solve_warm_without_fallback() {
@@ -32,7 +32,7 @@ fn gait2392_frames_solve_warm_without_fallback() {
     .unwrap()
     .model;
     let mot = d.join("subject01_walk1_Kinematics.sto");
-    let table = msk_model::formats::read_storage(&mot).unwrap();
+    let table = msk_formats::read_storage(&mot).unwrap();
     let opts = StateOptions {
         time_range: Some([0.6, 0.9]),
         ..Default::default()

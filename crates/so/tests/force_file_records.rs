@@ -14,7 +14,7 @@
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
-use msk_model::formats::{read_storage, Table};
+use msk_formats::{read_storage, Table};
 use msk_so::cli::{config, run, Args};
 use msk_so::{frames, StateOptions};
 use nalgebra::{Rotation3, Vector3};

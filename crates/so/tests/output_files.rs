@@ -1,7 +1,7 @@
 //! The result files carry OpenSim's names, headers and column order, and
 //! the diagnostics say which coordinate was unbalanced.
 
-use msk_model::formats::read_storage;
+use msk_formats::read_storage;
 use msk_so::{FrameOutcome, FrameSolver, FrameStatus, SoSystemBuilder, SoTables, SolverChoice};
 
 #[test]

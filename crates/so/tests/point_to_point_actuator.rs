@@ -112,10 +112,10 @@ fn so_forces_balance_the_motion_as_jra_applies_them() {
     };
     let c = config(&args).unwrap();
     let written = run(&c, false, &out).unwrap();
-    let forces = msk_model::formats::read_storage(&written[1]).unwrap();
+    let forces = msk_formats::read_storage(&written[1]).unwrap();
 
     let model = msk_model::osim::read(&model_path).unwrap().model;
-    let table = msk_model::formats::read_storage(&coordinates).unwrap();
+    let table = msk_formats::read_storage(&coordinates).unwrap();
     let options = StateOptions {
         time_range: Some([0.1, 0.9]),
         ..StateOptions::default()

@@ -6,10 +6,10 @@
 
 use std::path::Path;
 
-use msk_model::formats::compare::compare_column_rms;
-use msk_model::formats::read_storage;
-use msk_model::reference::reference_file;
+use msk_formats::compare::compare_column_rms;
+use msk_formats::read_storage;
 use msk_so::cli::{config, run, Args};
+use msk_test_support::reference::reference_file;
 
 fn args(setup: &Path, out: &Path, match_ipopt: bool) -> Args {
     Args {

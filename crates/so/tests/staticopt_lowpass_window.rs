@@ -3,9 +3,9 @@
 //! without `--time` the output covers exactly the motion's own rows.
 
 use assert_cmd::Command;
-use msk_model::formats::read_storage;
-use msk_model::reference::reference_file;
+use msk_formats::read_storage;
 use msk_so::{frames, load_model, StateOptions};
+use msk_test_support::reference::reference_file;
 
 fn arm26(test: &str) -> Option<std::path::PathBuf> {
     reference_file(test, "opensim-core/staticopt_arm26")

@@ -5,8 +5,8 @@
 //! exit code 2 and nothing written.
 
 use assert_cmd::Command;
-use msk_model::formats::read_storage;
-use msk_model::reference::reference_file;
+use msk_formats::read_storage;
+use msk_test_support::reference::reference_file;
 use predicates::str::contains;
 
 fn arm26(test: &str) -> Option<std::path::PathBuf> {

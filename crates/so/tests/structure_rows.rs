@@ -1,7 +1,7 @@
 //! Rows and structural moment-arm patterns on a real model.
 
-use msk_model::reference::reference_file;
 use msk_so::{actuators, load_model, structure};
+use msk_test_support::reference::reference_file;
 
 #[test]
 fn gait10dof_muscles_span_the_joints_they_cross() {

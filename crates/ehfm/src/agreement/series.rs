@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use msk_model::formats::Table;
+use msk_formats::Table;
 
 use crate::compare::{column, resultant_column};
 use crate::EhfmError;

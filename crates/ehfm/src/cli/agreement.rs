@@ -88,7 +88,7 @@ fn read(dir: &Path, trial: &str, approach: u8) -> Result<ApproachReactions, Ehfm
             format!("no joint reactions of approach {approach} on task `{trial}` (run the ehfm Makefile's jra stage)"),
         ));
     }
-    let jra = msk_model::formats::read_storage(&path)?;
+    let jra = msk_formats::read_storage(&path)?;
     Ok(ApproachReactions {
         approach,
         jra,

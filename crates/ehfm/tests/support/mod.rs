@@ -7,7 +7,7 @@ use msk_fixtures::box_load::BoxLoad;
 use msk_fixtures::lifting::{self, Geometry};
 use msk_fixtures::motion::{Speed, Technique};
 use msk_fixtures::trial::{self, Trial};
-use msk_model::formats::{LengthUnit, MarkerTable};
+use msk_formats::{LengthUnit, MarkerTable};
 use msk_model::model::Model;
 
 /// The repository's fixtures folder.
@@ -58,9 +58,9 @@ pub fn marker_table(t: &Trial, noisy: bool) -> MarkerTable {
         time: t.time.clone(),
         frame_numbers: (1..=n as i64).collect(),
         positions: if noisy {
-            t.noisy_markers.clone()
+            t.noisy_markers.iter().map(|&p| p.into()).collect()
         } else {
-            t.markers.clone()
+            t.markers.iter().map(|&p| p.into()).collect()
         },
         data_rate: trial::RATE,
         camera_rate: trial::RATE,
@@ -96,7 +96,7 @@ pub fn handling(t: &Trial) -> Handling {
 /// The fixture trial's noisy markers from its `.trc` file, in metres.
 pub fn trc_markers(name: &str) -> MarkerTable {
     let path = fixtures().join(format!("trials/{name}_markers.trc"));
-    msk_model::formats::read_trc(&path).unwrap().to_meters()
+    msk_formats::read_trc(&path).unwrap().to_meters()
 }
 
 /// IK of `model` on every marker of `markers` it has, over `window` (all

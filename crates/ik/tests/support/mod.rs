@@ -5,7 +5,7 @@
 #[allow(unused_imports)]
 pub use msk_fixtures::closed_loop as lift;
 
-use msk_model::formats::trc::{LengthUnit, MarkerTable};
+use msk_formats::trc::{LengthUnit, MarkerTable};
 use msk_model::kinematics::{self, Data};
 use msk_model::model::{Marker, Model};
 use nalgebra::Vector3;
@@ -71,7 +71,7 @@ pub fn synthesize(
         for m in &model.markers {
             let p = kinematics::station_position(model, &data, m.body, &m.location);
             let e = Vector3::new(noise.normal(), noise.normal(), noise.normal()) * sigma;
-            positions.push((p + e) * scale);
+            positions.push(((p + e) * scale).into());
         }
     }
     let rate = if times.len() > 1 {

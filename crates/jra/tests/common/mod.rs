@@ -4,9 +4,9 @@
 
 use std::path::{Path, PathBuf};
 
+use msk_formats::{write_storage, Table, WriteOptions};
 use msk_jra::ActuatorSet;
 use msk_model::builder::{ModelBuilder, Offset};
-use msk_model::formats::{write_storage, Table, WriteOptions};
 use msk_model::model::{Force, ForceKind};
 use msk_model::Model;
 use nalgebra::Vector3;

@@ -17,10 +17,10 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::{AnalysisError, Output};
-use crate::formats::Table;
 use crate::kinematics::{self, Data};
 use crate::model::{BodyIndex, Model};
 use crate::motion::Motion;
+use msk_formats::Table;
 
 /// A body by name (or by a path ending in its name).
 pub fn body_index(model: &Model, name: &str, what: &str) -> Result<BodyIndex, AnalysisError> {

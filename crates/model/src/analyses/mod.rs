@@ -20,7 +20,7 @@ pub mod tool;
 
 use std::path::{Path, PathBuf};
 
-use crate::formats::{write_storage, FormatError, Precision, Table, WriteOptions};
+use msk_formats::{write_storage, FormatError, Precision, Table, WriteOptions};
 
 /// Why an analysis could not run.
 #[derive(Debug, thiserror::Error)]

@@ -33,7 +33,6 @@ use std::sync::Mutex;
 use rayon::prelude::*;
 
 use super::{AnalysisError, Output};
-use crate::formats::Table;
 use crate::kinematics::{update_positions, update_velocities, Data};
 use crate::model::Model;
 use crate::motion::Motion;
@@ -41,6 +40,7 @@ use crate::muscle::{FiberStateVariable, MuscleError, SchutteMuscle, StatefulMusc
 use crate::path::{
     evaluate_path, moment_arms_with, Coupling, MomentArmMethod, PathSet, PathWorkspace,
 };
+use msk_formats::Table;
 
 /// The per-muscle tables after the moment files, in OpenSim's order.
 pub const QUANTITIES: [&str; 18] = [

@@ -25,10 +25,10 @@ use std::path::PathBuf;
 use super::kinematics::{BodyKinematics, PointKinematics};
 use super::muscles::{MuscleAnalysis, MuscleAnalysisSpec, MuscleStates};
 use super::{AnalysisError, Output};
-use crate::formats::setup::{AnalysisKind, AnalyzeSetup};
-use crate::formats::{read_storage, Table};
 use crate::motion::{MotionOptions, StatesMotion};
 use crate::path::{Coupling, MomentArmMethod, PathSet};
+use msk_formats::setup::{AnalysisKind, AnalyzeSetup};
+use msk_formats::{read_storage, Table};
 
 /// The analysis classes this runner runs.
 pub const RUNNABLE: [&str; 3] = ["PointKinematics", "BodyKinematics", "MuscleAnalysis"];

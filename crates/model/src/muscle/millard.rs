@@ -7,7 +7,7 @@
 
 use super::bezier::{corner_control_points, Ctrl, SmoothSegmentedFunction};
 use super::MuscleError;
-use crate::xml::Element;
+use msk_formats::xml::Element;
 
 /// `SmoothSegmentedFunctionFactory::scaleCurviness`.
 fn scale_curviness(c: f64) -> f64 {
@@ -38,7 +38,7 @@ fn optional(el: Option<&Element>, tag: &str) -> Result<Option<f64>, MuscleError>
     if c.text.trim().is_empty() {
         return Ok(None);
     }
-    crate::xml::parse_f64(&c.text)
+    msk_formats::xml::parse_f64(&c.text)
         .map(Some)
         .ok_or_else(|| MuscleError::Property {
             property: tag.to_string(),

@@ -19,7 +19,7 @@
 use super::{MuscleError, MuscleGeometry};
 use crate::function::Function;
 use crate::model::{Force, ForceKind};
-use crate::xml::{parse_f64_list, Element};
+use msk_formats::xml::{parse_f64_list, Element};
 use std::f64::consts::FRAC_PI_2;
 
 /// `MAX_ITERATIONS` of `computeIsometricForce`.

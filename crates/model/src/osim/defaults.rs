@@ -64,7 +64,7 @@
 //! | `inner_radius`, `outer_radius` | WrapTorus | 0.01, 0.05 | `Simulation/Wrap/WrapTorus.cpp` |
 //! | `gravity`, `length_units`, `force_units` | Model | (0 -9.80665 0), meters, N | `Simulation/Model/Model.cpp` |
 
-use crate::xml::Element;
+use msk_formats::xml::Element;
 
 /// Thelen2003Muscle's and Millard2012EquilibriumMuscle's `min_control` when
 /// absent (see the table above); every other muscle class's is 0.

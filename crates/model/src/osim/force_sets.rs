@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 use super::defaults::DocumentDefaults;
 use super::upgrade::{upgrade, upgrade_default_object, upgrade_force_object};
 use super::{read, Loaded, OsimError};
-use crate::xml::{element_error, Document, Element, XmlError};
+use msk_formats::xml::{element_error, Document, Element, XmlError};
 
 const EXPECTED_FORCE_SET: &str = "expected an OpenSimDocument holding a ForceSet with <objects>";
 

@@ -6,7 +6,7 @@ use super::functions::function_property;
 use super::paths::read_path;
 use super::read::Names;
 use crate::model::{BodyFrame, BodyIndex, Force, ForceKind, Muscle};
-use crate::xml::{parse_f64, Element, Reading, XmlError};
+use msk_formats::xml::{parse_f64, Element, Reading, XmlError};
 
 /// What force reading needs from the model built so far.
 pub struct ForceContext<'a, 'e> {

@@ -7,7 +7,7 @@ use std::collections::HashMap;
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use crate::model::{BodyFrame, BodyIndex};
-use crate::xml::{Element, Reading, XmlError};
+use msk_formats::xml::{Element, Reading, XmlError};
 
 /// Rotation matrix of body-fixed X-Y-Z Euler angles (`Rx * Ry * Rz`).
 pub fn rotation_xyz(angles: &Vector3<f64>) -> Matrix3<f64> {

@@ -1,7 +1,7 @@
 //! OpenSim function objects: XML to [`Function`] and back.
 
 use crate::function::{Function, GcvSpline, Knots};
-use crate::xml::{Element, Reading, XmlError};
+use msk_formats::xml::{Element, Reading, XmlError};
 
 /// The object held by property `prop` of `parent`, in either spelling:
 /// 4.x `<SimmSpline name="prop">` or older `<prop><SimmSpline>..</SimmSpline></prop>`.
@@ -205,7 +205,7 @@ fn function_body(f: &Function) -> Element {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::xml::{parse_f64, Document};
+    use msk_formats::xml::{parse_f64, Document};
     use std::path::Path;
 
     #[test]

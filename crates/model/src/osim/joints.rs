@@ -8,7 +8,7 @@ use nalgebra::Vector3;
 use super::functions::function_property;
 use crate::function::Function;
 use crate::model::{Coordinate, JointKind, MotionType, TransformAxis};
-use crate::xml::{Element, Reading, XmlError};
+use msk_formats::xml::{Element, Reading, XmlError};
 
 /// The joint class of a tag, if it is one we model.
 pub fn joint_kind(tag: &str) -> Option<JointKind> {

@@ -1,6 +1,6 @@
 //! Reading and writing `.osim` models.
 //!
-//! Reading is three steps: text to an XML tree ([`crate::xml`]), the tree
+//! Reading is three steps: text to an XML tree ([`msk_formats::xml`]), the tree
 //! upgraded in place to the OpenSim 4 layout ([`upgrade`], the port of the
 //! `updateFromXMLNode` methods), and the upgraded tree turned into a typed
 //! [`Model`] ([`read`]). The builder therefore only knows one layout.
@@ -21,7 +21,7 @@ mod write;
 use std::path::{Path, PathBuf};
 
 use crate::model::Model;
-use crate::xml::XmlError;
+use msk_formats::xml::XmlError;
 
 pub use force_sets::read_with_force_sets;
 pub use tree::multibody_tree_order;
@@ -64,7 +64,7 @@ pub fn read(path: &Path) -> Result<Loaded, OsimError> {
 
 /// Parse `.osim` text; `path` names the document in error messages.
 pub fn parse(text: &str, path: &Path) -> Result<Loaded, OsimError> {
-    let doc = crate::xml::Document::parse(text, path)?;
+    let doc = msk_formats::xml::Document::parse(text, path)?;
     let mut warnings = Vec::new();
     let upgraded = upgrade::upgrade(doc.root, path, &mut warnings)?;
     let model = read::build(&upgraded, path, &mut warnings)?;

@@ -10,7 +10,7 @@ use super::read::point_in_body;
 use crate::model::{
     BodyIndex, GeometryPath, PathPoint, PathPointKind, PathWrap, WrapObject, WrapShape,
 };
-use crate::xml::{Element, Reading, XmlError};
+use msk_formats::xml::{Element, Reading, XmlError};
 
 /// Path children kept as display XML.
 const PATH_PROPERTIES: &[&str] = &["PathPointSet", "PathWrapSet"];

@@ -12,7 +12,7 @@ use super::joints::{build_axes, joint_kind, read_coordinate};
 use super::paths::read_wrap_object;
 use super::upgrade::Upgraded;
 use crate::model::{Body, Constraint, IgnoredComponent, Joint, Marker, Model};
-use crate::xml::{Element, Reading, XmlError};
+use msk_formats::xml::{Element, Reading, XmlError};
 
 /// Model-level sets whose objects do not affect kinematics or dynamics here.
 const IGNORED_SETS: &[(&str, &str)] = &[

@@ -15,7 +15,7 @@ use std::path::Path;
 
 use super::defaults::DocumentDefaults;
 use super::forces::is_muscle;
-use crate::xml::{element_error, Element, XmlError};
+use msk_formats::xml::{element_error, Element, XmlError};
 
 /// The upgraded `<Model>` element and the version it was written in.
 #[derive(Debug, Clone)]
@@ -311,7 +311,7 @@ fn offset_frame(
 
 /// Numbers of `text` to six significant digits (unchanged if not numbers).
 fn six_digit_text(text: &str) -> String {
-    match crate::xml::parse_f64_list(text) {
+    match msk_formats::xml::parse_f64_list(text) {
         Some(values) => values
             .iter()
             .map(|&v| six_significant_digits(v).to_string())
@@ -406,7 +406,7 @@ fn upgrade_force(force: &mut Element, version: u32) {
 fn drop_if_equal(e: &mut Element, tag: &str, value: f64) {
     let equal = e
         .child_text(tag)
-        .and_then(crate::xml::parse_f64)
+        .and_then(msk_formats::xml::parse_f64)
         .is_some_and(|v| (v - value).abs() <= 1e-14 * v.abs().max(value.abs()).max(1.0));
     if equal {
         take_child(e, tag);
@@ -504,7 +504,7 @@ fn inertia_to_vec6(body: &mut Element, version: u32) {
     let mut inertia = [1.0, 1.0, 1.0, 0.0, 0.0, 0.0];
     for (value, s) in inertia.iter_mut().zip(["xx", "yy", "zz", "xy", "xz", "yz"]) {
         if let Some(v) =
-            take_text(body, &format!("inertia_{s}")).and_then(|t| crate::xml::parse_f64(&t))
+            take_text(body, &format!("inertia_{s}")).and_then(|t| msk_formats::xml::parse_f64(&t))
         {
             *value = v;
         }
@@ -639,7 +639,7 @@ fn transform_axis_set(set: Element, line: usize) -> Element {
             .iter()
             .map(|a| {
                 a.child_text("axis")
-                    .and_then(crate::xml::parse_f64_list)
+                    .and_then(msk_formats::xml::parse_f64_list)
                     .and_then(|v| v.try_into().ok())
                     .unwrap_or([0.0; 3])
             })

@@ -9,7 +9,7 @@ use crate::model::{
     BodyFrame, Constraint, Coordinate, Force, ForceKind, GeometryPath, Joint, JointKind, Model,
     PathPointKind, WrapObject, WrapShape,
 };
-use crate::xml::Element;
+use msk_formats::xml::Element;
 
 /// The document text of `model`.
 pub fn to_string(model: &Model) -> String {

@@ -174,7 +174,7 @@ mod tests {
     use super::*;
     use crate::kinematics;
     use crate::path::{evaluate_path, moment_arms};
-    use crate::reference::reference_file;
+    use msk_test_support::reference::reference_file;
 
     /// Every muscle of the 520-muscle cyclist (wrapping, conditional
     /// points, 17 spine levels) at a pose away from default: the sparse

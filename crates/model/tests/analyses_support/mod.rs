@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
-use msk_model::formats::storage::{read_storage, write_storage, Precision, Table, WriteOptions};
+use msk_formats::storage::{read_storage, write_storage, Precision, Table, WriteOptions};
 
 /// `tests/data/sliders_and_pendulum.osim`.
 pub fn model_path() -> PathBuf {

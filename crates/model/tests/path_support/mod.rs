@@ -2,12 +2,12 @@
 //! motion, OpenSim's regression metric, and smooth synthetic motions.
 #![allow(dead_code)]
 
-use msk_model::formats::storage::Table;
-use msk_model::gcvspl::GcvSplineSet;
+use msk_formats::storage::Table;
 use msk_model::kinematics::{update_positions, update_velocities, Data};
 use msk_model::motion::Motion;
 use msk_model::path::{evaluate_path, PathSet, PathWorkspace};
 use msk_model::Model;
+use msk_signal::gcvspl::GcvSplineSet;
 
 /// Muscle lengths per frame (row-major, frames x muscles).
 pub fn lengths_along(model: &Model, paths: &PathSet, motion: &Motion) -> Vec<f64> {

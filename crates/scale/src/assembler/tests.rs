@@ -15,7 +15,7 @@ use crate::ipopt::Nlp;
 #[test]
 fn goal_gradient_and_constraint_jacobian_match_finite_differences() {
     let name = "goal_gradient_and_constraint_jacobian_match_finite_differences";
-    let Some(path) = msk_model::reference::reference_file(
+    let Some(path) = msk_test_support::reference::reference_file(
         name,
         "spine-models/fatls_cyclist/cyclistFullBodyMuscle.osim",
     ) else {

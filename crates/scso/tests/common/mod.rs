@@ -64,7 +64,7 @@ pub fn sim2(load: &str, extra: &[&str]) -> ScsoResult {
 }
 
 /// Column `label` of `table`.
-pub fn col(t: &msk_model::formats::Table, label: &str) -> Vec<f64> {
+pub fn col(t: &msk_formats::Table, label: &str) -> Vec<f64> {
     let j = t
         .labels
         .iter()

@@ -10,10 +10,10 @@ use std::path::PathBuf;
 use anyhow::anyhow;
 use clap::Args;
 
+use msk_formats::setup::{Analysis, AnalysisKind, AnalyzeSetup};
+use msk_formats::SetupFile;
 use msk_model::analyses::tool::{self, Overrides};
 use msk_model::analyses::{write_outputs, AnalysisError};
-use msk_model::formats::setup::{Analysis, AnalysisKind, AnalyzeSetup};
-use msk_model::formats::SetupFile;
 use msk_model::path::MomentArmMethod;
 
 use crate::failure::{Failure, InputContext};
@@ -180,7 +180,7 @@ pub fn run_tool(
     for w in &run.warnings {
         eprintln!("warning: {w}");
     }
-    let files: Vec<(String, &msk_model::formats::Table)> =
+    let files: Vec<(String, &msk_formats::Table)> =
         run.files.iter().map(|(n, t)| (n.clone(), t)).collect();
     write_outputs(&run.results_directory, &files, run.precision).map_err(classify)?;
     let filter = run.cutoff.map_or_else(

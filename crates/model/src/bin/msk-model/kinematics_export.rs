@@ -14,10 +14,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::anyhow;
 use clap::Args;
+use msk_formats::setup::AnalysisKind;
+use msk_formats::storage::{write_storage, Precision, Table, WriteOptions};
+use msk_formats::trc::{write_trc, LengthUnit, MarkerTable};
 use msk_model::analyses::tool::Overrides;
-use msk_model::formats::setup::AnalysisKind;
-use msk_model::formats::storage::{write_storage, Precision, Table, WriteOptions};
-use msk_model::formats::trc::{write_trc, LengthUnit, MarkerTable};
 use msk_model::kinematics::{self, Data};
 use msk_model::model::Model;
 use msk_model::motion::{Motion, MotionOptions, StatesMotion};
@@ -120,7 +120,7 @@ fn write_table(path: &Path, table: &Table) -> Result<(), Failure> {
 fn load_markers_motion(args: &MarkersArgs) -> Result<(Model, PathBuf, Motion), Failure> {
     let setup = match &args.setup {
         Some(path) => Some(
-            msk_model::formats::SetupFile::read(path)
+            msk_formats::SetupFile::read(path)
                 .and_then(|s| s.analyze())
                 .input("reading the setup")?,
         ),
@@ -175,12 +175,8 @@ pub fn markers(args: &MarkersArgs) -> Result<(), Failure> {
     for frame in 0..motion.len() {
         kinematics::update_positions(&model, &mut data, motion.q(frame));
         for marker in &model.markers {
-            positions.push(kinematics::station_position(
-                &model,
-                &data,
-                marker.body,
-                &marker.location,
-            ));
+            let p = kinematics::station_position(&model, &data, marker.body, &marker.location);
+            positions.push(<[f64; 3]>::from(p));
         }
     }
     let is_trc = args
@@ -212,7 +208,7 @@ pub fn markers(args: &MarkersArgs) -> Result<(), Failure> {
         let mut row = vec![0.0; 3 * nmarkers];
         for (frame, chunk) in positions.chunks(nmarkers).enumerate() {
             for (k, p) in chunk.iter().enumerate() {
-                row[3 * k..3 * k + 3].copy_from_slice(p.as_slice());
+                row[3 * k..3 * k + 3].copy_from_slice(p);
             }
             table
                 .push_row(motion.time[frame], &row)

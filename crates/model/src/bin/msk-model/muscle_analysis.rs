@@ -13,8 +13,8 @@ use std::path::PathBuf;
 use anyhow::anyhow;
 use clap::Args;
 
+use msk_formats::setup::AnalysisKind;
 use msk_model::analyses::tool::Overrides;
-use msk_model::formats::setup::AnalysisKind;
 use msk_model::path::MomentArmMethod;
 
 use crate::analyze::{
