@@ -15,9 +15,9 @@ use msk_ehfm::approach1::Hands;
 use msk_ehfm::boxspec::BoxSpec;
 use msk_ehfm::welded::weld_box;
 use msk_formats::{read_storage, read_trc};
-use msk_model::loads::LoadSet;
+use msk_mechanics::loads::LoadSet;
+use msk_mechanics::motion::{Motion, MotionOptions};
 use msk_model::model::Model;
-use msk_model::motion::{Motion, MotionOptions};
 use msk_so::{frames, FrameOutcome, Frames, ModelSo, SoOptions, StateOptions};
 
 #[path = "../tests/support/residuals.rs"]

@@ -24,9 +24,9 @@
 use std::path::Path;
 
 use msk_formats::MarkerTable;
-use msk_model::kinematics::{self, Data};
+use msk_mechanics::kinematics::{self, Data};
+use msk_mechanics::motion::Motion;
 use msk_model::model::Model;
-use msk_model::motion::Motion;
 use msk_signal::gcvspl::{FitMode, Fitter};
 
 use crate::EhfmError;

@@ -14,8 +14,8 @@ use msk_ehfm::boxspec::BoxSpec;
 use msk_ehfm::cycle::{self, Cycle, CycleOptions};
 use msk_ehfm::{approach2, loads, weld_frame, welded, EhfmError};
 use msk_formats::read_trc;
+use msk_mechanics::motion::{Motion, MotionOptions};
 use msk_model::model::Model;
-use msk_model::motion::{Motion, MotionOptions};
 use msk_signal::gcvspl::FitMode;
 use nalgebra::Vector3;
 
@@ -286,8 +286,8 @@ fn welded_cmd(
             &c.model,
         )?
     } else {
-        let mut data = msk_model::kinematics::Data::new(&l.model);
-        msk_model::kinematics::update_positions(&l.model, &mut data, &q1);
+        let mut data = msk_mechanics::kinematics::Data::new(&l.model);
+        msk_mechanics::kinematics::update_positions(&l.model, &mut data, &q1);
         h.body_indices(&l.model, &c.model)?
             .iter()
             .map(|&b| data.body_pose[b])

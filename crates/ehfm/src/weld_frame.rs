@@ -10,7 +10,7 @@
 
 use std::path::Path;
 
-use msk_model::kinematics::{self, Data};
+use msk_mechanics::kinematics::{self, Data};
 use msk_model::model::Model;
 use nalgebra::{
     Isometry3, IsometryMatrix3, Quaternion, Translation3, UnitQuaternion, Vector3, Vector4,
@@ -52,7 +52,7 @@ use crate::EhfmError;
 #[allow(clippy::too_many_arguments)]
 pub fn handling_hand_poses(
     model: &Model,
-    motion: &msk_model::motion::Motion,
+    motion: &msk_mechanics::motion::Motion,
     markers: &msk_formats::MarkerTable,
     spec: &BoxSpec,
     columns: &[usize],
@@ -196,7 +196,7 @@ pub const FINALISTS: usize = 4;
 /// each started from the body IK solution, and the lowest wins.
 struct WeldFit<'a> {
     model: &'a Model,
-    motion: &'a msk_model::motion::Motion,
+    motion: &'a msk_mechanics::motion::Motion,
     markers: &'a msk_formats::MarkerTable,
     spec: &'a BoxSpec,
     hands: &'a Hands,

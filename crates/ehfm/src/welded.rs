@@ -28,8 +28,8 @@
 
 use std::path::Path;
 
+use msk_mechanics::kinematics::{self, Data};
 use msk_model::function::Function;
-use msk_model::kinematics::{self, Data};
 use msk_model::model::{
     Body, BodyFrame, Constraint, Joint, JointKind, Marker, Model, TransformAxis,
 };

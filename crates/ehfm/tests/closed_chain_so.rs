@@ -22,11 +22,11 @@ use msk_ehfm::boxspec::BoxSpec;
 use msk_ehfm::welded::weld_box;
 use msk_formats::{read_storage, read_trc};
 use msk_jra::{Accelerations, ActuatorSet, JointReaction};
-use msk_model::dynamics::{inverse_dynamics, AppliedForces, DynamicsData};
-use msk_model::loads::LoadSet;
+use msk_mechanics::dynamics::{inverse_dynamics, AppliedForces, DynamicsData};
+use msk_mechanics::loads::LoadSet;
+use msk_mechanics::motion::{Motion, MotionOptions};
+use msk_model::coupling::Coupling;
 use msk_model::model::Constraint;
-use msk_model::motion::{Motion, MotionOptions};
-use msk_model::path::Coupling;
 use msk_so::{frames, ModelSo, SoOptions, StateOptions};
 use nalgebra::{Point3, Vector3};
 

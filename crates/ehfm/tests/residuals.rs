@@ -20,7 +20,7 @@ use msk_ehfm::welded::weld_box;
 use msk_formats::{read_trc, write_storage, WriteOptions};
 use msk_id::tool::{run as run_id, IdOptions};
 use msk_ik::{run as run_ik, RunOptions, Tasks};
-use msk_model::loads::LoadSet;
+use msk_mechanics::loads::LoadSet;
 use msk_model::model::Model;
 use msk_signal::gcvspl::FitMode;
 

@@ -33,9 +33,9 @@ use msk_ehfm::weld_frame::handling_hand_poses;
 use msk_ehfm::welded::weld_box_at;
 use msk_formats::MarkerTable;
 use msk_ik::IkRun;
-use msk_model::kinematics::{self, Data};
+use msk_mechanics::kinematics::{self, Data};
+use msk_mechanics::motion::Motion;
 use msk_model::model::Model;
-use msk_model::motion::Motion;
 use nalgebra::{IsometryMatrix3, UnitQuaternion};
 use support::ik;
 

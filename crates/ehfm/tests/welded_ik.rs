@@ -19,7 +19,7 @@ use msk_ehfm::approach1::Hands;
 use msk_ehfm::boxspec::BoxSpec;
 use msk_ehfm::welded::weld_box;
 use msk_ik::FrameStatus;
-use msk_model::kinematics::{self, body_frame_transform, Data};
+use msk_mechanics::kinematics::{self, body_frame_transform, Data};
 use msk_model::model::Constraint;
 
 #[test]

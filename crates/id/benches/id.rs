@@ -11,7 +11,7 @@ use std::path::PathBuf;
 use criterion::{criterion_group, criterion_main, Criterion};
 use msk_formats::read_storage;
 use msk_id::tool::{run, IdOptions, InverseDynamics};
-use msk_model::loads::LoadSet;
+use msk_mechanics::loads::LoadSet;
 use msk_model::{osim, Model};
 use msk_test_support::reference::reference_file;
 

@@ -4,7 +4,7 @@ use std::time::Instant;
 
 use msk_formats::read_storage;
 use msk_id::coordinates::{CoordinateOptions, CoordinateTrajectories};
-use msk_model::loads::LoadSet;
+use msk_mechanics::loads::LoadSet;
 
 fn main() {
     let Some(dir) = msk_test_support::reference::reference_file(

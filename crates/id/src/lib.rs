@@ -4,7 +4,7 @@
 //! processes the coordinates exactly as OpenSim does ([`coordinates`],
 //! [`filter`]), and solves `tau = M(q) qddot + C(q, qdot) - G(q) -
 //! f_applied` per frame with the recursive Newton-Euler algorithm of
-//! [`msk_model::dynamics`], constraints ignored (as OpenSim). Results are
+//! [`msk_mechanics::dynamics`], constraints ignored (as OpenSim). Results are
 //! the generalized forces `<coordinate>_moment` / `<coordinate>_force` in
 //! multibody tree order ([`tool::output_labels`]); for a model with a free
 //! base, [`residuals`] also reports the base forces in ground at the whole-
@@ -41,7 +41,7 @@ pub enum IdError {
     },
     /// The external loads could not be resolved against the model.
     #[error(transparent)]
-    Loads(#[from] msk_model::loads::LoadError),
+    Loads(#[from] msk_mechanics::loads::LoadError),
     /// The command line or settings are inconsistent.
     #[error("{0}")]
     Usage(String),

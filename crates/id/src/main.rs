@@ -19,7 +19,7 @@ use msk_formats::{read_storage, write_storage, WriteOptions};
 use msk_id::setup::IdSetup;
 use msk_id::tool::{run, IdOptions};
 use msk_id::IdError;
-use msk_model::loads::LoadSet;
+use msk_mechanics::loads::LoadSet;
 
 /// Inverse dynamics as OpenSim's InverseDynamicsTool computes it.
 #[derive(Debug, Parser)]

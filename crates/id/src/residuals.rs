@@ -4,7 +4,7 @@
 //! whole-body mass centre, with their RMS over the trial.
 
 use msk_formats::Table;
-use msk_model::kinematics::mass_center_position;
+use msk_mechanics::kinematics::mass_center_position;
 use msk_model::model::{JointIndex, MotionType};
 use msk_model::Model;
 use nalgebra::Vector3;

@@ -3,18 +3,18 @@
 use std::path::Path;
 
 use msk_formats::Table;
-use msk_model::dynamics::{
+use msk_mechanics::dynamics::{
     add_passive_forces, inverse_dynamics, treatment, AppliedForces, DynamicsData,
     PassiveForceSupport,
 };
-use msk_model::kinematics::{self, Data};
+use msk_mechanics::kinematics::{self, Data};
 use msk_model::model::{CoordIndex, ForceKind, MotionType};
 use msk_model::Model;
 
 use crate::coordinates::{CoordinateOptions, CoordinateTrajectories};
 use crate::residuals::{free_base, Residuals};
 use crate::IdError;
-use msk_model::loads::LoadSet;
+use msk_mechanics::loads::LoadSet;
 
 /// Model coordinates in multibody tree order (joints in
 /// `model.tree_order`, each joint's coordinates in order), the order of

@@ -23,9 +23,9 @@
 
 use nalgebra::{IsometryMatrix3, Vector3};
 
+use msk_mechanics::kinematics::{self, body_frame_transform, Data};
 use msk_model::coupler::enforced_couplers;
 pub use msk_model::coupler::Coupler;
-use msk_model::kinematics::{self, body_frame_transform, Data};
 use msk_model::model::{BodyIndex, Constraint, CoordIndex, Model};
 
 use crate::error::IkError;

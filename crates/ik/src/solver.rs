@@ -78,14 +78,14 @@
 
 use nalgebra::Vector3;
 
-use msk_model::kinematics::{self, Data};
+use msk_mechanics::kinematics::{self, Data};
 use msk_model::model::Model;
 
 use crate::basis::{gram_eigen, symmetric_eigen, RowBasis};
 use crate::constraints::{max_abs, CoordinateMap, LoopConstraints, LoopCurvature, Role};
 use crate::error::IkError;
 use crate::tasks::{Target, Tasks};
-use msk_model::dense::{cholesky, cholesky_solve};
+use msk_mechanics::dense::{cholesky, cholesky_solve};
 
 /// Relative singular value of the loop-constraint Jacobian below which a
 /// constraint direction is degenerate (see [`Solver::linearize`]).

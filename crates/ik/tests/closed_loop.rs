@@ -8,7 +8,7 @@ mod support;
 
 use msk_formats::trc::LengthUnit;
 use msk_ik::{run, FrameStatus, RunOptions, Tasks};
-use msk_model::kinematics::{self, body_frame_transform, Data};
+use msk_mechanics::kinematics::{self, body_frame_transform, Data};
 use msk_model::model::Constraint;
 
 #[test]

@@ -6,7 +6,7 @@
 mod support;
 
 use msk_ik::constraints::{CoordinateMap, LoopConstraints};
-use msk_model::kinematics::{self, Data};
+use msk_mechanics::kinematics::{self, Data};
 use msk_test_support::reference::reference_file;
 
 #[test]

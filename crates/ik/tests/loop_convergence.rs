@@ -23,7 +23,7 @@ mod support;
 use msk_fixtures::closed_loop::{lift_model_with, lift_pose_with, Arms};
 use msk_formats::trc::{LengthUnit, MarkerTable};
 use msk_ik::{run, FrameStatus, RunOptions, Tasks};
-use msk_model::kinematics::{self, body_frame_transform, Data};
+use msk_mechanics::kinematics::{self, body_frame_transform, Data};
 use msk_model::model::{Constraint, Model};
 use nalgebra::{DMatrix, DVector, Vector3};
 

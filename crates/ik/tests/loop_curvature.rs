@@ -10,8 +10,8 @@ mod support;
 
 use msk_fixtures::closed_loop::{lift_model_with, lift_pose_with, Arms};
 use msk_ik::constraints::{CoordinateMap, LoopConstraints, LoopCurvature};
+use msk_mechanics::kinematics::{self, Data};
 use msk_model::function::Function;
-use msk_model::kinematics::{self, Data};
 use msk_model::model::{Constraint, Model};
 use nalgebra::Vector3;
 

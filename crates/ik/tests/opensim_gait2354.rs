@@ -8,7 +8,7 @@
 use msk_formats::storage::read_storage;
 use msk_formats::trc::read_trc;
 use msk_ik::cli::{run_cli, Cli};
-use msk_model::kinematics::{self, Data};
+use msk_mechanics::kinematics::{self, Data};
 use msk_model::model::MotionType;
 use msk_test_support::reference::reference_file;
 use nalgebra::Vector3;

@@ -9,9 +9,9 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use msk_jra::output::{fill_row, labels, OutputOptions};
 use msk_jra::selection::resolve;
 use msk_jra::{Accelerations, ActuatorSet, JointReaction};
-use msk_model::loads::LoadSet;
+use msk_mechanics::loads::LoadSet;
+use msk_mechanics::motion::{Motion, MotionOptions};
 use msk_model::model::ForceKind;
-use msk_model::motion::{Motion, MotionOptions};
 use msk_model::Model;
 use msk_test_support::reference::reference_file;
 

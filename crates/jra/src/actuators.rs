@@ -16,12 +16,12 @@
 use std::path::{Path, PathBuf};
 
 use msk_formats::Table;
-use msk_model::dynamics::AppliedForces;
-use msk_model::kinematics::Data;
+use msk_mechanics::dynamics::AppliedForces;
+use msk_mechanics::kinematics::Data;
 use msk_model::model::ForceKind;
-use msk_model::path::{evaluate_path, PathSet, PathWorkspace, PreparedKind};
-use msk_model::wrap::PathElement;
 use msk_model::Model;
+use msk_muscle::path::{evaluate_path, PathSet, PathWorkspace, PreparedKind};
+use msk_muscle::wrap::PathElement;
 use nalgebra::{Point3, Vector3};
 
 use crate::JraError;
@@ -178,7 +178,7 @@ impl ActuatorSet {
 fn apply_tension(
     model: &Model,
     kin: &Data,
-    path: &msk_model::path::MusclePath,
+    path: &msk_muscle::path::MusclePath,
     tension: f64,
     ws: &mut PathWorkspace,
     out: &mut AppliedForces,
@@ -208,7 +208,7 @@ fn apply_tension(
 /// The generalized force `(R dp/dq) . F` of a MovingPathPoint.
 fn moving_term(
     kin: &Data,
-    path: &msk_model::path::MusclePath,
+    path: &msk_muscle::path::MusclePath,
     element: PathElement,
     body: usize,
     force: &Vector3<f64>,

@@ -35,10 +35,10 @@
 //! the 29 free coordinates are unbalanced in every run, by 5 % to 106 % of
 //! what they need and 1.5 N m at the least (`tests/balance_ehfm.rs`).
 
-use msk_model::dense::{cholesky, cholesky_solve};
-use msk_model::kinematics::{frame_jacobian, Data};
+use msk_mechanics::dense::{cholesky, cholesky_solve};
+use msk_mechanics::kinematics::{frame_jacobian, Data};
+use msk_model::coupling::Coupling;
 use msk_model::model::{Constraint, CoordIndex, MotionType};
-use msk_model::path::Coupling;
 use msk_model::Model;
 use nalgebra::Point3;
 

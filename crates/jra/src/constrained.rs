@@ -27,11 +27,11 @@
 //! the other positions and the speeds are taken to satisfy the constraints
 //! (msk-ik's do; OpenSim does not project the speeds either).
 
+use msk_mechanics::dense::{cholesky, cholesky_solve};
+use msk_mechanics::dynamics::AppliedForces;
+use msk_mechanics::kinematics::{frame_jacobian, Data};
 use msk_model::coupler::{enforced_couplers, Coupler};
-use msk_model::dense::{cholesky, cholesky_solve};
-use msk_model::dynamics::AppliedForces;
 use msk_model::function::Function;
-use msk_model::kinematics::{frame_jacobian, Data};
 use msk_model::model::{Constraint, CoordIndex, Model};
 use nalgebra::{Point3, Vector3};
 

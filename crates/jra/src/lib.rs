@@ -17,7 +17,7 @@
 //!   origin as a station of the expressed-in frame.
 //!
 //! The reactions are the per-joint spatial forces of the recursive
-//! Newton-Euler pass of [`msk_model::dynamics::inverse_dynamics`], under
+//! Newton-Euler pass of [`msk_mechanics::dynamics::inverse_dynamics`], under
 //! gravity, the model's passive forces, external loads and the actuator
 //! forces of a force file (muscle tensions along their paths). The
 //! accelerations are the coordinates' spline derivatives
@@ -73,13 +73,13 @@ pub enum JraError {
     Model(Box<msk_model::osim::OsimError>),
     /// The coordinates could not be turned into a motion.
     #[error(transparent)]
-    Motion(Box<msk_model::motion::MotionError>),
+    Motion(Box<msk_mechanics::motion::MotionError>),
     /// The external loads could not be resolved.
     #[error(transparent)]
-    Loads(Box<msk_model::loads::LoadError>),
+    Loads(Box<msk_mechanics::loads::LoadError>),
     /// A muscle path of the model is invalid.
     #[error(transparent)]
-    Path(Box<msk_model::path::PathError>),
+    Path(Box<msk_muscle::path::PathError>),
     /// An input file does not hold what the analysis needs.
     #[error("{}: {message}", path.display())]
     Input {
@@ -134,20 +134,20 @@ impl From<msk_model::osim::OsimError> for JraError {
     }
 }
 
-impl From<msk_model::motion::MotionError> for JraError {
-    fn from(e: msk_model::motion::MotionError) -> Self {
+impl From<msk_mechanics::motion::MotionError> for JraError {
+    fn from(e: msk_mechanics::motion::MotionError) -> Self {
         Self::Motion(Box::new(e))
     }
 }
 
-impl From<msk_model::loads::LoadError> for JraError {
-    fn from(e: msk_model::loads::LoadError) -> Self {
+impl From<msk_mechanics::loads::LoadError> for JraError {
+    fn from(e: msk_mechanics::loads::LoadError) -> Self {
         Self::Loads(Box::new(e))
     }
 }
 
-impl From<msk_model::path::PathError> for JraError {
-    fn from(e: msk_model::path::PathError) -> Self {
+impl From<msk_muscle::path::PathError> for JraError {
+    fn from(e: msk_muscle::path::PathError) -> Self {
         Self::Path(Box::new(e))
     }
 }

@@ -1,7 +1,7 @@
 //! Which reactions to report: joints, the body they act on, the frame they
 //! are expressed in (`JointReaction::setupReactionList`).
 
-use msk_model::kinematics::{body_frame_transform, Data};
+use msk_mechanics::kinematics::{body_frame_transform, Data};
 use msk_model::model::{BodyFrame, BodyIndex, JointIndex};
 use msk_model::Model;
 use nalgebra::{IsometryMatrix3, Point3, Vector3};

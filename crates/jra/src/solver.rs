@@ -1,15 +1,15 @@
 //! The per-frame joint reaction solver.
 
-use msk_model::dense::{cholesky, cholesky_solve};
-use msk_model::dynamics::{
+use msk_mechanics::dense::{cholesky, cholesky_solve};
+use msk_mechanics::dynamics::{
     add_passive_forces, inverse_dynamics, mass_matrix, treatment, AppliedForces, DynamicsData,
     PassiveForceSupport,
 };
-use msk_model::kinematics::{self, Data};
-use msk_model::loads::LoadSet;
+use msk_mechanics::kinematics::{self, Data};
+use msk_mechanics::loads::LoadSet;
 use msk_model::model::JointIndex;
-use msk_model::path::PathWorkspace;
 use msk_model::Model;
+use msk_muscle::path::PathWorkspace;
 use nalgebra::Vector3;
 
 use crate::actuators::ActuatorSet;

@@ -4,7 +4,7 @@
 //! Frames: every row of the coordinates (or states) file in the time range;
 //! with `step_interval` n, the first and last rows and every row whose
 //! absolute index in the file is a multiple of n (`Analysis::proceed`).
-//! Speeds: the coordinate splines' derivatives ([`msk_model::motion`]) or,
+//! Speeds: the coordinate splines' derivatives ([`msk_mechanics::motion`]) or,
 //! from a states file, its `<coordinate>_u` (or `.../speed`) columns.
 //! Accelerations: as [`JraInputs::accelerations`] says; a setup read by
 //! [`read_setup`] asks for OpenSim's, forward dynamics.
@@ -18,9 +18,9 @@ use std::path::{Path, PathBuf};
 
 use msk_formats::setup::{AnalysisKind, SetupFile};
 use msk_formats::{read_storage, Precision, Table};
-use msk_model::loads::LoadSet;
+use msk_mechanics::loads::LoadSet;
+use msk_mechanics::motion::{Motion, MotionOptions};
 use msk_model::model::MotionType;
-use msk_model::motion::{Motion, MotionOptions};
 use msk_model::Model;
 
 use crate::actuators::{ActuatorForces, ActuatorSet};

@@ -16,9 +16,9 @@
 
 use msk_jra::selection::resolve;
 use msk_jra::{Accelerations, ActuatorSet, JointReaction};
+use msk_mechanics::loads::LoadSet;
 use msk_model::builder::{ModelBuilder, Offset};
 use msk_model::function::Function;
-use msk_model::loads::LoadSet;
 use msk_model::model::{BodyFrame, Constraint, Force, ForceKind, Model};
 use nalgebra::Vector3;
 

@@ -6,7 +6,7 @@
 
 use msk_jra::selection::resolve;
 use msk_jra::{Accelerations, ActuatorSet, JointReaction};
-use msk_model::loads::LoadSet;
+use msk_mechanics::loads::LoadSet;
 use nalgebra::Vector3;
 
 mod common;

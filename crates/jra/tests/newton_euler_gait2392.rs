@@ -11,9 +11,9 @@ mod common;
 
 use msk_jra::selection::resolve;
 use msk_jra::{Accelerations, ActuatorSet, JointReaction};
-use msk_model::kinematics::body_mass_center;
-use msk_model::loads::LoadSet;
-use msk_model::motion::{Motion, MotionOptions};
+use msk_mechanics::kinematics::body_mass_center;
+use msk_mechanics::loads::LoadSet;
+use msk_mechanics::motion::{Motion, MotionOptions};
 use msk_test_support::reference::reference_file;
 use nalgebra::Vector3;
 

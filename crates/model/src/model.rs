@@ -14,6 +14,9 @@ use nalgebra::{Matrix3, Vector3};
 use crate::function::Function;
 use msk_formats::xml::Element;
 
+/// `SimTK::SignificantReal` for double (eps^(7/8)).
+pub const SIGNIFICANT_REAL: f64 = 1.9323902697e-14;
+
 /// Index of a body in [`Model::bodies`] (0 is ground).
 pub type BodyIndex = usize;
 /// Index of a joint in [`Model::joints`].

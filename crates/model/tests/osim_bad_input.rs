@@ -7,7 +7,7 @@ use msk_model::osim;
 
 fn bad(name: &str) -> String {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/bad")
+        .join("../formats/tests/data/bad")
         .join(name);
     let err = match osim::read(&path) {
         Ok(_) => panic!("{name} loaded but is broken"),

@@ -21,12 +21,13 @@
 use nalgebra::{Matrix3, Vector3};
 
 use msk_formats::xml::Element;
+use msk_mechanics::kinematics::{self, Data};
+use msk_model::coupling::Coupling;
 use msk_model::function::Function;
-use msk_model::kinematics::{self, Data};
 use msk_model::model::{
     Constraint, ForceKind, GeometryPath, JointKind, Model, MotionType, PathPointKind, WrapShape,
 };
-use msk_model::path::{evaluate_path, Coupling, MusclePath, PathWorkspace};
+use msk_muscle::path::{evaluate_path, MusclePath, PathWorkspace};
 
 use crate::error::ScaleError;
 use crate::scale_set::ScaleSet;

@@ -17,7 +17,7 @@ use nalgebra::Vector3;
 
 use msk_formats::setup::Measurement;
 use msk_formats::trc::MarkerTable;
-use msk_model::kinematics::{self, Data};
+use msk_mechanics::kinematics::{self, Data};
 use msk_model::model::Model;
 
 use crate::apply::default_pose;

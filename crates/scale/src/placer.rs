@@ -34,7 +34,7 @@ use msk_formats::setup::MarkerPlacerSetup;
 use msk_formats::trc::MarkerTable;
 use msk_formats::Table;
 use msk_ik::{run, FrameReport, FrameStatus, IkRun, RunOptions, Settings, Tasks};
-use msk_model::kinematics::{self, Data};
+use msk_mechanics::kinematics::{self, Data};
 use msk_model::model::Model;
 
 use crate::assembler::{assemble, AssemblyRun, OPENSIM_ACCURACY};

@@ -30,8 +30,8 @@
 
 use msk_formats::Table;
 use msk_model::model::{Force, ForceKind, Model};
-use msk_model::muscle::pennation::SIGNIFICANT_REAL;
-use msk_model::muscle::{MillardCurves, MuscleModel};
+use msk_muscle::pennation::SIGNIFICANT_REAL;
+use msk_muscle::{MillardCurves, MuscleModel};
 
 /// The states table of `model` at pose `q` (one value per coordinate) and
 /// time `time`, and remarks about states not written.

@@ -3,7 +3,7 @@
 //! measurement and task sets included by `file=`) and the result loads;
 //! its static pose is OpenSim's.
 
-use msk_model::kinematics::{self, Data};
+use msk_mechanics::kinematics::{self, Data};
 use msk_scale::assembler::AssemblyRun;
 use msk_scale::tool::{run_setup_file, ToolOptions};
 use msk_test_support::reference::reference_file;

@@ -30,9 +30,9 @@ use criterion::{criterion_group, criterion_main, Criterion};
 #[path = "../../so/benches/support/frames.rs"]
 mod frames;
 use frames::default_frames;
-use msk_model::loads::LoadSet;
+use msk_mechanics::loads::LoadSet;
+use msk_model::coupling::Coupling;
 use msk_model::model::Model;
-use msk_model::path::Coupling;
 use msk_scso::geometry::Axis;
 use msk_scso::system::DEFAULT_PENALTY;
 use msk_scso::{PartTimes, ScsoSystem, StabilitySpec, WarmStart, Workspace};

@@ -11,8 +11,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Parser;
-use msk_model::loads::LoadSet;
-use msk_model::path::PathSet;
+use msk_mechanics::loads::LoadSet;
+use msk_muscle::path::PathSet;
 use msk_so::cli::{Args as SoArgs, Config};
 use msk_so::{load_model, Frames, SoError};
 

@@ -6,21 +6,18 @@ pub enum ScsoError {
     /// Static optimization's own errors (problem, solver, inputs, model).
     #[error(transparent)]
     So(#[from] msk_so::SoError),
-    /// Inverse dynamics failed.
-    #[error(transparent)]
-    Id(#[from] msk_id::IdError),
     /// External loads could not be resolved against the model.
     #[error(transparent)]
-    Loads(#[from] msk_model::loads::LoadError),
+    Loads(#[from] msk_mechanics::loads::LoadError),
     /// Muscle paths could not be prepared.
     #[error(transparent)]
-    Path(#[from] msk_model::path::PathError),
+    Path(#[from] msk_muscle::path::PathError),
     /// Coordinate couplers not supported.
     #[error(transparent)]
-    Coupling(#[from] msk_model::path::CouplingError),
+    Coupling(#[from] msk_model::coupler::CouplingError),
     /// The coordinates could not be read.
     #[error(transparent)]
-    Motion(#[from] msk_model::motion::MotionError),
+    Motion(#[from] msk_mechanics::motion::MotionError),
     /// A storage file could not be read or written.
     #[error(transparent)]
     Format(#[from] msk_formats::FormatError),

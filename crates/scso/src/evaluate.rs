@@ -9,7 +9,7 @@
 //! point): it is SCSO's solution when stability can be met and the
 //! least-violating one when it cannot.
 
-use msk_model::kinematics::Data;
+use msk_mechanics::kinematics::Data;
 use msk_model::model::BodyIndex;
 use msk_so::{
     FrameData, FrameOutcome, FrameSolver, FrameStatus, Problem, SoWorkspace, Solver, SolverChoice,

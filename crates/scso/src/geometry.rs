@@ -30,7 +30,7 @@
 //! torques are pure couples whose work is linear in the angle, so they add
 //! nothing.
 
-use msk_model::kinematics::Data;
+use msk_mechanics::kinematics::Data;
 use msk_model::model::{BodyIndex, JointIndex, Model};
 use nalgebra::{Matrix3, Point3, Vector3};
 

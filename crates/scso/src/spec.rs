@@ -2,7 +2,7 @@
 //! stiffness coefficient per muscle, and the axis frame.
 
 use msk_model::model::{BodyIndex, JointIndex, Model};
-use msk_model::path::{MusclePath, PathSet};
+use msk_muscle::path::{MusclePath, PathSet};
 
 use crate::error::ScsoError;
 use crate::geometry::{Axis, AxisFrame, Topology};

@@ -23,9 +23,9 @@
 //! stiffness); a muscle enters the row of a joint when its path touches
 //! bodies on both sides of it.
 
-use msk_model::loads::LoadSet;
+use msk_mechanics::loads::LoadSet;
 use msk_model::model::Model;
-use msk_model::path::PathSet;
+use msk_muscle::path::PathSet;
 use msk_so::{
     ActuatorKind, Entry, FrameData, ModelSo, Problem, ProblemBuilder, SoOptions, VarKind,
 };

@@ -20,8 +20,8 @@ fn upright_twist_has_no_balancing_activations() {
     let model = msk_model::osim::read(&r.join("fixtures/models/trunk_2joint_12muscle.osim"))
         .unwrap()
         .model;
-    let loads =
-        msk_model::loads::LoadSet::read(&model, &r.join("fixtures/scso/sim1_load.xml")).unwrap();
+    let loads = msk_mechanics::loads::LoadSet::read(&model, &r.join("fixtures/scso/sim1_load.xml"))
+        .unwrap();
     let opts = SoOptions {
         physiology: false,
         ..Default::default()

@@ -9,8 +9,8 @@
 use std::path::{Path, PathBuf};
 
 use msk_model::model::{CoordIndex, ForceKind, Model};
-use msk_model::muscle::MuscleModel;
 use msk_model::osim::Loaded;
+use msk_muscle::MuscleModel;
 
 use crate::error::SoError;
 

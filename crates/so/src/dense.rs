@@ -6,7 +6,7 @@
 //! the envelope factorization ([`crate::envelope::factor`]) with a full
 //! envelope, which is also what the solvers use for a dense normal matrix
 //! ([`crate::envelope::Envelope::dense`]). It differs from
-//! `msk_model::dense::cholesky` (IK, JRA, scaling) in replacing a pivot
+//! `msk_mechanics::dense::cholesky` (IK, JRA, scaling) in replacing a pivot
 //! that is not positive rather than failing, the interior-point treatment
 //! of redundant rows; the tests below hold the two to the same factor on
 //! a positive definite matrix.
@@ -95,7 +95,7 @@ mod tests {
             let a = random_spd(n, seed);
             let (mut ours, mut plain) = (a.clone(), a.clone());
             cholesky_in_place(&mut ours, n);
-            assert!(msk_model::dense::cholesky(&mut plain, n));
+            assert!(msk_mechanics::dense::cholesky(&mut plain, n));
             for i in 0..n {
                 for j in 0..=i {
                     let (u, v) = (ours[i * n + j], plain[i * n + j]);
@@ -126,7 +126,7 @@ mod tests {
                 a[i * n + j] = (0..3).map(|k| rows[i][k] * rows[j][k]).sum();
             }
         }
-        assert!(!msk_model::dense::cholesky(&mut a.clone(), n));
+        assert!(!msk_mechanics::dense::cholesky(&mut a.clone(), n));
         cholesky_in_place(&mut a, n);
         assert_eq!(a[2 * n + 2], 1e64);
         let mut x = vec![1.0, 2.0, 3.0];

@@ -33,14 +33,14 @@ pub enum SoError {
     Computation(String),
     /// A muscle path could not be prepared.
     #[error(transparent)]
-    Path(#[from] msk_model::path::PathError),
+    Path(#[from] msk_muscle::path::PathError),
     /// The coordinates could not be turned into states.
     #[error(transparent)]
-    Motion(#[from] msk_model::motion::MotionError),
+    Motion(#[from] msk_mechanics::motion::MotionError),
     /// External loads could not be resolved against the model.
     #[error(transparent)]
-    Loads(#[from] msk_model::loads::LoadError),
+    Loads(#[from] msk_mechanics::loads::LoadError),
     /// A muscle could not be evaluated.
     #[error(transparent)]
-    Muscle(#[from] msk_model::muscle::MuscleError),
+    Muscle(#[from] msk_muscle::MuscleError),
 }

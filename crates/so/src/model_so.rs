@@ -7,7 +7,7 @@
 //! with gravity, external loads and the model's passive non-actuator forces
 //! (OpenSim's forward-dynamics linearisation gives the same rows when the
 //! tree is open: `M` is invertible and the locked coordinates do not
-//! accelerate), `r` are moment arms (`msk_model::path::moment_arms`) or the
+//! accelerate), `r` are moment arms (`msk_muscle::path::moment_arms`) or the
 //! generalized forces of a unit actuator (Jacobians transposed), and
 //! `lambda` the six components (moment, force, in ground) of each enforced
 //! WeldConstraint's reaction on its first frame, free with zero cost.
@@ -16,16 +16,15 @@
 
 use std::path::Path;
 
-use msk_model::dynamics::{
+use msk_mechanics::dynamics::{
     add_passive_forces, inverse_dynamics, treatment, AppliedForces, DynamicsData,
     PassiveForceSupport,
 };
-use msk_model::kinematics::{self, frame_jacobian, Data};
-use msk_model::loads::LoadSet;
+use msk_mechanics::kinematics::{self, frame_jacobian, Data};
+use msk_mechanics::loads::LoadSet;
+use msk_model::coupling::Coupling;
 use msk_model::model::{BodyFrame, Constraint, ForceKind, Model};
-use msk_model::path::{
-    evaluate_path, Coupling, PathSet, PathState, PathWorkspace, SparseMomentArms,
-};
+use msk_muscle::path::{evaluate_path, PathSet, PathState, PathWorkspace, SparseMomentArms};
 use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 

@@ -26,9 +26,9 @@
 //! Assumes the kinematics of a frame are at velocities when values are
 //! asked for.
 
-use msk_model::dynamics::{add_passive_forces, AppliedForces};
-use msk_model::kinematics::Data;
-use msk_model::loads::LoadSet;
+use msk_mechanics::dynamics::{add_passive_forces, AppliedForces};
+use msk_mechanics::kinematics::Data;
+use msk_mechanics::loads::LoadSet;
 use msk_model::model::{ForceKind, Model, MotionType};
 use nalgebra::{Point3, Vector3};
 

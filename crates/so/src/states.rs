@@ -4,7 +4,7 @@
 //! 1. Optional low-pass filtering exactly as the tools do it (pad by half
 //!    the rows, resample if the sampling is not uniform, forward-backward
 //!    3rd-order Butterworth: `msk_signal::filter`).
-//! 2. `msk_model::motion::Motion::from_table` on every row: degrees to
+//! 2. `msk_mechanics::motion::Motion::from_table` on every row: degrees to
 //!    radians, coupler-dependent coordinates recomputed, and `qdot` from a
 //!    quintic GCV spline of `q` (`formCompleteStorages`).
 //! 3. Target accelerations: by default the derivative of a second quintic
@@ -21,7 +21,7 @@
 use std::path::Path;
 
 use msk_formats::Table;
-use msk_model::motion::{Motion, MotionOptions};
+use msk_mechanics::motion::{Motion, MotionOptions};
 use msk_model::Model;
 use msk_signal::filter::{lowpass_padded, min_time_step};
 use msk_signal::gcvspl::GcvSplineSet;

@@ -10,9 +10,9 @@
 use std::time::Instant;
 
 use msk_fixtures::closed_loop::{lift_model, lift_pose};
-use msk_model::dynamics::{inverse_dynamics, AppliedForces, DynamicsData};
-use msk_model::kinematics::{self, Data};
-use msk_model::loads::LoadSet;
+use msk_mechanics::dynamics::{inverse_dynamics, AppliedForces, DynamicsData};
+use msk_mechanics::kinematics::{self, Data};
+use msk_mechanics::loads::LoadSet;
 use msk_model::model::{Constraint, Force, ForceKind, Model};
 use msk_so::{FrameOutcome, FrameStatus, ModelSo, SoOptions};
 use nalgebra::{Point3, Vector3};

@@ -7,10 +7,10 @@
 use std::path::Path;
 
 use msk_jra::ActuatorSet;
-use msk_model::dynamics::{add_passive_forces, inverse_dynamics, AppliedForces, DynamicsData};
-use msk_model::kinematics::{self, Data};
-use msk_model::loads::LoadSet;
-use msk_model::path::PathWorkspace;
+use msk_mechanics::dynamics::{add_passive_forces, inverse_dynamics, AppliedForces, DynamicsData};
+use msk_mechanics::kinematics::{self, Data};
+use msk_mechanics::loads::LoadSet;
+use msk_muscle::path::PathWorkspace;
 use msk_so::cli::{config, run, Args};
 use msk_so::{frames, FrameOutcome, FrameStatus, ModelSo, SoOptions, StateOptions};
 

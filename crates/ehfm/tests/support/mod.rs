@@ -113,9 +113,9 @@ pub fn ik(model: &Model, markers: &MarkerTable, window: Option<[f64; 2]>) -> msk
 
 /// A motion of coordinates only (`q` frame-major, `n` per frame; rates
 /// and accelerations zero), as `handling_hand_poses` reads one.
-pub fn motion(time: &[f64], q: Vec<f64>, n: usize) -> msk_model::motion::Motion {
+pub fn motion(time: &[f64], q: Vec<f64>, n: usize) -> msk_mechanics::motion::Motion {
     let frames = time.len();
-    msk_model::motion::Motion {
+    msk_mechanics::motion::Motion {
         time: time.to_vec(),
         n,
         q,

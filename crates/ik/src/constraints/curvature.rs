@@ -21,7 +21,7 @@
 
 use nalgebra::Vector6;
 
-use msk_model::kinematics::{self, Data};
+use msk_mechanics::kinematics::{self, Data};
 use msk_model::model::Model;
 
 use super::{CoordinateMap, LoopConstraints, Role};

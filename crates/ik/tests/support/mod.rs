@@ -6,7 +6,7 @@
 pub use msk_fixtures::closed_loop as lift;
 
 use msk_formats::trc::{LengthUnit, MarkerTable};
-use msk_model::kinematics::{self, Data};
+use msk_mechanics::kinematics::{self, Data};
 use msk_model::model::{Marker, Model};
 use nalgebra::Vector3;
 

@@ -405,7 +405,7 @@ fn effective_inertia(
     inertia: [f64; 6],
     warnings: &mut Vec<String>,
 ) -> [f64; 6] {
-    use crate::muscle::pennation::SIGNIFICANT_REAL;
+    use crate::model::SIGNIFICANT_REAL;
     let norm = inertia.iter().map(|v| v * v).sum::<f64>().sqrt();
     if mass.abs() <= SIGNIFICANT_REAL && norm > SIGNIFICANT_REAL {
         warnings.push(format!(

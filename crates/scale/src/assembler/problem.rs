@@ -19,8 +19,8 @@
 use nalgebra::{DMatrix, Vector3};
 
 use msk_ik::tasks::Tasks;
+use msk_mechanics::kinematics::{self, Data};
 use msk_model::coupler::Coupler;
-use msk_model::kinematics::{self, Data};
 use msk_model::model::{Constraint, CoordIndex, Model};
 
 use super::Declined;

@@ -3,7 +3,7 @@
 use nalgebra::{DMatrix, Vector3};
 
 use msk_ik::tasks::Tasks;
-use msk_model::kinematics::{self, Data};
+use msk_mechanics::kinematics::{self, Data};
 
 use super::problem::Problem;
 use crate::ipopt::Nlp;

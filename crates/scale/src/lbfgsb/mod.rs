@@ -26,7 +26,7 @@
 //! therefore round differently from the compact-form code in the last
 //! bits only.
 
-use msk_model::dense::{cholesky, cholesky_solve};
+use msk_mechanics::dense::{cholesky, cholesky_solve};
 
 mod line_search;
 

@@ -222,7 +222,7 @@ pub fn ik_objective(
     frame: &[nalgebra::Vector3<f64>],
     q: &[f64],
 ) -> f64 {
-    use msk_model::kinematics::{self, Data};
+    use msk_mechanics::kinematics::{self, Data};
     let mut d = Data::new(model);
     kinematics::update_positions(model, &mut d, q);
     let (mut w, mut s) = (0.0, 0.0);

@@ -1,0 +1,119 @@
+//! OpenSim's AnalyzeTool and the analyses it runs on a coordinates (or
+//! states) motion: PointKinematics, BodyKinematics and MuscleAnalysis.
+//!
+//! - [`kinematics`]: PointKinematics and BodyKinematics tables.
+//! - [`muscles`]: MuscleAnalysis tables (lengths, fibre kinematics, forces,
+//!   powers, moment arms and moments).
+//! - [`tool`]: an AnalyzeTool setup run as OpenSim runs it: the motion
+//!   read and optionally low-passed once, every analysis that is `on`
+//!   recording the frames its `step_interval` selects between the tool's
+//!   `initial_time` and `final_time`, outputs named
+//!   `<tool>_<analysis>_<suffix>.sto`.
+//!
+//! Reads a [`Model`](msk_model::Model) and a [`StatesMotion`](msk_mechanics::motion::StatesMotion);
+//! returns tables and writes nothing except through [`write_outputs`],
+//! which writes every table atomically into a folder it creates.
+
+pub mod kinematics;
+pub mod muscles;
+pub mod tool;
+
+use std::path::{Path, PathBuf};
+
+use msk_formats::{write_storage, FormatError, Precision, Table, WriteOptions};
+
+/// Why an analysis could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum AnalysisError {
+    /// The setup or the arguments ask for something the model or the
+    /// files do not have.
+    #[error("{0}")]
+    Input(String),
+    /// A file could not be read or written.
+    #[error(transparent)]
+    Format(#[from] FormatError),
+    /// The motion could not be built.
+    #[error(transparent)]
+    Motion(#[from] msk_mechanics::motion::MotionError),
+    /// The model could not be read.
+    #[error(transparent)]
+    Model(#[from] msk_model::osim::OsimError),
+    /// The muscle paths could not be prepared.
+    #[error(transparent)]
+    Path(#[from] msk_muscle::path::PathError),
+    /// The coupler constraints are not supported.
+    #[error(transparent)]
+    Coupling(#[from] msk_model::coupler::CouplingError),
+    /// An output could not be written.
+    #[error("writing the results: {0}")]
+    Write(#[source] FormatError),
+    /// A muscle computation failed.
+    #[error(transparent)]
+    Muscle(#[from] msk_muscle::MuscleError),
+    /// A results folder could not be created.
+    #[error("{path}: cannot create the results folder: {source}")]
+    CreateDir {
+        /// The folder.
+        path: PathBuf,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+impl AnalysisError {
+    /// Whether the failure is bad input (exit 2) rather than a failure
+    /// while computing (exit 1).
+    pub fn is_input(&self) -> bool {
+        !matches!(self, Self::Write(_) | Self::Muscle(_))
+    }
+}
+
+/// One table an analysis writes, with the part of its file name after
+/// `<tool>_<analysis>_`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Output {
+    /// File name suffix without extension, e.g. `hand_pos`, `FiberLength`.
+    pub suffix: String,
+    /// The table.
+    pub table: Table,
+}
+
+impl Output {
+    /// An output.
+    pub fn new(suffix: impl Into<String>, table: Table) -> Self {
+        Self {
+            suffix: suffix.into(),
+            table,
+        }
+    }
+
+    /// `<prefix>_<analysis>_<suffix>.sto`, OpenSim's name for it.
+    pub fn file_name(&self, prefix: &str, analysis: &str) -> String {
+        format!("{prefix}_{analysis}_{}.sto", self.suffix)
+    }
+}
+
+/// Write `files` (name, table) into `dir`, creating it (and its parents)
+/// first, as OpenSim creates `results_directory`. Each file is written
+/// atomically; `precision` is the number of decimals (`output_precision`).
+pub fn write_outputs(
+    dir: &Path,
+    files: &[(String, &Table)],
+    precision: usize,
+) -> Result<Vec<PathBuf>, AnalysisError> {
+    std::fs::create_dir_all(dir).map_err(|source| AnalysisError::CreateDir {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let options = WriteOptions {
+        precision: Precision::Fixed(precision),
+    };
+    let mut written = Vec::with_capacity(files.len());
+    for (name, table) in files {
+        let path = dir.join(name);
+        write_storage(&path, table, &options).map_err(AnalysisError::Write)?;
+        written.push(path);
+    }
+    Ok(written)
+}

@@ -1,0 +1,81 @@
+//! Path lengths and the exact moment arms (`moment_arms_exact`) allocate
+//! nothing per frame once the workspace has seen the frames: arm26
+//! (cylinders and ellipsoids, muscles with and without wraps sharing one
+//! workspace) along its IK motion, the third pass counted.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use msk_mechanics::kinematics::{update_positions, Data};
+use msk_mechanics::motion::{Motion, MotionOptions};
+use msk_model::coupling::Coupling;
+use msk_model::osim;
+use msk_muscle::path::{evaluate_path, moment_arms_exact, PathSet, PathWorkspace};
+use msk_test_support::reference::reference_file;
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards to the system allocator, only counting calls.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: ptr came from System.alloc with this layout.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn exact_moment_arms_do_not_allocate_per_frame() {
+    let test = "exact_moment_arms_do_not_allocate_per_frame";
+    let Some(model_path) = reference_file(test, "opensim-core/staticopt_arm26/arm26.osim") else {
+        return;
+    };
+    let Some(mot) = reference_file(
+        test,
+        "opensim-core/staticopt_arm26/arm26_InverseKinematics.mot",
+    ) else {
+        return;
+    };
+    let model = osim::read(&model_path).expect("model").model;
+    let paths = PathSet::new(&model).expect("paths");
+    let motion = Motion::read(&model, &mot, &MotionOptions::default()).expect("motion");
+    let mut coupling = Coupling::new(&model).expect("coupling");
+    let mut data = Data::new(&model);
+    let mut ws = PathWorkspace::new(&model);
+    let mut arms = vec![0.0; model.coordinates.len()];
+    let mut sink = 0.0;
+    let (mut counted, mut in_lengths) = (0, 0);
+    for _pass in 0..3 {
+        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        in_lengths = 0;
+        for f in 0..motion.len() {
+            update_positions(&model, &mut data, motion.q(f));
+            coupling.update(motion.q(f));
+            for p in &paths.paths {
+                let b = ALLOCATIONS.load(Ordering::Relaxed);
+                sink += evaluate_path(&model, &data, p, &mut ws).length;
+                in_lengths += ALLOCATIONS.load(Ordering::Relaxed) - b;
+                moment_arms_exact(&model, &data, p, &coupling, &mut ws, &mut arms);
+                sink += arms[0];
+            }
+        }
+        counted = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    }
+    eprintln!("{counted} allocations, {in_lengths} of them in evaluate_path");
+    assert!(sink.is_finite());
+    assert_eq!(
+        counted,
+        0,
+        "{counted} allocations in {} frames",
+        motion.len()
+    );
+}
