@@ -154,7 +154,7 @@ fn broken_models_exit_2_naming_file_and_line() {
         let stderr = String::from_utf8_lossy(&output.stderr);
         let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
         assert!(
-            stderr.starts_with("error: ") && stderr.contains(&format!("{name}:")),
+            stderr.starts_with("msk-model: error: ") && stderr.contains(&format!("{name}:")),
             "{}: {stderr}",
             path.display()
         );

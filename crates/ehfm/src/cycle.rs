@@ -88,6 +88,23 @@ pub struct Cycle {
 }
 
 impl Cycle {
+    /// The phases file `msk-ehfm cycle` writes: one `name start end` line
+    /// per phase (seconds, 6 decimals): pre_handling, handling,
+    /// post_handling, then lift and lowering when detected.
+    pub fn phases_text(&self) -> String {
+        let mut s = format!(
+            "pre_handling {:.6} {:.6}\nhandling {:.6} {:.6}\npost_handling {:.6} {:.6}\n",
+            self.start, self.load_on, self.load_on, self.load_off, self.load_off, self.end
+        );
+        if let Some(l) = self.lift {
+            s += &format!("lift {:.6} {:.6}\n", l[0], l[1]);
+        }
+        if let Some(l) = self.lowering {
+            s += &format!("lowering {:.6} {:.6}\n", l[0], l[1]);
+        }
+        s
+    }
+
     /// Pre-handling phase.
     pub fn pre_handling(&self) -> [f64; 2] {
         [self.start, self.load_on]

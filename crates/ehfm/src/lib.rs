@@ -81,15 +81,15 @@ impl EhfmError {
         }
     }
 
-    /// Process exit code: 2 for bad input, 1 for a failed computation or
-    /// an output that could not be written.
-    pub fn exit_code(&self) -> i32 {
+    /// How the run ends ([`msk_cli`]): a failed computation or an output
+    /// that could not be written is a failure, anything else bad input.
+    pub fn exit(&self) -> msk_cli::Exit {
         match self {
-            Self::Computation(_) => 1,
-            Self::Format(msk_formats::FormatError::Write { .. }) => 1,
-            Self::Model(msk_model::osim::OsimError::Write { .. }) => 1,
-            Self::Ik(e) if !e.is_bad_input() => 1,
-            _ => 2,
+            Self::Computation(_)
+            | Self::Format(msk_formats::FormatError::Write { .. })
+            | Self::Model(msk_model::osim::OsimError::Write { .. }) => msk_cli::Exit::Failure,
+            Self::Ik(e) if !e.is_bad_input() => msk_cli::Exit::Failure,
+            _ => msk_cli::Exit::BadInput,
         }
     }
 }

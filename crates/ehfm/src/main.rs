@@ -220,16 +220,13 @@ fn mkdir(out: &Path) -> Result<(), EhfmError> {
         .map_err(|e| EhfmError::Computation(format!("{}: cannot create: {e}", out.display())))
 }
 
-fn print_cycle(c: &Cycle) {
-    println!("pre_handling {:.6} {:.6}", c.start, c.load_on);
-    println!("handling {:.6} {:.6}", c.load_on, c.load_off);
-    println!("post_handling {:.6} {:.6}", c.load_off, c.end);
-    if let Some(l) = c.lift {
-        println!("lift {:.6} {:.6}", l[0], l[1]);
-    }
-    if let Some(l) = c.lowering {
-        println!("lowering {:.6} {:.6}", l[0], l[1]);
-    }
+fn print_cycle(c: &Cycle) -> Result<(), EhfmError> {
+    print(&c.phases_text())
+}
+
+/// Stdout as msk-cli writes it (a closed pipe is not an error).
+fn print(text: &str) -> Result<(), EhfmError> {
+    msk_cli::print(text).map_err(|e| EhfmError::Computation(format!("stdout: {e}")))
 }
 
 fn welded_cmd(
@@ -317,7 +314,7 @@ fn welded_cmd(
         so_model.as_ref().unwrap_or(&ik_model),
         &c.out.join("model_so.osim"),
     )?;
-    print_cycle(&l.cycle);
+    print_cycle(&l.cycle)?;
     Ok(())
 }
 
@@ -391,7 +388,7 @@ fn compare_cmd(a: &CompareArgs) -> Result<(), EhfmError> {
     if let Some(p) = &a.plot {
         c.plot(p)?;
     }
-    print!("{}", c.to_markdown());
+    print(&c.to_markdown())?;
     Ok(())
 }
 
@@ -401,7 +398,7 @@ fn run(cli: Cli) -> Result<(), EhfmError> {
         Command::Agreement(a) => cli::agreement::run(&a)?,
         Command::Cycle(c) => {
             let l = load(&c)?;
-            print_cycle(&l.cycle);
+            print_cycle(&l.cycle)?;
         }
         Command::Approach1 { common: c, grf } => {
             let l = load(&c)?;
@@ -421,14 +418,14 @@ fn run(cli: Cli) -> Result<(), EhfmError> {
                 &c.out.join("external_loads.xml"),
                 &c.out.join("external_loads.mot"),
             )?;
-            print_cycle(&l.cycle);
+            print_cycle(&l.cycle)?;
         }
         Command::Approach2(c) => {
             let l = load(&c)?;
             let m = approach2::add_box_mass(&l.model, c.box_mass, &hands(&c), &c.model)?;
             mkdir(&c.out)?;
             msk_model::osim::write(&m, &c.out.join("model_so_handling.osim"))?;
-            print_cycle(&l.cycle);
+            print_cycle(&l.cycle)?;
         }
         Command::Approach3 {
             common,
@@ -472,20 +469,20 @@ fn run(cli: Cli) -> Result<(), EhfmError> {
                 &c.out.join("external_loads.xml"),
                 &c.out.join("external_loads.mot"),
             )?;
-            print_cycle(&l.cycle);
-            println!(
-                "forward simulation: worst box marker distance {:.3} mm",
+            print_cycle(&l.cycle)?;
+            print(&format!(
+                "forward simulation: worst box marker distance {:.3} mm\n",
                 r.worst_distance() * 1e3
-            );
+            ))?;
         }
     }
     Ok(())
 }
 
-fn main() {
+fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
-    if let Err(e) = run(cli) {
-        eprintln!("msk-ehfm: {e}");
-        std::process::exit(e.exit_code());
+    match run(cli) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => msk_cli::fail("msk-ehfm", e.exit(), &e),
     }
 }

@@ -2,7 +2,7 @@
 //!
 //! Reads a model, a coordinates file and optionally ExternalLoads,
 //! processes the coordinates exactly as OpenSim does ([`coordinates`],
-//! [`filter`]), and solves `tau = M(q) qddot + C(q, qdot) - G(q) -
+//! [`msk_signal::filter`]), and solves `tau = M(q) qddot + C(q, qdot) - G(q) -
 //! f_applied` per frame with the recursive Newton-Euler algorithm of
 //! [`msk_mechanics::dynamics`], constraints ignored (as OpenSim). Results are
 //! the generalized forces `<coordinate>_moment` / `<coordinate>_force` in
@@ -13,9 +13,12 @@
 //! - [`tool::InverseDynamics`]: the per-frame solver (allocation-free).
 //! - [`tool::run`]: a whole trial, as the tool runs it.
 //! - [`setup::IdSetup`]: the `InverseDynamicsTool` setup file.
-//! - [`loads::LoadSet`]: external loads resolved against the model.
+//! - [`msk_mechanics::loads::LoadSet`]: external loads resolved against the model.
+//! - [`filter_loads`]: external-load data low-passed as the coordinates are
+//!   (the `msk-filter-loads` binary).
 
 pub mod coordinates;
+pub mod filter_loads;
 pub mod residuals;
 pub mod setup;
 pub mod tool;
@@ -51,12 +54,15 @@ pub enum IdError {
 }
 
 impl IdError {
-    /// Process exit code: 2 for bad input or usage, 1 for a failed computation.
-    pub fn exit_code(&self) -> i32 {
+    /// How the run ends ([`msk_cli`]): a failed computation or an output
+    /// that could not be written is a failure, anything else bad input.
+    pub fn exit(&self) -> msk_cli::Exit {
         match self {
-            Self::Format(e) if matches!(**e, msk_formats::FormatError::Write { .. }) => 1,
-            Self::Computation(_) => 1,
-            _ => 2,
+            Self::Format(e) if matches!(**e, msk_formats::FormatError::Write { .. }) => {
+                msk_cli::Exit::Failure
+            }
+            Self::Computation(_) => msk_cli::Exit::Failure,
+            _ => msk_cli::Exit::BadInput,
         }
     }
 }

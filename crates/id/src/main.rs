@@ -177,9 +177,6 @@ fn main() -> ExitCode {
     let args = Args::parse();
     match main_inner(args) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("msk-id: error: {e}");
-            ExitCode::from(e.exit_code() as u8)
-        }
+        Err(e) => msk_cli::fail("msk-id", e.exit(), &e),
     }
 }

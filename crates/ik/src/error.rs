@@ -35,9 +35,13 @@ pub enum IkError {
 
 impl IkError {
     /// Whether the error is bad input or usage (exit code 2) rather than a
-    /// computation failure (exit code 1).
+    /// computation failure or an output that could not be written (exit
+    /// code 1).
     pub fn is_bad_input(&self) -> bool {
-        !matches!(self, Self::Computation(_))
+        !matches!(
+            self,
+            Self::Computation(_) | Self::Format(msk_formats::FormatError::Write { .. })
+        )
     }
 
     /// An [`IkError::Input`].

@@ -1,10 +1,12 @@
 //! `msk-ik`: inverse kinematics (see [`msk_ik::cli`]).
 //!
-//! Exit codes: 0 success, 2 bad input or usage, 1 failure during computation.
+//! Exit codes: [`msk_cli`] (0 success, 2 bad input or usage, 1 a failed
+//! computation or an output that could not be written).
 
 use std::process::ExitCode;
 
 use clap::Parser;
+use msk_cli::Exit;
 
 fn main() -> ExitCode {
     let cli = msk_ik::cli::Cli::parse();
@@ -32,9 +34,6 @@ fn main() -> ExitCode {
             );
             ExitCode::SUCCESS
         }
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::from(if e.is_bad_input() { 2 } else { 1 })
-        }
+        Err(e) => msk_cli::fail("msk-ik", Exit::input_or_failure(e.is_bad_input()), &e),
     }
 }

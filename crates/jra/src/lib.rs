@@ -111,13 +111,15 @@ pub enum JraError {
 }
 
 impl JraError {
-    /// Process exit code: 2 for bad input or usage, 1 for a failed
-    /// computation or an output that could not be written.
-    pub fn exit_code(&self) -> i32 {
+    /// How the run ends ([`msk_cli`]): a failed computation or an output
+    /// that could not be written is a failure, anything else bad input.
+    pub fn exit(&self) -> msk_cli::Exit {
         match self {
-            Self::Format(e) if matches!(**e, msk_formats::FormatError::Write { .. }) => 1,
-            Self::Computation(_) | Self::Output { .. } => 1,
-            _ => 2,
+            Self::Format(e) if matches!(**e, msk_formats::FormatError::Write { .. }) => {
+                msk_cli::Exit::Failure
+            }
+            Self::Computation(_) | Self::Output { .. } => msk_cli::Exit::Failure,
+            _ => msk_cli::Exit::BadInput,
         }
     }
 }

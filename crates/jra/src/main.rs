@@ -247,9 +247,6 @@ fn main_inner(args: Args) -> Result<(), JraError> {
 fn main() -> ExitCode {
     match main_inner(Args::parse()) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("msk-jra: error: {e}");
-            ExitCode::from(e.exit_code() as u8)
-        }
+        Err(e) => msk_cli::fail("msk-jra", e.exit(), &e),
     }
 }

@@ -1,7 +1,8 @@
 //! `msk-normalize`: time and body-weight normalization of spinal loads and
 //! the statistics used to compare curves (thesis chapters 4 to 6).
 //!
-//! Exit codes: 0 success, 2 bad input or usage, 1 failure during computation.
+//! Exit codes: [`msk_cli`] (0 success, 2 bad input or usage, 1 a failed
+//! computation or an output that could not be written).
 
 mod cli;
 
@@ -13,12 +14,12 @@ fn main() -> ExitCode {
     match cli::run(args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
             let bad_input = e
                 .chain()
                 .find_map(|c| c.downcast_ref::<msk_normalize::NormalizeError>())
                 .is_none_or(|n| n.is_bad_input());
-            ExitCode::from(if bad_input { 2 } else { 1 })
+            let exit = msk_cli::Exit::input_or_failure(bad_input);
+            msk_cli::fail("msk-normalize", exit, &format!("{e:#}"))
         }
     }
 }

@@ -186,7 +186,7 @@ fn mismatched_lengths_exit_2() {
         .assert()
         .code(2)
         .stderr(
-            predicate::str::starts_with("error: ")
+            predicate::str::starts_with("msk-normalize: error: ")
                 .and(predicate::str::contains("lengths differ (4 vs 3)")),
         );
 }

@@ -34,10 +34,11 @@ pub enum ScaleError {
 
 impl ScaleError {
     /// Whether the error is bad input or usage (exit code 2) rather than a
-    /// computation failure (exit code 1).
+    /// computation failure or an output that could not be written (exit
+    /// code 1).
     pub fn is_bad_input(&self) -> bool {
         match self {
-            Self::Computation(_) => false,
+            Self::Computation(_) | Self::Format(msk_formats::FormatError::Write { .. }) => false,
             Self::Ik(e) => e.is_bad_input(),
             _ => true,
         }

@@ -5,13 +5,19 @@
 use std::process::ExitCode;
 
 use clap::Parser;
+use msk_cli::Exit;
 
 fn main() -> ExitCode {
     let cli = match msk_scale::cli::Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
             let _ = e.print();
-            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+            return if e.use_stderr() {
+                Exit::BadInput
+            } else {
+                Exit::Success
+            }
+            .into();
         }
     };
     match msk_scale::cli::run_cli(&cli) {
@@ -43,9 +49,6 @@ fn main() -> ExitCode {
             );
             ExitCode::SUCCESS
         }
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::from(if e.is_bad_input() { 2 } else { 1 })
-        }
+        Err(e) => msk_cli::fail("msk-scale", Exit::input_or_failure(e.is_bad_input()), &e),
     }
 }

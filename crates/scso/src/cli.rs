@@ -3,14 +3,16 @@
 //! Options are msk-so's (flattened: `--setup` reads an AnalyzeTool setup
 //! with its StaticOptimization analysis) plus the stability options.
 //!
-//! Exit codes: 0 success, 1 frames whose stability (or equilibrium) could
-//! not be met without `--allow-infeasible` (results are still written,
-//! with the status column), 2 bad input (nothing written).
+//! Exit codes ([`msk_cli`]): 0 success; 1 a failed computation, an output
+//! that could not be written, or frames whose stability (or equilibrium)
+//! could not be met without `--allow-infeasible` (results are still
+//! written, with the status column); 2 bad input (nothing written).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Parser;
+use msk_cli::Exit;
 use msk_mechanics::loads::LoadSet;
 use msk_muscle::path::PathSet;
 use msk_so::cli::{Args as SoArgs, Config};
@@ -317,20 +319,14 @@ pub fn main() -> ExitCode {
     let args = Args::parse();
     let prepared = match prepare(&args) {
         Ok(p) => p,
-        Err(e) => {
-            eprintln!("msk-scso: error: {e}");
-            return ExitCode::from(2);
-        }
+        Err(e) => return msk_cli::fail("msk-scso", Exit::BadInput, &e),
     };
     for w in &prepared.warnings {
         eprintln!("msk-scso: warning: {w}");
     }
     let mut result = match run(&prepared) {
         Ok(r) => r,
-        Err(e) => {
-            eprintln!("msk-scso: error: {e}");
-            return ExitCode::from(e.exit_code());
-        }
+        Err(e) => return msk_cli::fail("msk-scso", e.exit(), &e),
     };
     let mut settings = prepared.config.settings();
     if args.static_frames {
@@ -340,8 +336,8 @@ pub fn main() -> ExitCode {
     result.record_settings(&settings);
     let out_dir = &args.so.out_dir;
     if let Err(e) = std::fs::create_dir_all(out_dir) {
-        eprintln!("msk-scso: error: {}: {e}", out_dir.display());
-        return ExitCode::from(1);
+        let e = format!("{}: cannot create: {e}", out_dir.display());
+        return msk_cli::fail("msk-scso", Exit::Failure, &e);
     }
     let prefix = prepared.config.prefix.as_deref().unwrap_or("scso");
     match result.write(out_dir, prefix, prepared.config.precision) {
@@ -350,10 +346,7 @@ pub fn main() -> ExitCode {
                 eprintln!("msk-scso: wrote {}", p.display());
             }
         }
-        Err(e) => {
-            eprintln!("msk-scso: error: {e}");
-            return ExitCode::from(1);
-        }
+        Err(e) => return msk_cli::fail("msk-scso", Exit::Failure, &e),
     }
     if prepared.so_reference {
         eprintln!(
@@ -372,11 +365,7 @@ pub fn main() -> ExitCode {
         eprintln!("msk-scso: t = {t}: {status:?}: {}", list.join(", "));
     }
     if !result.infeasible.is_empty() && !args.so.allow_infeasible {
-        eprintln!(
-            "msk-scso: {} infeasible frame(s); rerun with --allow-infeasible to accept",
-            result.infeasible.len()
-        );
-        return ExitCode::from(1);
+        return msk_cli::infeasible("msk-scso", result.infeasible.len());
     }
     ExitCode::SUCCESS
 }

@@ -30,11 +30,13 @@ pub enum ScsoError {
 }
 
 impl ScsoError {
-    /// Process exit code: 2 for bad input, 1 for a failed computation.
-    pub fn exit_code(&self) -> u8 {
+    /// How the run ends ([`msk_cli`]): a solver or write failure is a
+    /// failure, anything else bad input.
+    pub fn exit(&self) -> msk_cli::Exit {
         match self {
-            Self::So(msk_so::SoError::Solver(_)) => 1,
-            _ => 2,
+            Self::So(msk_so::SoError::Solver(_))
+            | Self::Format(msk_formats::FormatError::Write { .. }) => msk_cli::Exit::Failure,
+            _ => msk_cli::Exit::BadInput,
         }
     }
 }

@@ -1,13 +1,16 @@
 //! The `msk-so` command.
 //!
-//! Exit codes: 0 success; 1 computation failure (a frame could not be
-//! computed, outputs not writable); 2 bad input (nothing written); 3 some
-//! frames were infeasible and `--allow-infeasible` was not given (the
-//! least-violating results are written, with status 1 in the diagnostics
-//! file, and the unbalanced coordinates are listed on stderr).
+//! Exit codes ([`msk_cli`]): 0 success; 1 computation failure (a frame
+//! could not be computed, outputs not writable) or some frames were
+//! infeasible and `--allow-infeasible` was not given (the least-violating
+//! results are written, with status 1 in the diagnostics file, and the
+//! unbalanced coordinates are listed on stderr); 2 bad input (nothing
+//! written).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+
+use msk_cli::Exit;
 
 use clap::Parser;
 use msk_formats::read_storage;
@@ -314,9 +317,9 @@ pub fn config(args: &Args) -> Result<Config, SoError> {
 pub enum Failure {
     /// Bad input: nothing written (exit 2).
     Input(SoError),
-    /// A computation failed (exit 1).
+    /// A computation failed or an output could not be written (exit 1).
     Computation(SoError),
-    /// Infeasible frames; results written (exit 3).
+    /// Infeasible frames; results written (exit 1, [`msk_cli::infeasible`]).
     Infeasible(usize),
 }
 
@@ -418,10 +421,7 @@ pub fn main() -> ExitCode {
     let args = Args::parse();
     let c = match config(&args) {
         Ok(c) => c,
-        Err(e) => {
-            eprintln!("msk-so: error: {e}");
-            return ExitCode::from(2);
-        }
+        Err(e) => return msk_cli::fail("msk-so", Exit::BadInput, &e),
     };
     match run(&c, args.allow_infeasible, &args.out_dir) {
         Ok(paths) => {
@@ -430,19 +430,8 @@ pub fn main() -> ExitCode {
             }
             ExitCode::SUCCESS
         }
-        Err(Failure::Input(e)) => {
-            eprintln!("msk-so: error: {e}");
-            ExitCode::from(2)
-        }
-        Err(Failure::Computation(e)) => {
-            eprintln!("msk-so: error: {e}");
-            ExitCode::from(1)
-        }
-        Err(Failure::Infeasible(n)) => {
-            eprintln!(
-                "msk-so: {n} frame(s) infeasible; least-violating results written (status 1 in the diagnostics file); pass --allow-infeasible to accept them"
-            );
-            ExitCode::from(3)
-        }
+        Err(Failure::Input(e)) => msk_cli::fail("msk-so", Exit::BadInput, &e),
+        Err(Failure::Computation(e)) => msk_cli::fail("msk-so", Exit::Failure, &e),
+        Err(Failure::Infeasible(n)) => msk_cli::infeasible("msk-so", n),
     }
 }

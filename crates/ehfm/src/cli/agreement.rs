@@ -135,6 +135,6 @@ pub fn run(a: &AgreementArgs) -> Result<(), EhfmError> {
     if let Some(p) = &a.markdown {
         write(p, md.clone())?;
     }
-    print!("{md}");
+    msk_cli::print(&md).map_err(|e| EhfmError::Computation(format!("stdout: {e}")))?;
     Ok(())
 }

@@ -115,7 +115,7 @@ pub fn emit_text(
         .map(|_| markdown(title, thesis, inputs, notes, table));
     match &out.output {
         Some(p) => write_atomic(p, table.to_csv().as_bytes())?,
-        None => print!("{}", table.to_csv()),
+        None => msk_cli::print(&table.to_csv())?,
     }
     if let (Some(p), Some(r)) = (&out.report, report) {
         write_atomic(p, r.as_bytes())?;
@@ -134,7 +134,7 @@ pub fn emit_data(
 ) -> Result<()> {
     match &out.output {
         Some(p) => write_table(p, table)?,
-        None => print!("{}", msk_normalize::io::to_csv(table)),
+        None => msk_cli::print(&msk_normalize::io::to_csv(table))?,
     }
     if let Some(p) = &out.report {
         let r = markdown(

@@ -1,5 +1,5 @@
-//! The two ways a run fails: bad input (exit 2) or a computation that
-//! could not be completed (exit 1).
+//! The two ways a run fails ([`msk_cli`]): bad input (exit 2) or a
+//! computation or write that could not be completed (exit 1).
 
 use std::process::ExitCode;
 
@@ -17,14 +17,14 @@ impl Failure {
         Self::Compute(error)
     }
 
-    /// Print `error: ...` with its context chain and return the exit code.
+    /// Print `msk-model: error: ...` with its context chain and return the
+    /// exit code ([`msk_cli`]).
     pub fn report(self) -> ExitCode {
-        let (code, error) = match self {
-            Self::Input(e) => (2, e),
-            Self::Compute(e) => (1, e),
+        let (exit, error) = match self {
+            Self::Input(e) => (msk_cli::Exit::BadInput, e),
+            Self::Compute(e) => (msk_cli::Exit::Failure, e),
         };
-        eprintln!("error: {error:#}");
-        ExitCode::from(code)
+        msk_cli::fail("msk-model", exit, &format!("{error:#}"))
     }
 }
 
@@ -33,7 +33,6 @@ pub trait InputContext<T> {
     /// Bad input, with what was being done.
     fn input(self, doing: &str) -> Result<T, Failure>;
     /// A computation failure, with what was being done.
-    #[allow(dead_code)]
     fn compute(self, doing: &str) -> Result<T, Failure>;
 }
 

@@ -64,7 +64,12 @@ fn main() -> ExitCode {
         Err(e) => {
             // clap prints help/version to stdout with exit 0, usage errors with 2.
             let _ = e.print();
-            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+            return if e.use_stderr() {
+                msk_cli::Exit::BadInput
+            } else {
+                msk_cli::Exit::Success
+            }
+            .into();
         }
     };
     match run(cli) {
@@ -83,12 +88,12 @@ fn run(cli: Cli) -> Result<(), Failure> {
             if json {
                 let text = serde_json::to_string_pretty(&summary)
                     .map_err(|e| Failure::compute(anyhow::anyhow!(e)))?;
-                println!("{text}");
+                msk_cli::print(&format!("{text}\n")).compute("writing stdout")?;
             } else {
                 for w in &loaded.warnings {
                     eprintln!("warning: {w}");
                 }
-                print!("{}", summary.to_text());
+                msk_cli::print(&summary.to_text()).compute("writing stdout")?;
             }
             Ok(())
         }
