@@ -14,13 +14,14 @@
 //! builds its labels after allocating its storages; the intended labels
 //! are kept here.)
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 
 use super::{AnalysisError, Output};
 use msk_formats::Table;
 use msk_mechanics::kinematics::{self, Data};
 use msk_mechanics::motion::Motion;
 use msk_model::model::{BodyIndex, Model};
+use msk_model::rotation::xyz_angles;
 
 /// A body by name (or by a path ending in its name).
 pub fn body_index(model: &Model, name: &str, what: &str) -> Result<BodyIndex, AnalysisError> {
@@ -190,7 +191,7 @@ impl BodyKinematics {
                 let com = model.bodies[b].mass_center;
                 let pose = &data.body_pose[b];
                 let p = kinematics::station_position(model, &data, b, &com);
-                let angles = body_fixed_xyz(pose.rotation.matrix());
+                let angles: [f64; 3] = xyz_angles(pose.rotation.matrix()).into();
                 let mut v = kinematics::station_velocity(model, &data, b, &com);
                 let mut w = data.body_angular_velocity[b];
                 let mut a = kinematics::station_acceleration(model, &data, b, &com);
@@ -257,13 +258,4 @@ impl BodyKinematics {
         ]
         .into()
     }
-}
-
-/// Body-fixed X-Y-Z Euler angles of a rotation matrix (Simbody's
-/// `convertRotationToBodyFixedXYZ`): R = Rx(a) Ry(b) Rz(c).
-pub fn body_fixed_xyz(r: &Matrix3<f64>) -> [f64; 3] {
-    let b = r[(0, 2)].clamp(-1.0, 1.0).asin();
-    let a = (-r[(1, 2)]).atan2(r[(2, 2)]);
-    let c = (-r[(0, 1)]).atan2(r[(0, 0)]);
-    [a, b, c]
 }

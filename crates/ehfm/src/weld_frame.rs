@@ -149,12 +149,8 @@ type Fit = (usize, f64);
 /// loop is degenerate (5-degree-of-freedom arms) and sub-degree weld
 /// differences between frames move the closed postures by centimetres,
 /// so the best frame is a narrow target and the choice is not monotone
-/// in the sample. `tests/weld_average.rs` (worst frame RMS of approach-3
-/// IK, stoop_fast / stoop_natural): 12 candidates 4.05 / 5.08 mm, 48
-/// 2.20 / 4.88 mm; 24 and 96 fit stoop_natural better (3.52, 2.22 mm)
-/// but on stoop_fast choose a weld 2.4 mm from the true grip (1.1 mm
-/// with 48), which that test rejects. 48 is the size at which both trials
-/// were good, not a converged one.
+/// in the sample. 48 is a size at which both stoop trials fit well in
+/// `tests/weld_average.rs`, not a converged one.
 pub const CANDIDATES: usize = 48;
 
 /// Handling frames (spread evenly, both ends included) each candidate's

@@ -33,19 +33,12 @@ use msk_model::function::Function;
 use msk_model::model::{
     Body, BodyFrame, Constraint, Joint, JointKind, Marker, Model, TransformAxis,
 };
+use msk_model::rotation::xyz_angles;
 use nalgebra::{Isometry3, IsometryMatrix3, Matrix3, Vector3};
 
 use crate::approach1::Hands;
 use crate::boxspec::BoxSpec;
 use crate::EhfmError;
-
-/// Body-fixed X-Y-Z Euler angles of `r` (OpenSim's frame orientation).
-pub fn xyz_angles(r: &Matrix3<f64>) -> Vector3<f64> {
-    let b = r[(0, 2)].clamp(-1.0, 1.0).asin();
-    let a = (-r[(1, 2)]).atan2(r[(2, 2)]);
-    let c = (-r[(0, 1)]).atan2(r[(0, 0)]);
-    Vector3::new(a, b, c)
-}
 
 fn weld_axes() -> [TransformAxis; 6] {
     let unit = [Vector3::x(), Vector3::y(), Vector3::z()];

@@ -127,3 +127,28 @@ fn approach1_writes_merged_loads_with_half_the_weight_per_hand() {
         assert!(table.row(i)[grf] > 0.0);
     }
 }
+
+/// The exit policy (msk-cli): an output folder that cannot be created exits
+/// 1 and leaves nothing; bad input exits 2 (above). A computation failure
+/// needs a solver that does not converge on valid input, which the fixture
+/// trials do not provoke.
+#[test]
+fn unwritable_output_exits_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let blocker = dir.path().join("blocker");
+    std::fs::write(&blocker, "a file, not a folder").unwrap();
+    let out = blocker.join("a1");
+    let f = support::fixtures();
+    base(
+        "approach1",
+        "lifting_75kg.osim",
+        &f.join("trials/stoop_natural_markers.trc"),
+        &out,
+    )
+    .arg("--grf")
+    .arg(f.join("trials/stoop_natural_grf.xml"))
+    .assert()
+    .code(1)
+    .stderr(contains("msk-ehfm: error:"));
+    assert!(!out.exists());
+}

@@ -17,10 +17,18 @@ pub fn write_atomic<F>(path: &Path, write: F) -> Result<(), FormatError>
 where
     F: FnOnce(&mut dyn Write) -> std::io::Result<()>,
 {
-    let err = |source| FormatError::Write {
+    write_atomic_io(path, write).map_err(|source| FormatError::Write {
         path: path.to_path_buf(),
         source,
-    };
+    })
+}
+
+/// [`write_atomic`] with the bare I/O error, for writers whose error type
+/// is not [`FormatError`] (the `.osim` writer, msk-normalize's tables).
+pub fn write_atomic_io<F>(path: &Path, write: F) -> std::io::Result<()>
+where
+    F: FnOnce(&mut dyn Write) -> std::io::Result<()>,
+{
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
@@ -28,14 +36,13 @@ where
     let mut tmp = tempfile::Builder::new()
         .prefix(".msk-")
         .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(err)?;
+        .tempfile_in(dir)?;
     {
         let mut out = BufWriter::new(tmp.as_file_mut());
-        write(&mut out).map_err(err)?;
-        out.flush().map_err(err)?;
+        write(&mut out)?;
+        out.flush()?;
     }
-    tmp.persist(path).map_err(|e| err(e.error))?;
+    tmp.persist(path).map_err(|e| e.error)?;
     Ok(())
 }
 

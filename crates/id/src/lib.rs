@@ -12,7 +12,7 @@
 //!
 //! - [`tool::InverseDynamics`]: the per-frame solver (allocation-free).
 //! - [`tool::run`]: a whole trial, as the tool runs it.
-//! - [`setup::IdSetup`]: the `InverseDynamicsTool` setup file.
+//! - [`setup::read`]: the `InverseDynamicsTool` setup file as the tool uses it.
 //! - [`msk_mechanics::loads::LoadSet`]: external loads resolved against the model.
 //! - [`filter_loads`]: external-load data low-passed as the coordinates are
 //!   (the `msk-filter-loads` binary).

@@ -16,7 +16,6 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use msk_formats::{read_storage, write_storage, WriteOptions};
-use msk_id::setup::IdSetup;
 use msk_id::tool::{run, IdOptions};
 use msk_id::IdError;
 use msk_mechanics::loads::LoadSet;
@@ -65,11 +64,13 @@ fn usage(message: &str) -> IdError {
 }
 
 fn main_inner(args: Args) -> Result<(), IdError> {
-    let setup = args.setup.as_deref().map(IdSetup::read).transpose()?;
-    let mut warnings = setup
-        .as_ref()
-        .map(|s| s.warnings.clone())
-        .unwrap_or_default();
+    let (setup, mut warnings) = match args.setup.as_deref().map(msk_id::setup::read) {
+        Some(read) => {
+            let (setup, warnings) = read?;
+            (Some(setup), warnings)
+        }
+        None => (None, Vec::new()),
+    };
     let model_path = args
         .model
         .clone()

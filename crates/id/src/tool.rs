@@ -45,17 +45,6 @@ pub fn output_labels(model: &Model) -> Vec<String> {
         .collect()
 }
 
-fn is_actuator(kind: &ForceKind) -> bool {
-    matches!(
-        kind,
-        ForceKind::Muscle(_)
-            | ForceKind::CoordinateActuator { .. }
-            | ForceKind::PointActuator { .. }
-            | ForceKind::TorqueActuator { .. }
-            | ForceKind::PointToPointActuator { .. }
-    )
-}
-
 /// Which model forces stay enabled after `DynamicsTool::disableModelForces`:
 /// keywords `All`, `Actuators` (muscles included), `Muscles` in any case;
 /// otherwise a force name (case-sensitive). Force groups are not kept by
@@ -70,7 +59,7 @@ pub fn enabled_forces(model: &Model, exclude: &[String], warnings: &mut Vec<Stri
             }
             "ACTUATORS" => {
                 for (e, f) in enabled.iter_mut().zip(&model.forces) {
-                    *e &= !is_actuator(&f.kind);
+                    *e &= !f.kind.is_actuator();
                 }
             }
             "MUSCLES" => {

@@ -37,18 +37,6 @@ pub struct ActuatorSet {
     pub paths: PathSet,
 }
 
-/// Whether a force element is an OpenSim actuator.
-pub fn is_actuator(kind: &ForceKind) -> bool {
-    matches!(
-        kind,
-        ForceKind::Muscle(_)
-            | ForceKind::CoordinateActuator { .. }
-            | ForceKind::PointActuator { .. }
-            | ForceKind::TorqueActuator { .. }
-            | ForceKind::PointToPointActuator { .. }
-    )
-}
-
 impl ActuatorSet {
     /// The actuators of `model` (disabled ones included, as OpenSim lists them).
     pub fn new(model: &Model) -> Result<Self, JraError> {
@@ -57,7 +45,7 @@ impl ActuatorSet {
             .forces
             .iter()
             .enumerate()
-            .filter(|(_, f)| is_actuator(&f.kind))
+            .filter(|(_, f)| f.kind.is_actuator())
             .map(|(i, _)| i)
             .collect();
         let path_of = forces
@@ -243,7 +231,7 @@ fn is_record_column(model: &Model, label: &str) -> bool {
             .iter()
             .any(|b| label.len() > b.name.len() && label.starts_with(&format!("{}_", b.name)));
     let other_force = model.forces.iter().any(|f| {
-        !is_actuator(&f.kind) && (label == f.name || label.starts_with(&format!("{}_", f.name)))
+        !f.kind.is_actuator() && (label == f.name || label.starts_with(&format!("{}_", f.name)))
     });
     external || other_force
 }

@@ -11,7 +11,7 @@
 use std::path::Path;
 
 use msk_formats::Table;
-use msk_signal::filter::lowpass_padded;
+use msk_mechanics::motion::{lowpass_table, TableStepError};
 use msk_signal::gcvspl::GcvSplineSet;
 
 use crate::JraError;
@@ -39,27 +39,28 @@ pub fn lowpass(table: &Table, path: &Path, fc: f64) -> Result<Table, JraError> {
             ),
         ));
     }
-    let columns: Vec<Vec<f64>> = (0..table.ncols())
-        .map(|j| table.column(j).collect())
-        .collect();
-    let filtered =
-        lowpass_padded(&table.time, &columns, fc).map_err(|e| input(path, e.to_string()))?;
-    let (mut time, mut columns) = (filtered.time, filtered.columns);
-    if filtered.resampled {
-        // Back onto the file's own times, so the frames are its rows.
-        let set = GcvSplineSet::interpolate(5, &time, columns.iter().map(Vec::as_slice))
-            .map_err(|e| input(path, format!("resampling back: {e}")))?;
-        columns = set
-            .splines()
-            .iter()
-            .map(|s| filtered.padded_time.iter().map(|&t| s.eval(t)).collect())
-            .collect();
-        time = filtered.padded_time;
+    let filtered = match lowpass_table(table, fc) {
+        Ok(f) => f,
+        Err(TableStepError::Table(e)) => return Err(e.into()),
+        Err(e) => return Err(input(path, e.to_string())),
+    };
+    if !filtered.resampled {
+        return Ok(filtered.table);
     }
+    // Back onto the file's own times, so the frames are its rows.
+    let f = &filtered.table;
+    let columns: Vec<Vec<f64>> = (0..f.ncols()).map(|j| f.column(j).collect()).collect();
+    let set = GcvSplineSet::interpolate(5, &f.time, columns.iter().map(Vec::as_slice))
+        .map_err(|e| input(path, format!("resampling back: {e}")))?;
+    let columns: Vec<Vec<f64>> = set
+        .splines()
+        .iter()
+        .map(|s| filtered.padded_time.iter().map(|&t| s.eval(t)).collect())
+        .collect();
     let mut out = Table::new(table.name.clone(), table.labels.clone());
     out.in_degrees = table.in_degrees;
     let mut row = vec![0.0; columns.len()];
-    for (i, &t) in time.iter().enumerate() {
+    for (i, &t) in filtered.padded_time.iter().enumerate() {
         for (r, c) in row.iter_mut().zip(&columns) {
             *r = c[i];
         }

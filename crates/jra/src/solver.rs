@@ -99,7 +99,7 @@ impl<'m> JointReaction<'m> {
         let passive: Vec<bool> = model.forces.iter().map(|f| f.applies_force).collect();
         for f in model.forces.iter().filter(|f| f.applies_force) {
             if let PassiveForceSupport::Unsupported(why) = treatment(f) {
-                if !crate::actuators::is_actuator(&f.kind) {
+                if !f.kind.is_actuator() {
                     warnings.push(format!(
                         "force {:?} ({}): {why}; it is taken as zero",
                         f.name, f.class

@@ -114,3 +114,22 @@ fn wrong_list_length() {
         "expected 1 or one per joint",
     );
 }
+
+/// The exit policy (msk-cli): an output that cannot be written exits 1 and
+/// leaves no file. JRA has no computation failure a test can provoke from
+/// valid inputs (each frame is a linear solve).
+#[test]
+fn unwritable_output_exits_1() {
+    let tmp = tempfile::tempdir().unwrap();
+    inputs(tmp.path());
+    std::fs::write(tmp.path().join("blocker"), "a file, not a folder").unwrap();
+    Command::cargo_bin("msk-jra")
+        .unwrap()
+        .args(["--model", "p.osim", "--coordinates", "q.sto"])
+        .args(["--forces", "good.sto", "--out", "blocker/out.sto"])
+        .current_dir(tmp.path())
+        .assert()
+        .code(1)
+        .stderr(contains("msk-jra: error:"));
+    assert!(!tmp.path().join("blocker/out.sto").exists());
+}

@@ -295,19 +295,40 @@ impl Motion {
     }
 }
 
+/// Why [`increasing_rows`] or [`lowpass_table`] refused a table (the
+/// callers add the file's name).
+#[derive(Debug, thiserror::Error)]
+pub enum TableStepError {
+    /// A time is smaller than the one before it.
+    #[error("time {time} at row {row} goes back from {previous}; expected increasing times")]
+    TimeGoesBack {
+        /// Data row (1-based).
+        row: usize,
+        /// Its time.
+        time: f64,
+        /// The time before it.
+        previous: f64,
+    },
+    /// The filter refused the data.
+    #[error(transparent)]
+    Filter(#[from] FilterError),
+    /// A row could not be stored (a NaN time).
+    #[error(transparent)]
+    Table(#[from] FormatError),
+}
+
 /// The rows of `table` with strictly increasing times: a row repeating
 /// the previous time is dropped (recorders often write the last row twice,
 /// and neither a spline nor the filter's step can use it); a time going
-/// back is an error.
-fn increasing_rows(table: &Table, file: &str) -> Result<Table, MotionError> {
+/// back is an error. The one duplicate-time policy of every stage.
+pub fn increasing_rows(table: &Table) -> Result<Table, TableStepError> {
     let mut out = Table::new(table.name.clone(), table.labels.clone());
     out.in_degrees = table.in_degrees;
     for i in 0..table.nrows() {
         if let Some(&previous) = out.time.last() {
             let time = table.time[i];
             if time < previous {
-                return Err(MotionError::TimeGoesBack {
-                    file: file.to_string(),
+                return Err(TableStepError::TimeGoesBack {
                     row: i + 1,
                     time,
                     previous,
@@ -320,6 +341,66 @@ fn increasing_rows(table: &Table, file: &str) -> Result<Table, MotionError> {
         out.push_row(table.time[i], table.row(i))?;
     }
     Ok(out)
+}
+
+/// A [`TableStepError`] of `file` as a [`MotionError`].
+fn table_step(e: TableStepError, file: &str) -> MotionError {
+    let file = file.to_string();
+    match e {
+        TableStepError::TimeGoesBack {
+            row,
+            time,
+            previous,
+        } => MotionError::TimeGoesBack {
+            file,
+            row,
+            time,
+            previous,
+        },
+        TableStepError::Filter(source) => MotionError::Filter { file, source },
+        TableStepError::Table(e) => MotionError::Read(e),
+    }
+}
+
+/// A table low-passed by [`lowpass_table`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct LowpassedTable {
+    /// Every column filtered, on the padded (and, if resampled, the
+    /// resampled) times: OpenSim's tools keep those rows.
+    pub table: Table,
+    /// The padded times before resampling ([`msk_signal::filter::Padded`]).
+    pub padded_time: Vec<f64>,
+    /// Whether the steps were uneven and the data were resampled.
+    pub resampled: bool,
+    /// The cutoff the filter used (Hz), if it ran.
+    pub cutoff: Option<f64>,
+}
+
+/// Every column of `table` low-passed as OpenSim's tools pre-process
+/// coordinates ([`lowpass_padded`]: padded by half the rows each side,
+/// resampled at the smallest step when uneven, forward-backward
+/// Butterworth at `fc` Hz). The one coordinate filter of msk-so, msk-jra
+/// and the analyses.
+pub fn lowpass_table(table: &Table, fc: f64) -> Result<LowpassedTable, TableStepError> {
+    let columns: Vec<Vec<f64>> = (0..table.ncols())
+        .map(|j| table.column(j).collect())
+        .collect();
+    let filtered = lowpass_padded(&table.time, &columns, fc)?;
+    let mut out = Table::new(table.name.clone(), table.labels.clone());
+    out.in_degrees = table.in_degrees;
+    let mut row = vec![0.0; filtered.columns.len()];
+    for (i, &t) in filtered.time.iter().enumerate() {
+        for (r, c) in row.iter_mut().zip(&filtered.columns) {
+            *r = c[i];
+        }
+        out.push_row(t, &row)?;
+    }
+    Ok(LowpassedTable {
+        table: out,
+        padded_time: filtered.padded_time,
+        resampled: filtered.resampled,
+        cutoff: filtered.cutoff,
+    })
 }
 
 /// A motion as AnalyzeTool's states storage holds it: optionally
@@ -365,7 +446,7 @@ impl StatesMotion {
             .map_or_else(|| table.name.clone(), |p| p.display().to_string());
         let deduplicated;
         let table = if table.time.windows(2).any(|w| w[1] <= w[0]) {
-            deduplicated = increasing_rows(table, &file)?;
+            deduplicated = increasing_rows(table).map_err(|e| table_step(e, &file))?;
             &deduplicated
         } else {
             table
@@ -392,23 +473,8 @@ impl StatesMotion {
                 range: String::new(),
             });
         }
-        let columns: Vec<Vec<f64>> = (0..table.ncols())
-            .map(|j| table.column(j).collect())
-            .collect();
-        let filtered =
-            lowpass_padded(&table.time, &columns, fc).map_err(|source| MotionError::Filter {
-                file: file.clone(),
-                source,
-            })?;
-        let mut storage = Table::new(table.name.clone(), table.labels.clone());
-        storage.in_degrees = table.in_degrees;
-        let mut row = vec![0.0; filtered.columns.len()];
-        for (i, &t) in filtered.time.iter().enumerate() {
-            for (r, c) in row.iter_mut().zip(&filtered.columns) {
-                *r = c[i];
-            }
-            storage.push_row(t, &row)?;
-        }
+        let filtered = lowpass_table(table, fc).map_err(|e| table_step(e, &file))?;
+        let storage = filtered.table;
         // All rows, so that the splines see the padding as OpenSim's do.
         let all = Motion::from_table(
             model,

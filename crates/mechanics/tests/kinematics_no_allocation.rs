@@ -1,5 +1,8 @@
 //! The per-frame kinematics functions allocate nothing once `Data` exists.
 
+// A counting global allocator needs `unsafe impl GlobalAlloc`.
+#![allow(unsafe_code)]
+
 mod kinematics_support;
 
 use std::alloc::{GlobalAlloc, Layout, System};

@@ -12,6 +12,7 @@
 //! - [`function`]: OpenSim's functions with analytic derivatives.
 //! - [`coupler`]: the enforced coordinate couplers, checked and in evaluation order.
 //! - [`coupling`]: the speed coupling those couplers impose (moment arms, motions).
+//! - [`rotation`]: body-fixed X-Y-Z Euler angles to rotation matrices and back.
 //! - `builder` (feature `builder`): models built in code by name.
 //!
 //! What it assumes: OpenSim 4.6 semantics as documented in
@@ -24,6 +25,7 @@ pub mod coupling;
 pub mod function;
 pub mod model;
 pub mod osim;
+pub mod rotation;
 
 pub use function::Function;
 pub use model::Model;

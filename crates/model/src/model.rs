@@ -453,6 +453,23 @@ pub enum ForceKind {
     Other,
 }
 
+impl ForceKind {
+    /// Whether the force element is an OpenSim actuator (muscles and the
+    /// coordinate, point, torque and point-to-point actuators): what
+    /// `Actuators` selects in a tool's force-set keywords and what static
+    /// optimization and joint reaction take controls or forces for.
+    pub fn is_actuator(&self) -> bool {
+        matches!(
+            self,
+            Self::Muscle(_)
+                | Self::CoordinateActuator { .. }
+                | Self::PointActuator { .. }
+                | Self::TorqueActuator { .. }
+                | Self::PointToPointActuator { .. }
+        )
+    }
+}
+
 /// Properties every muscle class shares, and its path.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Muscle {

@@ -3,6 +3,9 @@
 //! (cylinders and ellipsoids, muscles with and without wraps sharing one
 //! workspace) along its IK motion, the third pass counted.
 
+// A counting global allocator needs `unsafe impl GlobalAlloc`.
+#![allow(unsafe_code)]
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 

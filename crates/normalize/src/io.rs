@@ -3,7 +3,6 @@
 //! atomic: a temporary file in the target directory, renamed at the end.
 
 use crate::error::{NormalizeError, Result};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Named numeric columns of equal length (a `.sto` time column included,
@@ -174,21 +173,14 @@ pub fn write_table(path: &Path, table: &DataTable) -> Result<()> {
     write_atomic(path, to_csv(table).as_bytes())
 }
 
-/// Writes bytes to `path` through a temporary file in the same directory.
+/// Writes bytes to `path` atomically ([`msk_formats::atomic`]).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let werr = |source| NormalizeError::Write {
-        path: path.to_path_buf(),
-        source,
-    };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let mut tmp = tempfile::NamedTempFile::new_in(&dir).map_err(werr)?;
-    tmp.write_all(bytes).map_err(werr)?;
-    tmp.flush().map_err(werr)?;
-    tmp.persist(path).map_err(|e| werr(e.error))?;
-    Ok(())
+    msk_formats::atomic::write_atomic_io(path, |w| w.write_all(bytes)).map_err(|source| {
+        NormalizeError::Write {
+            path: path.to_path_buf(),
+            source,
+        }
+    })
 }
 
 #[cfg(test)]

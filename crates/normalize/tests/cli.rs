@@ -341,3 +341,23 @@ fn peaks_relative_difference_against_a_reference() {
     assert!((row[7].parse::<f64>().unwrap() - 100.0 * 100.0 / 1049.0).abs() < 1e-9);
     assert!((row[8].parse::<f64>().unwrap() - 10.0).abs() < 1e-9);
 }
+
+/// The exit policy (msk-cli): an output that cannot be written exits 1 and
+/// leaves no file (bad input exits 2: above; a non-converging fit is the
+/// computation failure, which these data do not provoke).
+#[test]
+fn unwritable_output_exits_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let blocker = write(dir.path(), "blocker", "a file, not a folder");
+    let out = blocker.join("t.csv");
+    bin()
+        .arg("test")
+        .arg(data("bodyweight.csv"))
+        .args(["--standing", "standing", "--y", "linear,standing"])
+        .arg("-o")
+        .arg(&out)
+        .assert()
+        .code(1)
+        .stderr(predicate::str::starts_with("msk-normalize: error: "));
+    assert!(!out.exists());
+}

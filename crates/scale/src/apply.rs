@@ -18,7 +18,7 @@
 //! and tendon slack lengths and ligament resting lengths by the ratio of
 //! the path lengths in the default pose after and before.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 
 use msk_formats::xml::Element;
 use msk_mechanics::kinematics::{self, Data};
@@ -27,6 +27,7 @@ use msk_model::function::Function;
 use msk_model::model::{
     Constraint, ForceKind, GeometryPath, JointKind, Model, MotionType, PathPointKind, WrapShape,
 };
+use msk_model::rotation::rotation_xyz;
 use msk_muscle::path::{evaluate_path, MusclePath, PathWorkspace};
 
 use crate::error::ScaleError;
@@ -343,14 +344,6 @@ fn scale_visual(elements: &mut [Element], s: &Vector3<f64>) {
         }
         scale_visual(&mut e.children, s);
     }
-}
-
-/// Body-fixed X-Y-Z rotation matrix.
-fn rotation_xyz(a: &Vector3<f64>) -> Matrix3<f64> {
-    let r = |axis: &nalgebra::Unit<Vector3<f64>>, angle: f64| {
-        *nalgebra::Rotation3::from_axis_angle(axis, angle).matrix()
-    };
-    r(&Vector3::x_axis(), a.x) * r(&Vector3::y_axis(), a.y) * r(&Vector3::z_axis(), a.z)
 }
 
 /// `SimTK::isNumericallyEqual` with the default tolerance.

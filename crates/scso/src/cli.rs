@@ -214,7 +214,7 @@ pub fn prepare(args: &Args) -> Result<Prepared, ScsoError> {
         None => LoadSet::default(),
     };
     let frames = if args.static_frames {
-        static_frames(&model, &config.coordinates, config.states.time_range)?
+        msk_so::states::static_frames(&model, &config.coordinates, config.states.time_range)?
     } else {
         let table = msk_formats::read_storage(&config.coordinates)?;
         msk_so::frames(&model, &table, &config.coordinates, &config.states)?
@@ -227,64 +227,6 @@ pub fn prepare(args: &Args) -> Result<Prepared, ScsoError> {
         spec,
         warnings: loaded.warnings,
         so_reference: !args.no_so_reference,
-    })
-}
-
-/// Every row of a coordinates file as a static posture (no splines: speeds
-/// and accelerations zero), degrees converted for rotational coordinates.
-pub fn static_frames(
-    model: &msk_model::Model,
-    path: &Path,
-    range: Option<[f64; 2]>,
-) -> Result<Frames, ScsoError> {
-    use msk_model::model::MotionType;
-    let table = msk_formats::read_storage(path)?;
-    let n = model.coordinates.len();
-    let columns: Vec<Option<usize>> = model
-        .coordinates
-        .iter()
-        .map(|c| table.labels.iter().position(|l| *l == c.name))
-        .collect();
-    let mut time = Vec::new();
-    let mut q = Vec::new();
-    for i in 0..table.nrows() {
-        let t = table.time[i];
-        if range.is_some_and(|[a, b]| t < a || t > b) {
-            continue;
-        }
-        time.push(t);
-        let row = table.row(i);
-        for (k, c) in model.coordinates.iter().enumerate() {
-            let v = match columns[k] {
-                Some(j) if !row[j].is_finite() => {
-                    return Err(ScsoError::Usage(format!(
-                        "{}: column {:?} is not finite at time {t}",
-                        path.display(),
-                        table.labels[j]
-                    )))
-                }
-                Some(j) if table.in_degrees && c.motion_type == MotionType::Rotational => {
-                    row[j].to_radians()
-                }
-                Some(j) => row[j],
-                None => c.default_value,
-            };
-            q.push(v);
-        }
-    }
-    if time.is_empty() {
-        return Err(ScsoError::Usage(format!(
-            "{}: no rows in the time range",
-            path.display()
-        )));
-    }
-    let zeros = vec![0.0; q.len()];
-    Ok(Frames {
-        time,
-        n,
-        q,
-        qdot: zeros.clone(),
-        qddot: zeros,
     })
 }
 

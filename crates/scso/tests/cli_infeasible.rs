@@ -3,8 +3,6 @@
 //! least-violating solution is written with a status column, and the
 //! command exits 1 unless --allow-infeasible.
 
-#![allow(clippy::needless_range_loop)]
-
 mod common;
 use assert_cmd::Command;
 

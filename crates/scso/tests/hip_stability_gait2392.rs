@@ -5,8 +5,6 @@
 //! and its deficits written; SO's violations are counted from the
 //! stability file; the change in activations is printed.
 
-#![allow(clippy::needless_range_loop)]
-
 use assert_cmd::Command;
 use msk_formats::{read_storage, Table};
 use msk_test_support::reference::reference_file;

@@ -6,8 +6,6 @@
 //! the fixture's muscles (twisted_upright.rs): there SO's least-violating
 //! solution is the reference and SCSO must say EquilibriumInfeasible.
 
-#![allow(clippy::needless_range_loop)]
-
 mod common;
 use common::{sim1, sim1_with};
 use msk_scso::ScsoStatus;

@@ -3,8 +3,6 @@
 //! does, every SCSO frame meets its rows, and the q above which SO
 //! already satisfies every row (SCSO = SO) is reported.
 
-#![allow(clippy::needless_range_loop)]
-
 mod common;
 use common::{col, sim1};
 

@@ -3,8 +3,6 @@
 //! abdominal averages normalized to H = 0 rising with height, and the
 //! abdominal/back ratio per height.
 
-#![allow(clippy::needless_range_loop)]
-
 mod common;
 use common::{col, sim2};
 

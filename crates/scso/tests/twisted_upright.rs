@@ -29,7 +29,7 @@ fn upright_twist_has_no_balancing_activations() {
     let so = ModelSo::new(&model, loads, opts).unwrap();
     let mut ws = so.workspace().unwrap();
     let frames =
-        msk_scso::cli::static_frames(&model, &r.join("fixtures/scso/sim1_postures.mot"), None)
+        msk_so::states::static_frames(&model, &r.join("fixtures/scso/sim1_postures.mot"), None)
             .unwrap();
     let problem = so.system().problem();
     let mut out = FrameOutcome::new(problem);

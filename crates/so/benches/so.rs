@@ -22,8 +22,6 @@
 //! percent, as between consecutive frames of a trial); the pattern and the
 //! workspaces are set up once, as the CLI does.
 
-#![allow(clippy::needless_range_loop)]
-
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 
 #[path = "support/frames.rs"]

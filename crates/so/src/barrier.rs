@@ -50,7 +50,6 @@
 //! variables; everything is sized once per problem.
 
 // Index loops mirror the algebra (several arrays share an index).
-#![allow(clippy::needless_range_loop)]
 
 use crate::error::SoError;
 use crate::problem::{FrameData, Problem, Solution, SolverStatus, VarKind};

@@ -9,7 +9,6 @@
 //! `t^(1/p) >= |a|`.
 
 // Index loops mirror the algebra (several arrays share an index).
-#![allow(clippy::needless_range_loop)]
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{

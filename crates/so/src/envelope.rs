@@ -12,7 +12,6 @@
 //! left of a row's envelope are never read or written.
 
 // Index loops mirror the algebra (several arrays share an index).
-#![allow(clippy::needless_range_loop)]
 
 use std::collections::VecDeque;
 

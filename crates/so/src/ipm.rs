@@ -20,7 +20,6 @@
 //! exponents need clarabel's power cones.
 
 // Index loops mirror the algebra (several arrays share an index).
-#![allow(clippy::needless_range_loop)]
 
 use crate::envelope::Envelope;
 use crate::error::SoError;

@@ -17,7 +17,6 @@
 //! on the free rows, which go last in the order.
 
 // Index loops mirror the algebra (several arrays share an index).
-#![allow(clippy::needless_range_loop)]
 
 use crate::envelope::{self, Envelope};
 use crate::ipm::Factorization;

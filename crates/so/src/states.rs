@@ -21,9 +21,11 @@
 use std::path::Path;
 
 use msk_formats::Table;
-use msk_mechanics::motion::{Motion, MotionOptions};
+use msk_mechanics::motion::{
+    increasing_rows, lowpass_table, Motion, MotionOptions, TableStepError,
+};
 use msk_model::Model;
-use msk_signal::filter::{lowpass_padded, min_time_step};
+use msk_signal::filter::min_time_step;
 use msk_signal::gcvspl::GcvSplineSet;
 
 use crate::error::SoError;
@@ -106,48 +108,20 @@ fn input(path: &Path, message: String) -> SoError {
 /// resampled when the steps were uneven: OpenSim's AnalyzeTool keeps the
 /// resampled times).
 fn lowpass(table: &Table, path: &Path, fc: f64) -> Result<Table, SoError> {
-    let columns: Vec<Vec<f64>> = (0..table.ncols())
-        .map(|j| table.column(j).collect())
-        .collect();
-    let filtered =
-        lowpass_padded(&table.time, &columns, fc).map_err(|e| input(path, e.to_string()))?;
-    let mut out = Table::new(table.name.clone(), table.labels.clone());
-    out.in_degrees = table.in_degrees;
-    let mut row = vec![0.0; filtered.columns.len()];
-    for (i, &t) in filtered.time.iter().enumerate() {
-        for (r, c) in row.iter_mut().zip(&filtered.columns) {
-            *r = c[i];
-        }
-        out.push_row(t, &row)?;
+    match lowpass_table(table, fc) {
+        Ok(f) => Ok(f.table),
+        Err(TableStepError::Table(e)) => Err(e.into()),
+        Err(e) => Err(input(path, e.to_string())),
     }
-    Ok(out)
 }
 
-/// The rows of `table` with strictly increasing times: a row repeating
-/// the previous time is dropped (recorders often write the last row
-/// twice; a spline needs distinct knots); a time going back is an error.
-fn increasing_rows(table: &Table, path: &Path) -> Result<Table, SoError> {
-    let mut out = Table::new(table.name.clone(), table.labels.clone());
-    out.in_degrees = table.in_degrees;
-    for i in 0..table.nrows() {
-        if let Some(&last) = out.time.last() {
-            if table.time[i] < last {
-                return Err(input(
-                    path,
-                    format!(
-                        "time {} at row {} goes back from {last}; expected increasing times",
-                        table.time[i],
-                        i + 1
-                    ),
-                ));
-            }
-            if table.time[i] == last {
-                continue;
-            }
-        }
-        out.push_row(table.time[i], table.row(i))?;
+/// [`increasing_rows`] with the error naming `path`.
+fn increasing(table: &Table, path: &Path) -> Result<Table, SoError> {
+    match increasing_rows(table) {
+        Ok(t) => Ok(t),
+        Err(TableStepError::Table(e)) => Err(e.into()),
+        Err(e) => Err(input(path, e.to_string())),
     }
-    Ok(out)
 }
 
 /// The frames of `table` (read from `path`) for `model`.
@@ -165,7 +139,7 @@ pub fn frames(
     }
     let deduplicated;
     let table = if table.time.windows(2).any(|w| w[1] <= w[0]) {
-        deduplicated = increasing_rows(table, path)?;
+        deduplicated = increasing(table, path)?;
         &deduplicated
     } else {
         table
@@ -257,4 +231,59 @@ pub fn frames(
         }
     }
     Ok(out)
+}
+
+/// Every row of a coordinates file as a static posture (no splines: speeds
+/// and accelerations zero), degrees converted for rotational coordinates:
+/// `msk-scso --static` (the thesis's simulated postures).
+pub fn static_frames(
+    model: &msk_model::Model,
+    path: &Path,
+    range: Option<[f64; 2]>,
+) -> Result<Frames, SoError> {
+    use msk_model::model::MotionType;
+    let table = msk_formats::read_storage(path)?;
+    let n = model.coordinates.len();
+    let columns: Vec<Option<usize>> = model
+        .coordinates
+        .iter()
+        .map(|c| table.labels.iter().position(|l| *l == c.name))
+        .collect();
+    let mut time = Vec::new();
+    let mut q = Vec::new();
+    for i in 0..table.nrows() {
+        let t = table.time[i];
+        if range.is_some_and(|[a, b]| t < a || t > b) {
+            continue;
+        }
+        time.push(t);
+        let row = table.row(i);
+        for (k, c) in model.coordinates.iter().enumerate() {
+            let v = match columns[k] {
+                Some(j) if !row[j].is_finite() => {
+                    return Err(input(
+                        path,
+                        format!("column {:?} is not finite at time {t}", table.labels[j]),
+                    ))
+                }
+                Some(j) if table.in_degrees && c.motion_type == MotionType::Rotational => {
+                    row[j].to_radians()
+                }
+                Some(j) => row[j],
+                None => c.default_value,
+            };
+            q.push(v);
+        }
+    }
+    if time.is_empty() {
+        return Err(input(path, "no rows in the time range".into()));
+    }
+    let zeros = vec![0.0; q.len()];
+    Ok(Frames {
+        time,
+        n,
+        q,
+        qdot: zeros.clone(),
+        qddot: zeros,
+    })
 }

@@ -8,8 +8,6 @@
 //! iterations; an infeasible frame is reported as not solved (and the
 //! frame solver then returns the least-violating answer).
 
-#![allow(clippy::needless_range_loop)]
-
 mod common;
 
 use common::{kkt_violation, random, total_cost, Rng};

@@ -8,8 +8,6 @@
 //! clarabel on the same problem written with penalized slacks (msk-scso's
 //! relaxed problem), cold and warm.
 
-#![allow(clippy::needless_range_loop)]
-
 mod common;
 
 use common::Rng;

@@ -127,11 +127,7 @@ fn so_forces_balance_the_motion_as_jra_applies_them() {
         .map(|n| forces.column_index(n).unwrap())
         .collect();
     assert_eq!(columns.len(), 2);
-    let passive: Vec<bool> = model
-        .forces
-        .iter()
-        .map(|f| !msk_jra::actuators::is_actuator(&f.kind))
-        .collect();
+    let passive: Vec<bool> = model.forces.iter().map(|f| !f.kind.is_actuator()).collect();
     let n = model.coordinates.len();
     let mut kin = Data::new(&model);
     let mut dynamics = DynamicsData::new(&model, &kin);

@@ -5,8 +5,6 @@
 //! the same agreement: it guards its stopping tolerance (1e-10 or 1e-11
 //! there put activations 4e-8 to 5e-8 away from clarabel's).
 
-#![allow(clippy::needless_range_loop)]
-
 mod common;
 
 use common::{ineq_product, kkt_violation, random, Rng};

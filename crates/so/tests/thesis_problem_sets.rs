@@ -1,8 +1,6 @@
 //! Thesis appendix A-SI.2: two five-muscle problems with published answers,
 //! solved through the same SoSystem path a model uses.
 
-#![allow(clippy::needless_range_loop)]
-
 mod common;
 
 use msk_so::{FrameOutcome, FrameSolver, FrameStatus, SoSystemBuilder, SolverChoice};

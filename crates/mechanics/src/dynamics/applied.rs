@@ -19,6 +19,7 @@ use nalgebra::{Matrix3, Point3, Vector3, Vector6};
 
 use crate::kinematics::{body_frame_transform, Data, Stage};
 use msk_model::model::{BodyIndex, CoordIndex, Force, ForceKind, Model, MotionType};
+use msk_model::rotation::xyz_angles;
 
 /// Forces applied to the model in one frame, besides gravity.
 #[derive(Debug, Clone)]
@@ -147,14 +148,6 @@ pub(crate) fn coordinate_limit_force(
     -k_up * (q - qup) + k_low * (qlow - q) + f_damp
 }
 
-/// Body-fixed X-Y-Z angles of `r` (Simbody `convertRotationToBodyFixedXYZ`).
-fn body_xyz(r: &Matrix3<f64>) -> Vector3<f64> {
-    let q1 = r[(0, 2)].clamp(-1.0, 1.0).asin();
-    let q0 = (-r[(1, 2)]).atan2(r[(2, 2)]);
-    let q2 = (-r[(0, 1)]).atan2(r[(0, 0)]);
-    Vector3::new(q0, q1, q2)
-}
-
 /// Simbody `calcNForBodyXYZInBodyFrame`: `qdot = N w_M`.
 fn n_body_xyz(q: &Vector3<f64>) -> Matrix3<f64> {
     let (s1, c1) = q.y.sin_cos();
@@ -190,7 +183,7 @@ fn bushing(
     let x_gm = kin.body_pose[b2] * body_frame_transform(frame2);
     let x_fm = x_gf.inverse() * x_gm;
     let r_fm = x_fm.rotation.matrix();
-    let q_rot = body_xyz(r_fm);
+    let q_rot = xyz_angles(r_fm);
     let p_fm = x_fm.translation.vector;
     let (o_f, o_m) = (x_gf.translation.vector, x_gm.translation.vector);
     // Velocities of the frame origins, in ground.
@@ -306,7 +299,7 @@ mod tests {
         let r = Rotation3::from_axis_angle(&Vector3::x_axis(), q.x)
             * Rotation3::from_axis_angle(&Vector3::y_axis(), q.y)
             * Rotation3::from_axis_angle(&Vector3::z_axis(), q.z);
-        assert!((body_xyz(r.matrix()) - q).norm() < 1e-14);
+        assert!((xyz_angles(r.matrix()) - q).norm() < 1e-14);
     }
 
     #[test]
@@ -322,7 +315,7 @@ mod tests {
         let h = 1e-6;
         let rp = r(&q) * Rotation3::new(w_m * h);
         let rm = r(&q) * Rotation3::new(-w_m * h);
-        let fd = (body_xyz(rp.matrix()) - body_xyz(rm.matrix())) / (2.0 * h);
+        let fd = (xyz_angles(rp.matrix()) - xyz_angles(rm.matrix())) / (2.0 * h);
         assert!((n_body_xyz(&q) * w_m - fd).norm() < 1e-8);
     }
 

@@ -5,6 +5,7 @@ use std::ops::Range;
 use nalgebra::{IsometryMatrix3, Rotation3, Translation3, Vector3, Vector6};
 
 use msk_model::model::{BodyFrame, CoordIndex, Model};
+use msk_model::rotation::rotation_xyz;
 
 /// How far the workspace has been brought for the current state.
 ///
@@ -109,9 +110,7 @@ pub struct Data {
 /// body-fixed X-Y-Z rotation (`Rotation::setRotationToBodyFixedXYZ`).
 pub fn body_frame_transform(frame: &BodyFrame) -> IsometryMatrix3<f64> {
     let o = frame.orientation;
-    let rotation = Rotation3::from_axis_angle(&Vector3::x_axis(), o.x)
-        * Rotation3::from_axis_angle(&Vector3::y_axis(), o.y)
-        * Rotation3::from_axis_angle(&Vector3::z_axis(), o.z);
+    let rotation = Rotation3::from_matrix_unchecked(rotation_xyz(&o));
     IsometryMatrix3::from_parts(Translation3::from(frame.translation), rotation)
 }
 

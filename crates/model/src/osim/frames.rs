@@ -4,26 +4,11 @@
 
 use std::collections::HashMap;
 
-use nalgebra::{Matrix3, Rotation3, Vector3};
+use nalgebra::Vector3;
 
 use crate::model::{BodyFrame, BodyIndex};
+use crate::rotation::{rotation_xyz, xyz_angles};
 use msk_formats::xml::{Element, Reading, XmlError};
-
-/// Rotation matrix of body-fixed X-Y-Z Euler angles (`Rx * Ry * Rz`).
-pub fn rotation_xyz(angles: &Vector3<f64>) -> Matrix3<f64> {
-    let rx = Rotation3::from_axis_angle(&Vector3::x_axis(), angles.x);
-    let ry = Rotation3::from_axis_angle(&Vector3::y_axis(), angles.y);
-    let rz = Rotation3::from_axis_angle(&Vector3::z_axis(), angles.z);
-    (rx * ry * rz).into_inner()
-}
-
-/// Body-fixed X-Y-Z Euler angles of a rotation matrix (inverse of [`rotation_xyz`]).
-pub fn xyz_angles(r: &Matrix3<f64>) -> Vector3<f64> {
-    let b = r[(0, 2)].clamp(-1.0, 1.0).asin();
-    let a = (-r[(1, 2)]).atan2(r[(2, 2)]);
-    let c = (-r[(0, 1)]).atan2(r[(0, 0)]);
-    Vector3::new(a, b, c)
-}
 
 /// An offset frame as read: its parent socket and its transform.
 struct Offset {

@@ -421,7 +421,7 @@ pub fn point_in_body(frame: &crate::model::BodyFrame, p: &Vector3<f64>) -> Vecto
     if frame.translation == Vector3::zeros() && frame.orientation == Vector3::zeros() {
         return *p;
     }
-    frame.translation + super::frames::rotation_xyz(&frame.orientation) * p
+    frame.translation + crate::rotation::rotation_xyz(&frame.orientation) * p
 }
 
 /// Prefix the message of an element error with its owner.

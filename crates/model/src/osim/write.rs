@@ -1,6 +1,5 @@
 //! A [`Model`] to an OpenSim 4 (`Version="40000"`) document.
 
-use std::io::Write as _;
 use std::path::Path;
 
 use super::functions::{function_element, num_el, nums_el};
@@ -19,19 +18,13 @@ pub fn to_string(model: &Model) -> String {
 /// Write `model` to `path` atomically (a temporary file in the same
 /// directory, renamed over the target).
 pub fn write(model: &Model, path: &Path) -> Result<(), OsimError> {
-    let err = |source: std::io::Error| OsimError::Write {
-        path: path.to_path_buf(),
-        source,
-    };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(err)?;
-    tmp.write_all(to_string(model).as_bytes()).map_err(err)?;
-    tmp.flush().map_err(err)?;
-    tmp.persist(path).map_err(|e| err(e.error))?;
-    Ok(())
+    let text = to_string(model);
+    msk_formats::atomic::write_atomic_io(path, |w| w.write_all(text.as_bytes())).map_err(|source| {
+        OsimError::Write {
+            path: path.to_path_buf(),
+            source,
+        }
+    })
 }
 
 fn text(tag: &str, t: impl Into<String>) -> Element {

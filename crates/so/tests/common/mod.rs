@@ -1,7 +1,6 @@
 //! Helpers shared by the solver tests: a seeded generator, random
 //! problems ([`random`]), costs and KKT checks.
 #![allow(dead_code)]
-#![allow(clippy::needless_range_loop)]
 
 pub mod random;
 

@@ -1,0 +1,49 @@
+//! The exit policy (msk-cli) of `msk-scale`: 2 for bad input with nothing
+//! written, 1 for an output that cannot be written (no partial file).
+//! Mass-only scaling has no computation that can fail on valid input.
+
+use std::path::{Path, PathBuf};
+
+use assert_cmd::Command;
+use predicates::str::contains;
+
+fn fixture(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures")
+        .join(rel)
+}
+
+fn scale(model: &Path, out: &Path) -> Command {
+    let mut c = Command::cargo_bin("msk-scale").unwrap();
+    c.arg("--model")
+        .arg(model)
+        .args(["--mass", "80"])
+        .arg("--out")
+        .arg(out);
+    c
+}
+
+#[test]
+fn bad_input_exits_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("scaled.osim");
+    scale(&dir.path().join("missing.osim"), &out)
+        .assert()
+        .code(2)
+        .stderr(contains("msk-scale: error:"))
+        .stderr(contains("missing.osim"));
+    assert!(!out.exists());
+}
+
+#[test]
+fn unwritable_output_exits_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let blocker = dir.path().join("blocker");
+    std::fs::write(&blocker, "a file, not a folder").unwrap();
+    let out = blocker.join("scaled.osim");
+    scale(&fixture("models/lifting_75kg.osim"), &out)
+        .assert()
+        .code(1)
+        .stderr(contains("msk-scale: error:"));
+    assert!(!out.exists());
+}
