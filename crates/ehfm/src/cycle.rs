@@ -5,7 +5,7 @@
 //! the two hands' acceleration magnitudes, from either
 //!
 //! - the hand markers (RMC3, LMC3 by default), each coordinate fitted with
-//!   Woltring's quintic GCV smoothing spline ([`msk_model::gcvspl`]) and
+//!   Woltring's quintic GCV smoothing spline ([`msk_signal::gcvspl`]) and
 //!   differentiated twice: the smoothing is chosen by generalized
 //!   cross-validation, or from the marker noise when its standard
 //!   deviation is given (GCVSPL mode 3); or
@@ -23,11 +23,11 @@
 
 use std::path::Path;
 
-use msk_model::formats::MarkerTable;
-use msk_model::gcvspl::{FitMode, Fitter};
-use msk_model::kinematics::{self, Data};
+use msk_formats::MarkerTable;
+use msk_mechanics::kinematics::{self, Data};
+use msk_mechanics::motion::Motion;
 use msk_model::model::Model;
-use msk_model::motion::Motion;
+use msk_signal::gcvspl::{FitMode, Fitter};
 
 use crate::EhfmError;
 
@@ -88,6 +88,23 @@ pub struct Cycle {
 }
 
 impl Cycle {
+    /// The phases file `msk-ehfm cycle` writes: one `name start end` line
+    /// per phase (seconds, 6 decimals): pre_handling, handling,
+    /// post_handling, then lift and lowering when detected.
+    pub fn phases_text(&self) -> String {
+        let mut s = format!(
+            "pre_handling {:.6} {:.6}\nhandling {:.6} {:.6}\npost_handling {:.6} {:.6}\n",
+            self.start, self.load_on, self.load_on, self.load_off, self.load_off, self.end
+        );
+        if let Some(l) = self.lift {
+            s += &format!("lift {:.6} {:.6}\n", l[0], l[1]);
+        }
+        if let Some(l) = self.lowering {
+            s += &format!("lowering {:.6} {:.6}\n", l[0], l[1]);
+        }
+        s
+    }
+
     /// Pre-handling phase.
     pub fn pre_handling(&self) -> [f64; 2] {
         [self.start, self.load_on]
@@ -166,7 +183,7 @@ pub fn hand_signal_from_markers(
         }
         for (i, a) in acc.iter().enumerate() {
             out.acceleration[i] += a.norm() / hands;
-            out.height[i] += markers.frame(i)[k].dot(up) / hands;
+            out.height[i] += nalgebra::Vector3::from(markers.frame(i)[k]).dot(up) / hands;
         }
     }
     Ok(out)

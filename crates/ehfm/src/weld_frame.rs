@@ -10,7 +10,7 @@
 
 use std::path::Path;
 
-use msk_model::kinematics::{self, Data};
+use msk_mechanics::kinematics::{self, Data};
 use msk_model::model::Model;
 use nalgebra::{
     Isometry3, IsometryMatrix3, Quaternion, Translation3, UnitQuaternion, Vector3, Vector4,
@@ -52,8 +52,8 @@ use crate::EhfmError;
 #[allow(clippy::too_many_arguments)]
 pub fn handling_hand_poses(
     model: &Model,
-    motion: &msk_model::motion::Motion,
-    markers: &msk_model::formats::MarkerTable,
+    motion: &msk_mechanics::motion::Motion,
+    markers: &msk_formats::MarkerTable,
     spec: &BoxSpec,
     columns: &[usize],
     window: [f64; 2],
@@ -149,12 +149,8 @@ type Fit = (usize, f64);
 /// loop is degenerate (5-degree-of-freedom arms) and sub-degree weld
 /// differences between frames move the closed postures by centimetres,
 /// so the best frame is a narrow target and the choice is not monotone
-/// in the sample. `tests/weld_average.rs` (worst frame RMS of approach-3
-/// IK, stoop_fast / stoop_natural): 12 candidates 4.05 / 5.08 mm, 48
-/// 2.20 / 4.88 mm; 24 and 96 fit stoop_natural better (3.52, 2.22 mm)
-/// but on stoop_fast choose a weld 2.4 mm from the true grip (1.1 mm
-/// with 48), which that test rejects. 48 is the size at which both trials
-/// were good, not a converged one.
+/// in the sample. 48 is a size at which both stoop trials fit well in
+/// `tests/weld_average.rs`, not a converged one.
 pub const CANDIDATES: usize = 48;
 
 /// Handling frames (spread evenly, both ends included) each candidate's
@@ -196,8 +192,8 @@ pub const FINALISTS: usize = 4;
 /// each started from the body IK solution, and the lowest wins.
 struct WeldFit<'a> {
     model: &'a Model,
-    motion: &'a msk_model::motion::Motion,
-    markers: &'a msk_model::formats::MarkerTable,
+    motion: &'a msk_mechanics::motion::Motion,
+    markers: &'a msk_formats::MarkerTable,
     spec: &'a BoxSpec,
     hands: &'a Hands,
     box_pose: &'a Isometry3<f64>,

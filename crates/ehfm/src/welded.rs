@@ -28,24 +28,17 @@
 
 use std::path::Path;
 
+use msk_mechanics::kinematics::{self, Data};
 use msk_model::function::Function;
-use msk_model::kinematics::{self, Data};
 use msk_model::model::{
     Body, BodyFrame, Constraint, Joint, JointKind, Marker, Model, TransformAxis,
 };
+use msk_model::rotation::xyz_angles;
 use nalgebra::{Isometry3, IsometryMatrix3, Matrix3, Vector3};
 
 use crate::approach1::Hands;
 use crate::boxspec::BoxSpec;
 use crate::EhfmError;
-
-/// Body-fixed X-Y-Z Euler angles of `r` (OpenSim's frame orientation).
-pub fn xyz_angles(r: &Matrix3<f64>) -> Vector3<f64> {
-    let b = r[(0, 2)].clamp(-1.0, 1.0).asin();
-    let a = (-r[(1, 2)]).atan2(r[(2, 2)]);
-    let c = (-r[(0, 1)]).atan2(r[(0, 0)]);
-    Vector3::new(a, b, c)
-}
 
 fn weld_axes() -> [TransformAxis; 6] {
     let unit = [Vector3::x(), Vector3::y(), Vector3::z()];
@@ -75,7 +68,7 @@ pub fn weld_box(
     model: &Model,
     q1: &[f64],
     spec: &BoxSpec,
-    frame: &[Vector3<f64>],
+    frame: &[[f64; 3]],
     columns: &[usize],
     hands: &Hands,
     constraint: bool,

@@ -19,7 +19,7 @@ use msk_ehfm::approach1::Hands;
 use msk_ehfm::boxspec::BoxSpec;
 use msk_ehfm::welded::weld_box;
 use msk_ik::FrameStatus;
-use msk_model::kinematics::{self, body_frame_transform, Data};
+use msk_mechanics::kinematics::{self, body_frame_transform, Data};
 use msk_model::model::Constraint;
 
 #[test]
@@ -33,7 +33,7 @@ fn approach3_ik_keeps_the_box_loop_closed_on_the_fast_trial() {
         &model,
         &trial.q[i1],
         &spec,
-        trial.frame_markers(i1),
+        &trial.frame_marker_row(i1),
         &columns,
         &Hands::default(),
         true,

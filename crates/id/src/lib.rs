@@ -2,9 +2,9 @@
 //!
 //! Reads a model, a coordinates file and optionally ExternalLoads,
 //! processes the coordinates exactly as OpenSim does ([`coordinates`],
-//! [`filter`]), and solves `tau = M(q) qddot + C(q, qdot) - G(q) -
+//! [`msk_signal::filter`]), and solves `tau = M(q) qddot + C(q, qdot) - G(q) -
 //! f_applied` per frame with the recursive Newton-Euler algorithm of
-//! [`msk_model::dynamics`], constraints ignored (as OpenSim). Results are
+//! [`msk_mechanics::dynamics`], constraints ignored (as OpenSim). Results are
 //! the generalized forces `<coordinate>_moment` / `<coordinate>_force` in
 //! multibody tree order ([`tool::output_labels`]); for a model with a free
 //! base, [`residuals`] also reports the base forces in ground at the whole-
@@ -12,18 +12,16 @@
 //!
 //! - [`tool::InverseDynamics`]: the per-frame solver (allocation-free).
 //! - [`tool::run`]: a whole trial, as the tool runs it.
-//! - [`setup::IdSetup`]: the `InverseDynamicsTool` setup file.
-//! - [`loads::LoadSet`]: external loads resolved against the model.
+//! - [`setup::read`]: the `InverseDynamicsTool` setup file as the tool uses it.
+//! - [`msk_mechanics::loads::LoadSet`]: external loads resolved against the model.
+//! - [`filter_loads`]: external-load data low-passed as the coordinates are
+//!   (the `msk-filter-loads` binary).
 
 pub mod coordinates;
+pub mod filter_loads;
 pub mod residuals;
 pub mod setup;
 pub mod tool;
-
-// These three live in msk-model, which SO and JRA use too; the paths below
-// keep working for callers of msk-id.
-pub use msk_model::formats::compare;
-pub use msk_model::{filter, loads};
 
 use std::path::PathBuf;
 
@@ -32,7 +30,7 @@ use std::path::PathBuf;
 pub enum IdError {
     /// A data or setup file could not be read or is malformed.
     #[error(transparent)]
-    Format(Box<msk_model::formats::FormatError>),
+    Format(Box<msk_formats::FormatError>),
     /// The model file could not be read.
     #[error(transparent)]
     Model(Box<msk_model::osim::OsimError>),
@@ -46,7 +44,7 @@ pub enum IdError {
     },
     /// The external loads could not be resolved against the model.
     #[error(transparent)]
-    Loads(#[from] msk_model::loads::LoadError),
+    Loads(#[from] msk_mechanics::loads::LoadError),
     /// The command line or settings are inconsistent.
     #[error("{0}")]
     Usage(String),
@@ -56,18 +54,21 @@ pub enum IdError {
 }
 
 impl IdError {
-    /// Process exit code: 2 for bad input or usage, 1 for a failed computation.
-    pub fn exit_code(&self) -> i32 {
+    /// How the run ends ([`msk_cli`]): a failed computation or an output
+    /// that could not be written is a failure, anything else bad input.
+    pub fn exit(&self) -> msk_cli::Exit {
         match self {
-            Self::Format(e) if matches!(**e, msk_model::formats::FormatError::Write { .. }) => 1,
-            Self::Computation(_) => 1,
-            _ => 2,
+            Self::Format(e) if matches!(**e, msk_formats::FormatError::Write { .. }) => {
+                msk_cli::Exit::Failure
+            }
+            Self::Computation(_) => msk_cli::Exit::Failure,
+            _ => msk_cli::Exit::BadInput,
         }
     }
 }
 
-impl From<msk_model::formats::FormatError> for IdError {
-    fn from(e: msk_model::formats::FormatError) -> Self {
+impl From<msk_formats::FormatError> for IdError {
+    fn from(e: msk_formats::FormatError) -> Self {
         Self::Format(Box::new(e))
     }
 }

@@ -15,11 +15,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
-use msk_id::loads::LoadSet;
-use msk_id::setup::IdSetup;
+use msk_formats::{read_storage, write_storage, WriteOptions};
 use msk_id::tool::{run, IdOptions};
 use msk_id::IdError;
-use msk_model::formats::{read_storage, write_storage, WriteOptions};
+use msk_mechanics::loads::LoadSet;
 
 /// Inverse dynamics as OpenSim's InverseDynamicsTool computes it.
 #[derive(Debug, Parser)]
@@ -65,11 +64,13 @@ fn usage(message: &str) -> IdError {
 }
 
 fn main_inner(args: Args) -> Result<(), IdError> {
-    let setup = args.setup.as_deref().map(IdSetup::read).transpose()?;
-    let mut warnings = setup
-        .as_ref()
-        .map(|s| s.warnings.clone())
-        .unwrap_or_default();
+    let (setup, mut warnings) = match args.setup.as_deref().map(msk_id::setup::read) {
+        Some(read) => {
+            let (setup, warnings) = read?;
+            (Some(setup), warnings)
+        }
+        None => (None, Vec::new()),
+    };
     let model_path = args
         .model
         .clone()
@@ -177,9 +178,6 @@ fn main() -> ExitCode {
     let args = Args::parse();
     match main_inner(args) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("msk-id: error: {e}");
-            ExitCode::from(e.exit_code() as u8)
-        }
+        Err(e) => msk_cli::fail("msk-id", e.exit(), &e),
     }
 }

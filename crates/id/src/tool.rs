@@ -2,19 +2,19 @@
 
 use std::path::Path;
 
-use msk_model::dynamics::{
+use msk_formats::Table;
+use msk_mechanics::dynamics::{
     add_passive_forces, inverse_dynamics, treatment, AppliedForces, DynamicsData,
     PassiveForceSupport,
 };
-use msk_model::formats::Table;
-use msk_model::kinematics::{self, Data};
+use msk_mechanics::kinematics::{self, Data};
 use msk_model::model::{CoordIndex, ForceKind, MotionType};
 use msk_model::Model;
 
 use crate::coordinates::{CoordinateOptions, CoordinateTrajectories};
-use crate::loads::LoadSet;
 use crate::residuals::{free_base, Residuals};
 use crate::IdError;
+use msk_mechanics::loads::LoadSet;
 
 /// Model coordinates in multibody tree order (joints in
 /// `model.tree_order`, each joint's coordinates in order), the order of
@@ -45,17 +45,6 @@ pub fn output_labels(model: &Model) -> Vec<String> {
         .collect()
 }
 
-fn is_actuator(kind: &ForceKind) -> bool {
-    matches!(
-        kind,
-        ForceKind::Muscle(_)
-            | ForceKind::CoordinateActuator { .. }
-            | ForceKind::PointActuator { .. }
-            | ForceKind::TorqueActuator { .. }
-            | ForceKind::PointToPointActuator { .. }
-    )
-}
-
 /// Which model forces stay enabled after `DynamicsTool::disableModelForces`:
 /// keywords `All`, `Actuators` (muscles included), `Muscles` in any case;
 /// otherwise a force name (case-sensitive). Force groups are not kept by
@@ -70,7 +59,7 @@ pub fn enabled_forces(model: &Model, exclude: &[String], warnings: &mut Vec<Stri
             }
             "ACTUATORS" => {
                 for (e, f) in enabled.iter_mut().zip(&model.forces) {
-                    *e &= !is_actuator(&f.kind);
+                    *e &= !f.kind.is_actuator();
                 }
             }
             "MUSCLES" => {

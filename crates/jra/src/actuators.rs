@@ -15,13 +15,13 @@
 
 use std::path::{Path, PathBuf};
 
-use msk_model::dynamics::AppliedForces;
-use msk_model::formats::Table;
-use msk_model::kinematics::Data;
+use msk_formats::Table;
+use msk_mechanics::dynamics::AppliedForces;
+use msk_mechanics::kinematics::Data;
 use msk_model::model::ForceKind;
-use msk_model::path::{evaluate_path, PathSet, PathWorkspace, PreparedKind};
-use msk_model::wrap::PathElement;
 use msk_model::Model;
+use msk_muscle::path::{evaluate_path, PathSet, PathWorkspace, PreparedKind};
+use msk_muscle::wrap::PathElement;
 use nalgebra::{Point3, Vector3};
 
 use crate::JraError;
@@ -37,18 +37,6 @@ pub struct ActuatorSet {
     pub paths: PathSet,
 }
 
-/// Whether a force element is an OpenSim actuator.
-pub fn is_actuator(kind: &ForceKind) -> bool {
-    matches!(
-        kind,
-        ForceKind::Muscle(_)
-            | ForceKind::CoordinateActuator { .. }
-            | ForceKind::PointActuator { .. }
-            | ForceKind::TorqueActuator { .. }
-            | ForceKind::PointToPointActuator { .. }
-    )
-}
-
 impl ActuatorSet {
     /// The actuators of `model` (disabled ones included, as OpenSim lists them).
     pub fn new(model: &Model) -> Result<Self, JraError> {
@@ -57,7 +45,7 @@ impl ActuatorSet {
             .forces
             .iter()
             .enumerate()
-            .filter(|(_, f)| is_actuator(&f.kind))
+            .filter(|(_, f)| f.kind.is_actuator())
             .map(|(i, _)| i)
             .collect();
         let path_of = forces
@@ -178,7 +166,7 @@ impl ActuatorSet {
 fn apply_tension(
     model: &Model,
     kin: &Data,
-    path: &msk_model::path::MusclePath,
+    path: &msk_muscle::path::MusclePath,
     tension: f64,
     ws: &mut PathWorkspace,
     out: &mut AppliedForces,
@@ -208,7 +196,7 @@ fn apply_tension(
 /// The generalized force `(R dp/dq) . F` of a MovingPathPoint.
 fn moving_term(
     kin: &Data,
-    path: &msk_model::path::MusclePath,
+    path: &msk_muscle::path::MusclePath,
     element: PathElement,
     body: usize,
     force: &Vector3<f64>,
@@ -243,7 +231,7 @@ fn is_record_column(model: &Model, label: &str) -> bool {
             .iter()
             .any(|b| label.len() > b.name.len() && label.starts_with(&format!("{}_", b.name)));
     let other_force = model.forces.iter().any(|f| {
-        !is_actuator(&f.kind) && (label == f.name || label.starts_with(&format!("{}_", f.name)))
+        !f.kind.is_actuator() && (label == f.name || label.starts_with(&format!("{}_", f.name)))
     });
     external || other_force
 }

@@ -17,7 +17,7 @@
 //!   origin as a station of the expressed-in frame.
 //!
 //! The reactions are the per-joint spatial forces of the recursive
-//! Newton-Euler pass of [`msk_model::dynamics::inverse_dynamics`], under
+//! Newton-Euler pass of [`msk_mechanics::dynamics::inverse_dynamics`], under
 //! gravity, the model's passive forces, external loads and the actuator
 //! forces of a force file (muscle tensions along their paths). The
 //! accelerations are the coordinates' spline derivatives
@@ -67,19 +67,19 @@ use std::path::PathBuf;
 pub enum JraError {
     /// A data or setup file could not be read or is malformed.
     #[error(transparent)]
-    Format(Box<msk_model::formats::FormatError>),
+    Format(Box<msk_formats::FormatError>),
     /// The model file could not be read.
     #[error(transparent)]
     Model(Box<msk_model::osim::OsimError>),
     /// The coordinates could not be turned into a motion.
     #[error(transparent)]
-    Motion(Box<msk_model::motion::MotionError>),
+    Motion(Box<msk_mechanics::motion::MotionError>),
     /// The external loads could not be resolved.
     #[error(transparent)]
-    Loads(Box<msk_model::loads::LoadError>),
+    Loads(Box<msk_mechanics::loads::LoadError>),
     /// A muscle path of the model is invalid.
     #[error(transparent)]
-    Path(Box<msk_model::path::PathError>),
+    Path(Box<msk_muscle::path::PathError>),
     /// An input file does not hold what the analysis needs.
     #[error("{}: {message}", path.display())]
     Input {
@@ -111,19 +111,21 @@ pub enum JraError {
 }
 
 impl JraError {
-    /// Process exit code: 2 for bad input or usage, 1 for a failed
-    /// computation or an output that could not be written.
-    pub fn exit_code(&self) -> i32 {
+    /// How the run ends ([`msk_cli`]): a failed computation or an output
+    /// that could not be written is a failure, anything else bad input.
+    pub fn exit(&self) -> msk_cli::Exit {
         match self {
-            Self::Format(e) if matches!(**e, msk_model::formats::FormatError::Write { .. }) => 1,
-            Self::Computation(_) | Self::Output { .. } => 1,
-            _ => 2,
+            Self::Format(e) if matches!(**e, msk_formats::FormatError::Write { .. }) => {
+                msk_cli::Exit::Failure
+            }
+            Self::Computation(_) | Self::Output { .. } => msk_cli::Exit::Failure,
+            _ => msk_cli::Exit::BadInput,
         }
     }
 }
 
-impl From<msk_model::formats::FormatError> for JraError {
-    fn from(e: msk_model::formats::FormatError) -> Self {
+impl From<msk_formats::FormatError> for JraError {
+    fn from(e: msk_formats::FormatError) -> Self {
         Self::Format(Box::new(e))
     }
 }
@@ -134,20 +136,20 @@ impl From<msk_model::osim::OsimError> for JraError {
     }
 }
 
-impl From<msk_model::motion::MotionError> for JraError {
-    fn from(e: msk_model::motion::MotionError) -> Self {
+impl From<msk_mechanics::motion::MotionError> for JraError {
+    fn from(e: msk_mechanics::motion::MotionError) -> Self {
         Self::Motion(Box::new(e))
     }
 }
 
-impl From<msk_model::loads::LoadError> for JraError {
-    fn from(e: msk_model::loads::LoadError) -> Self {
+impl From<msk_mechanics::loads::LoadError> for JraError {
+    fn from(e: msk_mechanics::loads::LoadError) -> Self {
         Self::Loads(Box::new(e))
     }
 }
 
-impl From<msk_model::path::PathError> for JraError {
-    fn from(e: msk_model::path::PathError) -> Self {
+impl From<msk_muscle::path::PathError> for JraError {
+    fn from(e: msk_muscle::path::PathError) -> Self {
         Self::Path(Box::new(e))
     }
 }

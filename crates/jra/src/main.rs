@@ -21,10 +21,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, ValueEnum};
+use msk_formats::{write_storage, Precision, WriteOptions};
 use msk_jra::output::{Decompose, OutputOptions};
 use msk_jra::tool::{read_setup, run, JraInputs, KinematicInput};
 use msk_jra::{Accelerations, JraError};
-use msk_model::formats::{write_storage, Precision, WriteOptions};
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 enum AccelerationSource {
@@ -247,9 +247,6 @@ fn main_inner(args: Args) -> Result<(), JraError> {
 fn main() -> ExitCode {
     match main_inner(Args::parse()) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("msk-jra: error: {e}");
-            ExitCode::from(e.exit_code() as u8)
-        }
+        Err(e) => msk_cli::fail("msk-jra", e.exit(), &e),
     }
 }

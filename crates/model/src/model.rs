@@ -12,7 +12,10 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::function::Function;
-use crate::xml::Element;
+use msk_formats::xml::Element;
+
+/// `SimTK::SignificantReal` for double (eps^(7/8)).
+pub const SIGNIFICANT_REAL: f64 = 1.9323902697e-14;
 
 /// Index of a body in [`Model::bodies`] (0 is ground).
 pub type BodyIndex = usize;
@@ -448,6 +451,23 @@ pub enum ForceKind {
     },
     /// Any other force class, kept as XML only (see [`Force::extra`]).
     Other,
+}
+
+impl ForceKind {
+    /// Whether the force element is an OpenSim actuator (muscles and the
+    /// coordinate, point, torque and point-to-point actuators): what
+    /// `Actuators` selects in a tool's force-set keywords and what static
+    /// optimization and joint reaction take controls or forces for.
+    pub fn is_actuator(&self) -> bool {
+        matches!(
+            self,
+            Self::Muscle(_)
+                | Self::CoordinateActuator { .. }
+                | Self::PointActuator { .. }
+                | Self::TorqueActuator { .. }
+                | Self::PointToPointActuator { .. }
+        )
+    }
 }
 
 /// Properties every muscle class shares, and its path.

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 pub enum ScaleError {
     /// A setup, marker or data file could not be read or is malformed.
     #[error(transparent)]
-    Format(#[from] msk_model::formats::FormatError),
+    Format(#[from] msk_formats::FormatError),
     /// A model file could not be read or written.
     #[error("{path}: {message}")]
     Model {
@@ -34,10 +34,11 @@ pub enum ScaleError {
 
 impl ScaleError {
     /// Whether the error is bad input or usage (exit code 2) rather than a
-    /// computation failure (exit code 1).
+    /// computation failure or an output that could not be written (exit
+    /// code 1).
     pub fn is_bad_input(&self) -> bool {
         match self {
-            Self::Computation(_) => false,
+            Self::Computation(_) | Self::Format(msk_formats::FormatError::Write { .. }) => false,
             Self::Ik(e) => e.is_bad_input(),
             _ => true,
         }

@@ -28,10 +28,10 @@
 //! states are not known is reported in the warnings. Numbers are written
 //! to round-trip exactly (OpenSim prints 8 decimals).
 
-use msk_model::formats::Table;
+use msk_formats::Table;
 use msk_model::model::{Force, ForceKind, Model};
-use msk_model::muscle::pennation::SIGNIFICANT_REAL;
-use msk_model::muscle::{MillardCurves, MuscleModel};
+use msk_muscle::pennation::SIGNIFICANT_REAL;
+use msk_muscle::{MillardCurves, MuscleModel};
 
 /// The states table of `model` at pose `q` (one value per coordinate) and
 /// time `time`, and remarks about states not written.

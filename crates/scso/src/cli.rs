@@ -3,16 +3,18 @@
 //! Options are msk-so's (flattened: `--setup` reads an AnalyzeTool setup
 //! with its StaticOptimization analysis) plus the stability options.
 //!
-//! Exit codes: 0 success, 1 frames whose stability (or equilibrium) could
-//! not be met without `--allow-infeasible` (results are still written,
-//! with the status column), 2 bad input (nothing written).
+//! Exit codes ([`msk_cli`]): 0 success; 1 a failed computation, an output
+//! that could not be written, or frames whose stability (or equilibrium)
+//! could not be met without `--allow-infeasible` (results are still
+//! written, with the status column); 2 bad input (nothing written).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Parser;
-use msk_model::loads::LoadSet;
-use msk_model::path::PathSet;
+use msk_cli::Exit;
+use msk_mechanics::loads::LoadSet;
+use msk_muscle::path::PathSet;
 use msk_so::cli::{Args as SoArgs, Config};
 use msk_so::{load_model, Frames, SoError};
 
@@ -212,9 +214,9 @@ pub fn prepare(args: &Args) -> Result<Prepared, ScsoError> {
         None => LoadSet::default(),
     };
     let frames = if args.static_frames {
-        static_frames(&model, &config.coordinates, config.states.time_range)?
+        msk_so::states::static_frames(&model, &config.coordinates, config.states.time_range)?
     } else {
-        let table = msk_model::formats::read_storage(&config.coordinates)?;
+        let table = msk_formats::read_storage(&config.coordinates)?;
         msk_so::frames(&model, &table, &config.coordinates, &config.states)?
     };
     Ok(Prepared {
@@ -225,64 +227,6 @@ pub fn prepare(args: &Args) -> Result<Prepared, ScsoError> {
         spec,
         warnings: loaded.warnings,
         so_reference: !args.no_so_reference,
-    })
-}
-
-/// Every row of a coordinates file as a static posture (no splines: speeds
-/// and accelerations zero), degrees converted for rotational coordinates.
-pub fn static_frames(
-    model: &msk_model::Model,
-    path: &Path,
-    range: Option<[f64; 2]>,
-) -> Result<Frames, ScsoError> {
-    use msk_model::model::MotionType;
-    let table = msk_model::formats::read_storage(path)?;
-    let n = model.coordinates.len();
-    let columns: Vec<Option<usize>> = model
-        .coordinates
-        .iter()
-        .map(|c| table.labels.iter().position(|l| *l == c.name))
-        .collect();
-    let mut time = Vec::new();
-    let mut q = Vec::new();
-    for i in 0..table.nrows() {
-        let t = table.time[i];
-        if range.is_some_and(|[a, b]| t < a || t > b) {
-            continue;
-        }
-        time.push(t);
-        let row = table.row(i);
-        for (k, c) in model.coordinates.iter().enumerate() {
-            let v = match columns[k] {
-                Some(j) if !row[j].is_finite() => {
-                    return Err(ScsoError::Usage(format!(
-                        "{}: column {:?} is not finite at time {t}",
-                        path.display(),
-                        table.labels[j]
-                    )))
-                }
-                Some(j) if table.in_degrees && c.motion_type == MotionType::Rotational => {
-                    row[j].to_radians()
-                }
-                Some(j) => row[j],
-                None => c.default_value,
-            };
-            q.push(v);
-        }
-    }
-    if time.is_empty() {
-        return Err(ScsoError::Usage(format!(
-            "{}: no rows in the time range",
-            path.display()
-        )));
-    }
-    let zeros = vec![0.0; q.len()];
-    Ok(Frames {
-        time,
-        n,
-        q,
-        qdot: zeros.clone(),
-        qddot: zeros,
     })
 }
 
@@ -317,20 +261,14 @@ pub fn main() -> ExitCode {
     let args = Args::parse();
     let prepared = match prepare(&args) {
         Ok(p) => p,
-        Err(e) => {
-            eprintln!("msk-scso: error: {e}");
-            return ExitCode::from(2);
-        }
+        Err(e) => return msk_cli::fail("msk-scso", Exit::BadInput, &e),
     };
     for w in &prepared.warnings {
         eprintln!("msk-scso: warning: {w}");
     }
     let mut result = match run(&prepared) {
         Ok(r) => r,
-        Err(e) => {
-            eprintln!("msk-scso: error: {e}");
-            return ExitCode::from(e.exit_code());
-        }
+        Err(e) => return msk_cli::fail("msk-scso", e.exit(), &e),
     };
     let mut settings = prepared.config.settings();
     if args.static_frames {
@@ -340,8 +278,8 @@ pub fn main() -> ExitCode {
     result.record_settings(&settings);
     let out_dir = &args.so.out_dir;
     if let Err(e) = std::fs::create_dir_all(out_dir) {
-        eprintln!("msk-scso: error: {}: {e}", out_dir.display());
-        return ExitCode::from(1);
+        let e = format!("{}: cannot create: {e}", out_dir.display());
+        return msk_cli::fail("msk-scso", Exit::Failure, &e);
     }
     let prefix = prepared.config.prefix.as_deref().unwrap_or("scso");
     match result.write(out_dir, prefix, prepared.config.precision) {
@@ -350,10 +288,7 @@ pub fn main() -> ExitCode {
                 eprintln!("msk-scso: wrote {}", p.display());
             }
         }
-        Err(e) => {
-            eprintln!("msk-scso: error: {e}");
-            return ExitCode::from(1);
-        }
+        Err(e) => return msk_cli::fail("msk-scso", Exit::Failure, &e),
     }
     if prepared.so_reference {
         eprintln!(
@@ -372,11 +307,7 @@ pub fn main() -> ExitCode {
         eprintln!("msk-scso: t = {t}: {status:?}: {}", list.join(", "));
     }
     if !result.infeasible.is_empty() && !args.so.allow_infeasible {
-        eprintln!(
-            "msk-scso: {} infeasible frame(s); rerun with --allow-infeasible to accept",
-            result.infeasible.len()
-        );
-        return ExitCode::from(1);
+        return msk_cli::infeasible("msk-scso", result.infeasible.len());
     }
     ExitCode::SUCCESS
 }

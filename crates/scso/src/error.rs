@@ -6,24 +6,21 @@ pub enum ScsoError {
     /// Static optimization's own errors (problem, solver, inputs, model).
     #[error(transparent)]
     So(#[from] msk_so::SoError),
-    /// Inverse dynamics failed.
-    #[error(transparent)]
-    Id(#[from] msk_id::IdError),
     /// External loads could not be resolved against the model.
     #[error(transparent)]
-    Loads(#[from] msk_model::loads::LoadError),
+    Loads(#[from] msk_mechanics::loads::LoadError),
     /// Muscle paths could not be prepared.
     #[error(transparent)]
-    Path(#[from] msk_model::path::PathError),
+    Path(#[from] msk_muscle::path::PathError),
     /// Coordinate couplers not supported.
     #[error(transparent)]
-    Coupling(#[from] msk_model::path::CouplingError),
+    Coupling(#[from] msk_model::coupler::CouplingError),
     /// The coordinates could not be read.
     #[error(transparent)]
-    Motion(#[from] msk_model::motion::MotionError),
+    Motion(#[from] msk_mechanics::motion::MotionError),
     /// A storage file could not be read or written.
     #[error(transparent)]
-    Format(#[from] msk_model::formats::FormatError),
+    Format(#[from] msk_formats::FormatError),
     /// The command line or an option file is inconsistent.
     #[error("{0}")]
     Usage(String),
@@ -33,11 +30,13 @@ pub enum ScsoError {
 }
 
 impl ScsoError {
-    /// Process exit code: 2 for bad input, 1 for a failed computation.
-    pub fn exit_code(&self) -> u8 {
+    /// How the run ends ([`msk_cli`]): a solver or write failure is a
+    /// failure, anything else bad input.
+    pub fn exit(&self) -> msk_cli::Exit {
         match self {
-            Self::So(msk_so::SoError::Solver(_)) => 1,
-            _ => 2,
+            Self::So(msk_so::SoError::Solver(_))
+            | Self::Format(msk_formats::FormatError::Write { .. }) => msk_cli::Exit::Failure,
+            _ => msk_cli::Exit::BadInput,
         }
     }
 }

@@ -3,8 +3,6 @@
 //! least-violating solution is written with a status column, and the
 //! command exits 1 unless --allow-infeasible.
 
-#![allow(clippy::needless_range_loop)]
-
 mod common;
 use assert_cmd::Command;
 
@@ -44,13 +42,12 @@ fn infeasible_stability_is_reported_and_exits_1() {
         "{err}"
     );
     assert!(err.contains("t = 4: EquilibriumInfeasible"), "{err}");
-    let st = msk_model::formats::read_storage(&dir.path().join("scso_SCSO_stability.sto")).unwrap();
+    let st = msk_formats::read_storage(&dir.path().join("scso_SCSO_stability.sto")).unwrap();
     let status = common::col(&st, "status");
     let time = st.time.clone();
-    let diag = msk_model::formats::read_storage(
-        &dir.path().join("scso_StaticOptimization_diagnostics.sto"),
-    )
-    .unwrap();
+    let diag =
+        msk_formats::read_storage(&dir.path().join("scso_StaticOptimization_diagnostics.sto"))
+            .unwrap();
     let res = common::col(&diag, "residual_relative");
     let rows: Vec<String> = st
         .labels

@@ -6,14 +6,12 @@
 //! the fixture's muscles (twisted_upright.rs): there SO's least-violating
 //! solution is the reference and SCSO must say EquilibriumInfeasible.
 
-#![allow(clippy::needless_range_loop)]
-
 mod common;
 use common::{sim1, sim1_with};
 use msk_scso::ScsoStatus;
 use msk_so::FrameStatus;
 
-fn max_diff(a: &msk_model::formats::Table, b: &msk_model::formats::Table) -> f64 {
+fn max_diff(a: &msk_formats::Table, b: &msk_formats::Table) -> f64 {
     a.data
         .iter()
         .zip(&b.data)

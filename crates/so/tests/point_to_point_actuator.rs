@@ -7,10 +7,10 @@
 use std::path::Path;
 
 use msk_jra::ActuatorSet;
-use msk_model::dynamics::{add_passive_forces, inverse_dynamics, AppliedForces, DynamicsData};
-use msk_model::kinematics::{self, Data};
-use msk_model::loads::LoadSet;
-use msk_model::path::PathWorkspace;
+use msk_mechanics::dynamics::{add_passive_forces, inverse_dynamics, AppliedForces, DynamicsData};
+use msk_mechanics::kinematics::{self, Data};
+use msk_mechanics::loads::LoadSet;
+use msk_muscle::path::PathWorkspace;
 use msk_so::cli::{config, run, Args};
 use msk_so::{frames, FrameOutcome, FrameStatus, ModelSo, SoOptions, StateOptions};
 
@@ -112,10 +112,10 @@ fn so_forces_balance_the_motion_as_jra_applies_them() {
     };
     let c = config(&args).unwrap();
     let written = run(&c, false, &out).unwrap();
-    let forces = msk_model::formats::read_storage(&written[1]).unwrap();
+    let forces = msk_formats::read_storage(&written[1]).unwrap();
 
     let model = msk_model::osim::read(&model_path).unwrap().model;
-    let table = msk_model::formats::read_storage(&coordinates).unwrap();
+    let table = msk_formats::read_storage(&coordinates).unwrap();
     let options = StateOptions {
         time_range: Some([0.1, 0.9]),
         ..StateOptions::default()
@@ -127,11 +127,7 @@ fn so_forces_balance_the_motion_as_jra_applies_them() {
         .map(|n| forces.column_index(n).unwrap())
         .collect();
     assert_eq!(columns.len(), 2);
-    let passive: Vec<bool> = model
-        .forces
-        .iter()
-        .map(|f| !msk_jra::actuators::is_actuator(&f.kind))
-        .collect();
+    let passive: Vec<bool> = model.forces.iter().map(|f| !f.kind.is_actuator()).collect();
     let n = model.coordinates.len();
     let mut kin = Data::new(&model);
     let mut dynamics = DynamicsData::new(&model, &kin);

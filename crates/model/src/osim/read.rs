@@ -12,7 +12,7 @@ use super::joints::{build_axes, joint_kind, read_coordinate};
 use super::paths::read_wrap_object;
 use super::upgrade::Upgraded;
 use crate::model::{Body, Constraint, IgnoredComponent, Joint, Marker, Model};
-use crate::xml::{Element, Reading, XmlError};
+use msk_formats::xml::{Element, Reading, XmlError};
 
 /// Model-level sets whose objects do not affect kinematics or dynamics here.
 const IGNORED_SETS: &[(&str, &str)] = &[
@@ -405,7 +405,7 @@ fn effective_inertia(
     inertia: [f64; 6],
     warnings: &mut Vec<String>,
 ) -> [f64; 6] {
-    use crate::muscle::pennation::SIGNIFICANT_REAL;
+    use crate::model::SIGNIFICANT_REAL;
     let norm = inertia.iter().map(|v| v * v).sum::<f64>().sqrt();
     if mass.abs() <= SIGNIFICANT_REAL && norm > SIGNIFICANT_REAL {
         warnings.push(format!(
@@ -421,7 +421,7 @@ pub fn point_in_body(frame: &crate::model::BodyFrame, p: &Vector3<f64>) -> Vecto
     if frame.translation == Vector3::zeros() && frame.orientation == Vector3::zeros() {
         return *p;
     }
-    frame.translation + super::frames::rotation_xyz(&frame.orientation) * p
+    frame.translation + crate::rotation::rotation_xyz(&frame.orientation) * p
 }
 
 /// Prefix the message of an element error with its owner.
