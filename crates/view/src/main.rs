@@ -1,0 +1,204 @@
+//! `msk-view`: see a trial.
+//!
+//! - `msk-view mcap --model M --coordinates ik.mot [--markers trc]
+//!   [--external-loads xml] [--activations sto] [--forces sto] [--id sto]
+//!   [--residuals sto] [--jra sto] [--lowpass HZ] --out trial.mcap`
+//! - `msk-view report --dir PIPELINE --trial T [--model M] [--markers trc]
+//!   [--ehfm DIR] --out report.html`, or `msk-view report --comparison DIR
+//!   --out ehfm.html` for the EHF&M comparison.
+//!
+//! Exit codes: 0 success, 2 bad input or usage, 1 computation or write
+//! failure. Outputs are written atomically.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::{Parser, Subcommand};
+use msk_view::export::{export, Extras};
+use msk_view::inputs::{outline, read_markers, read_model, read_series, write_atomic};
+use msk_view::pose::{marker_errors, Poser};
+use msk_view::report::{ComparisonReport, TrialReport};
+use msk_view::ViewError;
+
+#[derive(Parser)]
+#[command(name = "msk-view", version, about = "MCAP for Foxglove and HTML reports of a trial")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Write one .mcap file of the trial for Foxglove.
+    Mcap(McapArgs),
+    /// Write a self-contained HTML report of a trial or of the EHF&M comparison.
+    Report(ReportArgs),
+}
+
+#[derive(clap::Args)]
+struct McapArgs {
+    /// The model (.osim).
+    #[arg(long)]
+    model: PathBuf,
+    /// IK coordinates (.mot): the frames.
+    #[arg(long)]
+    coordinates: PathBuf,
+    /// Low-pass the coordinates (Hz) as the dynamics stages did.
+    #[arg(long)]
+    lowpass: Option<f64>,
+    /// Experimental markers (.trc).
+    #[arg(long)]
+    markers: Option<PathBuf>,
+    /// ExternalLoads (.xml): ground reactions and hand loads as arrows.
+    #[arg(long)]
+    external_loads: Option<PathBuf>,
+    /// SO activations (.sto): muscle colours and a signal group.
+    #[arg(long)]
+    activations: Option<PathBuf>,
+    /// SO actuator forces (.sto).
+    #[arg(long)]
+    forces: Option<PathBuf>,
+    /// ID generalized forces (.sto).
+    #[arg(long)]
+    id: Option<PathBuf>,
+    /// ID pelvis residuals (.sto).
+    #[arg(long)]
+    residuals: Option<PathBuf>,
+    /// JRA loads (.sto): joint reactions as arrows and a signal group.
+    #[arg(long)]
+    jra: Option<PathBuf>,
+    /// Output .mcap.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+#[derive(clap::Args)]
+struct ReportArgs {
+    /// Pipeline output folder of the trial.
+    #[arg(long, required_unless_present = "comparison")]
+    dir: Option<PathBuf>,
+    /// Trial name (files are <dir>/<trial>_...).
+    #[arg(long, requires = "dir")]
+    trial: Option<String>,
+    /// The model (name, mass, marker errors).
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// Experimental markers, for the per-marker IK errors (needs --model).
+    #[arg(long, requires = "model")]
+    markers: Option<PathBuf>,
+    /// EHF&M output folder with <trial>_compare_curves.csv.
+    #[arg(long)]
+    ehfm: Option<PathBuf>,
+    /// Report the EHF&M comparison of this folder instead of a trial.
+    #[arg(long, conflicts_with_all = ["dir", "trial"])]
+    comparison: Option<PathBuf>,
+    /// Output .html.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+fn opt_series(p: &Option<PathBuf>) -> Result<Option<msk_view::types::Series>, ViewError> {
+    p.as_deref().map(read_series).transpose()
+}
+
+fn mcap(a: &McapArgs) -> Result<(), ViewError> {
+    let start = Instant::now();
+    let (model, _warnings) = read_model(&a.model)?;
+    let outline = outline(&model);
+    let mut poser = Poser::new(&model, &a.coordinates, a.lowpass, a.external_loads.as_deref())?;
+    let activations = opt_series(&a.activations)?;
+    let mut signals = vec![("coordinates".to_string(), read_series(&a.coordinates)?)];
+    for (name, p) in [
+        ("moments", &a.id),
+        ("residuals", &a.residuals),
+        ("forces", &a.forces),
+        ("joint_loads", &a.jra),
+    ] {
+        if let Some(s) = opt_series(p)? {
+            signals.push((name.to_string(), s));
+        }
+    }
+    if let Some(s) = &activations {
+        signals.push(("activations".to_string(), s.clone()));
+    }
+    let extras = Extras {
+        markers: a.markers.as_deref().map(read_markers).transpose()?,
+        activations,
+        signals,
+        joint_loads: opt_series(&a.jra)?,
+    };
+    let (bytes, summary) = export(&outline, &mut poser, &extras)?;
+    write_atomic(&a.out, &bytes)?;
+    let topics: Vec<String> = summary
+        .messages
+        .iter()
+        .map(|(t, n)| format!("{t} {n}"))
+        .collect();
+    eprintln!(
+        "msk-view mcap: {} frames, {} bytes in {:.2} s ({})",
+        poser.len(),
+        summary.bytes,
+        start.elapsed().as_secs_f64(),
+        topics.join(", ")
+    );
+    println!("{}", a.out.display());
+    Ok(())
+}
+
+fn report(a: &ReportArgs) -> Result<(), ViewError> {
+    let html = if let Some(dir) = &a.comparison {
+        ComparisonReport::gather(dir)?.to_html()?
+    } else {
+        let (Some(dir), Some(trial)) = (&a.dir, &a.trial) else {
+            return Err(ViewError::Input(
+                "report: give --dir and --trial, or --comparison".into(),
+            ));
+        };
+        let mut r = TrialReport::gather(dir, trial, a.ehfm.as_deref())?;
+        if let Some(m) = &a.model {
+            let (model, _) = read_model(m)?;
+            let o = outline(&model);
+            r.model = Some((o.name.clone(), o.mass));
+            r.gravity = o.gravity;
+            r.muscles = o.muscles.clone();
+            r.translational = msk_view::pose::translational(&model);
+            let coords = dir.join(format!("{trial}_ik.mot"));
+            if let (Some(trc), true) = (&a.markers, coords.is_file()) {
+                r.worst_markers = marker_errors(&model, &coords, &read_markers(trc)?)?;
+            }
+        }
+        r.to_html()?
+    };
+    write_atomic(&a.out, html.as_bytes())?;
+    println!("{}", a.out.display());
+    Ok(())
+}
+
+fn run(cli: &Cli) -> Result<(), ViewError> {
+    match &cli.command {
+        Command::Mcap(a) => mcap(a),
+        Command::Report(a) => report(a),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    match run(&cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("msk-view: {e}");
+            ExitCode::from(match e {
+                ViewError::Input(_) => 2,
+                ViewError::Compute(_) | ViewError::Write(_) => 1,
+            })
+        }
+    }
+}
