@@ -22,7 +22,7 @@ use std::fmt::Write as _;
 
 /// Series colours, in order (colour-blind-safe palette, Okabe–Ito).
 pub const PALETTE: [&str; 8] = [
-    "#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#F0E442",
+    "#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#882255",
 ];
 
 /// How a series is drawn.
@@ -130,13 +130,13 @@ impl std::error::Error for PlotError {}
 const MARGIN: (f64, f64, f64, f64) = (72.0, 16.0, 40.0, 50.0);
 
 impl Figure {
-    /// An empty figure, 760 x 360 px.
+    /// An empty figure, 860 x 360 px (the legend right of the plot).
     pub fn new(title: &str, x_label: &str, y_label: &str) -> Self {
         Self {
             title: title.to_string(),
             x_label: x_label.to_string(),
             y_label: y_label.to_string(),
-            width: 760,
+            width: 860,
             height: 360,
             series: Vec::new(),
             bands: Vec::new(),
@@ -239,11 +239,12 @@ impl Figure {
         let ((x0, x1), (y0, y1)) = self.ranges();
         let xt = ticks(x0, x1, 8);
         let yt = ticks(y0, y1, 6);
-        let (x0, x1) = (x0.min(xt[0]), x1.max(xt[xt.len() - 1]));
+        // y extends to whole ticks; x stays the data's span.
         let (y0, y1) = (y0.min(yt[0]), y1.max(yt[yt.len() - 1]));
+        let legend_w = legend_width(self);
         let area = Area {
             left: MARGIN.0,
-            right: w - MARGIN.1,
+            right: w - MARGIN.1 - legend_w,
             top: MARGIN.2,
             bottom: h - MARGIN.3,
             x0,
@@ -437,7 +438,11 @@ impl HeatMap {
         svg.push_str("</g>\n");
         // Row labels (all when legible, otherwise every k-th).
         let every = (7.0 / row_h).ceil().max(1.0) as usize;
-        let _ = writeln!(svg, "<g class=\"row-labels\" font-size=\"{:.0}\">", row_h.clamp(7.0, 10.0));
+        let _ = writeln!(
+            svg,
+            "<g class=\"row-labels\" font-size=\"{:.0}\">",
+            row_h.clamp(7.0, 10.0)
+        );
         for (r, name) in self.rows.iter().enumerate().step_by(every) {
             let _ = writeln!(
                 svg,
@@ -502,7 +507,12 @@ pub fn viridis(t: f64) -> String {
     let f = t - k as f64;
     let mix = |a: u8, b: u8| (f64::from(a) + f * (f64::from(b) - f64::from(a))).round() as u8;
     let (a, b) = (STOPS[k], STOPS[k + 1]);
-    format!("#{:02x}{:02x}{:02x}", mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+    format!(
+        "#{:02x}{:02x}{:02x}",
+        mix(a.0, b.0),
+        mix(a.1, b.1),
+        mix(a.2, b.2)
+    )
 }
 
 /// Escape text for SVG/HTML content and attributes.
@@ -611,7 +621,10 @@ fn open_svg(svg: &mut String, width: u32, height: u32, title: &str) {
         "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"msk-plot\" width=\"{width}\" height=\"{height}\" viewBox=\"0 0 {width} {height}\" role=\"img\" font-family=\"sans-serif\" font-size=\"12\">"
     );
     let _ = writeln!(svg, "<title>{t}</title>");
-    let _ = writeln!(svg, "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>");
+    let _ = writeln!(
+        svg,
+        "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>"
+    );
     let _ = writeln!(
         svg,
         "<text class=\"title\" x=\"{:.1}\" y=\"22\" text-anchor=\"middle\" font-size=\"15\" font-weight=\"bold\">{t}</text>",
@@ -735,6 +748,22 @@ impl LegendEntry {
     }
 }
 
+/// Width of the legend box right of the plot area (0 without entries).
+fn legend_width(f: &Figure) -> f64 {
+    let labels = f
+        .series
+        .iter()
+        .filter(|s| s.style != Style::Faint)
+        .map(|s| &s.label)
+        .chain(f.bands.iter().map(|b| &b.label))
+        .chain(f.hbands.iter().map(|b| &b.label))
+        .chain(f.hlines.iter().map(|l| &l.label));
+    match labels.map(|l| l.chars().count()).max() {
+        Some(n) => n as f64 * 6.6 + 52.0,
+        None => 0.0,
+    }
+}
+
 fn draw_legend(svg: &mut String, a: &Area, entries: &[LegendEntry]) {
     if entries.is_empty() {
         return;
@@ -746,7 +775,7 @@ fn draw_legend(svg: &mut String, a: &Area, entries: &[LegendEntry]) {
         .unwrap_or(0) as f64
         * 6.6
         + 40.0;
-    let (x, y) = (a.right - width - 6.0, a.top + 6.0);
+    let (x, y) = (a.right + 12.0, a.top);
     let _ = writeln!(
         svg,
         "<g class=\"legend\"><rect x=\"{x:.1}\" y=\"{y:.1}\" width=\"{width:.1}\" height=\"{:.1}\" fill=\"#ffffff\" fill-opacity=\"0.85\" stroke=\"#999\"/>",

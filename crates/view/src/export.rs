@@ -70,8 +70,16 @@ fn nanos(t: f64) -> Result<u64, ViewError> {
 }
 
 fn activation_colour(a: f64) -> Color {
-    let a = if a.is_finite() { a.clamp(0.0, 1.0) } else { 0.0 };
-    Color::rgb(0.2 + 0.7 * a, 0.3 * (1.0 - a) + 0.1 * a, 0.9 * (1.0 - a) + 0.1 * a)
+    let a = if a.is_finite() {
+        a.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    Color::rgb(
+        0.2 + 0.7 * a,
+        0.3 * (1.0 - a) + 0.1 * a,
+        0.9 * (1.0 - a) + 0.1 * a,
+    )
 }
 
 /// A field name the plot panel's message paths accept.
@@ -128,11 +136,16 @@ fn reaction_columns(jra: &Series) -> Vec<(String, String, [usize; 6])> {
         ) else {
             continue;
         };
-        let (Some((joint, _)), Some((_, frame))) = (root.split_once("_on_"), root.rsplit_once("_in_"))
+        let (Some((joint, _)), Some((_, frame))) =
+            (root.split_once("_on_"), root.rsplit_once("_in_"))
         else {
             continue;
         };
-        out.push((joint.to_string(), frame.to_string(), [fx, fy, fz, px, py, pz]));
+        out.push((
+            joint.to_string(),
+            frame.to_string(),
+            [fx, fy, fz, px, py, pz],
+        ));
     }
     out
 }
@@ -276,10 +289,7 @@ pub fn export(
                 e.spheres.push(Sphere {
                     pose: Pose::at(b.mass_center),
                     size: [d; 3].into(),
-                    color: Color {
-                        a: 0.6,
-                        ..bone
-                    },
+                    color: Color { a: 0.6, ..bone },
                 });
                 e
             })

@@ -22,7 +22,11 @@ use msk_view::report::{ComparisonReport, TrialReport};
 use msk_view::ViewError;
 
 #[derive(Parser)]
-#[command(name = "msk-view", version, about = "MCAP for Foxglove and HTML reports of a trial")]
+#[command(
+    name = "msk-view",
+    version,
+    about = "MCAP for Foxglove and HTML reports of a trial"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -106,7 +110,12 @@ fn mcap(a: &McapArgs) -> Result<(), ViewError> {
     let start = Instant::now();
     let (model, _warnings) = read_model(&a.model)?;
     let outline = outline(&model);
-    let mut poser = Poser::new(&model, &a.coordinates, a.lowpass, a.external_loads.as_deref())?;
+    let mut poser = Poser::new(
+        &model,
+        &a.coordinates,
+        a.lowpass,
+        a.external_loads.as_deref(),
+    )?;
     let activations = opt_series(&a.activations)?;
     let mut signals = vec![("coordinates".to_string(), read_series(&a.coordinates)?)];
     for (name, p) in [

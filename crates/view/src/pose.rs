@@ -158,7 +158,13 @@ pub fn marker_errors(
         .markers
         .iter()
         .enumerate()
-        .filter_map(|(k, m)| measured.names.iter().position(|x| *x == m.name).map(|j| (k, j)))
+        .filter_map(|(k, m)| {
+            measured
+                .names
+                .iter()
+                .position(|x| *x == m.name)
+                .map(|j| (k, j))
+        })
         .collect();
     let mut sums = vec![(0.0f64, 0.0f64, 0usize); pairs.len()];
     let mut data = Data::new(model);

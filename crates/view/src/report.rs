@@ -108,7 +108,7 @@ pub struct TrialReport {
     /// JRA loads.
     pub jra: Option<Series>,
     /// Hand-load approaches on the normalized cycle: (label, percent, compression N).
-    pub approaches: Vec<(String, Vec<f64>, Vec<f64>)>,
+    pub approaches: Vec<Curve>,
     /// Warnings the stages printed: (log file, line).
     pub warnings: Vec<(String, String)>,
 }
@@ -165,7 +165,9 @@ impl TrialReport {
             }
         }
         if r.jra.is_none() {
-            if let Some(p) = find(dir, |n| n.starts_with(&format!("{trial}_jra")) && n.ends_with(".sto")) {
+            if let Some(p) = find(dir, |n| {
+                n.starts_with(&format!("{trial}_jra")) && n.ends_with(".sto")
+            }) {
                 r.jra = Some(read_series(&p)?);
             }
         }
@@ -173,7 +175,10 @@ impl TrialReport {
             if let Some(t) = CsvTable::read(&e.join(format!("{trial}_compare_curves.csv")))? {
                 let x: Vec<f64> = t.rows.iter().map(|row| num(&row[0])).collect();
                 for (j, h) in t.header.iter().enumerate().skip(1) {
-                    let y = t.rows.iter().map(|row| row.get(j).map_or(f64::NAN, |c| num(c)));
+                    let y = t
+                        .rows
+                        .iter()
+                        .map(|row| row.get(j).map_or(f64::NAN, |c| num(c)));
                     let label = h
                         .strip_prefix("approach")
                         .and_then(|s| s.split('_').next())
@@ -317,9 +322,11 @@ impl TrialReport {
         let unit = if c.in_degrees { "deg" } else { "rad" };
         let range = |j: usize| {
             let v = c.column(j);
-            let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                (a.min(x), b.max(x))
-            });
+            let (lo, hi) = v
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                });
             (lo, hi)
         };
         let (mut rot, mut trans): (Vec<usize>, Vec<usize>) = (0..c.labels.len())
@@ -388,7 +395,11 @@ impl TrialReport {
             f.line(&r.labels[j], &r.time, &r.column(j));
         }
         if let Some(bw) = self.body_weight() {
-            f.hband(&format!("±5 % body weight ({:.0} N)", 0.05 * bw), -0.05 * bw, 0.05 * bw);
+            f.hband(
+                &format!("±5 % body weight ({:.0} N)", 0.05 * bw),
+                -0.05 * bw,
+                0.05 * bw,
+            );
         }
         page.figure(&f)?;
         let mut m = Figure::new(
@@ -411,10 +422,18 @@ impl TrialReport {
                     (Some(bw), true) => format!("{:.1}", 100.0 * max / bw),
                     _ => "-".into(),
                 };
-                vec![r.labels[j].clone(), format!("{rms:.2}"), format!("{max:.2}"), pct]
+                vec![
+                    r.labels[j].clone(),
+                    format!("{rms:.2}"),
+                    format!("{max:.2}"),
+                    pct,
+                ]
             })
             .collect();
-        page.table(&["residual", "RMS", "largest |value|", "largest (% BW)"], &rows);
+        page.table(
+            &["residual", "RMS", "largest |value|", "largest (% BW)"],
+            &rows,
+        );
         Ok(())
     }
 
@@ -451,7 +470,12 @@ impl TrialReport {
         }
         let is_muscle = |l: &str| self.muscles.is_empty() || self.muscles.iter().any(|m| m == l);
         let muscles: Vec<usize> = (0..a.labels.len())
-            .filter(|&j| is_muscle(&a.labels[j]) && (!self.muscles.is_empty() || !a.labels[j].starts_with("reserve") && !a.labels[j].starts_with("residual")))
+            .filter(|&j| {
+                is_muscle(&a.labels[j])
+                    && (!self.muscles.is_empty()
+                        || !a.labels[j].starts_with("reserve")
+                            && !a.labels[j].starts_with("residual"))
+            })
             .collect();
         let reserves: Vec<&String> = a
             .labels
@@ -468,7 +492,10 @@ impl TrialReport {
                 .collect();
             cols.sort_by(|x, y| y.1.total_cmp(&x.1));
             let mut f = Figure::new(
-                &format!("{}: reserve and residual actuators (largest eight)", self.trial),
+                &format!(
+                    "{}: reserve and residual actuators (largest eight)",
+                    self.trial
+                ),
                 "time (s)",
                 "force (N) or moment (N m)",
             );
@@ -535,10 +562,13 @@ impl TrialReport {
         for l in &levels {
             let name = l.replace('_', "/");
             if let Some(v) = j.column_named(&format!("{l}_compression")) {
-                let (k, peak) = v
-                    .iter()
-                    .enumerate()
-                    .fold((0, f64::NEG_INFINITY), |acc, (k, &x)| if x > acc.1 { (k, x) } else { acc });
+                let (k, peak) =
+                    v.iter()
+                        .enumerate()
+                        .fold(
+                            (0, f64::NEG_INFINITY),
+                            |acc, (k, &x)| if x > acc.1 { (k, x) } else { acc },
+                        );
                 rows.push(vec![
                     name.clone(),
                     format!("{peak:.0}"),
@@ -559,7 +589,12 @@ impl TrialReport {
             page.figure(&s)?;
         }
         page.table(
-            &["level", "peak compression (N)", "at (s)", "% of NIOSH 3400 N"],
+            &[
+                "level",
+                "peak compression (N)",
+                "at (s)",
+                "% of NIOSH 3400 N",
+            ],
             &rows,
         );
         Ok(())
@@ -570,13 +605,16 @@ fn num(s: &str) -> f64 {
     s.trim().parse().unwrap_or(f64::NAN)
 }
 
+/// A labelled curve: (label, x, y).
+pub type Curve = (String, Vec<f64>, Vec<f64>);
+
 /// What the EHF&M comparison report shows.
 #[derive(Debug, Clone, Default)]
 pub struct ComparisonReport {
     /// Per trial: its `compare.csv`.
     pub compare: Vec<(String, CsvTable)>,
     /// Per trial: the handling window and each approach's L5/S1 resultant (time, N).
-    pub resultants: Vec<(String, [f64; 2], Vec<(String, Vec<f64>, Vec<f64>)>)>,
+    pub resultants: Vec<(String, [f64; 2], Vec<Curve>)>,
     /// Agreement tables by title.
     pub agreement: Vec<(String, CsvTable)>,
 }
@@ -607,7 +645,12 @@ impl ComparisonReport {
     /// Gather the comparison from an EHF&M output folder (tools/ehfm).
     pub fn gather(dir: &Path) -> Result<Self, ViewError> {
         let mut names: Vec<String> = std::fs::read_dir(dir)
-            .map_err(|e| ViewError::Input(format!("{}: {e}; expected the EHF&M output folder", dir.display())))?
+            .map_err(|e| {
+                ViewError::Input(format!(
+                    "{}: {e}; expected the EHF&M output folder",
+                    dir.display()
+                ))
+            })?
             .filter_map(|e| e.ok())
             .filter_map(|e| {
                 e.file_name()
@@ -628,7 +671,8 @@ impl ComparisonReport {
             if let Some(t) = CsvTable::read(&dir.join(format!("{trial}_compare.csv")))? {
                 r.compare.push((trial.clone(), t));
             }
-            let phases = std::fs::read_to_string(dir.join(format!("{trial}_phases.txt"))).unwrap_or_default();
+            let phases = std::fs::read_to_string(dir.join(format!("{trial}_phases.txt")))
+                .unwrap_or_default();
             let window = phases.lines().find_map(|l| {
                 let f: Vec<&str> = l.split_whitespace().collect();
                 (f.len() >= 3 && f[0] == "handling").then(|| [num(f[1]), num(f[2])])
@@ -637,8 +681,14 @@ impl ComparisonReport {
             let mut curves = Vec::new();
             for a in 1..=5 {
                 let p = dir.join(&trial).join(format!("a{a}")).join("jra.sto");
-                let Some(s) = optional_series(&p)? else { continue };
-                let Some(j) = s.labels.iter().position(|l| l.starts_with("L5_S1_on_") && l.ends_with("_resultant")) else {
+                let Some(s) = optional_series(&p)? else {
+                    continue;
+                };
+                let Some(j) = s
+                    .labels
+                    .iter()
+                    .position(|l| l.starts_with("L5_S1_on_") && l.ends_with("_resultant"))
+                else {
                     continue;
                 };
                 let (x, y) = normalize(&s.time, &s.column(j), window, CYCLE_POINTS);
@@ -647,9 +697,18 @@ impl ComparisonReport {
             r.resultants.push((trial, window, curves));
         }
         for (file, title) in [
-            ("agreement.csv", "Agreement: trend lines y = a x against the reference approach"),
-            ("agreement_icc.csv", "Agreement: ICC(A,1) of the largest and mean resultant across trials"),
-            ("agreement_limits.csv", "Safe limits: largest slope of approaches 3-5 and LIMIT / a_max (table D.2)"),
+            (
+                "agreement.csv",
+                "Agreement: trend lines y = a x against the reference approach",
+            ),
+            (
+                "agreement_icc.csv",
+                "Agreement: ICC(A,1) of the largest and mean resultant across trials",
+            ),
+            (
+                "agreement_limits.csv",
+                "Safe limits: largest slope of approaches 3-5 and LIMIT / a_max (table D.2)",
+            ),
         ] {
             if let Some(t) = CsvTable::read(&dir.join(file))? {
                 r.agreement.push((title.to_string(), t));
@@ -661,14 +720,20 @@ impl ComparisonReport {
     /// The report as one HTML page.
     pub fn to_html(&self) -> Result<String, ViewError> {
         let mut page = Page::new("EHF&M comparison");
-        page.section("table41", "Table 4.1: L5/S1 compression by hand-load approach");
+        page.section(
+            "table41",
+            "Table 4.1: L5/S1 compression by hand-load approach",
+        );
         let cols = [
             ("L5_S1_peak_compression_N", "peak compression (N)"),
             ("peak_time_s", "at (s)"),
             ("L5_S1_lifting_max_compression_N", "lifting max (N)"),
             ("L5_S1_lowering_max_compression_N", "lowering max (N)"),
             ("L5_S1_lifting_max_resultant_N", "lifting max resultant (N)"),
-            ("L5_S1_lowering_max_resultant_N", "lowering max resultant (N)"),
+            (
+                "L5_S1_lowering_max_resultant_N",
+                "lowering max resultant (N)",
+            ),
             ("rd_lifting_vs_1_pct", "eq. 4.11 lifting vs 1 (%)"),
             ("rd_lowering_vs_1_pct", "eq. 4.11 lowering vs 1 (%)"),
         ];
@@ -712,16 +777,25 @@ impl ComparisonReport {
             rows.extend(pick(t, &residuals));
         }
         page.table(
-            &["trial", "approach", "FX (N)", "FY (N)", "FZ (N)", "MX (N m)", "MY (N m)", "MZ (N m)"],
+            &[
+                "trial", "approach", "FX (N)", "FY (N)", "FZ (N)", "MX (N m)", "MY (N m)",
+                "MZ (N m)",
+            ],
             &rows,
         );
-        page.section("figure45", "Figure 4.5: L5/S1 resultant by approach over handling");
+        page.section(
+            "figure45",
+            "Figure 4.5: L5/S1 resultant by approach over handling",
+        );
         for (trial, window, curves) in &self.resultants {
             if curves.is_empty() {
                 continue;
             }
             let mut f = Figure::new(
-                &format!("{trial}: L5/S1 resultant, handling {:.2} s to {:.2} s", window[0], window[1]),
+                &format!(
+                    "{trial}: L5/S1 resultant, handling {:.2} s to {:.2} s",
+                    window[0], window[1]
+                ),
                 "handling phase (%)",
                 "resultant joint force (N)",
             );
@@ -789,7 +863,11 @@ impl Page {
         if self.html.contains("<section") {
             self.html.push_str("</section>\n");
         }
-        let _ = writeln!(self.html, "<section id=\"{id}\">\n<h2>{}</h2>", escape(title));
+        let _ = writeln!(
+            self.html,
+            "<section id=\"{id}\">\n<h2>{}</h2>",
+            escape(title)
+        );
     }
 
     fn para(&mut self, text: &str) {
@@ -823,7 +901,11 @@ impl Page {
     }
 
     fn details(&mut self, summary: &str, header: &[&str], rows: &[Vec<String>]) {
-        let _ = writeln!(self.html, "<details>\n<summary>{}</summary>", escape(summary));
+        let _ = writeln!(
+            self.html,
+            "<details>\n<summary>{}</summary>",
+            escape(summary)
+        );
         self.table(header, rows);
         self.html.push_str("</details>\n");
     }
@@ -831,7 +913,12 @@ impl Page {
     fn key_values(&mut self, rows: &[(String, String)]) {
         self.html.push_str("<table class=\"facts\">\n");
         for (k, v) in rows {
-            let _ = writeln!(self.html, "<tr><th>{}</th><td>{}</td></tr>", escape(k), escape(v));
+            let _ = writeln!(
+                self.html,
+                "<tr><th>{}</th><td>{}</td></tr>",
+                escape(k),
+                escape(v)
+            );
         }
         self.html.push_str("</table>\n");
     }
@@ -846,9 +933,17 @@ impl Page {
                 None => seen.push((text, 1)),
             }
         }
-        let _ = writeln!(self.html, "<p>{} warning lines.</p>\n<pre class=\"warnings\">", lines.len());
+        let _ = writeln!(
+            self.html,
+            "<p>{} warning lines.</p>\n<pre class=\"warnings\">",
+            lines.len()
+        );
         for (text, n) in seen.iter().take(60) {
-            let times = if *n > 1 { format!(" (x{n})") } else { String::new() };
+            let times = if *n > 1 {
+                format!(" (x{n})")
+            } else {
+                String::new()
+            };
             let _ = writeln!(self.html, "{}{times}", escape(text));
         }
         if seen.len() > 60 {
