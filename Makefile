@@ -13,7 +13,7 @@ BIN := target/release
 DEMO_TRIALS ?= stoop_natural
 # The binaries the demo runs: building only these skips msk-scso, msk-scale
 # and msk-fixtures (the generator), about a tenth of a fresh release build.
-DEMO_BINS := msk-model msk-ik msk-id msk-ehfm msk-so msk-jra msk-normalize msk-filter-loads
+DEMO_BINS := msk-model msk-ik msk-id msk-ehfm msk-so msk-jra msk-normalize msk-filter-loads msk-view
 
 build:
 	$(CARGO) build --release --workspace --bins
@@ -28,6 +28,7 @@ demo: build-demo
 	$(MAKE) -C tools/demo OUT=$(abspath $(OUT)) BIN=$(abspath $(BIN)) FIXTURES=$(abspath fixtures)
 	$(MAKE) -C tools/pipeline OUT=$(abspath $(OUT))/pipeline BIN=$(abspath $(BIN)) \
 	  FIXTURES=$(abspath fixtures) TRIALS="$(DEMO_TRIALS)"
+	$(MAKE) --no-print-directory -C tools/demo view OUT=$(abspath $(OUT)) BIN=$(abspath $(BIN)) FIXTURES=$(abspath fixtures)
 
 # `make pipeline` runs all six fixture trials (make -j2 pipeline for two cores).
 pipeline: build

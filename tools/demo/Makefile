@@ -13,6 +13,7 @@ OUT ?= ../../out
 MSK_MODEL ?= $(BIN)/msk-model
 IK ?= $(BIN)/msk-ik
 ID ?= $(BIN)/msk-id
+VIEW ?= $(BIN)/msk-view
 
 # Low-pass cutoff (Hz) of the coordinates in every dynamics stage.
 LOWPASS ?= 6
@@ -28,6 +29,10 @@ PLATES := $(FIXTURES)/trials/$(TRIAL)_grf.xml
 PLATE_DATA := $(FIXTURES)/trials/$(TRIAL)_grf.mot
 
 R := $(OUT)/$(TRIAL)
+# The pipeline's folder (tools/pipeline: loads, SO, JRA), read by `view`.
+PIPELINE ?= $(OUT)/pipeline
+# An EHF&M folder (tools/ehfm) for the report's approaches section; empty: none.
+EHFM_DIR ?=
 
 .PHONY: all
 all: $(OUT)/model_summary.txt $(OUT)/model_summary.json \
@@ -69,3 +74,23 @@ $(R)_kinematics/demo_BodyKinematics_pos_global.sto: $(MODEL) $(R)_ik.mot
 $(R)_kinematics/demo_PointKinematics_hand_r_pos.sto: $(MODEL) $(R)_ik.mot
 	$(MSK_MODEL) point-kinematics --model $(MODEL) --coordinates $(R)_ik.mot --lowpass $(LOWPASS) \
 	  --body hand_r --point-name hand_r --prefix demo --out-dir $(R)_kinematics
+
+# See the trial (run after tools/pipeline, which `make demo` does): the
+# MCAP for Foxglove and the HTML report, from the pipeline's outputs.
+P := $(PIPELINE)/$(TRIAL)
+P_SO := $(P)_so/so_StaticOptimization
+.PHONY: view
+view: $(OUT)/trial.mcap $(OUT)/report.html
+	@echo "see the trial:"
+	@echo "  $(OUT)/trial.mcap   (open in Foxglove)"
+	@echo "  $(OUT)/report.html"
+
+$(OUT)/trial.mcap: $(MODEL) $(MARKERS) $(P)_ik.mot $(P)_id.sto $(P_SO)_force.sto $(P)_jra_so.sto
+	$(VIEW) mcap --model $(MODEL) --coordinates $(P)_ik.mot --lowpass $(LOWPASS) \
+	  --markers $(MARKERS) --external-loads $(P)_hands1/external_loads.xml \
+	  --activations $(P_SO)_activation.sto --forces $(P_SO)_force.sto \
+	  --id $(P)_id.sto --residuals $(P)_residuals.sto --jra $(P)_jra_so.sto --out $@ > /dev/null
+
+$(OUT)/report.html: $(MODEL) $(MARKERS) $(P)_ik.mot $(P)_id.sto $(P_SO)_force.sto $(P)_jra_so.sto
+	$(VIEW) report --dir $(PIPELINE) --trial $(TRIAL) --model $(MODEL) --markers $(MARKERS) \
+	  $(if $(EHFM_DIR),--ehfm $(EHFM_DIR)) --out $@ > /dev/null

@@ -87,7 +87,7 @@ coords_of = $(if $(filter 3 4,$(call appr_of,$(1))),$(OUT)/$(call trial_of,$(1))
 
 RUNS := $(foreach t,$(TRIALS),$(foreach a,$(APPROACHES),$(t)/a$(a)))
 
-.PHONY: all ik prep id so jra compare agreement clean
+.PHONY: all ik prep id so jra compare agreement report clean
 all: compare agreement
 	@for t in $(TRIALS); do echo "== $$t"; cat $(OUT)/$${t}_compare.md; done
 	@echo "== agreement across $(TRIALS)"; cat $(OUT)/agreement.md
@@ -177,6 +177,12 @@ $(OUT)/agreement.csv: $(foreach t,$(TRIALS),$(foreach a,$(APPROACHES),$(OUT)/$(t
 	  --approaches $(call commas,$(APPROACHES)) --reference-approach $(REFERENCE) \
 	  --limit $(LIMIT) --out $@ --icc $(OUT)/agreement_icc.csv --limits $(OUT)/agreement_limits.csv \
 	  --markdown $(OUT)/agreement.md > /dev/null
+
+# The comparison as one HTML page (tables 4.1, 4.2, figure 4.5, agreement).
+VIEW := $(BIN)/msk-view
+report: $(OUT)/report.html
+$(OUT)/report.html: $(OUT)/agreement.csv $(TRIALS:%=$(OUT)/%_compare.csv)
+	$(VIEW) report --comparison $(OUT) --out $@
 
 clean:
 	rm -rf $(OUT)
