@@ -13,7 +13,9 @@
 //! | `/signals` | `msk.TrialSignals` | frame: named fields per group (`coordinates`, `moments`, `activations`, `forces`, `residuals`, `joint_loads`) for the plot panel |
 //!
 //! Tables sampled at the frame times (linear between rows, omitted outside
-//! a table's span). Bytes are deterministic: the writer's library string
+//! a table's span). Scene points are rounded to [`SCENE_RESOLUTION`]; zstd
+//! runs at level 1 (the export is meant to cost less than the SO it
+//! shows). Bytes are deterministic: the writer's library string
 //! is fixed, zstd runs single-threaded, JSON fields come in struct order.
 
 use std::collections::BTreeMap;
@@ -34,6 +36,15 @@ use crate::ViewError;
 
 /// Arrow length per newton (m/N).
 pub const ARROW_SCALE: f64 = 0.0005;
+
+/// Scene geometry (muscle points, markers) is written rounded to this
+/// (m): 1 µm, finer than Foxglove's float32 rendering resolves at a metre,
+/// and about half the JSON of full doubles. Body poses (`/tf`) are exact.
+pub const SCENE_RESOLUTION: f64 = 1e-6;
+
+fn round_point(p: [f64; 3]) -> [f64; 3] {
+    p.map(|v| (v / SCENE_RESOLUTION).round() * SCENE_RESOLUTION)
+}
 
 /// What goes into one export besides the posed frames.
 #[derive(Debug, Default)]
@@ -170,6 +181,7 @@ pub fn export(
     let options = WriteOptions::new()
         .compression(Some(mcap::Compression::Zstd))
         .compression_threads(0)
+        .compression_level(1)
         .library("msk-view")
         .profile("");
     let mut w = Writer::with_options(Cursor::new(Vec::new()), options).map_err(err)?;
@@ -352,7 +364,7 @@ pub fn export(
                         pose: Pose::at([0.0; 3]),
                         thickness: 0.006,
                         scale_invariant: false,
-                        points: points.iter().map(|&p| p.into()).collect(),
+                        points: points.iter().map(|&p| round_point(p).into()).collect(),
                         color: a.map_or(Color::rgb(0.75, 0.25, 0.25), activation_colour),
                         colors: [],
                         indices: [],
@@ -378,7 +390,7 @@ pub fn export(
                 .markers
                 .iter()
                 .map(|&p| Sphere {
-                    pose: Pose::at(p),
+                    pose: Pose::at(round_point(p)),
                     size: [0.02; 3].into(),
                     color: Color::rgb(1.0, 0.55, 0.0),
                 })
@@ -468,7 +480,7 @@ pub fn export(
                 .iter()
                 .filter(|p| p.iter().all(|v| v.is_finite()))
                 .map(|&p| Sphere {
-                    pose: Pose::at(p),
+                    pose: Pose::at(round_point(p)),
                     size: [0.015; 3].into(),
                     color: Color::rgb(0.1, 0.5, 1.0),
                 })

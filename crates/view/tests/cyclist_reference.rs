@@ -109,9 +109,9 @@ fn cyclist_520_muscles_read_back() {
             assert_eq!(pts.len(), state.points.len(), "{}", path.name);
             for (p, q) in pts.iter().zip(state.points) {
                 assert!(
-                    (f(&p["x"]) - q.x).abs() < 1e-12
-                        && (f(&p["y"]) - q.y).abs() < 1e-12
-                        && (f(&p["z"]) - q.z).abs() < 1e-12
+                    (f(&p["x"]) - q.x).abs() <= 0.5e-6 + 1e-12
+                        && (f(&p["y"]) - q.y).abs() <= 0.5e-6 + 1e-12
+                        && (f(&p["z"]) - q.z).abs() <= 0.5e-6 + 1e-12
                 );
             }
         }

@@ -210,7 +210,8 @@ fn lifting_trial_reads_back_as_exported() {
     }
     assert!(worst < 1e-9, "largest pose difference {worst:e}");
 
-    // Muscle polylines: the path points of msk-model's path evaluation.
+    // Muscle polylines: the path points of msk-model's path evaluation
+    // (written to the micrometre, SCENE_RESOLUTION).
     let paths = PathSet::new(&model).unwrap();
     let mut ws = PathWorkspace::new(&model);
     let mut data = Data::new(&model);
@@ -231,7 +232,11 @@ fn lifting_trial_reads_back_as_exported() {
             assert_eq!(points.len(), state.points.len(), "{}", o.muscles[m]);
             for (p, q) in points.iter().zip(state.points) {
                 for (a, b) in [(f(&p["x"]), q.x), (f(&p["y"]), q.y), (f(&p["z"]), q.z)] {
-                    assert!((a - b).abs() < 1e-12, "{}: {a} vs {b}", o.muscles[m]);
+                    assert!(
+                        (a - b).abs() <= 0.5e-6 + 1e-12,
+                        "{}: {a} vs {b}",
+                        o.muscles[m]
+                    );
                 }
             }
             // Colour from the activation at this frame: red rises with it.
