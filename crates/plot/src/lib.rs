@@ -580,12 +580,15 @@ fn ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     (start..=end).map(|k| k as f64 * step).collect()
 }
 
-fn fmt_tick(v: f64, span: f64) -> String {
-    let digits = if span >= 10.0 {
-        0
-    } else {
-        (1.0 - span.log10().floor()).clamp(0.0, 6.0) as usize
-    };
+/// A tick label with as many decimals as the tick step needs (0.25 -> 2).
+fn fmt_tick(v: f64, step: f64) -> String {
+    let step = step.abs();
+    let digits = (0..=6)
+        .find(|&d| {
+            let scaled = step * 10f64.powi(d);
+            (scaled - scaled.round()).abs() < 1e-6 * scaled.max(1.0)
+        })
+        .unwrap_or(6) as usize;
     let s = format!("{v:.digits$}");
     if s.starts_with('-') && s.trim_start_matches(['-', '0', '.']).is_empty() {
         s[1..].to_string()
@@ -641,6 +644,8 @@ fn axes(svg: &mut String, a: &Area, xt: &[f64], yt: &[f64], x_label: &str, y_lab
     );
     svg.push_str("</g>\n<g class=\"ticks\" font-size=\"11\" fill=\"#222\">\n");
     let xspan = xt.last().unwrap_or(&1.0) - xt.first().unwrap_or(&0.0);
+    let step = |t: &[f64], span: f64| if t.len() > 1 { t[1] - t[0] } else { span };
+    let xstep = step(xt, xspan);
     for &x in xt {
         if x < a.x0 - 1e-12 * xspan.abs() || x > a.x1 + 1e-12 * xspan.abs() {
             continue;
@@ -652,10 +657,11 @@ fn axes(svg: &mut String, a: &Area, xt: &[f64], yt: &[f64], x_label: &str, y_lab
             a.bottom,
             a.bottom + 4.0,
             a.bottom + 16.0,
-            fmt_tick(x, xspan)
+            fmt_tick(x, xstep)
         );
     }
     let yspan = yt.last().unwrap_or(&1.0) - yt.first().unwrap_or(&0.0);
+    let ystep = step(yt, yspan);
     for &y in yt {
         let py = a.py(y);
         let _ = writeln!(
@@ -665,7 +671,7 @@ fn axes(svg: &mut String, a: &Area, xt: &[f64], yt: &[f64], x_label: &str, y_lab
             a.right,
             a.left - 5.0,
             py + 4.0,
-            fmt_tick(y, yspan)
+            fmt_tick(y, ystep)
         );
     }
     svg.push_str("</g>\n");
@@ -877,6 +883,15 @@ mod tests {
         let t = ticks(0.13, 9.7, 8);
         assert!(t[0] <= 0.13 && *t.last().unwrap() >= 9.7);
         assert!(t.len() <= 12);
+    }
+
+    #[test]
+    fn tick_labels_show_the_step() {
+        assert_eq!(fmt_tick(0.25, 0.25), "0.25");
+        assert_eq!(fmt_tick(0.5, 0.25), "0.50");
+        assert_eq!(fmt_tick(1500.0, 500.0), "1500");
+        assert_eq!(fmt_tick(2.5, 2.5), "2.5");
+        assert_eq!(fmt_tick(-0.0, 0.1), "0.0");
     }
 
     #[test]
