@@ -363,42 +363,32 @@ impl Comparison {
         s
     }
 
-    /// Figure 4.5: the normalized compression of every approach (SVG).
+    /// Figure 4.5: the normalized compression of every approach (SVG),
+    /// with the 3400 N NIOSH limit.
     pub fn plot(&self, path: &Path) -> Result<(), EhfmError> {
-        use msk_normalize::plot::{plot_svg, Series, Style};
+        use msk_normalize::plot::{plot_figure, Figure};
         let n = self
             .approaches
             .first()
             .map_or(0, |a| a.compression_curve.len());
         let x = percent_axis(n);
-        let labels: Vec<String> = self
-            .approaches
-            .iter()
-            .map(|a| format!("approach {}", a.approach))
-            .collect();
-        let series: Vec<Series> = self
-            .approaches
-            .iter()
-            .zip(&labels)
-            .map(|(a, label)| Series {
-                label,
-                x: &x,
-                y: &a.compression_curve,
-                faint: false,
-            })
-            .collect();
-        plot_svg(
-            path,
+        let mut figure = Figure::new(
             &format!(
                 "{}: {} compression by hand-load approach",
                 self.trial, self.joint
             ),
             "handling phase (%)",
             "compression (N)",
-            &series,
-            Style::Lines,
-        )
-        .map_err(|e| EhfmError::Computation(e.to_string()))
+        );
+        for a in &self.approaches {
+            figure.line(
+                &format!("approach {}", a.approach),
+                &x,
+                &a.compression_curve,
+            );
+        }
+        figure.hline("NIOSH limit 3400 N", 3400.0);
+        plot_figure(path, &figure).map_err(|e| EhfmError::Computation(e.to_string()))
     }
 }
 

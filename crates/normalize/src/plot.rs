@@ -1,9 +1,11 @@
-//! SVG plots of raw and normalized data (plotters, SVG backend only).
+//! SVG plots of raw and normalized data, drawn by msk-plot (the
+//! toolkit's one plotting module) and written atomically.
 
 use crate::error::{NormalizeError, Result};
 use crate::io::write_atomic;
-use plotters::prelude::*;
 use std::path::Path;
+
+pub use msk_plot::Figure;
 
 /// One named series of (x, y) points.
 pub struct Series<'a> {
@@ -26,23 +28,6 @@ pub enum Style {
     Points,
 }
 
-fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-    if !lo.is_finite() {
-        return (0.0, 1.0);
-    }
-    let pad = if hi > lo {
-        0.05 * (hi - lo)
-    } else {
-        0.5 * lo.abs().max(1.0)
-    };
-    (lo - pad, hi + pad)
-}
-
 /// Draws the series into an SVG file (written atomically).
 pub fn plot_svg(
     path: &Path,
@@ -52,73 +37,23 @@ pub fn plot_svg(
     series: &[Series],
     style: Style,
 ) -> Result<()> {
-    let mut svg = String::new();
-    draw(&mut svg, title, x_label, y_label, series, style).map_err(|e| NormalizeError::Write {
+    let mut figure = Figure::new(title, x_label, y_label);
+    for s in series {
+        let kind = match (s.faint, style) {
+            (true, _) => msk_plot::Style::Faint,
+            (false, Style::Lines) => msk_plot::Style::Line,
+            (false, Style::Points) => msk_plot::Style::Points,
+        };
+        figure.series(s.label, s.x, s.y, kind);
+    }
+    plot_figure(path, &figure)
+}
+
+/// Writes a figure (with any bands and reference lines) as an SVG file.
+pub fn plot_figure(path: &Path, figure: &Figure) -> Result<()> {
+    let svg = figure.to_svg().map_err(|e| NormalizeError::Write {
         path: path.to_path_buf(),
         source: std::io::Error::other(e),
     })?;
     write_atomic(path, svg.as_bytes())
-}
-
-fn draw(
-    svg: &mut String,
-    title: &str,
-    x_label: &str,
-    y_label: &str,
-    series: &[Series],
-    style: Style,
-) -> std::result::Result<(), String> {
-    let err = |e: &dyn std::fmt::Display| e.to_string();
-    let root = SVGBackend::with_string(svg, (800, 500)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let (x0, x1) = range(series.iter().flat_map(|s| s.x.iter().cloned()));
-    let (y0, y1) = range(series.iter().flat_map(|s| s.y.iter().cloned()));
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 20))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(|e| err(&e))?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
-        .draw()
-        .map_err(|e| err(&e))?;
-    let mut colour = 0;
-    for s in series {
-        let c: RGBColor = if s.faint {
-            RGBColor(190, 190, 190)
-        } else {
-            colour += 1;
-            let (r, g, b) = Palette99::pick(colour - 1).to_rgba().rgb();
-            RGBColor(r, g, b)
-        };
-        let pts: Vec<(f64, f64)> = s.x.iter().cloned().zip(s.y.iter().cloned()).collect();
-        let drawn = match style {
-            Style::Lines => chart
-                .draw_series(LineSeries::new(
-                    pts,
-                    c.stroke_width(if s.faint { 1 } else { 2 }),
-                ))
-                .map_err(|e| err(&e))?,
-            Style::Points => chart
-                .draw_series(pts.into_iter().map(|p| Circle::new(p, 4, c.filled())))
-                .map_err(|e| err(&e))?,
-        };
-        if !s.faint {
-            drawn
-                .label(s.label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
-        }
-    }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| err(&e))?;
-    root.present().map_err(|e| err(&e))?;
-    Ok(())
 }

@@ -5,7 +5,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use msk_normalize::dtw::dtw_mean_of_subjects;
 use msk_normalize::io::DataTable;
-use msk_normalize::plot::{plot_svg, Series, Style};
+use msk_normalize::plot::{plot_figure, plot_svg, Figure, Series, Style};
 use msk_normalize::report::{num, TextTable};
 use msk_normalize::timenorm::{cycle_peaks, percent_axis, relative_difference, resample};
 use msk_normalize::xcorr::xcorr_peak;
@@ -56,22 +56,31 @@ pub fn timenorm(a: TimenormArgs) -> Result<()> {
         out.push(c.clone(), v);
     }
     if let Some(p) = &a.plot {
-        let series: Vec<Series> = (1..out.columns.len())
-            .map(|i| Series {
-                label: &out.labels[i],
-                x: &out.columns[0],
-                y: &out.columns[i],
-                faint: false,
-            })
-            .collect();
-        plot_svg(
-            p,
+        // Spinal loads (compression, shear, resultant, force columns) are
+        // in newtons and get the 3400 N NIOSH compression limit.
+        let labels = &out.labels[1..];
+        let loads = !labels.is_empty()
+            && labels.iter().all(|l| {
+                ["compression", "shear", "resultant", "force"]
+                    .iter()
+                    .any(|k| l.contains(k))
+            });
+        let mut figure = Figure::new(
             "Time-normalized cycle",
             "cycle (%)",
-            "value",
-            &series,
-            Style::Lines,
-        )?;
+            if loads {
+                "force (N)"
+            } else {
+                "value (units of the input columns)"
+            },
+        );
+        for i in 1..out.columns.len() {
+            figure.line(&out.labels[i], &out.columns[0], &out.columns[i]);
+        }
+        if labels.iter().any(|l| l.contains("compression")) {
+            figure.hline("NIOSH limit 3400 N", 3400.0);
+        }
+        plot_figure(p, &figure)?;
     }
     let inputs = vec![format!(
         "{} from {start} to {end}, {} points",
