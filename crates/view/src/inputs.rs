@@ -31,7 +31,7 @@ pub fn read_markers(path: &Path) -> Result<Markers, ViewError> {
     Ok(Markers {
         names: table.marker_names,
         time: table.time,
-        positions: table.positions.iter().map(|p| [p.x, p.y, p.z]).collect(),
+        positions: table.positions,
     })
 }
 
