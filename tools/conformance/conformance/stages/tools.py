@@ -93,8 +93,8 @@ def lower_cost(theirs_path: str, mine_path: str) -> str:
     cols = [l for l in a.labels if b.has(l)]
     if not cols or len(cols) != len(a.labels) or len(a.time) != len(b.time):
         return ""
-    ca = [sum(a.column(c)[i] ** 2 for c in cols) for i in range(len(a.time))]
-    cb = [sum(b.column(c)[i] ** 2 for c in cols) for i in range(len(b.time))]
+    ca = (a.data[:, [a.labels.index(c) for c in cols]] ** 2).sum(axis=1)
+    cb = (b.data[:, [b.labels.index(c) for c in cols]] ** 2).sum(axis=1)
     # 1e-6 relative: the costs come from the files' printed activations.
     if any(y > x * (1 + 1e-6) for x, y in zip(ca, cb)):
         return ""
