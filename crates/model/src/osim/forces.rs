@@ -80,8 +80,11 @@ fn muscle_control(r: &Reading<'_>, f: &Element) -> Result<[f64; 2], XmlError> {
     ])
 }
 
-/// Class parameters the element leaves out, with OpenSim's defaults.
-fn fill_muscle_defaults(
+/// Fill the class parameters a muscle element leaves out (numbers into
+/// `parameters`, text properties into `extra`) with OpenSim's defaults, as
+/// the reader does; models built in code compare equal to their read-back
+/// after this.
+pub fn fill_muscle_defaults(
     class: &str,
     parameters: &mut Vec<(String, f64)>,
     extra: &mut Vec<Element>,

@@ -24,6 +24,7 @@ use crate::model::Model;
 use msk_formats::xml::XmlError;
 
 pub use force_sets::read_with_force_sets;
+pub use forces::fill_muscle_defaults;
 pub use tree::multibody_tree_order;
 pub use write::{to_string, write};
 
