@@ -19,6 +19,7 @@ use std::path::PathBuf;
 
 pub mod atomic;
 pub mod compare;
+mod decimal;
 pub mod external_loads;
 pub mod setup;
 pub mod storage;

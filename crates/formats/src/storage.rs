@@ -415,7 +415,10 @@ pub fn write_storage_to(
 pub fn push_number(buf: &mut String, v: f64, precision: Precision) {
     use std::fmt::Write as _;
     let _ = match precision {
-        Precision::Fixed(p) => write!(buf, "{v:>width$.p$}", width = 8 + p),
+        Precision::Fixed(p) => {
+            crate::decimal::push_fixed(buf, v, 8 + p, p);
+            Ok(())
+        }
         Precision::RoundTrip => {
             let a = v.abs();
             if a != 0.0 && a.is_finite() && !(1e-5..1e16).contains(&a) {
