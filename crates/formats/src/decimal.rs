@@ -9,17 +9,17 @@
 //! integer product shifted by `e`: in 128-bit arithmetic the rounded
 //! integer (ties to even, as `core::fmt` and glibc's `printf` round) comes
 //! out of one multiply and one shift. Values outside that range (huge
-//! magnitudes, more than 17 decimals, NaN and infinities) are left to
+//! magnitudes, more than 22 decimals, NaN and infinities) are left to
 //! `core::fmt`, so the text is always the standard one.
 
 use std::fmt::Write as _;
 
-/// The most decimals the exact path handles: `2^53 * 10^17 < 2^110`.
-const MAX_DECIMALS: usize = 17;
+/// The most decimals the exact path handles: `2^53 * 10^22 < 2^127`.
+const MAX_DECIMALS: usize = 22;
 
 /// `10^k` for the decimals the exact path handles.
-const POW10: [u64; MAX_DECIMALS + 1] = {
-    let mut p = [1u64; MAX_DECIMALS + 1];
+const POW10: [u128; MAX_DECIMALS + 1] = {
+    let mut p = [1u128; MAX_DECIMALS + 1];
     let mut k = 1;
     while k <= MAX_DECIMALS {
         p[k] = p[k - 1] * 10;
@@ -55,15 +55,16 @@ fn scaled_integer(v: f64, decimals: usize) -> Option<(bool, u128)> {
     } else {
         (fraction | (1u64 << 52), biased - 1075)
     };
-    let scaled = u128::from(mantissa) * u128::from(POW10[decimals]);
+    let scaled = u128::from(mantissa) * POW10[decimals];
     if exponent >= 0 {
-        // An integer: exact while it fits (|v| below about 2^70 at 8 decimals).
-        let room = scaled.leading_zeros() as i32;
+        // An integer: exact while it stays below 2^127 (|v| below about 2^100
+        // at 8 decimals).
+        let room = scaled.leading_zeros() as i32 - 1;
         return (exponent < room).then(|| (negative, scaled << exponent));
     }
     let shift = exponent.unsigned_abs();
-    if shift >= 127 {
-        // scaled < 2^110 <= half of 2^shift: rounds to zero.
+    if shift >= 128 {
+        // scaled < 2^127 <= half of 2^shift: rounds to zero.
         return Some((negative, 0));
     }
     let whole = scaled >> shift;
@@ -97,9 +98,15 @@ fn push_digits(buf: &mut String, negative: bool, digits: u128, width: usize, dec
             rest /= 10;
         }
     } else {
-        let mut rest = digits;
-        while !put(&mut text, (rest % 10) as u8) || rest >= 10 {
-            rest /= 10;
+        // Below 2^127: one u128 division leaves two u64 halves.
+        const CHUNK: u128 = 10_000_000_000_000_000_000;
+        let (mut high, mut low) = ((digits / CHUNK) as u64, (digits % CHUNK) as u64);
+        for _ in 0..19 {
+            put(&mut text, (low % 10) as u8);
+            low /= 10;
+        }
+        while !put(&mut text, (high % 10) as u8) || high >= 10 {
+            high /= 10;
         }
     }
     if negative {
@@ -145,7 +152,7 @@ mod tests {
     fn same_text_as_core_fmt_over_every_magnitude() {
         for bits in stream(0x9e37_79b9_7f4a_7c15).take(40_000) {
             let v = f64::from_bits(bits);
-            for decimals in [0, 1, 4, 8, 12, 17, 20] {
+            for decimals in [0, 1, 4, 8, 12, 17, 20, 22, 24] {
                 check(v, 8 + decimals, decimals);
             }
         }
@@ -158,6 +165,7 @@ mod tests {
             let unit = (bits.next().unwrap_or(1) >> 11) as f64 / (1u64 << 53) as f64;
             let scale = 10f64.powi((bits.next().unwrap_or(0) % 24) as i32 - 12);
             check((unit - 0.5) * scale, 16, 8);
+            check((unit - 0.5) * scale, 28, 20);
         }
     }
 
@@ -194,7 +202,7 @@ mod tests {
             -0.36571172,
             123_456_789.123_456_79,
         ] {
-            for decimals in [0, 1, 8, 17, 18] {
+            for decimals in [0, 1, 8, 17, 20, 22, 23] {
                 check(v, 8 + decimals, decimals);
                 check(v, 0, decimals);
             }
