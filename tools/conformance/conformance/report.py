@@ -34,8 +34,19 @@ def _cost(t: dict) -> str:
     return s
 
 
+def whole_run(row: dict) -> bool:
+    """Whether the ratio compares whole runs. A per-frame cost below resolution
+    is only an upper bound: msk's alone still bounds the ratio from below
+    (`> x`), but OpenSim's bounds it from above, which says nothing about
+    which side is faster; the whole runs still do."""
+    o, m = row.get("osim") or {}, row.get("msk") or {}
+    return bool(o.get("upper_bound") and o.get("whole_s") and m.get("whole_s"))
+
+
 def ratio(row: dict):
     o, m = row.get("osim") or {}, row.get("msk") or {}
+    if whole_run(row):
+        return o["whole_s"] / m["whole_s"]
     a, b = o.get("per_frame_ms"), m.get("per_frame_ms")
     if a is None or b is None or b <= 0:
         if a is not None and b == 0:
@@ -84,8 +95,12 @@ def write(path: str, meta: dict, rows: list[dict]) -> None:
     w("- **cost**: steady wall-clock milliseconds per frame, start-up in seconds in "
       "brackets, from two runs of the same stage (full window and its first frame): "
       "per frame = difference / frame difference, start-up = what the short run leaves. "
-      "msk runs single-threaded (`RAYON_NUM_THREADS=1`), fastest of three; OpenSim once. "
-      "**ratio** = OpenSim per frame / msk per frame.")
+      "msk runs single-threaded (`RAYON_NUM_THREADS=1`), fastest of three; OpenSim once, "
+      "or fastest of three when one run each leaves the difference below the noise "
+      "(3 ms, or 1 % of the short run). `<` marks such a per-frame bound. "
+      "**ratio** = OpenSim per frame / msk per frame (`>` where msk's is a bound); "
+      "where OpenSim's is a bound, the two whole runs (start-up included) are compared "
+      "instead, marked \"whole run\".")
     w("")
     w("| case | stage | quantity | frames | worst RMS (column) | tolerance | verdict | OpenSim ms/frame (start-up) | msk ms/frame (start-up) | ratio |")
     w("|---|---|---|---:|---|---|---|---:|---:|---:|")
@@ -141,7 +156,7 @@ def write(path: str, meta: dict, rows: list[dict]) -> None:
         w("Rows where msk is less than ten times faster per frame than OpenSim, and why:")
         w("")
         for r in slow:
-            why = r.get("speed_note") or _auto_speed_note(r)
+            why = r.get("speed_note") or _auto_speed_note(r, rows)
             w(f"- {_esc(r['case'])}, {_esc(r['stage'])} ({_esc(r['quantity'])}): ratio {_num(ratio(r), 2)}; {why}")
     else:
         w("msk is at least ten times faster per frame than OpenSim on every row with both costs.")
@@ -160,6 +175,8 @@ def _ratio_text(r: dict) -> str:
     ra = ratio(r)
     if ra is None:
         return ""
+    if whole_run(r):
+        return _num(ra, 2) + " (whole run)"
     o, m = r.get("osim") or {}, r.get("msk") or {}
     if m.get("upper_bound") and not o.get("upper_bound"):
         return "> " + _num(ra, 2)
@@ -168,11 +185,22 @@ def _ratio_text(r: dict) -> str:
     return _num(ra, 2)
 
 
-def _auto_speed_note(r: dict) -> str:
+def _auto_speed_note(r: dict, rows: list[dict]) -> str:
     o, m = r.get("osim") or {}, r.get("msk") or {}
+    if whole_run(r):
+        return ("OpenSim's frames cost less than its runs' noise, so whole runs are compared "
+                f"(OpenSim {_num(o['whole_s'])} s, msk {_num(m['whole_s'])} s, start-up included)")
     if (m.get("per_frame_ms") or 0) < 0.05 and (o.get("per_frame_ms") or 0) < 0.5:
         return ("both per-frame costs are below the timing's resolution (the stage is a few "
                 "microseconds per frame; start-up dominates both runs)")
+    if (m.get("method") or "").startswith("whole run") and m.get("frames") == 1:
+        load = next((p["msk"].get("startup_s") for p in rows
+                     if p["case"] == r["case"] and p["stage"] == "properties"
+                     and (p.get("msk") or {}).get("startup_s")), None)
+        share = (f" (msk's model read alone, the properties row, is {_num(1e3 * load)} of its "
+                 f"{_num(m['per_frame_ms'])} ms)") if load else ""
+        return ("a one-frame stage timed whole: both runs are mostly reading, building and "
+                "writing models" + share)
     if "Python" in (o.get("method") or ""):
         return "OpenSim's cost is a Python loop over its API (per-call overhead included)"
     return "not yet explained"

@@ -25,6 +25,9 @@ class Timing:
     frames: int | None = None
     method: str = ""
     upper_bound: bool = False
+    # The full run's wall time (s), start-up included: what the ratio falls
+    # back to when a per-frame cost is below the timing's resolution.
+    whole_s: float | None = None
 
 
 @dataclass
@@ -44,6 +47,8 @@ class Row:
     details: dict = field(default_factory=dict)
     osim: Timing = field(default_factory=Timing)
     msk: Timing = field(default_factory=Timing)
+    # Why msk is less than ten times faster here, where the case list says.
+    speed_note: str = ""
 
     def judge(self, known_difference: str | None = None) -> "Row":
         """Set the status from the worst RMS and the tolerance."""

@@ -10,7 +10,9 @@ per frame is `(T_N - T_n) / (N - n)`; the start-up is what remains of the
 short run, `T_n - n * per_frame` (model loading, file reading, splines,
 the first frame's set-up). msk runs are repeated and the fastest taken;
 OpenSim runs once. When the two runs differ by less than the timer's
-noise (3 ms) the per-frame cost is reported as an upper bound.
+noise (3 ms, or 1 % of the short run for OpenSim's seconds-long start-ups)
+the per-frame cost is reported as an upper bound, and the ratio compares
+the two sides' whole runs instead (`report.ratio`).
 """
 
 from __future__ import annotations
@@ -56,6 +58,11 @@ class Msk:
         return dt
 
 
+def resolution(short_s: float) -> float:
+    """The smallest difference between a full and a short run that is a measurement."""
+    return max(RESOLUTION_S, 0.01 * short_s)
+
+
 def two_window(run_full: Callable[[], float], frames_full: int,
                run_short: Callable[[], float] | None, frames_short: int,
                repeats: int = 1, method: str = "") -> Timing:
@@ -63,18 +70,20 @@ def two_window(run_full: Callable[[], float], frames_full: int,
     full = min(run_full() for _ in range(max(repeats, 1)))
     if run_short is None or frames_full <= frames_short:
         return Timing(startup_s=None, per_frame_ms=1e3 * full / max(frames_full, 1),
-                      frames=frames_full, method=method or "total / frames")
+                      frames=frames_full, method=method or "total / frames", whole_s=full)
     short = min(run_short() for _ in range(max(repeats, 1)))
     method = method or f"({frames_full} - {frames_short} frames) difference"
-    if full - short < RESOLUTION_S:
-        # The frames cost less than the timer's noise between two runs: an upper bound.
-        per_frame = RESOLUTION_S / (frames_full - frames_short)
+    res = resolution(short)
+    if full - short < res:
+        # The frames cost less than the runs' noise: an upper bound.
+        per_frame = res / (frames_full - frames_short)
         return Timing(startup_s=short, per_frame_ms=1e3 * per_frame, frames=frames_full,
-                      method=method + "; below resolution, upper bound", upper_bound=True)
+                      method=method + "; below resolution, upper bound", upper_bound=True,
+                      whole_s=full)
     per_frame = (full - short) / (frames_full - frames_short)
     startup = max(short - frames_short * per_frame, 0.0)
     return Timing(startup_s=startup, per_frame_ms=1e3 * per_frame, frames=frames_full,
-                  method=method)
+                  method=method, whole_s=full)
 
 
 def timed(fn: Callable[[], object]) -> Callable[[], float]:

@@ -65,7 +65,10 @@ def run_case(case: dict, args) -> list[Row]:
         try:
             if kind not in runners:
                 raise SideError("harness", f"unknown stage kind {kind!r}")
-            rows.extend(runners[kind](ctx, spec))
+            produced = runners[kind](ctx, spec)
+            for r in produced:
+                r.speed_note = spec.get("speed_note", "")
+            rows.extend(produced)
         except SideError as e:
             rows.append(failed(ctx.name, ctx.model_label, label, spec.get("quantity", QUANTITY.get(kind, kind)), str(e)))
         except Exception as e:

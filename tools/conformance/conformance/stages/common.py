@@ -19,7 +19,7 @@ import time
 
 from ..compare import column_rms, worst
 from ..rows import Row
-from ..runner import two_window
+from ..runner import resolution, two_window
 from ..setups import read_tool, relocate, window_of
 from ..sto import read_table
 
@@ -97,6 +97,11 @@ class ToolRun:
             t_full = full()
             self.frames = frames_of()
             t_short = short() if self.short_window else None
+            # One run each leaves OpenSim's start-up noise in the difference;
+            # where that hides the frames' cost, take the fastest of three.
+            if t_short is not None and t_full - t_short < resolution(t_short):
+                t_full = min(t_full, full(), full())
+                t_short = min(t_short, short(), short())
         self.osim_timing = two_window(lambda: t_full, self.frames,
                                       (lambda: t_short) if t_short is not None else None, 1)
 
