@@ -2,16 +2,11 @@
 //! written, 1 for an output that cannot be written (no partial file). Its
 //! computations (kinematics, analyses) do not fail on valid input.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use assert_cmd::Command;
+use msk_test_support::cli::{fixture, unwritable_output};
 use predicates::str::contains;
-
-fn fixture(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../fixtures")
-        .join(rel)
-}
 
 fn markers(coordinates: &Path, out: &Path) -> Command {
     let mut c = Command::cargo_bin("msk-model").unwrap();
@@ -39,9 +34,7 @@ fn bad_input_exits_2() {
 #[test]
 fn unwritable_output_exits_1() {
     let dir = tempfile::tempdir().unwrap();
-    let blocker = dir.path().join("blocker");
-    std::fs::write(&blocker, "a file, not a folder").unwrap();
-    let out = blocker.join("m.trc");
+    let out = unwritable_output(dir.path(), "m.trc");
     markers(&fixture("trials/stoop_natural_coordinates.mot"), &out)
         .assert()
         .code(1)

@@ -135,9 +135,7 @@ fn approach1_writes_merged_loads_with_half_the_weight_per_hand() {
 #[test]
 fn unwritable_output_exits_1() {
     let dir = tempfile::tempdir().unwrap();
-    let blocker = dir.path().join("blocker");
-    std::fs::write(&blocker, "a file, not a folder").unwrap();
-    let out = blocker.join("a1");
+    let out = msk_test_support::cli::unwritable_output(dir.path(), "a1");
     let f = support::fixtures();
     base(
         "approach1",

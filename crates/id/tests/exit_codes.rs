@@ -3,22 +3,11 @@
 //! partial file). Neither has a computation failure a test can provoke
 //! from valid inputs (inverse dynamics and the filter are direct).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use assert_cmd::Command;
+use msk_test_support::cli::{fixture, unwritable_output};
 use predicates::str::contains;
-
-fn fixture(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../fixtures")
-        .join(rel)
-}
-
-fn blocker(dir: &Path) -> PathBuf {
-    let b = dir.join("blocker");
-    std::fs::write(&b, "a file, not a folder").unwrap();
-    b
-}
 
 fn id(out: &Path, coordinates: &Path) -> Command {
     let mut c = Command::cargo_bin("msk-id").unwrap();
@@ -47,7 +36,7 @@ fn id_bad_input_exits_2() {
 #[test]
 fn id_unwritable_output_exits_1() {
     let dir = tempfile::tempdir().unwrap();
-    let out = blocker(dir.path()).join("id.sto");
+    let out = unwritable_output(dir.path(), "id.sto");
     id(&out, &fixture("trials/stoop_natural_coordinates.mot"))
         .assert()
         .code(1)
@@ -79,7 +68,7 @@ fn filter_loads_bad_input_exits_2() {
 #[test]
 fn filter_loads_unwritable_output_exits_1() {
     let dir = tempfile::tempdir().unwrap();
-    let out = blocker(dir.path()).join("f.xml");
+    let out = unwritable_output(dir.path(), "f.xml");
     filter_loads(&fixture("trials/stoop_natural_grf.xml"), &out)
         .assert()
         .code(1)

@@ -3,16 +3,11 @@
 //! computation failure (no frame solved) needs markers no pose fits, which
 //! the solver still reaches a least-squares pose for; not provoked here.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use assert_cmd::Command;
+use msk_test_support::cli::{fixture, unwritable_output};
 use predicates::str::contains;
-
-fn fixture(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../fixtures")
-        .join(rel)
-}
 
 fn ik(markers: &Path, out: &Path) -> Command {
     let mut c = Command::cargo_bin("msk-ik").unwrap();
@@ -41,9 +36,7 @@ fn bad_input_exits_2() {
 #[test]
 fn unwritable_output_exits_1() {
     let dir = tempfile::tempdir().unwrap();
-    let blocker = dir.path().join("blocker");
-    std::fs::write(&blocker, "a file, not a folder").unwrap();
-    let out = blocker.join("ik.mot");
+    let out = unwritable_output(dir.path(), "ik.mot");
     ik(&fixture("trials/stoop_natural_markers.trc"), &out)
         .assert()
         .code(1)

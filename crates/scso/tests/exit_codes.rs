@@ -2,16 +2,11 @@
 //! written, 1 for infeasible frames with the wording `msk-so` uses, 1 for
 //! an output folder that cannot be created.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use assert_cmd::Command;
+use msk_test_support::cli::{fixture, unwritable_output};
 use predicates::str::contains;
-
-fn fixture(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../fixtures")
-        .join(rel)
-}
 
 fn sim1(out_dir: &Path) -> Command {
     let mut c = Command::cargo_bin("msk-scso").unwrap();
@@ -56,9 +51,7 @@ fn infeasible_frames_exit_1_with_the_shared_wording() {
 #[test]
 fn unwritable_output_exits_1_and_leaves_no_file() {
     let dir = tempfile::tempdir().unwrap();
-    let blocker = dir.path().join("blocker");
-    std::fs::write(&blocker, "a file, not a folder").unwrap();
-    let out = blocker.join("scso");
+    let out = unwritable_output(dir.path(), "scso");
     sim1(&out)
         .args(["--q", "1", "--allow-infeasible"])
         .assert()

@@ -2,16 +2,11 @@
 //! written, 1 for infeasible frames (results written, the shared wording),
 //! 1 for an output folder that cannot be created.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use assert_cmd::Command;
+use msk_test_support::cli::{fixture, unwritable_output};
 use predicates::str::contains;
-
-fn fixture(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../fixtures")
-        .join(rel)
-}
 
 /// Simulation 1 of the trunk fixture; t = 4 is beyond its muscles
 /// (scso's twisted_upright test shows it with a Farkas certificate).
@@ -63,9 +58,7 @@ fn infeasible_frames_exit_1_with_the_shared_wording_after_writing() {
 #[test]
 fn unwritable_output_exits_1_and_leaves_no_file() {
     let dir = tempfile::tempdir().unwrap();
-    let blocker = dir.path().join("blocker");
-    std::fs::write(&blocker, "a file, not a folder").unwrap();
-    let out = blocker.join("so");
+    let out = unwritable_output(dir.path(), "so");
     trunk(&out)
         .arg("--allow-infeasible")
         .assert()
