@@ -24,6 +24,9 @@ fn main() {
             lowpass,
             time_range: Some([0.5, 1.6]),
             allow_missing: false,
+            target: msk_id::coordinates::TargetAcceleration::Direct,
+            duplicate_times: msk_id::coordinates::DuplicateTimes::Keep,
+            ..CoordinateOptions::default()
         };
         let traj = CoordinateTrajectories::new(&model, &table, &q, &options).expect("traj");
         println!(

@@ -1,8 +1,8 @@
 //! # msk-id: inverse dynamics as OpenSim's InverseDynamicsTool computes it
 //!
 //! Reads a model, a coordinates file and optionally ExternalLoads,
-//! processes the coordinates exactly as OpenSim does ([`coordinates`],
-//! [`msk_signal::filter`]), and solves `tau = M(q) qddot + C(q, qdot) - G(q) -
+//! processes the coordinates exactly as OpenSim does ([`coordinates`]: the
+//! ID tool's way of [`msk_mechanics::motion`]'s one coordinate layer), and solves `tau = M(q) qddot + C(q, qdot) - G(q) -
 //! f_applied` per frame with the recursive Newton-Euler algorithm of
 //! [`msk_mechanics::dynamics`], constraints ignored (as OpenSim). Results are
 //! the generalized forces `<coordinate>_moment` / `<coordinate>_force` in
@@ -17,7 +17,14 @@
 //! - [`filter_loads`]: external-load data low-passed as the coordinates are
 //!   (the `msk-filter-loads` binary).
 
-pub mod coordinates;
+/// The coordinates as the ID tool processes them: the shared layer of
+/// [`msk_mechanics::motion`] ([`CoordinateTrajectories`](coordinates::CoordinateTrajectories)
+/// with [`TargetAcceleration::Direct`](coordinates::TargetAcceleration::Direct)).
+pub mod coordinates {
+    pub use msk_mechanics::motion::{
+        CoordinateOptions, CoordinateTrajectories, DuplicateTimes, TargetAcceleration,
+    };
+}
 pub mod filter_loads;
 pub mod residuals;
 pub mod setup;
@@ -42,6 +49,9 @@ pub enum IdError {
         /// What was found and what was expected.
         message: String,
     },
+    /// The coordinates could not be processed.
+    #[error(transparent)]
+    Motion(Box<msk_mechanics::motion::MotionError>),
     /// The external loads could not be resolved against the model.
     #[error(transparent)]
     Loads(#[from] msk_mechanics::loads::LoadError),
@@ -70,6 +80,12 @@ impl IdError {
 impl From<msk_formats::FormatError> for IdError {
     fn from(e: msk_formats::FormatError) -> Self {
         Self::Format(Box::new(e))
+    }
+}
+
+impl From<msk_mechanics::motion::MotionError> for IdError {
+    fn from(e: msk_mechanics::motion::MotionError) -> Self {
+        Self::Motion(Box::new(e))
     }
 }
 

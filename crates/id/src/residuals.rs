@@ -71,11 +71,11 @@ impl Residuals {
         tau: &[f64],
     ) -> Result<(), IdError> {
         let j = self.joint;
-        let w = solver.dynamics.joint_force[j];
+        let w = solver.step.dynamics.joint_force[j];
         let force = Vector3::new(w[3], w[4], w[5]);
         let moment_at_m = Vector3::new(w[0], w[1], w[2]);
-        let com = mass_center_position(model, &solver.kin);
-        let moment = moment_at_m + (solver.kin.joint_origin[j] - com).cross(&force);
+        let com = mass_center_position(model, &solver.step.kin);
+        let moment = moment_at_m + (solver.step.kin.joint_origin[j] - com).cross(&force);
         let mut row: Vec<f64> = model.joints[j]
             .coordinates
             .iter()

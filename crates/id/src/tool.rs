@@ -3,15 +3,13 @@
 use std::path::Path;
 
 use msk_formats::Table;
-use msk_mechanics::dynamics::{
-    add_passive_forces, inverse_dynamics, treatment, AppliedForces, DynamicsData,
-    PassiveForceSupport,
-};
-use msk_mechanics::kinematics::{self, Data};
+use msk_mechanics::dynamics::{treatment, InverseDynamicsStep, PassiveForceSupport};
 use msk_model::model::{CoordIndex, ForceKind, MotionType};
 use msk_model::Model;
 
-use crate::coordinates::{CoordinateOptions, CoordinateTrajectories};
+use crate::coordinates::{
+    CoordinateOptions, CoordinateTrajectories, DuplicateTimes, TargetAcceleration,
+};
 use crate::residuals::{free_base, Residuals};
 use crate::IdError;
 use msk_mechanics::loads::LoadSet;
@@ -83,12 +81,9 @@ pub fn enabled_forces(model: &Model, exclude: &[String], warnings: &mut Vec<Stri
 #[derive(Debug, Clone)]
 pub struct InverseDynamics<'m> {
     model: &'m Model,
-    /// Kinematics workspace (valid to accelerations after a solve).
-    pub kin: Data,
-    /// Dynamics workspace (per-joint spatial forces after a solve).
-    pub dynamics: DynamicsData,
-    /// Forces applied in the last solve (loads and passive elements).
-    pub applied: AppliedForces,
+    /// The shared per-frame step: after a solve, its kinematics (at
+    /// accelerations), per-joint spatial forces and applied forces.
+    pub step: InverseDynamicsStep,
     enabled: Vec<bool>,
     loads: LoadSet,
 }
@@ -111,13 +106,9 @@ impl<'m> InverseDynamics<'m> {
                 ));
             }
         }
-        let kin = Data::new(model);
-        let dynamics = DynamicsData::new(model, &kin);
         Self {
             model,
-            dynamics,
-            applied: AppliedForces::new(model),
-            kin,
+            step: InverseDynamicsStep::new(model),
             enabled,
             loads,
         }
@@ -132,11 +123,8 @@ impl<'m> InverseDynamics<'m> {
     /// `qdot`, `qddot`, into `tau` (model coordinate order).
     pub fn solve(&mut self, t: f64, q: &[f64], qdot: &[f64], qddot: &[f64], tau: &mut [f64]) {
         let model = self.model;
-        kinematics::update(model, &mut self.kin, q, qdot, qddot);
-        self.applied.clear();
-        self.loads.apply(t, &self.kin, &mut self.applied);
-        add_passive_forces(model, &self.kin, &self.enabled, &mut self.applied);
-        inverse_dynamics(model, &self.kin, &mut self.dynamics, &self.applied, tau);
+        self.step
+            .solve(model, &self.loads, &self.enabled, t, [q, qdot, qddot], tau);
     }
 }
 
@@ -177,6 +165,9 @@ pub fn run(
         lowpass: options.lowpass,
         time_range: options.time_range,
         allow_missing: options.allow_missing_coordinates,
+        step_interval: 1,
+        target: TargetAcceleration::Direct,
+        duplicate_times: DuplicateTimes::Keep,
     };
     let trajectories =
         CoordinateTrajectories::new(model, table, coordinates_path, &coordinate_options)?;

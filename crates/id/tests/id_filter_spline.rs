@@ -114,6 +114,9 @@ fn quintic_spline_derivatives_match_a_sum_of_sines() {
         lowpass: None,
         time_range: None,
         allow_missing: false,
+        target: msk_id::coordinates::TargetAcceleration::Direct,
+        duplicate_times: msk_id::coordinates::DuplicateTimes::Keep,
+        ..CoordinateOptions::default()
     };
     let traj =
         CoordinateTrajectories::new(&model, &table, std::path::Path::new("mem.sto"), &options)

@@ -87,7 +87,7 @@ fn spinning_free_body_satisfies_newton_euler_at_its_mass_centre() {
         let (q, qd, qdd) = state(t, true);
         solver.solve(t, &q, &qd, &qdd, &mut tau);
         residuals.record(&model, &solver, t, &tau).expect("row");
-        let kin = &solver.kin;
+        let kin = &solver.step.kin;
         let a = body_mass_center(&model, kin, 1).acceleration;
         let r = kin.body_pose[1].rotation;
         let inertia = r * model.bodies[1].inertia_matrix() * r.transpose();

@@ -38,7 +38,6 @@
 //! - [`constrained`]: forward dynamics with constraints (Lagrange multipliers).
 //! - [`balance`]: the generalized forces the given forces leave unbalanced.
 //! - [`upstream`]: the force file's recorded settings against msk-jra's.
-//! - [`lowpass`]: the optional low-pass filter of the coordinates.
 //! - [`output`]: OpenSim's column labels and the spine helpers
 //!   (resultant, compression and shear).
 //! - [`tool`]: a whole trial from files (`msk-jra`), and the AnalyzeTool
@@ -47,7 +46,6 @@
 pub mod actuators;
 pub mod balance;
 pub mod constrained;
-pub mod lowpass;
 pub mod output;
 pub mod selection;
 pub mod solver;

@@ -19,13 +19,12 @@ use std::path::{Path, PathBuf};
 use msk_formats::setup::{AnalysisKind, SetupFile};
 use msk_formats::{read_storage, Precision, Table};
 use msk_mechanics::loads::LoadSet;
-use msk_mechanics::motion::{Motion, MotionOptions};
+use msk_mechanics::motion::{lowpass_at_file_times, Motion, MotionOptions};
 use msk_model::model::MotionType;
 use msk_model::Model;
 
 use crate::actuators::{ActuatorForces, ActuatorSet};
 use crate::balance::{BalanceCheck, BalanceReport};
-use crate::lowpass::lowpass;
 use crate::output::{self, OutputOptions};
 use crate::selection::{self, ReactionKey};
 use crate::solver::{Accelerations, JointReaction};
@@ -136,7 +135,14 @@ pub fn run(model: &Model, inputs: &JraInputs) -> Result<JraRun, JraError> {
     };
     let table = read_storage(&path)?;
     let filtered = match (&inputs.kinematics, inputs.lowpass) {
-        (KinematicInput::Coordinates(_), Some(fc)) => Some(lowpass(&table, &path, fc)?),
+        (KinematicInput::Coordinates(_), Some(fc)) => {
+            if !(fc > 0.0 && fc.is_finite()) {
+                return Err(JraError::Usage(format!(
+                    "low-pass cutoff {fc} Hz; expected a positive frequency"
+                )));
+            }
+            Some(lowpass_at_file_times(&table, &path, fc)?)
+        }
         (KinematicInput::States(_), Some(fc)) => {
             warnings.push(format!(
                 "low-pass {fc} Hz not applied: it applies to a coordinates file only, as in OpenSim"

@@ -214,7 +214,7 @@ pub fn prepare(args: &Args) -> Result<Prepared, ScsoError> {
         None => LoadSet::default(),
     };
     let frames = if args.static_frames {
-        msk_so::states::static_frames(&model, &config.coordinates, config.states.time_range)?
+        msk_mechanics::motion::static_frames(&model, &config.coordinates, config.states.time_range)?
     } else {
         let table = msk_formats::read_storage(&config.coordinates)?;
         msk_so::frames(&model, &table, &config.coordinates, &config.states)?

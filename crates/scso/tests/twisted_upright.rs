@@ -28,9 +28,12 @@ fn upright_twist_has_no_balancing_activations() {
     };
     let so = ModelSo::new(&model, loads, opts).unwrap();
     let mut ws = so.workspace().unwrap();
-    let frames =
-        msk_so::states::static_frames(&model, &r.join("fixtures/scso/sim1_postures.mot"), None)
-            .unwrap();
+    let frames = msk_mechanics::motion::static_frames(
+        &model,
+        &r.join("fixtures/scso/sim1_postures.mot"),
+        None,
+    )
+    .unwrap();
     let problem = so.system().problem();
     let mut out = FrameOutcome::new(problem);
     let f = frames.time.iter().position(|&t| t == 4.0).unwrap();

@@ -22,8 +22,8 @@ use crate::error::SoError;
 use crate::frame::SolverChoice;
 use crate::model_so::{read_loads, ModelSo, SoOptions};
 use crate::output::RunSettings;
-use crate::states::{frames, StateOptions, TargetAcceleration};
 use crate::structure::structure;
+use msk_mechanics::motion::{frames, CoordinateOptions as StateOptions, TargetAcceleration};
 
 /// Static optimization: muscle activations that balance inverse dynamics.
 #[derive(Debug, Parser)]
@@ -333,7 +333,8 @@ pub fn run(
     let model = &loaded.model;
     let table = read_storage(&c.coordinates).map_err(|e| Failure::Input(e.into()))?;
     check_coordinates(model, &table.labels, c).map_err(Failure::Input)?;
-    let states = frames(model, &table, &c.coordinates, &c.states).map_err(Failure::Input)?;
+    let states =
+        frames(model, &table, &c.coordinates, &c.states).map_err(|e| Failure::Input(e.into()))?;
     let loads = read_loads(model, c.external_loads.as_deref()).map_err(Failure::Input)?;
     let so = ModelSo::new(model, loads, c.options).map_err(Failure::Input)?;
     for w in loaded.warnings.iter().chain(&so.warnings) {

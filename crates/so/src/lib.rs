@@ -29,8 +29,9 @@
 //!   (actuators, other forces' record values, external loads).
 //! - [`model_so`]: a model's rows per frame (kinematics, inverse dynamics,
 //!   moment arms, weld reactions) and all frames solved in parallel.
-//! - [`states`]: the frames and their target accelerations, as OpenSim's
-//!   AnalyzeTool and StaticOptimization form them.
+//! - [`frames`] (re-exported from [`msk_mechanics::motion`]): the frames and
+//!   their target accelerations, as OpenSim's AnalyzeTool and
+//!   StaticOptimization form them.
 //! - [`frame`]: one frame end to end, with the least-violating fallback for
 //!   infeasible frames.
 
@@ -49,7 +50,6 @@ pub(crate) mod normal;
 pub mod output;
 pub mod problem;
 pub mod records;
-pub mod states;
 pub mod structure;
 pub mod system;
 
@@ -61,11 +61,16 @@ pub use error::SoError;
 pub use frame::{FrameOutcome, FrameSolver, FrameStatus, SolverChoice};
 pub use ipm::{Factorization, IpmSettings, StructuredIpm};
 pub use model_so::{read_loads, ModelSo, SoOptions, SoRun, SoWorkspace, FRAMES_PER_CHUNK};
+/// The frames static optimization solves: the shared coordinate layer of
+/// [`msk_mechanics::motion`] (its [`CoordinateOptions`](msk_mechanics::motion::CoordinateOptions) under the name
+/// so's callers use).
+pub use msk_mechanics::motion::{
+    frames, CoordinateOptions as StateOptions, Frames, TargetAcceleration,
+};
 pub use output::{RunSettings, SoTables};
 pub use problem::{
     Entry, FrameData, Problem, ProblemBuilder, Solution, Solver, SolverStatus, VarKind,
 };
 pub use records::{ForceRecords, RecordScratch};
-pub use states::{frames, Frames, StateOptions, TargetAcceleration};
 pub use structure::{structure, Structure};
 pub use system::{SoSystem, SoSystemBuilder};

@@ -15,6 +15,7 @@
 //! | [`mass_matrix`] | positions | `M(q)` (n x n, column-major) |
 //! | [`AppliedForces::add_point_force`], [`AppliedForces::add_torque`] | positions | body spatial forces |
 //! | [`add_passive_forces`] | velocities | bushings, springs, coordinate limit forces |
+//! | [`InverseDynamicsStep::solve`] | `q`, `qdot`, `qddot`, loads | one frame's `tau`, kinematics updated and forces applied |
 //!
 //! Conventions:
 //! - Generalized forces are conjugate to the coordinate rates `qdot` (the
@@ -29,10 +30,12 @@
 mod applied;
 mod crba;
 mod rnea;
+mod step;
 
 pub use applied::{add_passive_forces, treatment, AppliedForces, PassiveForceSupport};
 pub use crba::mass_matrix;
 pub use rnea::inverse_dynamics;
+pub use step::InverseDynamicsStep;
 
 use nalgebra::{Matrix6, Vector6};
 

@@ -20,11 +20,8 @@ pub use run::{SoRun, FRAMES_PER_CHUNK};
 
 use std::path::Path;
 
-use msk_mechanics::dynamics::{
-    add_passive_forces, inverse_dynamics, treatment, AppliedForces, DynamicsData,
-    PassiveForceSupport,
-};
-use msk_mechanics::kinematics::{self, frame_jacobian, Data};
+use msk_mechanics::dynamics::{treatment, InverseDynamicsStep, PassiveForceSupport};
+use msk_mechanics::kinematics::{frame_jacobian, Data};
 use msk_mechanics::loads::LoadSet;
 use msk_model::coupling::Coupling;
 use msk_model::model::{BodyFrame, Constraint, ForceKind, Model};
@@ -103,9 +100,7 @@ pub struct ModelSo<'m> {
 
 /// Per-thread workspace of [`ModelSo`].
 pub struct SoWorkspace {
-    kin: Data,
-    dynamics: DynamicsData,
-    applied: AppliedForces,
+    id: InverseDynamicsStep,
     path: PathWorkspace,
     coupling: Coupling,
     tau: Vec<f64>,
@@ -239,12 +234,9 @@ impl<'m> ModelSo<'m> {
     pub fn workspace(&self) -> Result<SoWorkspace, SoError> {
         let model = self.model;
         let n = model.coordinates.len();
-        let kin = Data::new(model);
         let problem = self.system.problem();
         Ok(SoWorkspace {
-            dynamics: DynamicsData::new(model, &kin),
-            kin,
-            applied: AppliedForces::new(model),
+            id: InverseDynamicsStep::new(model),
             path: PathWorkspace::new(model),
             coupling: Coupling::new(model).map_err(|e| SoError::Problem(e.to_string()))?,
             tau: vec![0.0; n],
@@ -297,12 +289,15 @@ impl<'m> ModelSo<'m> {
     {
         let model = self.model;
         let rows = &self.structure.rows;
-        kinematics::update(model, &mut ws.kin, q, qdot, qddot);
+        ws.id.solve(
+            model,
+            &self.loads,
+            &self.enabled,
+            t,
+            [q, qdot, qddot],
+            &mut ws.tau,
+        );
         ws.coupling.update(q);
-        ws.applied.clear();
-        self.loads.apply(t, &ws.kin, &mut ws.applied);
-        add_passive_forces(model, &ws.kin, &self.enabled, &mut ws.applied);
-        inverse_dynamics(model, &ws.kin, &mut ws.dynamics, &ws.applied, &mut ws.tau);
         for (b, &k) in ws.b.iter_mut().zip(rows) {
             *b = ws.coupling.project(k, &ws.tau);
         }
@@ -318,13 +313,13 @@ impl<'m> ModelSo<'m> {
             let fopt = match &a.kind {
                 ActuatorKind::Muscle(_) => {
                     let p = &self.paths.paths[self.path_of[i].unwrap_or(0)];
-                    let state = evaluate_path(model, &ws.kin, p, &mut ws.path);
-                    on_path(i, &ws.kin, &state);
+                    let state = evaluate_path(model, &ws.id.kin, p, &mut ws.path);
+                    on_path(i, &ws.id.kin, &state);
                     let (length, speed) = (state.length, state.lengthening_speed);
                     let column = &mut ws.column[..act_rows.len()];
                     self.sparse.compute(
                         model,
-                        &ws.kin,
+                        &ws.id.kin,
                         self.path_of[i].unwrap_or(0),
                         p,
                         &ws.coupling,
@@ -375,10 +370,16 @@ impl<'m> ModelSo<'m> {
     fn weld_jacobian(&self, ws: &mut SoWorkspace, w: &Weld) {
         let model = self.model;
         let p1 = &w.frame1.translation;
-        let ground = ws.kin.body_pose[w.frame1.body] * Point3::from(*p1);
-        let p2 = ws.kin.body_pose[w.frame2.body].inverse() * ground;
-        frame_jacobian(model, &ws.kin, w.frame1.body, p1, &mut ws.jacobian);
-        frame_jacobian(model, &ws.kin, w.frame2.body, &p2.coords, &mut ws.jacobian2);
+        let ground = ws.id.kin.body_pose[w.frame1.body] * Point3::from(*p1);
+        let p2 = ws.id.kin.body_pose[w.frame2.body].inverse() * ground;
+        frame_jacobian(model, &ws.id.kin, w.frame1.body, p1, &mut ws.jacobian);
+        frame_jacobian(
+            model,
+            &ws.id.kin,
+            w.frame2.body,
+            &p2.coords,
+            &mut ws.jacobian2,
+        );
     }
 
     /// Generalized forces of a non-muscle actuator at unit actuation into
@@ -387,7 +388,7 @@ impl<'m> ModelSo<'m> {
         let model = self.model;
         let gen = &mut ws.generalized;
         gen.fill(0.0);
-        let kin = &ws.kin;
+        let kin = &ws.id.kin;
         let add_force = |body: usize,
                          station: &Vector3<f64>,
                          f: &Vector3<f64>,
@@ -509,6 +510,6 @@ impl SoWorkspace {
     /// The kinematics of the last filled frame (extensions such as scso
     /// read body poses and path points from it instead of recomputing).
     pub fn kinematics(&self) -> &Data {
-        &self.kin
+        &self.id.kin
     }
 }

@@ -10,7 +10,7 @@ use crate::error::SoError;
 use crate::frame::{FrameOutcome, FrameStatus};
 use crate::output::SoTables;
 use crate::problem::SolverStatus;
-use crate::states::Frames;
+use msk_mechanics::motion::Frames;
 
 /// Consecutive frames solved in order on one thread by [`ModelSo::run`],
 /// each warm-started from the previous one (the first from scratch).
@@ -91,7 +91,7 @@ impl ModelSo<'_> {
     ) {
         self.records.fill(
             self.model,
-            &ws.kin,
+            &ws.id.kin,
             &self.loads,
             t,
             actuator_forces,

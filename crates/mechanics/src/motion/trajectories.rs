@@ -1,39 +1,32 @@
-//! Coordinates from a motion file, processed as OpenSim's ID tool does
-//! (`InverseDynamicsTool::run`):
+//! Coordinates processed as OpenSim's ID tool does
+//! (`InverseDynamicsTool::run`), kept as splines to evaluate at any time:
 //!
 //! 1. if a cutoff is given: `Storage::pad(size / 2)` (time too), resample
 //!    at the smallest step if the sampling is not uniform, then the
 //!    forward-backward Butterworth filter of [`msk_signal::filter`];
 //! 2. degrees to radians for rotational coordinates if the file is in degrees;
 //! 3. a quintic interpolating GCV spline per coordinate (`GCVSplineSet(5,
-//!    storage)`), whose 1st and 2nd derivatives give `qdot` and `qddot`.
+//!    storage)`), whose 1st and 2nd derivatives give `qdot` and `qddot`
+//!    ([`TargetAcceleration::Direct`]; with
+//!    [`TargetAcceleration::Respline`] the accelerations are the derivative
+//!    of a second spline fitted to the speeds at the processed rows).
 //!
-//! The frames solved are the rows of the processed table within the time
-//! range (`Storage::findIndex`: the row at or before each end), so after
-//! resampling they are the resampled times, as in OpenSim.
+//! Unlike [`frames`](super::frames), coupled coordinates are not
+//! recomputed: the ID tool splines the file's columns as they are. The
+//! frames solved are the rows of the processed table within the time range
+//! (`Storage::findIndex`: the row at or before each end), thinned by the
+//! step interval, so after resampling they are the resampled times, as in
+//! OpenSim.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use msk_formats::Table;
-use msk_model::model::MotionType;
-use msk_model::Model;
+use msk_model::model::{Model, MotionType};
+use msk_signal::filter::lowpass_padded;
 use msk_signal::gcvspl::GcvSplineSet;
 
-use crate::IdError;
-use msk_signal::filter::lowpass_padded;
-
-/// How the coordinates are processed.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CoordinateOptions {
-    /// Low-pass cutoff (Hz); `None` fits the splines to the raw data
-    /// (OpenSim: a negative `lowpass_cutoff_frequency_for_coordinates`).
-    pub lowpass: Option<f64>,
-    /// Time range requested (clamped to the data).
-    pub time_range: Option<[f64; 2]>,
-    /// Use a coordinate's default value when the file lacks it (OpenSim's
-    /// behaviour); otherwise a missing coordinate is an error.
-    pub allow_missing: bool,
-}
+use super::processing::{apply_duplicates, input, stepped};
+use super::{CoordinateOptions, MotionError, TargetAcceleration};
 
 /// Where a model coordinate's trajectory comes from.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -48,6 +41,8 @@ enum Source {
 #[derive(Debug, Clone)]
 pub struct CoordinateTrajectories {
     splines: GcvSplineSet,
+    /// Splines of the speeds, when the accelerations are re-splined.
+    speeds: Option<GcvSplineSet>,
     sources: Vec<Source>,
     /// Times of the frames to solve.
     pub times: Vec<f64>,
@@ -75,17 +70,18 @@ impl CoordinateTrajectories {
         table: &Table,
         path: &Path,
         options: &CoordinateOptions,
-    ) -> Result<Self, IdError> {
-        let input = |message: String| IdError::Input {
-            path: PathBuf::from(path),
-            message,
-        };
+    ) -> Result<Self, MotionError> {
         if table.nrows() < 2 {
-            return Err(input(format!(
-                "{} rows; expected at least 2 (6 for a quintic spline)",
-                table.nrows()
-            )));
+            return Err(input(
+                path,
+                format!(
+                    "{} rows; expected at least 2 (6 for a quintic spline)",
+                    table.nrows()
+                ),
+            ));
         }
+        let mut deduplicated = None;
+        let table = apply_duplicates(table, path, options.duplicate_times, &mut deduplicated)?;
         let mut warnings = Vec::new();
         let mut sources = Vec::with_capacity(model.coordinates.len());
         let mut used = Vec::new();
@@ -109,7 +105,7 @@ impl CoordinateTrajectories {
                     path.display()
                 ));
             } else {
-                return Err(input(format!(
+                return Err(input(path, format!(
                     "no column for model coordinates {missing:?}; expected one column per coordinate of the model (labels {:?})",
                     table.labels
                 )));
@@ -120,7 +116,7 @@ impl CoordinateTrajectories {
         let (start, end) = match options.time_range {
             Some([t0, t1]) => {
                 if t0 > t1 || t0 > last || t1 < first {
-                    return Err(input(format!(
+                    return Err(input(path, format!(
                         "time range {t0} to {t1} is outside the data ({first} to {last}); expected a range overlapping the data"
                     )));
                 }
@@ -135,16 +131,20 @@ impl CoordinateTrajectories {
             .collect();
         for (col, &(j, _)) in columns.iter().zip(&used) {
             if let Some(i) = col.iter().position(|v| !v.is_finite()) {
-                return Err(input(format!(
-                    "column {:?} at time {} is {}; expected a finite number",
-                    table.labels[j], table.time[i], col[i]
-                )));
+                return Err(input(
+                    path,
+                    format!(
+                        "column {:?} at time {} is {}; expected a finite number",
+                        table.labels[j], table.time[i], col[i]
+                    ),
+                ));
             }
         }
         let mut cutoff_used = None;
         let mut resampled = false;
         if let Some(fc) = options.lowpass {
-            let filtered = lowpass_padded(&time, &columns, fc).map_err(|e| input(e.to_string()))?;
+            let filtered =
+                lowpass_padded(&time, &columns, fc).map_err(|e| input(path, e.to_string()))?;
             time = filtered.time;
             columns = filtered.columns;
             resampled = filtered.resampled;
@@ -164,11 +164,29 @@ impl CoordinateTrajectories {
             }
         }
         let splines = GcvSplineSet::interpolate(5, &time, columns.iter().map(Vec::as_slice))
-            .map_err(|e| input(format!("quintic spline of the coordinates: {e}")))?;
+            .map_err(|e| input(path, format!("quintic spline of the coordinates: {e}")))?;
+        let speeds = match options.target {
+            TargetAcceleration::Direct => None,
+            TargetAcceleration::Respline => {
+                let speeds: Vec<Vec<f64>> = splines
+                    .splines()
+                    .iter()
+                    .map(|s| time.iter().map(|&t| s.eval3(t)[1]).collect())
+                    .collect();
+                Some(
+                    GcvSplineSet::interpolate(5, &time, speeds.iter().map(Vec::as_slice))
+                        .map_err(|e| input(path, format!("quintic spline of the speeds: {e}")))?,
+                )
+            }
+        };
         let find = |t: f64| time.iter().rposition(|&x| x <= t).unwrap_or(0);
-        let times = time[find(start)..=find(end)].to_vec();
+        let times = stepped(find(start), find(end), options.step_interval)
+            .into_iter()
+            .map(|i| time[i])
+            .collect();
         Ok(Self {
             splines,
+            speeds,
             sources,
             times,
             cutoff_used,
@@ -180,13 +198,14 @@ impl CoordinateTrajectories {
     /// `q`, `qdot` and `qddot` at `t` (one slot per model coordinate).
     pub fn eval(&self, t: f64, q: &mut [f64], qdot: &mut [f64], qddot: &mut [f64]) {
         let splines = self.splines.splines();
+        let speeds = self.speeds.as_ref().map(GcvSplineSet::splines);
         for (k, source) in self.sources.iter().enumerate() {
             match *source {
                 Source::Spline(i) => {
                     let [v, d1, d2] = splines[i].eval3(t);
                     q[k] = v;
                     qdot[k] = d1;
-                    qddot[k] = d2;
+                    qddot[k] = speeds.map_or(d2, |s| s[i].eval3(t)[1]);
                 }
                 Source::Constant(v) => {
                     q[k] = v;

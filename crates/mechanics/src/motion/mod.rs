@@ -23,8 +23,22 @@
 //! repeating the previous row's time is dropped first (OpenSim would
 //! resample at its 100000-sample cap instead, the smallest step being 0).
 //!
+//! The frames a tool solves, under one set of options, come from
+//! [`frames`] (AnalyzeTool, StaticOptimization), [`CoordinateTrajectories`]
+//! (the ID tool) and [`lowpass_at_file_times`] (JointReaction): see
+//! [`processing`].
+//!
 //! Not done: speeds read from a speeds or states file (they are always the
 //! spline's derivative).
+
+pub mod processing;
+mod trajectories;
+
+pub use processing::{
+    frames, lowpass_at_file_times, static_frames, CoordinateOptions, DuplicateTimes, Frames,
+    TargetAcceleration,
+};
+pub use trajectories::CoordinateTrajectories;
 
 use std::path::{Path, PathBuf};
 
@@ -111,6 +125,15 @@ pub enum MotionError {
         /// The filter error.
         #[source]
         source: FilterError,
+    },
+    /// The table cannot be processed as asked (too few rows, a time range
+    /// outside the data, a spline or filter refusing it...).
+    #[error("{file}: {message}")]
+    Input {
+        /// File (or table name).
+        file: String,
+        /// What was found and what was expected.
+        message: String,
     },
     /// The model's couplers are not supported.
     #[error("{file}: {source}")]
