@@ -375,7 +375,7 @@ fn compare_cmd(a: &CompareArgs) -> Result<(), EhfmError> {
     let c = compare(&a.trial, &runs, &options)?;
     // Everything is computed before the first file is written.
     let write = |path: &Path, text: String| {
-        msk_normalize::io::write_atomic(path, text.as_bytes())
+        msk_formats::atomic::write_atomic_bytes(path, text.as_bytes())
             .map_err(|e| EhfmError::Computation(e.to_string()))
     };
     write(&a.out, c.to_csv())?;

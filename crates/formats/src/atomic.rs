@@ -54,7 +54,13 @@ where
 
 /// Write a whole string atomically.
 pub fn write_atomic_str(path: &Path, text: &str) -> Result<(), FormatError> {
-    write_atomic(path, |w| w.write_all(text.as_bytes()))
+    write_atomic_bytes(path, text.as_bytes())
+}
+
+/// Write whole bytes atomically: the one entry point of the binaries that
+/// render a file in memory (HTML, SVG, CSV, MCAP).
+pub fn write_atomic_bytes(path: &Path, bytes: &[u8]) -> Result<(), FormatError> {
+    write_atomic(path, |w| w.write_all(bytes))
 }
 
 #[cfg(test)]

@@ -78,6 +78,19 @@ pub enum NormalizeError {
     },
 }
 
+impl From<msk_formats::FormatError> for NormalizeError {
+    /// A failed atomic write keeps its own variant (a computation-side
+    /// failure); any other format error is the storage reader's message.
+    fn from(e: msk_formats::FormatError) -> Self {
+        match e {
+            msk_formats::FormatError::Write { path, source } => {
+                NormalizeError::Write { path, source }
+            }
+            e => NormalizeError::Storage(e.to_string()),
+        }
+    }
+}
+
 impl NormalizeError {
     /// True when the input (data or files) is at fault rather than the computation.
     pub fn is_bad_input(&self) -> bool {

@@ -170,17 +170,10 @@ pub fn write_table(path: &Path, table: &DataTable) -> Result<()> {
     if is_storage(path) {
         return crate::storage::write(path, table);
     }
-    write_atomic(path, to_csv(table).as_bytes())
-}
-
-/// Writes bytes to `path` atomically ([`msk_formats::atomic`]).
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    msk_formats::atomic::write_atomic_io(path, |w| w.write_all(bytes)).map_err(|source| {
-        NormalizeError::Write {
-            path: path.to_path_buf(),
-            source,
-        }
-    })
+    Ok(msk_formats::atomic::write_atomic_bytes(
+        path,
+        to_csv(table).as_bytes(),
+    )?)
 }
 
 #[cfg(test)]

@@ -2,7 +2,6 @@
 //! toolkit's one plotting module) and written atomically.
 
 use crate::error::{NormalizeError, Result};
-use crate::io::write_atomic;
 use std::path::Path;
 
 pub use msk_plot::Figure;
@@ -55,5 +54,8 @@ pub fn plot_figure(path: &Path, figure: &Figure) -> Result<()> {
         path: path.to_path_buf(),
         source: std::io::Error::other(e),
     })?;
-    write_atomic(path, svg.as_bytes())
+    Ok(msk_formats::atomic::write_atomic_bytes(
+        path,
+        svg.as_bytes(),
+    )?)
 }

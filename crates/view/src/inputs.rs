@@ -84,10 +84,3 @@ pub fn outline(model: &msk_model::Model) -> ModelOutline {
         markers: model.markers.iter().map(|m| m.name.clone()).collect(),
     }
 }
-
-/// Write `path` atomically (temporary file in the same folder, renamed
-/// once complete): a failed write leaves no file.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ViewError> {
-    msk_formats::atomic::write_atomic(path, |w| w.write_all(bytes))
-        .map_err(|e| ViewError::Write(e.to_string()))
-}

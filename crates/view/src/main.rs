@@ -15,8 +15,9 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::{Parser, Subcommand};
+use msk_formats::atomic::write_atomic_bytes;
 use msk_view::export::{export, Extras};
-use msk_view::inputs::{outline, read_markers, read_model, read_series, write_atomic};
+use msk_view::inputs::{outline, read_markers, read_model, read_series};
 use msk_view::pose::{marker_errors, Poser};
 use msk_view::report::{ComparisonReport, TrialReport};
 use msk_view::ViewError;
@@ -138,7 +139,7 @@ fn mcap(a: &McapArgs) -> Result<(), ViewError> {
         joint_loads: opt_series(&a.jra)?,
     };
     let (bytes, summary) = export(&outline, &mut poser, &extras)?;
-    write_atomic(&a.out, &bytes)?;
+    write_atomic_bytes(&a.out, &bytes).map_err(|e| ViewError::Write(e.to_string()))?;
     let topics: Vec<String> = summary
         .messages
         .iter()
@@ -179,7 +180,7 @@ fn report(a: &ReportArgs) -> Result<(), ViewError> {
         }
         r.to_html()?
     };
-    write_atomic(&a.out, html.as_bytes())?;
+    write_atomic_bytes(&a.out, html.as_bytes()).map_err(|e| ViewError::Write(e.to_string()))?;
     println!("{}", a.out.display());
     Ok(())
 }

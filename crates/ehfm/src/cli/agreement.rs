@@ -121,7 +121,7 @@ pub fn run(a: &AgreementArgs) -> Result<(), EhfmError> {
     };
     let r = agreement(&tasks, &options)?;
     let write = |path: &Path, text: String| {
-        msk_normalize::io::write_atomic(path, text.as_bytes())
+        msk_formats::atomic::write_atomic_bytes(path, text.as_bytes())
             .map_err(|e| EhfmError::Computation(e.to_string()))
     };
     write(&a.out, r.trends_csv())?;

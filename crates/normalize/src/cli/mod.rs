@@ -6,7 +6,8 @@ mod curves;
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
-use msk_normalize::io::{read_table, write_atomic, write_table, DataTable};
+use msk_formats::atomic::write_atomic_bytes as write_atomic;
+use msk_normalize::io::{read_table, write_table, DataTable};
 use msk_normalize::report::{markdown, TextTable};
 use std::path::{Path, PathBuf};
 
