@@ -1,32 +1,11 @@
 //! The per-frame kinematics functions allocate nothing once `Data` exists.
 
-// A counting global allocator needs `unsafe impl GlobalAlloc`.
-#![allow(unsafe_code)]
-
 mod kinematics_support;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use msk_test_support::alloc::{allocations, Counting};
 
 use msk_mechanics::kinematics::{self, Data};
 use nalgebra::Vector3;
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards to the system allocator, only counting calls.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: ptr came from System.alloc with this layout.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
@@ -43,7 +22,7 @@ fn frame_updates_and_queries_do_not_allocate() {
     let mut second = vec![0.0; n * n];
     let weight = nalgebra::Vector6::new(1.0, -0.5, 0.2, 0.7, 0.1, -0.3);
     let point = Vector3::new(0.1, 0.2, 0.3);
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = allocations();
     let mut sink = 0.0;
     for _ in 0..10 {
         kinematics::update(&model, &mut data, &q, &qd, &qdd);
@@ -56,7 +35,7 @@ fn frame_updates_and_queries_do_not_allocate() {
         kinematics::generalized_gravity(&model, &mut data, &mut gravity);
         sink += kinematics::mass_center(&model, &data).acceleration.y;
     }
-    let after = ALLOCATIONS.load(Ordering::Relaxed);
+    let after = allocations();
     assert!(sink.is_finite());
     assert_eq!(
         after - before,

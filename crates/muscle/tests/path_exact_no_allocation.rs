@@ -3,11 +3,7 @@
 //! (cylinders and ellipsoids, muscles with and without wraps sharing one
 //! workspace) along its IK motion, the third pass counted.
 
-// A counting global allocator needs `unsafe impl GlobalAlloc`.
-#![allow(unsafe_code)]
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use msk_test_support::alloc::{allocations, Counting};
 
 use msk_mechanics::kinematics::{update_positions, Data};
 use msk_mechanics::motion::{Motion, MotionOptions};
@@ -15,23 +11,6 @@ use msk_model::coupling::Coupling;
 use msk_model::osim;
 use msk_muscle::path::{evaluate_path, moment_arms_exact, PathSet, PathWorkspace};
 use msk_test_support::reference::reference_file;
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards to the system allocator, only counting calls.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: ptr came from System.alloc with this layout.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
@@ -58,20 +37,20 @@ fn exact_moment_arms_do_not_allocate_per_frame() {
     let mut sink = 0.0;
     let (mut counted, mut in_lengths) = (0, 0);
     for _pass in 0..3 {
-        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        let before = allocations();
         in_lengths = 0;
         for f in 0..motion.len() {
             update_positions(&model, &mut data, motion.q(f));
             coupling.update(motion.q(f));
             for p in &paths.paths {
-                let b = ALLOCATIONS.load(Ordering::Relaxed);
+                let b = allocations();
                 sink += evaluate_path(&model, &data, p, &mut ws).length;
-                in_lengths += ALLOCATIONS.load(Ordering::Relaxed) - b;
+                in_lengths += allocations() - b;
                 moment_arms_exact(&model, &data, p, &coupling, &mut ws, &mut arms);
                 sink += arms[0];
             }
         }
-        counted = ALLOCATIONS.load(Ordering::Relaxed) - before;
+        counted = allocations() - before;
     }
     eprintln!("{counted} allocations, {in_lengths} of them in evaluate_path");
     assert!(sink.is_finite());
