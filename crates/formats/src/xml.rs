@@ -191,7 +191,7 @@ fn parse_tree(text: &str, path: &Path) -> Result<Element, XmlError> {
                     attributes.push((attr.key.0.to_string(), value.into_owned()));
                 }
                 // Byte slice, so a position off a char boundary cannot panic
-                // (a leading BOM used to cause one; found by fuzzing).
+                // (a leading BOM would otherwise cause one).
                 let skip = text.as_bytes()[start.min(text.len())..]
                     .iter()
                     .take_while(|b| b.is_ascii_whitespace())

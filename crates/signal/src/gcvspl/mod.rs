@@ -13,8 +13,8 @@
 //! - [`GcvSplineSet`]: one spline per column of a table sharing its times
 //!   (OpenSim's `GCVSplineSet`, used for coordinates in IK, ID and SO).
 //!   Use it for many columns: it runs the columns' searches side by side
-//!   and shares factorizations between them, about 13x faster than one
-//!   [`Fitter`] per column, with identical results.
+//!   and shares factorizations between them, so many columns cost little
+//!   more than one, with results identical to one [`Fitter`] per column.
 //! - [`eval_stored`], [`opensim_coefficients`]: the evaluation and fit behind
 //!   OpenSim's `GCVSpline` function (the function type lives in the model).
 //!
