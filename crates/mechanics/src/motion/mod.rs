@@ -146,6 +146,16 @@ pub enum MotionError {
     },
 }
 
+impl MotionError {
+    /// No rows of `file` (in `range`, if one was asked for).
+    fn empty(file: String, range: Option<[f64; 2]>) -> Self {
+        Self::Empty {
+            file,
+            range: range.map_or_else(String::new, |[a, b]| format!(" in [{a}, {b}]")),
+        }
+    }
+}
+
 /// Coordinates, speeds and accelerations per frame (row-major, one row of
 /// `n` values per frame, `n` = number of model coordinates).
 #[derive(Debug, Clone, PartialEq)]
@@ -247,12 +257,7 @@ impl Motion {
             })
             .collect();
         if keep.is_empty() {
-            return Err(MotionError::Empty {
-                file,
-                range: options
-                    .time_range
-                    .map_or_else(String::new, |[a, b]| format!(" in [{a}, {b}]")),
-            });
+            return Err(MotionError::empty(file, options.time_range));
         }
         let mut motion = Self {
             time: Vec::with_capacity(keep.len()),
@@ -520,12 +525,7 @@ impl StatesMotion {
             })
             .collect();
         if keep.is_empty() {
-            return Err(MotionError::Empty {
-                file,
-                range: options
-                    .time_range
-                    .map_or_else(String::new, |[a, b]| format!(" in [{a}, {b}]")),
-            });
+            return Err(MotionError::empty(file, options.time_range));
         }
         Ok(Self {
             motion: all.select(&keep),
