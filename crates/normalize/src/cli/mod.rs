@@ -115,11 +115,12 @@ pub fn emit_text(
         .as_ref()
         .map(|_| markdown(title, thesis, inputs, notes, table));
     match &out.output {
-        Some(p) => write_atomic(p, table.to_csv().as_bytes())?,
+        Some(p) => write_atomic(p, table.to_csv().as_bytes())
+            .map_err(msk_normalize::NormalizeError::from)?,
         None => msk_cli::print(&table.to_csv())?,
     }
     if let (Some(p), Some(r)) = (&out.report, report) {
-        write_atomic(p, r.as_bytes())?;
+        write_atomic(p, r.as_bytes()).map_err(msk_normalize::NormalizeError::from)?;
     }
     Ok(())
 }
@@ -145,7 +146,7 @@ pub fn emit_data(
             notes,
             &msk_normalize::report::from_data(table),
         );
-        write_atomic(p, r.as_bytes())?;
+        write_atomic(p, r.as_bytes()).map_err(msk_normalize::NormalizeError::from)?;
     }
     Ok(())
 }
