@@ -1,8 +1,10 @@
 //! # msk-test-support: locating OpenSim's reference data for tests
 //!
 //! Not part of the public library (`publish = false`); crates use it as a
-//! dev-dependency. See [`reference`], and [`cli`] for what the binaries'
-//! exit-code tests share.
+//! dev-dependency. See [`reference`], [`cli`] for what the binaries'
+//! exit-code tests share, and [`alloc`] (the allocation counter of the
+//! no-allocation tests).
 
+pub mod alloc;
 pub mod cli;
 pub mod reference;

@@ -6,7 +6,8 @@ mod curves;
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
-use msk_normalize::io::{read_table, write_atomic, write_table, DataTable};
+use msk_formats::atomic::write_atomic_bytes as write_atomic;
+use msk_normalize::io::{read_table, write_table, DataTable};
 use msk_normalize::report::{markdown, TextTable};
 use std::path::{Path, PathBuf};
 
@@ -114,11 +115,12 @@ pub fn emit_text(
         .as_ref()
         .map(|_| markdown(title, thesis, inputs, notes, table));
     match &out.output {
-        Some(p) => write_atomic(p, table.to_csv().as_bytes())?,
+        Some(p) => write_atomic(p, table.to_csv().as_bytes())
+            .map_err(msk_normalize::NormalizeError::from)?,
         None => msk_cli::print(&table.to_csv())?,
     }
     if let (Some(p), Some(r)) = (&out.report, report) {
-        write_atomic(p, r.as_bytes())?;
+        write_atomic(p, r.as_bytes()).map_err(msk_normalize::NormalizeError::from)?;
     }
     Ok(())
 }
@@ -144,7 +146,7 @@ pub fn emit_data(
             notes,
             &msk_normalize::report::from_data(table),
         );
-        write_atomic(p, r.as_bytes())?;
+        write_atomic(p, r.as_bytes()).map_err(msk_normalize::NormalizeError::from)?;
     }
     Ok(())
 }

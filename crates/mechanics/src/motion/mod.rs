@@ -23,8 +23,22 @@
 //! repeating the previous row's time is dropped first (OpenSim would
 //! resample at its 100000-sample cap instead, the smallest step being 0).
 //!
+//! The frames a tool solves, under one set of options, come from
+//! [`frames`] (AnalyzeTool, StaticOptimization), [`CoordinateTrajectories`]
+//! (the ID tool) and [`lowpass_at_file_times`] (JointReaction): see
+//! [`processing`].
+//!
 //! Not done: speeds read from a speeds or states file (they are always the
 //! spline's derivative).
+
+pub mod processing;
+mod trajectories;
+
+pub use processing::{
+    frames, lowpass_at_file_times, static_frames, CoordinateOptions, DuplicateTimes, Frames,
+    TargetAcceleration,
+};
+pub use trajectories::CoordinateTrajectories;
 
 use std::path::{Path, PathBuf};
 
@@ -112,6 +126,15 @@ pub enum MotionError {
         #[source]
         source: FilterError,
     },
+    /// The table cannot be processed as asked (too few rows, a time range
+    /// outside the data, a spline or filter refusing it...).
+    #[error("{file}: {message}")]
+    Input {
+        /// File (or table name).
+        file: String,
+        /// What was found and what was expected.
+        message: String,
+    },
     /// The model's couplers are not supported.
     #[error("{file}: {source}")]
     Coupling {
@@ -121,6 +144,16 @@ pub enum MotionError {
         #[source]
         source: CouplingError,
     },
+}
+
+impl MotionError {
+    /// No rows of `file` (in `range`, if one was asked for).
+    fn empty(file: String, range: Option<[f64; 2]>) -> Self {
+        Self::Empty {
+            file,
+            range: range.map_or_else(String::new, |[a, b]| format!(" in [{a}, {b}]")),
+        }
+    }
 }
 
 /// Coordinates, speeds and accelerations per frame (row-major, one row of
@@ -224,12 +257,7 @@ impl Motion {
             })
             .collect();
         if keep.is_empty() {
-            return Err(MotionError::Empty {
-                file,
-                range: options
-                    .time_range
-                    .map_or_else(String::new, |[a, b]| format!(" in [{a}, {b}]")),
-            });
+            return Err(MotionError::empty(file, options.time_range));
         }
         let mut motion = Self {
             time: Vec::with_capacity(keep.len()),
@@ -497,12 +525,7 @@ impl StatesMotion {
             })
             .collect();
         if keep.is_empty() {
-            return Err(MotionError::Empty {
-                file,
-                range: options
-                    .time_range
-                    .map_or_else(String::new, |[a, b]| format!(" in [{a}, {b}]")),
-            });
+            return Err(MotionError::empty(file, options.time_range));
         }
         Ok(Self {
             motion: all.select(&keep),
