@@ -80,9 +80,9 @@ class Context:
             self.osim()
             from . import osimtools
             with self.side("OpenSim"):
-                t0 = time.perf_counter()
+                t0 = time.process_time()
                 self._model = osimtools.load(self.model_path)
-                self.osim_load_s = time.perf_counter() - t0
+                self.osim_load_s = time.process_time() - t0
         return self._model
 
     def poses(self, spec: dict):

@@ -92,7 +92,9 @@ def write(path: str, meta: dict, rows: list[dict]) -> None:
     w("- **verdict**: `pass`; `difference` (outside tolerance, with the reason the case list "
       "documents, or a component msk lists as not modelled); `FAIL` (a defect to route); "
       "`failed to run` (the side named in the note raised or exited non-zero).")
-    w("- **cost**: steady wall-clock milliseconds per frame, start-up in seconds in "
+    w("- **cost**: steady CPU milliseconds per frame (user and system time: of msk's "
+      "process, of the Python process OpenSim runs in), so that the machine's load changes "
+      "them little; start-up in seconds in "
       "brackets, from two runs of the same stage (full window and its first frame): "
       "per frame = difference / frame difference, start-up = what the short run leaves. "
       "msk runs single-threaded (`RAYON_NUM_THREADS=1`), fastest of three; OpenSim once, "

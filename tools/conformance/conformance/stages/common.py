@@ -84,14 +84,14 @@ class ToolRun:
         ctx = self.ctx
 
         def full():
-            t0 = time.perf_counter()
+            t0 = time.process_time()
             osimtools.run_tool(kind, self.osim_setup)
-            return time.perf_counter() - t0
+            return time.process_time() - t0
 
         def short():
-            t0 = time.perf_counter()
+            t0 = time.process_time()
             osimtools.run_tool(kind, self.osim_short)
-            return time.perf_counter() - t0
+            return time.process_time() - t0
 
         with ctx.side("OpenSim"):
             t_full = full()

@@ -51,14 +51,14 @@ def markers(ctx, spec) -> list[Row]:
         marks = list(model.getMarkerSet())
 
         long_q = read_table(poses.long).data
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         for i in range(poses.long_frames):
             for c, v in zip(coords, long_q[i]):
                 c.setValue(state, float(v), False)
             model.realizePosition(state)
             for m in marks:
                 m.getLocationInGround(state)
-        per = (time.perf_counter() - t0) / poses.long_frames
+        per = (time.process_time() - t0) / poses.long_frames
     row.osim = Timing(startup_s=ctx.osim_load_s, per_frame_ms=1e3 * per, frames=poses.frames,
                       method="Python API loop (setValue, realizePosition, getLocationInGround); start-up = load + initSystem")
     out = ctx.path("msk", "markers.trc")
@@ -217,7 +217,7 @@ def _api_bodies(ctx, poses) -> tuple[Table, Timing]:
     bodies = list(model.getBodySet())
     labels = [f"{b.getName()}_{s}" for b in bodies for s in ("X", "Y", "Z", "Ox", "Oy", "Oz")]
     data = np.zeros((poses.frames, len(labels)))
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     for i in range(poses.frames):
         for c, v in zip(coords, poses.table.data[i]):
             c.setValue(state, float(v), False)
@@ -227,7 +227,7 @@ def _api_bodies(ctx, poses) -> tuple[Table, Timing]:
             a = b.getTransformInGround(state).R().convertRotationToBodyFixedXYZ()
             data[i, 6 * k:6 * k + 6] = [p.get(0), p.get(1), p.get(2)] + \
                 [math.degrees(a.get(j)) for j in range(3)]
-    per = (time.perf_counter() - t0) / poses.frames
+    per = (time.process_time() - t0) / poses.frames
     return (Table(labels, poses.table.time.copy(), data),
             Timing(startup_s=ctx.osim_load_s, per_frame_ms=1e3 * per, frames=poses.frames,
                    method="Python API loop"))
@@ -260,6 +260,6 @@ def osim_analysis(ctx, poses, make_setup) -> tuple[Timing, str]:
 
 def _timed_tool(kind: str, setup: str) -> float:
     from .. import osimtools
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     osimtools.run_tool(kind, setup)
-    return time.perf_counter() - t0
+    return time.process_time() - t0

@@ -23,7 +23,7 @@ def check(ctx, stage: str, path: str, what: str) -> Row:
     if not os.path.exists(path):
         r.status, r.reason = "FAIL", f"msk wrote no {os.path.basename(path)}"
         return r
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     try:
         m = osim.Model(path)
         m.initSystem()
@@ -31,7 +31,7 @@ def check(ctx, stage: str, path: str, what: str) -> Row:
     except Exception as e:
         r.status = "FAIL"
         r.reason = "OpenSim: " + " ".join(str(e).split())[:300]
-    r.osim = Timing(startup_s=time.perf_counter() - t0, method="Model + initSystem")
+    r.osim = Timing(startup_s=time.process_time() - t0, method="Model + initSystem")
     r.frames = 1
     return r
 

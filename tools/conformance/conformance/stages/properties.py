@@ -353,11 +353,11 @@ def run(ctx, spec) -> list[Row]:
     row = Row(ctx.name, ctx.model_label, "properties", "model properties",
               tolerance=REL_TOL, tolerance_kind="relative, per value",
               tolerance_source="exact: both read the same decimal text")
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     model, state = ctx.osim_model()
-    startup = time.perf_counter() - t0
+    startup = time.process_time() - t0
     props = opensim_properties(osim, model, state)
-    osim_s = time.perf_counter() - t0
+    osim_s = time.process_time() - t0
     out_json = ctx.path("msk", "inspect.json")
     t = ctx.msk.run("msk-model", ["inspect", "--json", ctx.model_path])
     summary = json.loads(ctx.msk.last_stdout)

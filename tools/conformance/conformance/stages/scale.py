@@ -119,9 +119,9 @@ def run(ctx, spec) -> list[Row]:
 
     theirs, mine = outputs(r.osim_setup), outputs(r.msk_setup)
     with ctx.side("OpenSim"):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         osimtools.run_tool("scale", r.osim_setup)
-        t_osim = time.perf_counter() - t0
+        t_osim = time.process_time() - t0
     with ctx.side("msk"):
         t_msk = min(ctx.msk.run("msk-scale", ["--setup", r.msk_setup], log=f"{r.label}.log") for _ in range(2))
     timing_o = Timing(startup_s=None, per_frame_ms=1e3 * t_osim, frames=1, method="whole run (one static trial)")
