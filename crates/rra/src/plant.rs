@@ -1,0 +1,327 @@
+//! The multibody system RRA controls: the model's ideal actuators
+//! (coordinate, point and torque actuators, force = control x optimal
+//! force, as `ScalarActuator::computeActuation` gives for them), the
+//! external loads, gravity and the passive elements msk-mechanics applies,
+//! and forward dynamics `qddot = M(q)^-1 (G(q) f - b(q, qdot, t))` with the
+//! mass matrix from the composite-rigid-body algorithm and the bias `b`
+//! (Coriolis, gravity, external and passive loads) from Newton-Euler at
+//! zero acceleration.
+//!
+//! `G` is `n x na` (column-major), the generalized force of each actuator
+//! per unit force: a unit column for a coordinate actuator, `J_p^T d` for a
+//! point actuator (`PointActuator::computeForce`: direction normalized,
+//! point and direction in ground or in the body), `J_w^T a` on body A and
+//! `-J_w^T a` on body B for a torque actuator (`TorqueActuator::computeForce`).
+
+use nalgebra::{Point3, Vector3};
+
+use msk_mechanics::dense::{cholesky, cholesky_solve};
+use msk_mechanics::dynamics::{
+    add_passive_forces, inverse_dynamics, mass_matrix, treatment, AppliedForces, DynamicsData,
+    PassiveForceSupport,
+};
+use msk_mechanics::kinematics::{frame_jacobian, update, Data};
+use msk_mechanics::loads::LoadSet;
+use msk_model::model::{BodyIndex, ForceKind, Model};
+
+use crate::RraError;
+
+/// What an actuator acts on.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ActuatorKind {
+    /// A generalized force on one coordinate.
+    Coordinate(usize),
+    /// A force at a point of a body.
+    Point {
+        /// The body.
+        body: BodyIndex,
+        /// The point (body frame, or ground when `point_is_global`).
+        point: Vector3<f64>,
+        /// Whether `point` is in ground.
+        point_is_global: bool,
+        /// Unit direction (ground, or body when not `force_is_global`).
+        direction: Vector3<f64>,
+        /// Whether `direction` is in ground.
+        force_is_global: bool,
+    },
+    /// A torque on body A, the opposite on body B.
+    Torque {
+        /// Body A.
+        body_a: BodyIndex,
+        /// Body B.
+        body_b: BodyIndex,
+        /// Unit axis (ground, or body A when not `torque_is_global`).
+        axis: Vector3<f64>,
+        /// Whether `axis` is in ground.
+        torque_is_global: bool,
+    },
+}
+
+/// One actuator RRA controls.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Actuator {
+    /// Name (the output column).
+    pub name: String,
+    /// Optimal force (N or N m per unit control).
+    pub optimal_force: f64,
+    /// The actuator's own control bounds (`min_control`, `max_control`).
+    pub control: [f64; 2],
+    /// What it acts on.
+    pub kind: ActuatorKind,
+}
+
+/// The model's actuators, in ForceSet order; muscles and other actuator
+/// classes are refused.
+pub fn actuators(model: &Model) -> Result<Vec<Actuator>, RraError> {
+    let mut out = Vec::new();
+    for f in model.forces.iter().filter(|f| f.applies_force) {
+        let (kind, optimal_force, control) = match &f.kind {
+            ForceKind::CoordinateActuator {
+                coordinate,
+                optimal_force,
+                control,
+            } => (ActuatorKind::Coordinate(*coordinate), *optimal_force, *control),
+            ForceKind::PointActuator {
+                body,
+                point,
+                point_is_global,
+                direction,
+                force_is_global,
+                optimal_force,
+                control,
+            } => (
+                ActuatorKind::Point {
+                    body: *body,
+                    point: *point,
+                    point_is_global: *point_is_global,
+                    direction: direction.try_normalize(0.0).unwrap_or_else(Vector3::zeros),
+                    force_is_global: *force_is_global,
+                },
+                *optimal_force,
+                *control,
+            ),
+            ForceKind::TorqueActuator {
+                body_a,
+                body_b,
+                axis,
+                torque_is_global,
+                optimal_force,
+                control,
+            } => (
+                ActuatorKind::Torque {
+                    body_a: *body_a,
+                    body_b: *body_b,
+                    axis: axis.try_normalize(0.0).unwrap_or_else(Vector3::zeros),
+                    torque_is_global: *torque_is_global,
+                },
+                *optimal_force,
+                *control,
+            ),
+            k if k.is_actuator() => {
+                return Err(RraError::Input(format!(
+                    "actuator {:?} ({}) is not supported; RRA here takes coordinate, point and torque actuators (use replace_force_set with the RRA actuators)",
+                    f.name, f.class
+                )))
+            }
+            _ => continue,
+        };
+        if !(optimal_force.is_finite() && optimal_force != 0.0) {
+            return Err(RraError::Input(format!(
+                "actuator {:?}: optimal_force {optimal_force}; expected a finite non-zero value",
+                f.name
+            )));
+        }
+        out.push(Actuator {
+            name: f.name.clone(),
+            optimal_force,
+            control,
+            kind,
+        });
+    }
+    if out.is_empty() {
+        return Err(RraError::Input(
+            "the model has no actuators; expected the RRA actuators (force_set_files)".into(),
+        ));
+    }
+    Ok(out)
+}
+
+/// Workspace of the forward and inverse dynamics of one model.
+pub struct Plant<'a> {
+    /// The model.
+    pub model: &'a Model,
+    loads: Option<&'a LoadSet>,
+    /// The actuators.
+    pub actuators: &'a [Actuator],
+    passive: Vec<bool>,
+    /// Kinematics workspace.
+    pub kin: Data,
+    dynamics: DynamicsData,
+    applied: AppliedForces,
+    /// Mass matrix, then its Cholesky factor (n x n).
+    pub mass: Vec<f64>,
+    jac: Vec<f64>,
+    /// Generalized force per unit actuator force, n x na column-major.
+    pub gen: Vec<f64>,
+    /// Bias forces `C - G - f_applied` at the current state.
+    pub bias: Vec<f64>,
+    zeros: Vec<f64>,
+}
+
+impl<'a> Plant<'a> {
+    /// A workspace for `model` with `actuators` and optional external loads.
+    pub fn new(model: &'a Model, actuators: &'a [Actuator], loads: Option<&'a LoadSet>) -> Self {
+        let n = model.coordinates.len();
+        let kin = Data::new(model);
+        let dynamics = DynamicsData::new(model, &kin);
+        let passive = model
+            .forces
+            .iter()
+            .map(|f| treatment(f) == PassiveForceSupport::Applied)
+            .collect();
+        Self {
+            model,
+            loads,
+            actuators,
+            passive,
+            kin,
+            dynamics,
+            applied: AppliedForces::new(model),
+            mass: vec![0.0; n * n],
+            jac: vec![0.0; 6 * n],
+            gen: vec![0.0; n * actuators.len()],
+            bias: vec![0.0; n],
+            zeros: vec![0.0; n],
+        }
+    }
+
+    /// Number of coordinates.
+    pub fn n(&self) -> usize {
+        self.model.coordinates.len()
+    }
+
+    /// Bring the state to `(t, q, u)`: kinematics, the actuator matrix
+    /// [`Plant::gen`], the bias [`Plant::bias`] and the factored mass
+    /// matrix. Fails when the mass matrix is not positive definite.
+    pub fn set_state(&mut self, t: f64, q: &[f64], u: &[f64]) -> Result<(), RraError> {
+        let n = self.n();
+        update(self.model, &mut self.kin, q, u, &self.zeros);
+        self.applied.clear();
+        if let Some(loads) = self.loads {
+            loads.apply(t, &self.kin, &mut self.applied);
+        }
+        add_passive_forces(self.model, &self.kin, &self.passive, &mut self.applied);
+        inverse_dynamics(
+            self.model,
+            &self.kin,
+            &mut self.dynamics,
+            &self.applied,
+            &mut self.bias,
+        );
+        self.actuator_matrix();
+        mass_matrix(self.model, &self.kin, &mut self.dynamics, &mut self.mass);
+        if !cholesky(&mut self.mass, n) {
+            return Err(RraError::Failure(format!(
+                "time {t}: the mass matrix is not positive definite"
+            )));
+        }
+        Ok(())
+    }
+
+    fn actuator_matrix(&mut self) {
+        let n = self.n();
+        self.gen.fill(0.0);
+        for (a, act) in self.actuators.iter().enumerate() {
+            let col = &mut self.gen[a * n..(a + 1) * n];
+            match &act.kind {
+                ActuatorKind::Coordinate(k) => col[*k] = 1.0,
+                ActuatorKind::Point {
+                    body,
+                    point,
+                    point_is_global,
+                    direction,
+                    force_is_global,
+                } => {
+                    if *body == 0 {
+                        continue;
+                    }
+                    let pose = &self.kin.body_pose[*body];
+                    let station = if *point_is_global {
+                        (pose.inverse() * Point3::from(*point)).coords
+                    } else {
+                        *point
+                    };
+                    let d = if *force_is_global {
+                        *direction
+                    } else {
+                        pose.rotation * direction
+                    };
+                    frame_jacobian(self.model, &self.kin, *body, &station, &mut self.jac);
+                    for (k, g) in col.iter_mut().enumerate() {
+                        let j = &self.jac[6 * k + 3..6 * k + 6];
+                        *g += j[0] * d.x + j[1] * d.y + j[2] * d.z;
+                    }
+                }
+                ActuatorKind::Torque {
+                    body_a,
+                    body_b,
+                    axis,
+                    torque_is_global,
+                } => {
+                    let m = if *torque_is_global {
+                        *axis
+                    } else {
+                        self.kin.body_pose[*body_a].rotation * axis
+                    };
+                    for (body, sign) in [(*body_a, 1.0), (*body_b, -1.0)] {
+                        if body == 0 {
+                            continue;
+                        }
+                        frame_jacobian(
+                            self.model,
+                            &self.kin,
+                            body,
+                            &Vector3::zeros(),
+                            &mut self.jac,
+                        );
+                        for (k, g) in col.iter_mut().enumerate() {
+                            let j = &self.jac[6 * k..6 * k + 3];
+                            *g += sign * (j[0] * m.x + j[1] * m.y + j[2] * m.z);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Accelerations at the current state under actuator forces `f`.
+    pub fn accelerations(&mut self, f: &[f64], qddot: &mut [f64]) {
+        let n = self.n();
+        for k in 0..n {
+            let mut s = -self.bias[k];
+            for (a, fa) in f.iter().enumerate() {
+                s += self.gen[a * n + k] * fa;
+            }
+            qddot[k] = s;
+        }
+        cholesky_solve(&self.mass, n, qddot);
+    }
+
+    /// `M^-1 v` in place (after [`Plant::set_state`]).
+    pub fn solve_mass(&self, v: &mut [f64]) {
+        cholesky_solve(&self.mass, self.n(), v);
+    }
+
+    /// Generalized forces `M qddot + bias` needed for `qddot` at the
+    /// state `(q, u)` last given to [`Plant::set_state`] (same loads).
+    pub fn required_forces(&mut self, q: &[f64], u: &[f64], qddot: &[f64], out: &mut [f64]) {
+        update(self.model, &mut self.kin, q, u, qddot);
+        inverse_dynamics(
+            self.model,
+            &self.kin,
+            &mut self.dynamics,
+            &self.applied,
+            out,
+        );
+    }
+}
