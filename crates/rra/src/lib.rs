@@ -64,11 +64,11 @@ pub enum RraError {
 impl RraError {
     /// Whether the error is bad input (exit 2) rather than a failed run (exit 1).
     pub fn is_input(&self) -> bool {
-        match self {
-            Self::Failure(_) => false,
-            Self::Osim(msk_model::osim::OsimError::Write { .. }) => false,
-            Self::Format(msk_formats::FormatError::Write { .. }) => false,
-            _ => true,
-        }
+        !matches!(
+            self,
+            Self::Failure(_)
+                | Self::Osim(msk_model::osim::OsimError::Write { .. })
+                | Self::Format(msk_formats::FormatError::Write { .. })
+        )
     }
 }

@@ -18,10 +18,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
-use msk_formats::read_storage;
-use msk_mechanics::loads::LoadSet;
-use msk_model::osim;
-use msk_rra::setup::{read_control_bounds, read_tasks, RraSetup};
+use msk_rra::setup::RraSetup;
 use msk_rra::tool::{run, Inputs, Settings};
 use msk_rra::RraError;
 
@@ -169,31 +166,24 @@ fn main_inner(args: Args) -> Result<String, RraError> {
     } else {
         None
     };
-    let loaded = osim::read_with_force_sets(&model_path, &s.force_set_files, s.replace_force_set)?;
-    warnings.extend(loaded.warnings);
-    let model = loaded.model;
-    let original = osim::read(&model_path)?.model;
-    let loads = match &s.external_loads_file {
-        Some(p) => Some(LoadSet::read(&model, p)?),
-        None => None,
-    };
-    if let Some(l) = &loads {
-        warnings.extend(l.warnings.iter().cloned());
-    }
-    let table = read_storage(&kin_path)?;
-    let tasks = read_tasks(&task_path)?;
-    let bounds = match &s.constraints_file {
-        Some(p) => read_control_bounds(p)?,
-        None => Vec::new(),
-    };
+    let loaded = msk_rra::tool::load(&model_path, &s, &kin_path, &task_path)?;
+    warnings.extend(loaded.warnings.iter().cloned());
+    let (model, original, loads, table, tasks, bounds) = (
+        &loaded.model,
+        &loaded.original,
+        &loaded.loads,
+        &loaded.kinematics,
+        &loaded.tasks,
+        &loaded.bounds,
+    );
     let kin_file = kin_path.display().to_string();
     let inputs = Inputs {
-        model: &model,
+        model,
         loads: loads.as_ref(),
-        kinematics: &table,
+        kinematics: table,
         kinematics_file: &kin_file,
-        tasks: &tasks,
-        bounds: &bounds,
+        tasks,
+        bounds,
     };
     let settings = Settings {
         initial_time: s.initial_time,
@@ -220,8 +210,8 @@ fn main_inner(args: Args) -> Result<String, RraError> {
     });
     let files = msk_rra::output::render(
         &result,
-        &model,
-        &original,
+        model,
+        original,
         &s.name,
         &s.results_directory,
         s.output_precision,

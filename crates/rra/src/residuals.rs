@@ -81,6 +81,22 @@ pub fn inverse_dynamics_averages(
     i0: usize,
     i1: usize,
 ) -> Result<Vec<f64>, RraError> {
+    let forces = inverse_dynamics_forces(plant, desired, i0, i1)?;
+    Ok(time_average(
+        &desired.time[i0..=i1],
+        &forces,
+        plant.actuators.len(),
+    ))
+}
+
+/// InverseDynamics analysis over the desired rows `[i0, i1]`: every
+/// actuator's force per row (row-major, one row per desired row).
+pub fn inverse_dynamics_forces(
+    plant: &mut Plant<'_>,
+    desired: &Desired,
+    i0: usize,
+    i1: usize,
+) -> Result<Vec<f64>, RraError> {
     let n = plant.n();
     let na = plant.actuators.len();
     let mut udot = vec![0.0; n];
@@ -133,7 +149,7 @@ pub fn inverse_dynamics_averages(
             forces.push(d2[a] * v);
         }
     }
-    Ok(time_average(&desired.time[i0..=i1], &forces, na))
+    Ok(forces)
 }
 
 /// The mass-centre shift and mass recommendation.

@@ -5,9 +5,13 @@
 //! tracking on the adjusted model ([`crate::track`]) and the final average
 //! residuals from the tracking's actuator forces.
 
+use std::path::Path;
+
+use msk_formats::read_storage;
 use msk_formats::storage::Table;
 use msk_mechanics::loads::LoadSet;
 use msk_model::model::Model;
+use msk_model::osim;
 
 use crate::desired::Desired;
 use crate::plant::{actuators, Actuator, Plant};
@@ -15,7 +19,7 @@ use crate::residuals::{
     com_adjustment, inverse_dynamics_averages, residual_averages, time_average, Averages,
     ComAdjustment,
 };
-use crate::setup::{ControlBounds, Task};
+use crate::setup::{read_control_bounds, read_tasks, ControlBounds, RraSetup, Task};
 use crate::track::{track, TrackSettings, TrackedCoordinate, Tracking};
 use crate::RraError;
 
@@ -238,4 +242,77 @@ pub fn run(inputs: &Inputs<'_>, settings: &Settings) -> Result<RraRun, RraError>
         final_residuals,
         warnings,
     })
+}
+
+/// The files of a setup, read.
+#[derive(Debug, Clone)]
+pub struct Loaded {
+    /// The model with the force-set files merged in.
+    pub model: Model,
+    /// The model as its file holds it (the adjusted model is written from it).
+    pub original: Model,
+    /// External loads, if any.
+    pub loads: Option<LoadSet>,
+    /// Desired kinematics.
+    pub kinematics: Table,
+    /// Tracking tasks.
+    pub tasks: Vec<Task>,
+    /// Control bounds.
+    pub bounds: Vec<ControlBounds>,
+    /// Warnings from reading.
+    pub warnings: Vec<String>,
+}
+
+/// Read the model (with `setup`'s force sets), loads, kinematics, tasks
+/// and constraints.
+pub fn load(
+    model_path: &Path,
+    setup: &RraSetup,
+    kinematics: &Path,
+    tasks: &Path,
+) -> Result<Loaded, RraError> {
+    let read =
+        osim::read_with_force_sets(model_path, &setup.force_set_files, setup.replace_force_set)?;
+    let mut warnings = read.warnings;
+    let model = read.model;
+    let original = osim::read(model_path)?.model;
+    let loads = match &setup.external_loads_file {
+        Some(p) => Some(LoadSet::read(&model, p)?),
+        None => None,
+    };
+    if let Some(l) = &loads {
+        warnings.extend(l.warnings.iter().cloned());
+    }
+    Ok(Loaded {
+        kinematics: read_storage(kinematics)?,
+        tasks: read_tasks(tasks)?,
+        bounds: match &setup.constraints_file {
+            Some(p) => read_control_bounds(p)?,
+            None => Vec::new(),
+        },
+        model,
+        original,
+        loads,
+        warnings,
+    })
+}
+
+/// [`Settings`] from a setup (mass-centre body only when the setup adjusts).
+pub fn settings(setup: &RraSetup) -> Settings {
+    Settings {
+        initial_time: setup.initial_time,
+        final_time: setup.final_time,
+        window: setup.cmc_time_window,
+        accuracy: setup.integrator_error_tolerance,
+        min_step: setup.minimum_integrator_step_size,
+        max_step: setup.maximum_integrator_step_size,
+        max_steps: setup.maximum_number_of_integrator_steps,
+        lowpass: setup.lowpass_cutoff_frequency,
+        adjust_com_body: if setup.adjust_com_to_reduce_residuals {
+            setup.adjusted_com_body.clone()
+        } else {
+            None
+        },
+        com_time: setup.com_adjustment_time,
+    }
 }

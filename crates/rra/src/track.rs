@@ -25,9 +25,9 @@
 //! The first controls are computed at `t0` with a window of `1e-8` s, as
 //! RRATool does before integrating; the run stops at `final_time - dt`
 //! (`finalTime = _tf - _targetDT`). Results are recorded at `t0` and at
-//! the end of every interval (the integrator's step ends; OpenSim also
-//! records its intermediate steps, at most one per interval here unless
-//! the error control splits it).
+//! the end of every interval (OpenSim's analyses also record the
+//! integrator's intermediate steps); errors are recorded at every control
+//! time including the final one.
 
 use crate::desired::Desired;
 use crate::plant::Plant;
@@ -166,7 +166,7 @@ impl<'p, 'm> Controller<'p, 'm> {
             let c = t.coordinate;
             let p_err = self.qd[c] - q[c];
             let v_err = self.ud[c] - u[c];
-            if !(p_err.abs() <= DIVERGED_ERROR) || !v_err.is_finite() {
+            if p_err.is_nan() || p_err.abs() > DIVERGED_ERROR || !v_err.is_finite() {
                 return Err(RraError::Failure(format!(
                     "time {ti}: the tracking diverged: coordinate {} is {p_err:.4} from its desired value",
                     model.coordinates[c].name
@@ -366,7 +366,7 @@ pub fn track(
     let ti = settings.initial_time;
     let dt = settings.window;
     let t_end = settings.final_time - dt;
-    if !(dt > 0.0) || t_end <= ti {
+    if dt.is_nan() || dt <= 0.0 || t_end <= ti {
         return Err(RraError::Input(format!(
             "time window {dt} s does not fit between {ti} and {}; expected 0 < cmc_time_window < final_time - initial_time",
             settings.final_time
@@ -477,5 +477,13 @@ pub fn track(
         t_prev_node = t0 + dt;
         record(&mut out, &mut ctl, &mut merson, t1, &y, &x_next)?;
     }
+    // The control event at the final time still fires in OpenSim and
+    // records its errors (its controls are never integrated).
+    {
+        let (q, u) = y.split_at(n);
+        ctl.compute(t_end, t_end + dt, q, u, bounds, &mut errors)?;
+    }
+    out.error_time.push(t_end);
+    out.errors.extend_from_slice(&errors);
     Ok(out)
 }
