@@ -13,6 +13,7 @@
 #   make -C tools/pipeline APPROACH=1         EHF&M approach (only 1 exists)
 #   make -C tools/pipeline TRIALS="stoop_fast squat_fast" OUT=/tmp/p
 #   make -C tools/pipeline TIME="1.5 2.0"     a time window (as the e2e test)
+#   make -C tools/pipeline RRA=1              residual reduction between IK and ID/SO
 #
 # Paths below are relative to this directory unless overridden (the root
 # Makefile passes absolute ones).
@@ -56,9 +57,12 @@ TIME_FLAG = $(if $(TIME),--time $(TIME),--time $(call trial_span,$(1)))
 trial_span = 0 $(shell sed -n 's/.*"duration_s": *\([0-9.]*\).*/\1/p' $(FIXTURES)/trials/$(1)_events.json)
 
 markers = $(FIXTURES)/trials/$(1)_markers.trc
+# The coordinates and model ID, SO and JRA read (RRA=1 redefines both, below).
+coords = $(OUT)/$(1)_ik.mot
+stage_model = $(MODEL)
 plates = $(FIXTURES)/trials/$(1)_grf.xml $(FIXTURES)/trials/$(1)_grf.mot
 
-.PHONY: all ik loads id so jra curves clean
+.PHONY: all ik loads id so jra curves clean rra
 all: id curves
 	@echo "pipeline outputs in $(OUT):"
 	@for t in $(TRIALS); do echo "  $$t: L5/S1 peaks"; sed 's/^/    /' $(OUT)/$${t}_peaks.csv | head -4; done
@@ -98,21 +102,21 @@ $(OUT)/%_hands$(APPROACH)/external_loads.xml: $$(call markers,%) $(OUT)/%_grf_lo
 LOADS = $(OUT)/$*_hands$(APPROACH)/external_loads.xml
 
 # Inverse dynamics; the pelvis residuals measure what the loads miss.
-$(OUT)/%_id.sto: $(OUT)/%_ik.mot $(OUT)/%_hands$(APPROACH)/external_loads.xml $(MODEL)
-	$(ID) --model $(MODEL) --coordinates $< --external-loads $(LOADS) \
+$(OUT)/%_id.sto: $$(call coords,$$*) $(OUT)/%_hands$(APPROACH)/external_loads.xml $$(call stage_model,$$*)
+	$(ID) --model $(call stage_model,$*) --coordinates $< --external-loads $(LOADS) \
 	  --exclude Muscles --lowpass $(LOWPASS) $(call TIME_FLAG,$*) \
 	  --out $@ --residuals $(OUT)/$*_residuals.sto > $(OUT)/$*_id.log
 
 # Static optimization (muscles, the model's limb reserves, pelvis residuals).
-$(OUT)/%_$(SO_PREFIX)/$(SO_PREFIX)_StaticOptimization_force.sto: $(OUT)/%_ik.mot $(OUT)/%_hands$(APPROACH)/external_loads.xml $(MODEL) $(RESIDUALS)
-	$(SO_BIN) --model $(MODEL) --coordinates $< --external-loads $(LOADS) \
+$(OUT)/%_$(SO_PREFIX)/$(SO_PREFIX)_StaticOptimization_force.sto: $$(call coords,$$*) $(OUT)/%_hands$(APPROACH)/external_loads.xml $$(call stage_model,$$*) $(RESIDUALS)
+	$(SO_BIN) --model $(call stage_model,$*) --coordinates $< --external-loads $(LOADS) \
 	  --actuators $(RESIDUALS) $(SO_FLAGS) $(call TIME_FLAG,$*) \
 	  --prefix $(SO_PREFIX) --out-dir $(OUT)/$*_$(SO_PREFIX) > $(OUT)/$*_$(SO_PREFIX).log
 
 # Joint reactions on the lower vertebra of each level, in its frame, with
 # compression along its y axis and the two shears.
-$(OUT)/%_jra_$(SO_PREFIX).sto: $(OUT)/%_$(SO_PREFIX)/$(SO_PREFIX)_StaticOptimization_force.sto $(OUT)/%_ik.mot $(RESIDUALS)
-	$(JRA) --model $(MODEL) --actuators $(RESIDUALS) --coordinates $(OUT)/$*_ik.mot --forces $< \
+$(OUT)/%_jra_$(SO_PREFIX).sto: $(OUT)/%_$(SO_PREFIX)/$(SO_PREFIX)_StaticOptimization_force.sto $$(call coords,$$*) $(RESIDUALS)
+	$(JRA) --model $(call stage_model,$*) --actuators $(RESIDUALS) --coordinates $(call coords,$*) --forces $< \
 	  --external-loads $(LOADS) --joints $(JOINTS) --on child --in child \
 	  --resultant --decompose L5_S1 --decompose L4_L5 --decompose L1_L2 \
 	  --lowpass $(LOWPASS) $(call TIME_FLAG,$*) --out $@ 2> $(OUT)/$*_jra.log
@@ -135,3 +139,36 @@ $(OUT)/%_peaks.csv: $(OUT)/%_curves.sto
 
 clean:
 	rm -rf $(OUT)
+
+# ---------------------------------------------------------------- RRA=1 (issue 22)
+# Residual reduction between IK and ID/SO/JRA: msk-rra tracks the IK
+# coordinates (FIR low-pass at LOWPASS, as RRATool filters) with the pelvis
+# residual actuators and a coordinate actuator per independent coordinate
+# (rra_actuators.xml, rra_tasks.xml), shifts RRA_BODY's mass centre to
+# remove the average residual moments, and ID, SO and JRA then read its
+# kinematics (<trial>_rra/rra_Kinematics_q.sto) and adjusted model, as
+# they read IK's. `make rra` runs RRA alone (any RRA value).
+RRA ?=
+RRA_BIN ?= $(BIN)/msk-rra
+RRA_ACTUATORS ?= $(HERE)rra_actuators.xml
+RRA_TASKS ?= $(HERE)rra_tasks.xml
+RRA_BODY ?= thorax
+# Half of RRATool's recommended 1 ms: CMC ramps each control from the
+# previous interval's value, and on the light hands under the moving hand
+# loads that lag leaves errors proportional to the window (3 deg at 1 ms on
+# stoop_fast's wrists, 1.6 deg at 0.5 ms).
+RRA_WINDOW ?= 0.0005
+
+rra: $(TRIALS:%=$(OUT)/%_rra/rra_Kinematics_q.sto)
+
+$(OUT)/%_rra/rra_Kinematics_q.sto $(OUT)/%_rra/rra_adjusted.osim &: $(OUT)/%_ik.mot $(OUT)/%_hands$(APPROACH)/external_loads.xml $(MODEL) $(RRA_ACTUATORS) $(RRA_TASKS)
+	$(RRA_BIN) --model $(MODEL) --actuators $(RRA_ACTUATORS) --replace-force-set \
+	  --kinematics $< --tasks $(RRA_TASKS) --external-loads $(LOADS) --lowpass $(LOWPASS) \
+	  $(call TIME_FLAG,$*) --window $(RRA_WINDOW) --adjust-com-body $(RRA_BODY) \
+	  --results $(OUT)/$*_rra --name rra --output-model $(OUT)/$*_rra/rra_adjusted.osim \
+	  > $(OUT)/$*_rra.log
+
+ifeq ($(RRA),1)
+coords = $(OUT)/$(1)_rra/rra_Kinematics_q.sto
+stage_model = $(OUT)/$(1)_rra/rra_adjusted.osim
+endif

@@ -16,11 +16,13 @@
 //!    `uSet = GCVSplineSet(5, u)` and `uDotSet` the spline of `uSet`'s
 //!    derivative sampled at the rows.
 //!
-//! Coordinates of enforced couplers are not supported (the model is
-//! refused before this step).
+//! The assembly `formCompleteStorages` runs per row is, for the enforced
+//! coordinate couplers this crate supports, the couplers applied in chain
+//! order to the coordinates and (through `f'`) to the speeds.
 
 use msk_formats::storage::Table;
 use msk_mechanics::motion::increasing_rows;
+use msk_model::coupler::enforced_couplers;
 use msk_model::model::{Model, MotionType};
 use msk_signal::filter::{min_time_step, needs_resampling, pad, resample};
 use msk_signal::gcvspl::GcvSplineSet;
@@ -158,15 +160,28 @@ impl Desired {
                 None => vec![0.0; time.len()],
             });
         }
-        let q_temp = spline(5, &time, &q_cols, "coordinate")?;
         let rows = time.len();
+        let couplers = enforced_couplers(model)
+            .map_err(|e| RraError::Input(format!("model {:?}: {e}", model.name)))?;
+        let q_temp = spline(5, &time, &q_cols, "coordinate")?;
         let mut u_cols = vec![vec![0.0; rows]; n];
         for (k, s) in q_temp.splines().iter().enumerate() {
             for (i, &t) in time.iter().enumerate() {
                 u_cols[k][i] = s.derivative(t, 1);
             }
         }
-        let q = q_temp;
+        for i in 0..rows {
+            for c in &couplers {
+                let [v, d1, _] = c.function.eval(q_cols[c.independent][i]);
+                q_cols[c.dependent][i] = c.scale * v;
+                u_cols[c.dependent][i] = c.scale * d1 * u_cols[c.independent][i];
+            }
+        }
+        let q = if couplers.is_empty() {
+            q_temp
+        } else {
+            spline(5, &time, &q_cols, "coordinate")?
+        };
         let u = spline(5, &time, &u_cols, "speed")?;
         let mut a_cols = vec![vec![0.0; rows]; n];
         for (k, s) in u.splines().iter().enumerate() {

@@ -7,6 +7,13 @@
 //! (Coriolis, gravity, external and passive loads) from Newton-Euler at
 //! zero acceleration.
 //!
+//! Enforced coordinate couplers (`q_d = s f(q_i)`, chains allowed) are
+//! eliminated: the independent coordinates `q_r` are the system's, with
+//! `u = C u_r` and `udot = C udot_r + b` (`C` one coupling factor per row,
+//! `b` the `s f'' u_i^2` terms along each chain), so the dynamics is
+//! `C' M C udot_r = C' (G f - bias - M b)`: what the couplers' constraint
+//! forces enforce in Simbody. Without couplers `C = I`, `b = 0`.
+//!
 //! `G` is `n x na` (column-major), the generalized force of each actuator
 //! per unit force: a unit column for a coordinate actuator, `J_p^T d` for a
 //! point actuator (`PointActuator::computeForce`: direction normalized,
@@ -22,6 +29,7 @@ use msk_mechanics::dynamics::{
 };
 use msk_mechanics::kinematics::{frame_jacobian, update, Data};
 use msk_mechanics::loads::LoadSet;
+use msk_model::coupler::{enforced_couplers, Coupler};
 use msk_model::model::{BodyIndex, ForceKind, Model};
 
 use crate::RraError;
@@ -158,7 +166,7 @@ pub struct Plant<'a> {
     pub kin: Data,
     dynamics: DynamicsData,
     applied: AppliedForces,
-    /// Mass matrix, then its Cholesky factor (n x n).
+    /// Mass matrix (n x n).
     pub mass: Vec<f64>,
     jac: Vec<f64>,
     /// Generalized force per unit actuator force, n x na column-major.
@@ -166,12 +174,50 @@ pub struct Plant<'a> {
     /// Bias forces `C - G - f_applied` at the current state.
     pub bias: Vec<f64>,
     zeros: Vec<f64>,
+    couplers: Vec<Coupler>,
+    /// The independent coordinates (model order).
+    pub independent: Vec<usize>,
+    /// Per coordinate: the reduced index of its independent root.
+    root: Vec<usize>,
+    /// Per coordinate: `dq / dq_root` at the current state.
+    factor: Vec<f64>,
+    /// Per coordinate: the acceleration at zero `udot_r` (the `b` above).
+    acc_bias: Vec<f64>,
+    /// Reduced mass matrix `C' M C` (nr x nr), and its Cholesky factor.
+    pub mass_r: Vec<f64>,
+    mass_r_chol: Vec<f64>,
+    /// Reduced actuator matrix `C' G` (nr x na).
+    pub gen_r: Vec<f64>,
+    /// Reduced bias `C' (bias + M b)`.
+    pub bias_r: Vec<f64>,
+    work: Vec<f64>,
 }
 
 impl<'a> Plant<'a> {
-    /// A workspace for `model` with `actuators` and optional external loads.
-    pub fn new(model: &'a Model, actuators: &'a [Actuator], loads: Option<&'a LoadSet>) -> Self {
+    /// A workspace for `model` with `actuators` and optional external
+    /// loads; fails on couplers that cannot be evaluated in chain order.
+    pub fn new(
+        model: &'a Model,
+        actuators: &'a [Actuator],
+        loads: Option<&'a LoadSet>,
+    ) -> Result<Self, RraError> {
         let n = model.coordinates.len();
+        let couplers = enforced_couplers(model)
+            .map_err(|e| RraError::Input(format!("model {:?}: {e}", model.name)))?;
+        let mut is_dependent = vec![false; n];
+        for c in &couplers {
+            is_dependent[c.dependent] = true;
+        }
+        let independent: Vec<usize> = (0..n).filter(|&k| !is_dependent[k]).collect();
+        let mut root = vec![0; n];
+        for (r, &k) in independent.iter().enumerate() {
+            root[k] = r;
+        }
+        for c in &couplers {
+            root[c.dependent] = root[c.independent];
+        }
+        let nr = independent.len();
+        let na = actuators.len();
         let kin = Data::new(model);
         let dynamics = DynamicsData::new(model, &kin);
         let passive = model
@@ -179,7 +225,7 @@ impl<'a> Plant<'a> {
             .iter()
             .map(|f| treatment(f) == PassiveForceSupport::Applied)
             .collect();
-        Self {
+        Ok(Self {
             model,
             loads,
             actuators,
@@ -189,9 +235,54 @@ impl<'a> Plant<'a> {
             applied: AppliedForces::new(model),
             mass: vec![0.0; n * n],
             jac: vec![0.0; 6 * n],
-            gen: vec![0.0; n * actuators.len()],
+            gen: vec![0.0; n * na],
             bias: vec![0.0; n],
             zeros: vec![0.0; n],
+            couplers,
+            independent,
+            root,
+            factor: vec![1.0; n],
+            acc_bias: vec![0.0; n],
+            mass_r: vec![0.0; nr * nr],
+            mass_r_chol: vec![0.0; nr * nr],
+            gen_r: vec![0.0; nr * na],
+            bias_r: vec![0.0; nr],
+            work: vec![0.0; n],
+        })
+    }
+
+    /// Number of independent coordinates.
+    pub fn nr(&self) -> usize {
+        self.independent.len()
+    }
+
+    /// Complete coordinates and speeds from the independent ones
+    /// (`q_r`, `u_r`): the couplers applied in chain order.
+    pub fn expand(&self, q_r: &[f64], u_r: &[f64], q: &mut [f64], u: &mut [f64]) {
+        for (r, &k) in self.independent.iter().enumerate() {
+            q[k] = q_r[r];
+            u[k] = u_r[r];
+        }
+        for c in &self.couplers {
+            let [v, d1, _] = c.function.eval(q[c.independent]);
+            q[c.dependent] = c.scale * v;
+            u[c.dependent] = c.scale * d1 * u[c.independent];
+        }
+    }
+
+    /// The couplers applied to complete coordinates and speeds in place.
+    pub fn enforce(&self, q: &mut [f64], u: &mut [f64]) {
+        for c in &self.couplers {
+            let [v, d1, _] = c.function.eval(q[c.independent]);
+            q[c.dependent] = c.scale * v;
+            u[c.dependent] = c.scale * d1 * u[c.independent];
+        }
+    }
+
+    /// The independent entries of a complete vector.
+    pub fn reduce_into(&self, full: &[f64], out: &mut [f64]) {
+        for (r, &k) in self.independent.iter().enumerate() {
+            out[r] = full[k];
         }
     }
 
@@ -220,7 +311,39 @@ impl<'a> Plant<'a> {
         );
         self.actuator_matrix();
         mass_matrix(self.model, &self.kin, &mut self.dynamics, &mut self.mass);
-        if !cholesky(&mut self.mass, n) {
+        // Coupling factors and the chain accelerations at zero udot_r.
+        self.factor.fill(1.0);
+        self.acc_bias.fill(0.0);
+        for c in &self.couplers {
+            let (i, d) = (c.independent, c.dependent);
+            let [_, d1, d2] = c.function.eval(q[i]);
+            self.factor[d] = c.scale * d1 * self.factor[i];
+            self.acc_bias[d] = c.scale * (d1 * self.acc_bias[i] + d2 * u[i] * u[i]);
+        }
+        let nr = self.nr();
+        let na = self.actuators.len();
+        for j in 0..n {
+            let mut s = 0.0;
+            for k in 0..n {
+                s += self.mass[k * n + j] * self.acc_bias[k];
+            }
+            self.work[j] = self.bias[j] + s;
+        }
+        self.mass_r.fill(0.0);
+        self.gen_r.fill(0.0);
+        self.bias_r.fill(0.0);
+        for j in 0..n {
+            let (rj, fj) = (self.root[j], self.factor[j]);
+            for k in 0..n {
+                self.mass_r[self.root[k] * nr + rj] += fj * self.factor[k] * self.mass[k * n + j];
+            }
+            for a in 0..na {
+                self.gen_r[a * nr + rj] += fj * self.gen[a * n + j];
+            }
+            self.bias_r[rj] += fj * self.work[j];
+        }
+        self.mass_r_chol.copy_from_slice(&self.mass_r);
+        if !cholesky(&mut self.mass_r_chol, nr) {
             return Err(RraError::Failure(format!(
                 "time {t}: the mass matrix is not positive definite"
             )));
@@ -294,34 +417,30 @@ impl<'a> Plant<'a> {
         }
     }
 
-    /// Accelerations at the current state under actuator forces `f`.
-    pub fn accelerations(&mut self, f: &[f64], qddot: &mut [f64]) {
-        let n = self.n();
-        for k in 0..n {
-            let mut s = -self.bias[k];
+    /// Independent accelerations at the current state under actuator
+    /// forces `f`: `udot_r = (C'MC)^-1 (C'G f - bias_r)`.
+    pub fn accelerations_r(&self, f: &[f64], a_r: &mut [f64]) {
+        let nr = self.nr();
+        for r in 0..nr {
+            let mut s = -self.bias_r[r];
             for (a, fa) in f.iter().enumerate() {
-                s += self.gen[a * n + k] * fa;
+                s += self.gen_r[a * nr + r] * fa;
             }
-            qddot[k] = s;
+            a_r[r] = s;
         }
-        cholesky_solve(&self.mass, n, qddot);
+        cholesky_solve(&self.mass_r_chol, nr, a_r);
     }
 
-    /// `M^-1 v` in place (after [`Plant::set_state`]).
-    pub fn solve_mass(&self, v: &mut [f64]) {
-        cholesky_solve(&self.mass, self.n(), v);
+    /// `(C'MC)^-1 v` in place (after [`Plant::set_state`]).
+    pub fn solve_mass_r(&self, v: &mut [f64]) {
+        cholesky_solve(&self.mass_r_chol, self.nr(), v);
     }
 
-    /// Generalized forces `M qddot + bias` needed for `qddot` at the
-    /// state `(q, u)` last given to [`Plant::set_state`] (same loads).
-    pub fn required_forces(&mut self, q: &[f64], u: &[f64], qddot: &[f64], out: &mut [f64]) {
-        update(self.model, &mut self.kin, q, u, qddot);
-        inverse_dynamics(
-            self.model,
-            &self.kin,
-            &mut self.dynamics,
-            &self.applied,
-            out,
-        );
+    /// Complete accelerations `C a_r (+ b when with_bias)`.
+    pub fn expand_accelerations(&self, a_r: &[f64], with_bias: bool, out: &mut [f64]) {
+        for (k, o) in out.iter_mut().enumerate() {
+            *o =
+                self.factor[k] * a_r[self.root[k]] + if with_bias { self.acc_bias[k] } else { 0.0 };
+        }
     }
 }

@@ -98,10 +98,12 @@ pub fn inverse_dynamics_forces(
     i1: usize,
 ) -> Result<Vec<f64>, RraError> {
     let n = plant.n();
+    let nr = plant.nr();
     let na = plant.actuators.len();
     let mut udot = vec![0.0; n];
-    let mut tau = vec![0.0; n];
-    let mut s = vec![0.0; n * n];
+    let mut a_r = vec![0.0; nr];
+    let mut tau = vec![0.0; nr];
+    let mut s = vec![0.0; nr * nr];
     let mut forces = Vec::with_capacity((i1 + 1 - i0) * na);
     let d2: Vec<f64> = plant
         .actuators
@@ -114,37 +116,46 @@ pub fn inverse_dynamics_forces(
         let u = &desired.u_rows[i * n..(i + 1) * n];
         desired.u.eval_into(t, 1, &mut udot);
         plant.set_state(t, q, u)?;
-        plant.required_forces(q, u, &udot, &mut tau);
-        // Least sum (f/F0)^2 with G f = tau: f = D G' (G D G')^-1 tau.
-        let g = &plant.gen;
-        for r in 0..n {
+        // Generalized forces on the independent coordinates for their
+        // target accelerations: tau_r = C'MC udot_r + bias_r.
+        plant.reduce_into(&udot, &mut a_r);
+        for r in 0..nr {
+            let mut v = plant.bias_r[r];
+            for c in 0..nr {
+                v += plant.mass_r[c * nr + r] * a_r[c];
+            }
+            tau[r] = v;
+        }
+        // Least sum (f/F0)^2 with G_r f = tau_r: f = D G_r' (G_r D G_r')^-1 tau_r.
+        let g = &plant.gen_r;
+        for r in 0..nr {
             for c in 0..=r {
                 let mut v = 0.0;
                 for a in 0..na {
-                    v += g[a * n + r] * d2[a] * g[a * n + c];
+                    v += g[a * nr + r] * d2[a] * g[a * nr + c];
                 }
-                s[c * n + r] = v;
-                s[r * n + c] = v;
+                s[c * nr + r] = v;
+                s[r * nr + c] = v;
             }
         }
-        if !cholesky(&mut s, n) {
-            let k = (0..n)
-                .find(|&k| (0..na).all(|a| g[a * n + k] == 0.0))
+        if !cholesky(&mut s, nr) {
+            let k = (0..nr)
+                .find(|&k| (0..na).all(|a| g[a * nr + k] == 0.0))
                 .map_or_else(String::new, |k| {
                     format!(
                         ": no actuator moves coordinate {}",
-                        plant.model.coordinates[k].name
+                        plant.model.coordinates[plant.independent[k]].name
                     )
                 });
             return Err(RraError::Input(format!(
                 "time {t}: the actuators cannot produce every generalized force{k}"
             )));
         }
-        cholesky_solve(&s, n, &mut tau);
+        cholesky_solve(&s, nr, &mut tau);
         for a in 0..na {
             let mut v = 0.0;
-            for k in 0..n {
-                v += g[a * n + k] * tau[k];
+            for k in 0..nr {
+                v += g[a * nr + k] * tau[k];
             }
             forces.push(d2[a] * v);
         }

@@ -115,11 +115,16 @@ pub fn tracked(model: &Model, tasks: &[Task]) -> Result<Vec<TrackedCoordinate>, 
 pub fn run(inputs: &Inputs<'_>, settings: &Settings) -> Result<RraRun, RraError> {
     let model = inputs.model;
     let mut warnings = Vec::new();
-    if !model.constraints.is_empty() {
+    if let Some(c) = model
+        .constraints
+        .iter()
+        .find(|c| !matches!(c, msk_model::model::Constraint::CoordinateCoupler { .. }))
+    {
         return Err(RraError::Input(format!(
-            "model {:?} has {} kinematic constraint(s); RRA here runs on unconstrained models",
+            "model {:?}: constraint {:?} ({}) is not supported; RRA here eliminates coordinate couplers only",
             model.name,
-            model.constraints.len()
+            c.name(),
+            c.class_name()
         )));
     }
     let acts = actuators(model)?;
@@ -187,7 +192,7 @@ pub fn run(inputs: &Inputs<'_>, settings: &Settings) -> Result<RraRun, RraError>
             )));
         }
         let avg = {
-            let mut plant = Plant::new(model, &acts, inputs.loads);
+            let mut plant = Plant::new(model, &acts, inputs.loads)?;
             residual_averages(
                 &names,
                 &inverse_dynamics_averages(&mut plant, &desired, i0, i1)?,
@@ -195,7 +200,7 @@ pub fn run(inputs: &Inputs<'_>, settings: &Settings) -> Result<RraRun, RraError>
         };
         let adj = com_adjustment(model, body, &avg)?;
         adjusted.bodies[body].mass_center = nalgebra::Vector3::from(adj.new_com);
-        let mut plant = Plant::new(&adjusted, &acts, inputs.loads);
+        let mut plant = Plant::new(&adjusted, &acts, inputs.loads)?;
         after_adjustment = Some(residual_averages(
             &names,
             &inverse_dynamics_averages(&mut plant, &desired, i0, i1)?,
@@ -227,7 +232,7 @@ pub fn run(inputs: &Inputs<'_>, settings: &Settings) -> Result<RraRun, RraError>
         max_step: settings.max_step,
         max_steps: settings.max_steps,
     };
-    let mut plant = Plant::new(&adjusted, &acts, inputs.loads);
+    let mut plant = Plant::new(&adjusted, &acts, inputs.loads)?;
     let tracking = track(&mut plant, &desired, &tasks, &bounds, &track_settings)?;
     let avg = time_average(&tracking.time, &tracking.forces, acts.len());
     let final_residuals = residual_averages(&names, &avg);

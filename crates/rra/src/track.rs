@@ -118,13 +118,16 @@ struct Controller<'p, 'm> {
     ad: Vec<f64>,
     qp_state: Vec<f64>,
     up_state: Vec<f64>,
+    tmp_r: Vec<f64>,
 }
 
 impl<'p, 'm> Controller<'p, 'm> {
     fn new(plant: &'p mut Plant<'m>, desired: &'p Desired, tasks: &'p [TrackedCoordinate]) -> Self {
         let n = plant.n();
         let na = plant.actuators.len();
+        let nr = plant.nr();
         Self {
+            tmp_r: vec![0.0; nr],
             plant,
             desired,
             tasks,
@@ -186,14 +189,21 @@ impl<'p, 'm> Controller<'p, 'm> {
         for (k, t) in self.tasks.iter().enumerate() {
             self.ades[k] += t.ka * self.ad[t.coordinate];
         }
+        self.plant.enforce(&mut self.qp_state, &mut self.up_state);
         self.plant.set_state(tf, &self.qp_state, &self.up_state)?;
-        for k in 0..n {
-            self.a0[k] = -self.plant.bias[k];
+        let nr = self.plant.nr();
+        for r in 0..nr {
+            self.tmp_r[r] = -self.plant.bias_r[r];
         }
-        self.plant.solve_mass(&mut self.a0);
-        self.acc.copy_from_slice(&self.plant.gen);
+        self.plant.solve_mass_r(&mut self.tmp_r);
+        self.plant
+            .expand_accelerations(&self.tmp_r, true, &mut self.a0);
         for a in 0..na {
-            self.plant.solve_mass(&mut self.acc[a * n..(a + 1) * n]);
+            self.tmp_r
+                .copy_from_slice(&self.plant.gen_r[a * nr..(a + 1) * nr]);
+            self.plant.solve_mass_r(&mut self.tmp_r);
+            self.plant
+                .expand_accelerations(&self.tmp_r, false, &mut self.acc[a * n..(a + 1) * n]);
         }
         // Normal equations of the weighted least squares.
         for a in 0..na {
@@ -249,6 +259,9 @@ struct Merson {
     y_tmp: Vec<f64>,
     y_new: Vec<f64>,
     f_tmp: Vec<f64>,
+    a_r: Vec<f64>,
+    q: Vec<f64>,
+    u: Vec<f64>,
     qddot: Vec<f64>,
 }
 
@@ -276,12 +289,15 @@ impl Nodes<'_> {
 }
 
 impl Merson {
-    fn new(n: usize, na: usize) -> Self {
+    fn new(n: usize, nr: usize, na: usize) -> Self {
         Self {
-            k: std::array::from_fn(|_| vec![0.0; 2 * n]),
-            y_tmp: vec![0.0; 2 * n],
-            y_new: vec![0.0; 2 * n],
+            k: std::array::from_fn(|_| vec![0.0; 2 * nr]),
+            y_tmp: vec![0.0; 2 * nr],
+            y_new: vec![0.0; 2 * nr],
             f_tmp: vec![0.0; na],
+            a_r: vec![0.0; nr],
+            q: vec![0.0; n],
+            u: vec![0.0; n],
             qddot: vec![0.0; n],
         }
     }
@@ -295,15 +311,16 @@ impl Merson {
         y: &[f64],
         stage: usize,
     ) -> Result<(), RraError> {
-        let n = plant.n();
+        let nr = plant.nr();
         let y = if y_is_tmp { &self.y_tmp[..] } else { y };
-        let (q, u) = y.split_at(n);
-        plant.set_state(t, q, u)?;
+        let (q_r, u_r) = y.split_at(nr);
+        plant.expand(q_r, u_r, &mut self.q, &mut self.u);
+        plant.set_state(t, &self.q, &self.u)?;
         nodes.force(t, plant, &mut self.f_tmp);
-        plant.accelerations(&self.f_tmp, &mut self.qddot);
+        plant.accelerations_r(&self.f_tmp, &mut self.a_r);
         let k = &mut self.k[stage];
-        k[..n].copy_from_slice(u);
-        k[n..].copy_from_slice(&self.qddot);
+        k[..nr].copy_from_slice(u_r);
+        k[nr..].copy_from_slice(&self.a_r);
         Ok(())
     }
 
@@ -362,6 +379,7 @@ pub fn track(
     settings: &TrackSettings,
 ) -> Result<Tracking, RraError> {
     let n = plant.n();
+    let nr = plant.nr();
     let na = plant.actuators.len();
     let ti = settings.initial_time;
     let dt = settings.window;
@@ -375,18 +393,20 @@ pub fn track(
     let intervals = ((t_end - ti) / dt - 1e-9).ceil().max(1.0) as usize;
     let mut out = Tracking::default();
     let nt = tasks.len();
-    let mut y = vec![0.0; 2 * n];
-    desired.q.eval_into(ti, 0, &mut y[..n]);
-    desired.u.eval_into(ti, 0, &mut y[n..]);
+    let mut qf = vec![0.0; n];
+    let mut uf = vec![0.0; n];
+    desired.q.eval_into(ti, 0, &mut qf);
+    desired.u.eval_into(ti, 0, &mut uf);
+    let mut y = vec![0.0; 2 * nr];
+    plant.reduce_into(&qf, &mut y[..nr]);
+    plant.reduce_into(&uf, &mut y[nr..]);
     let mut errors = vec![0.0; nt];
     let mut x_prev = vec![0.0; na];
     let mut x_next = vec![0.0; na];
-    let mut merson = Merson::new(n, na);
+    let mut merson = Merson::new(n, nr, na);
     let mut ctl = Controller::new(plant, desired, tasks);
-    {
-        let (q, u) = y.split_at(n);
-        ctl.compute(ti, ti + 1e-8, q, u, bounds, &mut errors)?;
-    }
+    ctl.plant.expand(&y[..nr], &y[nr..], &mut qf, &mut uf);
+    ctl.compute(ti, ti + 1e-8, &qf, &uf, bounds, &mut errors)?;
     for a in 0..na {
         x_prev[a] = ctl.f[a] / ctl.plant.actuators[a].optimal_force;
     }
@@ -398,15 +418,18 @@ pub fn track(
                   y: &[f64],
                   x: &[f64]|
      -> Result<(), RraError> {
-        let (q, u) = y.split_at(n);
-        ctl.plant.set_state(t, q, u)?;
+        ctl.plant
+            .expand(&y[..nr], &y[nr..], &mut merson.q, &mut merson.u);
+        ctl.plant.set_state(t, &merson.q, &merson.u)?;
         for a in 0..na {
             merson.f_tmp[a] = x[a] * ctl.plant.actuators[a].optimal_force;
         }
-        ctl.plant.accelerations(&merson.f_tmp, &mut merson.qddot);
+        ctl.plant.accelerations_r(&merson.f_tmp, &mut merson.a_r);
+        ctl.plant
+            .expand_accelerations(&merson.a_r, true, &mut merson.qddot);
         out.time.push(t);
-        out.q.extend_from_slice(q);
-        out.u.extend_from_slice(u);
+        out.q.extend_from_slice(&merson.q);
+        out.u.extend_from_slice(&merson.u);
         out.udot.extend_from_slice(&merson.qddot);
         out.forces.extend_from_slice(&merson.f_tmp);
         out.controls.extend_from_slice(x);
@@ -417,10 +440,8 @@ pub fn track(
     for i in 0..intervals {
         let t0 = ti + i as f64 * dt;
         let t1 = (ti + (i + 1) as f64 * dt).min(t_end);
-        {
-            let (q, u) = y.split_at(n);
-            ctl.compute(t0, t0 + dt, q, u, bounds, &mut errors)?;
-        }
+        ctl.plant.expand(&y[..nr], &y[nr..], &mut qf, &mut uf);
+        ctl.compute(t0, t0 + dt, &qf, &uf, bounds, &mut errors)?;
         out.error_time.push(t0);
         out.errors.extend_from_slice(&errors);
         for a in 0..na {
@@ -457,7 +478,7 @@ pub fn track(
             } else {
                 h = step * (0.9 * norm.powf(-0.2)).clamp(0.1, 0.5);
                 if h < settings.min_step || !h.is_finite() {
-                    let worst = (0..2 * n)
+                    let worst = (0..2 * nr)
                         .max_by(|&a, &b| {
                             merson.y_new[a]
                                 .abs()
@@ -465,7 +486,8 @@ pub fn track(
                                 .unwrap_or(std::cmp::Ordering::Equal)
                         })
                         .unwrap_or(0)
-                        % n;
+                        % nr;
+                    let worst = ctl.plant.independent[worst];
                     return Err(RraError::Failure(format!(
                         "time {t}: the integration diverged (step {h:e} s below minimum_integrator_step_size); coordinate {} among the largest states",
                         ctl.plant.model.coordinates[worst].name
@@ -479,10 +501,8 @@ pub fn track(
     }
     // The control event at the final time still fires in OpenSim and
     // records its errors (its controls are never integrated).
-    {
-        let (q, u) = y.split_at(n);
-        ctl.compute(t_end, t_end + dt, q, u, bounds, &mut errors)?;
-    }
+    ctl.plant.expand(&y[..nr], &y[nr..], &mut qf, &mut uf);
+    ctl.compute(t_end, t_end + dt, &qf, &uf, bounds, &mut errors)?;
     out.error_time.push(t_end);
     out.errors.extend_from_slice(&errors);
     Ok(out)

@@ -49,7 +49,7 @@ fn gait2354_rra_reduces_residuals_and_tracks_closely() {
         desired.find_index(s.initial_time),
         desired.find_index(s.final_time),
     );
-    let mut plant = Plant::new(&loaded.model, &acts, loaded.loads.as_ref());
+    let mut plant = Plant::new(&loaded.model, &acts, loaded.loads.as_ref()).unwrap();
     let id = inverse_dynamics_forces(&mut plant, &desired, i0, i1).unwrap();
     let na = acts.len();
     for (j, name) in ["FX", "FY", "FZ", "MX", "MY", "MZ"].iter().enumerate() {
