@@ -186,3 +186,33 @@ $(OUT)/report.html: $(OUT)/agreement.csv $(TRIALS:%=$(OUT)/%_compare.csv)
 
 clean:
 	rm -rf $(OUT)
+
+# ---------------------------------------------------------------- RRA=1 (issue 22)
+# Residual reduction between IK and ID/SO/JRA for approach 1 (the base
+# model with the hand loads as external forces): msk-rra tracks the trial's
+# IK with approach 1's loads and the pipeline's RRA actuators and tasks
+# (tools/pipeline/rra_*.xml, read in place), and approach 1's ID, SO and
+# JRA read its kinematics and adjusted model. The other approaches change
+# the model or the loads RRA balanced, and keep IK's coordinates.
+RRA ?=
+RRA_BIN ?= $(BIN)/msk-rra
+RRA_ACTUATORS ?= $(HERE)../pipeline/rra_actuators.xml
+RRA_TASKS ?= $(HERE)../pipeline/rra_tasks.xml
+RRA_BODY ?= thorax
+RRA_WINDOW ?= 0.0005
+trial_span = 0 $(shell sed -n 's/.*"duration_s": *\([0-9.]*\).*/\1/p' $(FIXTURES)/trials/$(1)_events.json)
+
+.PHONY: rra
+rra: $(TRIALS:%=$(OUT)/%/rra/rra_Kinematics_q.sto)
+
+$(OUT)/%/rra/rra_Kinematics_q.sto $(OUT)/%/rra/rra_adjusted.osim &: $(OUT)/%_ik.mot $(OUT)/%/a1/external_loads.xml $(MODEL) $(RRA_ACTUATORS) $(RRA_TASKS)
+	$(RRA_BIN) --model $(MODEL) --actuators $(RRA_ACTUATORS) --replace-force-set \
+	  --kinematics $< --tasks $(RRA_TASKS) --external-loads $(OUT)/$*/a1/external_loads.xml \
+	  --lowpass $(LOWPASS) --time $(call trial_span,$*) --window $(RRA_WINDOW) \
+	  --adjust-com-body $(RRA_BODY) --results $(OUT)/$*/rra --name rra \
+	  --output-model $(OUT)/$*/rra/rra_adjusted.osim > $(OUT)/$*/rra.log
+
+ifeq ($(RRA),1)
+model_of = $(if $(filter 1,$(call appr_of,$(1))),$(OUT)/$(call trial_of,$(1))/rra/rra_adjusted.osim,$(if $(filter 5,$(call appr_of,$(1))),$(MODEL),$(call prep,$(1))))
+coords_of = $(if $(filter 1,$(call appr_of,$(1))),$(OUT)/$(call trial_of,$(1))/rra/rra_Kinematics_q.sto,$(if $(filter 3 4,$(call appr_of,$(1))),$(OUT)/$(call trial_of,$(1))/a3/ik.mot,$(OUT)/$(call trial_of,$(1))_ik.mot))
+endif
