@@ -70,10 +70,10 @@ def main():
     if mo and oo:
         a, b = mass_center(os.path.join(msk, mo[0]), body), mass_center(os.path.join(osim, oo[0]), body)
         d = max(abs(x - y) for x, y in zip(a, b)) * 1000
-        out.append(("adjusted %s mass centre" % body, f"{d:.4f} mm", d <= 1.0, "1 mm"))
+        out.append(("adjusted %s mass centre" % body, f"{d:.3g} mm", d <= 1.0, "1 mm"))
     ma, mb = mass_change(logs[0]), mass_change(logs[1])
     if ma is not None and mb is not None:
-        out.append(("total mass change", f"{abs(ma - mb):.5f} kg (msk {ma}, OpenSim {mb})", abs(ma - mb) <= 0.05, "0.05 kg"))
+        out.append(("total mass change", f"{abs(ma - mb):.3g} kg (msk {ma}, OpenSim {mb})", abs(ma - mb) <= 0.05, "0.05 kg"))
     pa, pb = read_sto(f(msk, "pErr.sto")), read_sto(f(osim, "pErr.sto"))
     q = read_sto(f(osim, "Kinematics_q.sto"))
     worst = (0.0, "")
@@ -87,13 +87,13 @@ def main():
         unit = "mm" if translational else "deg"
         if not translational and value > worst[0]:
             worst = (value, col)
-        out.append((f"pErr {col}", f"{value:.5f} {unit} RMS", translational or value <= 0.1, "0.1 deg"))
+        out.append((f"pErr {col}", f"{value:.3g} {unit} RMS", translational or value <= 0.1, "0.1 deg"))
     fa, fb = read_sto(f(msk, "Actuation_force.sto")), read_sto(f(osim, "Actuation_force.sto"))
     for col in ["FX", "FY", "FZ", "MX", "MY", "MZ"]:
         diff = [interp(t, fa["time"], fa[col]) - v for t, v in zip(fb["time"], fb[col])]
         ref = rms(fb[col])
         pct = 100.0 * rms(diff) / ref if ref > 0 else 0.0
-        out.append((f"residual {col}", f"{pct:.3f} % of OpenSim's RMS {ref:.4g}", pct <= 10.0, "10 %"))
+        out.append((f"residual {col}", f"{pct:.3g} % of OpenSim's RMS {ref:.4g}", pct <= 10.0, "10 %"))
     for label, value, ok, tol in out:
         print(f"{'pass' if ok else 'FAIL'}\t{label}\t{value}\t(tolerance {tol})")
     sys.exit(0 if all(o[2] for o in out) else 1)

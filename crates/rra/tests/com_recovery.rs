@@ -107,3 +107,69 @@ fn without_adjustment_the_tracking_takes_up_the_residual() {
         .fold(0.0f64, |a, e| a.max(e.abs()));
     assert!(worst < 1e-3, "largest tracking error {worst}");
 }
+
+#[test]
+fn coupled_chest_follows_the_lumbar_joint_without_residuals() {
+    // The generating model with a coupler: the reduced dynamics (C'MC) must
+    // reproduce the trial as the uncoupled case does.
+    let (kinematics, load_table) = support::trial_with(true, 100.0, 1.4);
+    let model = support::with_actuators(support::model_with(support::true_com(), true));
+    let loads = support::loads(&model, &load_table);
+    let tasks = support::tasks();
+    let inputs = Inputs {
+        model: &model,
+        loads: Some(&loads),
+        kinematics: &kinematics,
+        kinematics_file: "synthetic",
+        tasks: &tasks,
+        bounds: &[],
+    };
+    let result = run(&inputs, &settings(None)).unwrap();
+    let f = result.final_residuals;
+    assert!(
+        f.force.iter().chain(&f.moment).all(|v| v.abs() < 0.05),
+        "{f:?}"
+    );
+    let worst = result
+        .tracking
+        .errors
+        .iter()
+        .fold(0.0f64, |a, e| a.max(e.abs()));
+    assert!(worst < 1e-3, "largest tracking error {worst}");
+    let moment_rms = |r: &msk_rra::tool::RraRun| {
+        let na = r.actuators.len();
+        let k = r.actuators.iter().position(|a| a.name == "MZ").unwrap();
+        let tr = &r.tracking;
+        (tr.forces.chunks(na).map(|row| row[k] * row[k]).sum::<f64>() / tr.time.len() as f64).sqrt()
+    };
+    let right = moment_rms(&result);
+    // The chest coordinate follows the coupler in the results.
+    let n = model.coordinates.len();
+    let (l, u) = (
+        model.coordinate_index("lumbar_extension").unwrap(),
+        model.coordinate_index("upper_extension").unwrap(),
+    );
+    for row in result.tracking.q.chunks(n) {
+        assert!((row[u] - support::SLOPE * row[l]).abs() < 1e-12);
+    }
+    // A wrong coupler slope in the RRA model shows up as residuals.
+    let mut wrong = model.clone();
+    if let msk_model::model::Constraint::CoordinateCoupler { function, .. } =
+        &mut wrong.constraints[0]
+    {
+        *function = msk_model::Function::Linear {
+            slope: 0.0,
+            intercept: 0.0,
+        };
+    }
+    let inputs = Inputs {
+        model: &wrong,
+        ..inputs
+    };
+    let result = run(&inputs, &settings(None)).unwrap();
+    let wrong_rms = moment_rms(&result);
+    assert!(
+        wrong_rms > 10.0 * right && wrong_rms > 0.05,
+        "MZ RMS {wrong_rms} with the chest held still, {right} with the coupler"
+    );
+}

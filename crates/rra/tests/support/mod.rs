@@ -14,7 +14,8 @@ use msk_mechanics::dynamics::{inverse_dynamics, AppliedForces, DynamicsData};
 use msk_mechanics::kinematics::{frame_jacobian, update, Data};
 use msk_mechanics::loads::LoadSet;
 use msk_model::builder::{ModelBuilder, Offset};
-use msk_model::model::{Force, ForceKind, Model};
+use msk_model::model::{Constraint, Force, ForceKind, Model};
+use msk_model::Function;
 use msk_rra::setup::Task;
 use nalgebra::{Matrix6, Vector3, Vector6};
 
@@ -30,6 +31,15 @@ pub const COORDS: [&str; 7] = [
 
 /// The generating model; `torso_com` is the torso's mass centre.
 pub fn model(torso_com: Vector3<f64>) -> Model {
+    model_with(torso_com, false)
+}
+
+/// The slope of the coupler `upper_extension = SLOPE * lumbar_extension`.
+pub const SLOPE: f64 = 0.6;
+
+/// The model, with (`coupled`) a chest on the torso whose pin follows the
+/// lumbar joint through an enforced CoordinateCouplerConstraint.
+pub fn model_with(torso_com: Vector3<f64>, coupled: bool) -> Model {
     let mut b = ModelBuilder::new("rra_synthetic");
     b.add_body(
         "pelvis",
@@ -54,7 +64,39 @@ pub fn model(torso_com: Vector3<f64>) -> Model {
         Offset::identity(),
         "lumbar_extension",
     );
-    b.build().unwrap()
+    if coupled {
+        b.add_body(
+            "chest",
+            8.0,
+            Vector3::new(0.0, 0.12, 0.0),
+            [0.1, 0.05, 0.1, 0.0, 0.0, 0.0],
+        );
+        b.add_pin_joint(
+            "upper",
+            "torso",
+            Offset::at(Vector3::new(0.0, 0.45, 0.0)),
+            "chest",
+            Offset::identity(),
+            "upper_extension",
+        );
+    }
+    let mut m = b.build().unwrap();
+    if coupled {
+        let lumbar = m.coordinate_index("lumbar_extension").unwrap();
+        let upper = m.coordinate_index("upper_extension").unwrap();
+        m.constraints.push(Constraint::CoordinateCoupler {
+            name: "upper_follows_lumbar".into(),
+            enforced: true,
+            independent: vec![lumbar],
+            dependent: upper,
+            function: Function::Linear {
+                slope: SLOPE,
+                intercept: 0.0,
+            },
+            scale_factor: 1.0,
+        });
+    }
+    m
 }
 
 /// The generating torso mass centre.
@@ -89,14 +131,24 @@ pub fn motion(t: f64) -> ([f64; 7], [f64; 7], [f64; 7]) {
 
 /// The trial: kinematics table (radians) and the pelvis load table.
 pub fn trial(rate: f64, duration: f64) -> (Table, Table) {
-    let m = model(true_com());
+    trial_with(false, rate, duration)
+}
+
+/// The trial of [`model_with`] (`coupled`: the chest's coordinate follows
+/// the lumbar one and is a column of the kinematics).
+pub fn trial_with(coupled: bool, rate: f64, duration: f64) -> (Table, Table) {
+    let m = model_with(true_com(), coupled);
     let n = m.coordinates.len();
     let mut kin = Data::new(&m);
     let mut dynamics = DynamicsData::new(&m, &kin);
     let applied = AppliedForces::new(&m);
     let mut tau = vec![0.0; n];
     let mut jac = vec![0.0; 6 * n];
-    let mut q_table = Table::new("synthetic", COORDS.iter().map(|s| s.to_string()).collect());
+    let mut names: Vec<String> = COORDS.iter().map(|s| s.to_string()).collect();
+    if coupled {
+        names.push("upper_extension".into());
+    }
+    let mut q_table = Table::new("synthetic", names);
     let labels = ["ground_force_v", "ground_force_p", "ground_torque_"]
         .iter()
         .flat_map(|p| ["x", "y", "z"].map(|c| format!("{p}{c}")))
@@ -105,7 +157,13 @@ pub fn trial(rate: f64, duration: f64) -> (Table, Table) {
     let frames = (duration * rate).round() as usize + 1;
     for i in 0..frames {
         let t = i as f64 / rate;
-        let (q, u, a) = motion(t);
+        let (q7, u7, a7) = motion(t);
+        let (mut q, mut u, mut a) = (q7.to_vec(), u7.to_vec(), a7.to_vec());
+        if coupled {
+            q.push(SLOPE * q7[6]);
+            u.push(SLOPE * u7[6]);
+            a.push(SLOPE * a7[6]);
+        }
         update(&m, &mut kin, &q, &u, &a);
         inverse_dynamics(&m, &kin, &mut dynamics, &applied, &mut tau);
         // Ground-frame torque and force at the pelvis origin with J' w = tau_pelvis.
