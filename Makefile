@@ -67,7 +67,7 @@ bench:
 # CONFORMANCE_FLAGS="--only REGEX" runs some cases only (the report then holds those).
 PYTHON ?= python3
 CONFORMANCE_VENV := target/conformance-venv
-CONFORMANCE_BINS := msk-model msk-ik msk-id msk-so msk-jra msk-scale msk-ehfm
+CONFORMANCE_BINS := msk-model msk-ik msk-id msk-so msk-jra msk-scale msk-ehfm msk-rra
 CONFORMANCE_FLAGS ?=
 
 $(CONFORMANCE_VENV)/installed:

@@ -37,6 +37,7 @@ TOOLS = {
     "id": lambda p: osim.InverseDynamicsTool(p),
     "analyze": lambda p: osim.AnalyzeTool(p),
     "scale": lambda p: osim.ScaleTool(p),
+    "rra": lambda p: osim.RRATool(p),
 }
 
 

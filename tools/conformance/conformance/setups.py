@@ -19,6 +19,7 @@ INPUT_TAGS = {
     "model_file", "coordinates_file", "states_file", "speeds_file",
     "external_loads_file", "marker_file", "marker_set_file", "coordinate_file",
     "forces_file", "controls_file", "datafile",
+    "desired_kinematics_file", "task_set_file", "constraints_file",
 }
 LIST_INPUT_TAGS = {"force_set_files"}
 OUTPUT_FILE_TAGS = {
@@ -27,6 +28,7 @@ OUTPUT_FILE_TAGS = {
 }
 TOOL_TAGS = {
     "InverseKinematicsTool", "InverseDynamicsTool", "AnalyzeTool", "ScaleTool",
+    "RRATool",
 }
 MISSPELLED = {"InverseKemtaticsTool": "InverseKinematicsTool",
               "InverseKinemtaticsTool": "InverseKinematicsTool"}
@@ -107,7 +109,7 @@ def set_window(tool: ET.Element, t0: float, t1: float) -> None:
         if el is None:
             el = ET.SubElement(tool, "time_range")
         el.text = f"{float(t0)!r} {float(t1)!r}"
-    elif tool.tag == "AnalyzeTool":
+    elif tool.tag in ("AnalyzeTool", "RRATool"):
         for tag, value in (("initial_time", t0), ("final_time", t1)):
             el = tool.find(tag)
             if el is None:

@@ -32,6 +32,7 @@ def stage_runners():
         "so": tools.static_optimization,
         "jra": tools.joint_reaction,
         "ma": tools.muscle_analysis,
+        "rra": tools.residual_reduction,
         "scale": scale.run,
         "loads": loads.run,
     }

@@ -1,9 +1,11 @@
-"""Inverse dynamics, static optimization and joint reactions from setups.
+"""Inverse dynamics, static optimization, joint reactions and residual reduction from setups.
 
 ID: OpenSim's InverseDynamicsTool against `msk-id --setup`; SO: AnalyzeTool
 with its StaticOptimization against `msk-so --setup` (activations and
 forces, two rows); JRA: AnalyzeTool with its JointReaction against
-`msk-jra --setup`. Both sides read the same relocated setup (see
+`msk-jra --setup`; RRA: OpenSim's RRATool against `msk-rra --setup`
+(tracking errors, residual actuator forces, adjusted mass centre; no
+short run: RRA needs more than one control interval). Both sides read the same relocated setup (see
 `common.py`); a stage's `set` may point an input at an earlier stage's
 OpenSim output (`coordinates_file = "@ik.motion"`, `forces_file =
 "@so.force"`), so that each stage is fed what OpenSim's previous stage
@@ -171,4 +173,47 @@ def muscle_analysis(ctx, spec) -> list:
             r.reason = (r.reason + "; " if r.reason else "") + \
                 f"msk names the file {renamed}, OpenSim {os.path.basename(theirs[q])}"
         rows.append(r)
+    return rows
+
+
+def _mass_centre(osim_path: str, body: str):
+    import xml.etree.ElementTree as ET
+    for b in ET.parse(osim_path).getroot().iter("Body"):
+        if b.get("name") == body:
+            return [float(x) for x in (b.findtext("mass_center") or "").split()]
+    raise SideError("msk" if "/msk/" in osim_path else "OpenSim", f"no body {body!r} in {osim_path}")
+
+
+def residual_reduction(ctx, spec) -> list:
+    from ..rows import Row
+    run = ToolRun(ctx, spec, "rra")
+    perr = f"{run.name}_pErr.sto"
+    force = f"{run.name}_Actuation_force.sto"
+    theirs_perr = os.path.join(run.osim_dir, perr)
+    run.run_osim("rra", lambda: count_rows(theirs_perr))
+    run.run_msk("msk-rra", ["--setup", run.msk_setup], None, repeats=int(spec.get("msk_repeats", 3)))
+    residuals = ["FX", "FY", "FZ", "MX", "MY", "MZ"]
+    rows = [
+        run.row("tracking errors pErr (rad, m)", theirs_perr, os.path.join(run.msk_dir, perr),
+                spec.get("tolerance", 0.0017453292519943296), "rad or m, RMS per coordinate",
+                spec.get("tolerance_source", ""), known=spec.get("known_difference")),
+        run.row("residual forces and moments (N, N m)", os.path.join(run.osim_dir, force),
+                os.path.join(run.msk_dir, force), spec.get("force_tolerance", 0.12),
+                "N or N m, RMS per residual actuator", spec.get("force_tolerance_source", ""),
+                labels=residuals, known=spec.get("known_difference")),
+    ]
+    body = spec.get("adjusted_body")
+    if body:
+        name = os.path.basename((run.tool.findtext("output_model_file") or "adjusted_model.osim").strip())
+        a = _mass_centre(os.path.join(run.osim_dir, name), body)
+        b = _mass_centre(os.path.join(run.msk_dir, name), body)
+        r = Row(ctx.name, ctx.model_label, run.label, f"adjusted {body} mass centre (m)",
+                tolerance=spec.get("com_tolerance", 1e-3), tolerance_kind="m, largest component",
+                tolerance_source=spec.get("com_tolerance_source", ""))
+        r.osim, r.msk = run.osim_timing, run.msk_timing
+        r.frames = 1
+        r.worst_rms = max(abs(x - y) for x, y in zip(a, b))
+        r.worst_column = "xyz"[max(range(3), key=lambda i: abs(a[i] - b[i]))]
+        r.details = {"opensim": a, "msk": b}
+        rows.append(r.judge())
     return rows
