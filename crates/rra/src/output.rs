@@ -107,7 +107,13 @@ pub fn render(
         ("Kinematics_u.sto", "Speeds", &tr.u),
         ("Kinematics_dudt.sto", "Accelerations", &tr.udot),
     ] {
-        let t = rows_table(title, coords.clone(), &tr.time, rows, &to_deg, true)?;
+        let mut t = rows_table(title, coords.clone(), &tr.time, rows, &to_deg, true)?;
+        t.description = vec![
+            String::new(),
+            "Units are S.I. units (second, meters, Newtons, ...)".into(),
+            "If the header above contains a line with 'inDegrees', this indicates whether rotational values are in degrees (yes) or radians (no).".into(),
+            String::new(),
+        ];
         out.push(OutputFile {
             path: file(suffix),
             text: table_text(&t, precision)?,
