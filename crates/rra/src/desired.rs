@@ -221,3 +221,41 @@ impl Desired {
         self.time.partition_point(|&x| x <= t).max(1) - 1
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sine(f: f64, dt: f64, n: usize) -> Vec<f64> {
+        (0..n)
+            .map(|i| (2.0 * std::f64::consts::PI * f * i as f64 * dt).sin())
+            .collect()
+    }
+
+    fn amplitude(x: &[f64]) -> f64 {
+        // The middle half, away from the padded ends.
+        let n = x.len();
+        x[n / 4..3 * n / 4]
+            .iter()
+            .fold(0.0f64, |a, v| a.max(v.abs()))
+    }
+
+    #[test]
+    fn fir_keeps_dc_passes_slow_and_stops_fast_signals() {
+        let dt = 0.01;
+        let constant = lowpass_fir(FIR_ORDER, dt, 6.0, &[2.5; 300]);
+        assert!(constant.iter().all(|v| (v - 2.5).abs() < 1e-12));
+        let slow = lowpass_fir(FIR_ORDER, dt, 6.0, &sine(1.0, dt, 600));
+        assert!(
+            (amplitude(&slow) - 1.0).abs() < 0.02,
+            "{}",
+            amplitude(&slow)
+        );
+        let fast = lowpass_fir(FIR_ORDER, dt, 6.0, &sine(20.0, dt, 600));
+        assert!(amplitude(&fast) < 0.02, "{}", amplitude(&fast));
+        // A ramp stays a ramp (symmetric filter, reflected padding).
+        let ramp: Vec<f64> = (0..300).map(|i| i as f64).collect();
+        let r = lowpass_fir(FIR_ORDER, dt, 6.0, &ramp);
+        assert!(r.iter().zip(&ramp).all(|(a, b)| (a - b).abs() < 1e-9));
+    }
+}
