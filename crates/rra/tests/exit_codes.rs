@@ -1,10 +1,12 @@
 //! msk-rra's exit policy: 2 for bad input (nothing written), 1 for a run
 //! that fails (a diverging tracking: the error names time and
-//! coordinate, nothing written), 0 for success.
+//! coordinate, nothing written) or an output that cannot be written, 0
+//! for success.
 
 use std::path::Path;
 
 use assert_cmd::Command;
+use msk_test_support::cli::unwritable_output;
 use predicates::prelude::*;
 use predicates::str::contains;
 
@@ -57,6 +59,10 @@ fn kinematics(dir: &Path) -> std::path::PathBuf {
 }
 
 fn cmd(dir: &Path, extra: &[&str]) -> Command {
+    cmd_to(dir, &dir.join("out"), extra)
+}
+
+fn cmd_to(dir: &Path, results: &Path, extra: &[&str]) -> Command {
     let mut c = Command::cargo_bin("msk-rra").unwrap();
     c.arg("--model")
         .arg(dir.join("m.osim"))
@@ -65,7 +71,7 @@ fn cmd(dir: &Path, extra: &[&str]) -> Command {
         .arg("--tasks")
         .arg(dir.join("tasks.xml"))
         .arg("--results")
-        .arg(dir.join("out"))
+        .arg(results)
         .arg("--time")
         .arg("0.1")
         .arg("0.9")
@@ -92,6 +98,13 @@ fn success_bad_input_and_failure() {
         .code(2)
         .stderr(contains("msk-rra: error:").and(contains("nope")));
     assert!(!d.join("out").exists());
+    // An output that cannot be written: exit 1, nothing left behind.
+    let blocked = unwritable_output(d, "out");
+    cmd_to(d, &blocked, &[])
+        .assert()
+        .code(1)
+        .stderr(contains("msk-rra: error:"));
+    assert!(!blocked.exists());
     // A missing file.
     Command::cargo_bin("msk-rra")
         .unwrap()
