@@ -9,7 +9,7 @@ CARGO ?= cargo
 OUT ?= out
 BIN := target/release
 
-.PHONY: demo test build build-demo fixtures bench clean pipeline bench-pipeline conformance figures
+.PHONY: demo test build build-demo fixtures bench clean pipeline bench-pipeline bench-spine conformance figures
 DEMO_TRIALS ?= stoop_natural
 # The binaries the demo runs: building only these skips msk-scso, msk-scale
 # and msk-fixtures (the generator), about a tenth of a fresh release build.
@@ -44,6 +44,22 @@ figures: build
 
 bench-pipeline: build
 	tools/bench/bench.sh $(abspath $(BIN)) $(abspath $(OUT))/bench
+
+# `make bench-spine` (not part of `make test`): the 520-muscle spine trial
+# benchmark (issue 24, tools/bench/spine.py): generates the trial into
+# $(OUT)/bench-spine, times every stage's release binary whole, per frame and
+# over its first frame alone, runs OpenSim 4.6 on the same trial when
+# OPENSIM_PYTHON has it (default: make conformance's environment; skipped
+# with a note otherwise) and writes docs/bench-spine.md.
+MSK_REFERENCE_DIR ?= $(abspath ../shared/reference)
+SPINE_MODEL ?= $(MSK_REFERENCE_DIR)/spine-models/fatls_cyclist/cyclistFullBodyMuscle.osim
+OPENSIM_PYTHON ?= $(abspath target/conformance-venv/bin/python)
+SPINE_BINS := msk-fixtures msk-model msk-scale msk-ik msk-id msk-so msk-scso msk-jra
+
+bench-spine:
+	$(CARGO) build --release $(addprefix --bin ,$(SPINE_BINS))
+	$(PYTHON) tools/bench/spine.py --bin $(BIN) --model $(SPINE_MODEL) --work $(OUT)/bench-spine \
+	  --opensim-python $(OPENSIM_PYTHON) --doc docs/bench-spine.md
 
 SKIPLOG := target/reference-skipped.txt
 
