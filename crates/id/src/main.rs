@@ -121,9 +121,23 @@ fn main_inner(args: Args) -> Result<(), IdError> {
     warnings.extend(loaded.warnings.iter().cloned());
     let model = loaded.model;
     let table = read_storage(&coordinates_path)?;
+    // Only the load rows the frames (rows of the coordinates file inside
+    // the time range) need are splined.
+    let span = table
+        .time
+        .first()
+        .zip(table.time.last())
+        .map(|(&a, &b)| [a, b]);
+    let window = match (time_range, span) {
+        (Some([a, b]), Some([lo, hi])) => Some([a.max(lo), b.min(hi)]),
+        (_, s) => s,
+    };
     let loads = loads_path
         .as_deref()
-        .map(|p| LoadSet::read(&model, p))
+        .map(|p| match window {
+            Some(w) => LoadSet::read_for_window(&model, p, w),
+            None => LoadSet::read(&model, p),
+        })
         .transpose()?;
     let options = IdOptions {
         lowpass,

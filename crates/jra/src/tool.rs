@@ -211,9 +211,18 @@ pub fn run(model: &Model, inputs: &JraInputs) -> Result<JraRun, JraError> {
             None
         }
     };
+    // Only the load rows the frames need are splined.
+    let window = motion
+        .time
+        .first()
+        .zip(motion.time.last())
+        .map(|(&a, &b)| [a, b]);
     let loads = match &inputs.external_loads {
         Some(p) => {
-            let l = LoadSet::read(model, p)?;
+            let l = match window {
+                Some(w) => LoadSet::read_for_window(model, p, w)?,
+                None => LoadSet::read(model, p)?,
+            };
             warnings.extend(l.warnings.iter().cloned());
             l
         }

@@ -4,6 +4,18 @@
 //! (`GCVSpline(3, ...)`). The force and torque are expressed in
 //! `force_expressed_in_body`, the point in `point_expressed_in_body`; the
 //! torque is a pure couple; without a point the force acts at the body origin.
+//!
+//! [`LoadSet::read_for_window`] splines only the rows an analysis window
+//! needs (plus [`WINDOW_MARGIN_ROWS`] on each side): a gait trial's plate
+//! file often spans many times the analysed seconds at a higher rate, and
+//! fitting every column's spline over all of it was most of a run's
+//! start-up. The interpolating spline is local to rounding: changing one
+//! sample changes the cubic at `k` knots away by about `0.268^k` of the
+//! change (`2 - sqrt 3`, the decay of the natural cubic's cardinal
+//! functions), `1e-36` at 64 knots; GCVSPL's search for the smoothing
+//! parameter, which ends on rounding noise for interpolation, then picks
+//! its `p` on the kept rows, so values agree with the whole-file spline to
+//! the last bits, not bit for bit.
 
 use std::path::{Path, PathBuf};
 
@@ -107,6 +119,27 @@ pub struct LoadSet {
     pub span: Option<[f64; 2]>,
 }
 
+/// Load data must have rows, all finite.
+fn check_finite(table: &Table, datafile: &Path) -> Result<(), LoadError> {
+    if table.nrows() == 0 {
+        return Err(LoadError::Input {
+            path: datafile.to_path_buf(),
+            message: "no rows; expected load data".into(),
+        });
+    }
+    if let Some(i) = table.data.iter().position(|v| !v.is_finite()) {
+        let (row, col) = (i / table.ncols(), i % table.ncols());
+        return Err(LoadError::Input {
+            path: datafile.to_path_buf(),
+            message: format!(
+                "column {:?} at time {} is not a finite number",
+                table.labels[col], table.time[row]
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// A body by name or component path (`/bodyset/calcn_r`, `ground`).
 fn body_by_name(model: &Model, name: &str) -> Option<BodyIndex> {
     let short = name
@@ -117,12 +150,59 @@ fn body_by_name(model: &Model, name: &str) -> Option<BodyIndex> {
     model.body_index(short)
 }
 
+/// Rows of load data [`LoadSet::read_for_window`] keeps on each side of
+/// the analysis window (see the module notes).
+pub const WINDOW_MARGIN_ROWS: usize = 64;
+
+/// The rows of `table` from [`WINDOW_MARGIN_ROWS`] before the first row at
+/// or after `t0` to as many after the last row at or before `t1`; `None`
+/// when that is every row, or when the window holds no row (the loads are
+/// then evaluated outside their data, on the whole file's end pieces).
+fn window_rows(table: &Table, [t0, t1]: [f64; 2]) -> Option<Table> {
+    let n = table.nrows();
+    let inside_first = table.time.partition_point(|&t| t < t0);
+    let inside_end = table.time.partition_point(|&t| t <= t1);
+    if inside_end <= inside_first {
+        return None;
+    }
+    let first = inside_first.saturating_sub(WINDOW_MARGIN_ROWS);
+    let end = (inside_end + WINDOW_MARGIN_ROWS).min(n);
+    if first == 0 && end == n {
+        return None;
+    }
+    let c = table.ncols();
+    let mut kept = Table::new(table.name.clone(), table.labels.clone());
+    kept.in_degrees = table.in_degrees;
+    kept.time = table.time[first..end].to_vec();
+    kept.data = table.data[first * c..end * c].to_vec();
+    Some(kept)
+}
+
 impl LoadSet {
     /// Read an ExternalLoads file and its data file and resolve them.
     pub fn read(model: &Model, path: &Path) -> Result<Self, LoadError> {
         let loads = read_external_loads(path).map_err(|e| LoadError::Format(Box::new(e)))?;
         let table = read_storage(&loads.datafile).map_err(|e| LoadError::Format(Box::new(e)))?;
         Self::resolve(model, &loads, &table, path)
+    }
+
+    /// [`LoadSet::read`] for an analysis of the times `window` only: the
+    /// data file is checked whole, its splines are fitted on the rows the
+    /// window needs (module notes). `span` stays the whole file's.
+    pub fn read_for_window(
+        model: &Model,
+        path: &Path,
+        window: [f64; 2],
+    ) -> Result<Self, LoadError> {
+        let loads = read_external_loads(path).map_err(|e| LoadError::Format(Box::new(e)))?;
+        let table = read_storage(&loads.datafile).map_err(|e| LoadError::Format(Box::new(e)))?;
+        let Some(kept) = window_rows(&table, window) else {
+            return Self::resolve(model, &loads, &table, path);
+        };
+        check_finite(&table, &loads.datafile)?;
+        let mut set = Self::resolve(model, &loads, &kept, path)?;
+        set.span = Some([table.time[0], table.time[table.nrows() - 1]]);
+        Ok(set)
     }
 
     /// Resolve `loads` (read from `path`) with their data `table`.
@@ -138,22 +218,7 @@ impl LoadSet {
         };
         let mut warnings = loads.warnings.clone();
         let mut forces = Vec::new();
-        if table.nrows() == 0 {
-            return Err(LoadError::Input {
-                path: loads.datafile.clone(),
-                message: "no rows; expected load data".into(),
-            });
-        }
-        if let Some(i) = table.data.iter().position(|v| !v.is_finite()) {
-            let (row, col) = (i / table.ncols(), i % table.ncols());
-            return Err(LoadError::Input {
-                path: loads.datafile.clone(),
-                message: format!(
-                    "column {:?} at time {} is not a finite number",
-                    table.labels[col], table.time[row]
-                ),
-            });
-        }
+        check_finite(table, &loads.datafile)?;
         for f in loads.forces.iter().filter(|f| f.applies_force) {
             let body = body_by_name(model, &f.applied_to_body).ok_or_else(|| {
                 input(format!(
@@ -301,6 +366,64 @@ impl LoadSet {
             }
             if let Some(torque) = &f.torque {
                 out.add_torque(f.body, &(r_force * torque.at(t)));
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A plate-like signal: 600 Hz over 10 s, two columns.
+    fn table() -> Table {
+        let mut t = Table::new("grf", vec!["a".into(), "b".into()]);
+        for i in 0..6000 {
+            let x = i as f64 / 600.0;
+            let row = [
+                700.0 + 300.0 * (3.1 * x).sin() + 20.0 * (17.0 * x).cos(),
+                (0.7 * x).cos() * 0.1,
+            ];
+            t.push_row(x, &row).unwrap();
+        }
+        t
+    }
+
+    #[test]
+    fn window_keeps_the_margin_rows() {
+        let t = table();
+        let kept = window_rows(&t, [2.0, 3.0]).expect("a part of the rows");
+        // Rows 1200..=1800 inside, 64 more on each side.
+        assert_eq!(kept.nrows(), 601 + 2 * WINDOW_MARGIN_ROWS);
+        assert_eq!(kept.time[0], t.time[1200 - WINDOW_MARGIN_ROWS]);
+        assert_eq!(kept.row(0), t.row(1200 - WINDOW_MARGIN_ROWS));
+        // Every row, or none inside: the whole table is used.
+        assert!(window_rows(&t, [-1.0, 20.0]).is_none());
+        assert!(window_rows(&t, [20.0, 30.0]).is_none());
+        let head = window_rows(&t, [0.0, 0.5]).unwrap();
+        assert_eq!(
+            (head.time[0], head.nrows()),
+            (0.0, 301 + WINDOW_MARGIN_ROWS)
+        );
+    }
+
+    #[test]
+    fn windowed_splines_agree_with_the_whole_file() {
+        let t = table();
+        let kept = window_rows(&t, [2.0, 3.0]).unwrap();
+        let cols = |t: &Table| -> Vec<Vec<f64>> { (0..2).map(|j| t.column(j).collect()).collect() };
+        let (a, b) = (cols(&t), cols(&kept));
+        let whole = GcvSplineSet::interpolate(3, &t.time, a.iter().map(Vec::as_slice)).unwrap();
+        let part = GcvSplineSet::interpolate(3, &kept.time, b.iter().map(Vec::as_slice)).unwrap();
+        for k in 0..=1000 {
+            // Between the samples too.
+            let x = 2.0 + k as f64 / 1000.0;
+            for (s, p) in whole.splines().iter().zip(part.splines()) {
+                let (u, v) = (s.eval(x), p.eval(x));
+                assert!(
+                    (u - v).abs() <= 1e-9 * u.abs().max(1.0),
+                    "{u} vs {v} at {x}"
+                );
             }
         }
     }

@@ -61,7 +61,7 @@ fn gait2392() -> Option<Case> {
         .model;
     let table = msk_formats::read_storage(&c.coordinates).ok()?;
     let frames = msk_so::frames(&model, &table, &c.coordinates, &c.states).ok()?;
-    let loads = msk_so::read_loads(&model, c.external_loads.as_deref()).ok()?;
+    let loads = msk_so::read_loads(&model, c.external_loads.as_deref(), None).ok()?;
     Some(Case {
         label: "gait2392 hips",
         model,

@@ -209,15 +209,22 @@ pub fn prepare(args: &Args) -> Result<Prepared, ScsoError> {
             spec.q[i] = q;
         }
     }
-    let loads = match &config.external_loads {
-        Some(p) => LoadSet::read(&model, p)?,
-        None => LoadSet::default(),
-    };
     let frames = if args.static_frames {
         msk_mechanics::motion::static_frames(&model, &config.coordinates, config.states.time_range)?
     } else {
         let table = msk_formats::read_storage(&config.coordinates)?;
         msk_so::frames(&model, &table, &config.coordinates, &config.states)?
+    };
+    // Only the load rows the frames need are splined.
+    let window = frames
+        .time
+        .first()
+        .zip(frames.time.last())
+        .map(|(&a, &b)| [a, b]);
+    let loads = match (&config.external_loads, window) {
+        (Some(p), Some(w)) => LoadSet::read_for_window(&model, p, w)?,
+        (Some(p), None) => LoadSet::read(&model, p)?,
+        (None, _) => LoadSet::default(),
     };
     Ok(Prepared {
         model,

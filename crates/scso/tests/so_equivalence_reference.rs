@@ -31,7 +31,7 @@ fn so_activations(setup: &std::path::Path, out: &std::path::Path) -> Table {
         .model;
     let table = msk_formats::read_storage(&c.coordinates).unwrap();
     let fr = frames(&model, &table, &c.coordinates, &c.states).unwrap();
-    let loads = read_loads(&model, c.external_loads.as_deref()).unwrap();
+    let loads = read_loads(&model, c.external_loads.as_deref(), None).unwrap();
     let so = ModelSo::new(&model, loads, c.options).unwrap();
     let run = so.run(&fr).unwrap();
     so.tables(&run).unwrap().activation

@@ -317,7 +317,7 @@ fn real_models(c: &mut Criterion) {
     };
     for (name, model, frames, loads) in cases.iter().filter(|c| keep(c.0)) {
         let loads = match loads {
-            Some(p) => msk_so::read_loads(model, Some(p)).expect("loads"),
+            Some(p) => msk_so::read_loads(model, Some(p), None).expect("loads"),
             None => Default::default(),
         };
         let so = msk_so::ModelSo::new(model, loads, msk_so::SoOptions::default()).expect("prepare");

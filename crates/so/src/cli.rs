@@ -335,7 +335,12 @@ pub fn run(
     check_coordinates(model, &table.labels, c).map_err(Failure::Input)?;
     let states =
         frames(model, &table, &c.coordinates, &c.states).map_err(|e| Failure::Input(e.into()))?;
-    let loads = read_loads(model, c.external_loads.as_deref()).map_err(Failure::Input)?;
+    let window = states
+        .time
+        .first()
+        .zip(states.time.last())
+        .map(|(&a, &b)| [a, b]);
+    let loads = read_loads(model, c.external_loads.as_deref(), window).map_err(Failure::Input)?;
     let so = ModelSo::new(model, loads, c.options).map_err(Failure::Input)?;
     for w in loaded.warnings.iter().chain(&so.warnings) {
         eprintln!("msk-so: warning: {w}");

@@ -498,11 +498,18 @@ impl<'m> ModelSo<'m> {
     }
 }
 
-/// Read external loads for `model` (`None`: no loads).
-pub fn read_loads(model: &Model, path: Option<&Path>) -> Result<LoadSet, SoError> {
-    match path {
-        Some(p) => Ok(LoadSet::read(model, p)?),
-        None => Ok(LoadSet::default()),
+/// Read external loads for `model` (`None`: no loads); with `window`, the
+/// frames' first and last times, only the data rows those need are
+/// splined ([`LoadSet::read_for_window`]).
+pub fn read_loads(
+    model: &Model,
+    path: Option<&Path>,
+    window: Option<[f64; 2]>,
+) -> Result<LoadSet, SoError> {
+    match (path, window) {
+        (Some(p), Some(w)) => Ok(LoadSet::read_for_window(model, p, w)?),
+        (Some(p), None) => Ok(LoadSet::read(model, p)?),
+        (None, _) => Ok(LoadSet::default()),
     }
 }
 
