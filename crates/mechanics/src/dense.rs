@@ -8,24 +8,52 @@
 /// Factor the symmetric positive definite `a` in place into `L` (lower
 /// triangle; the upper triangle is left as it was). Returns `false` if a
 /// pivot is not positive (the matrix is not positive definite).
+///
+/// Column `j` of `L` is `(a_ij - sum_k l_ik l_jk) / l_jj` for the rows
+/// below it; the sums of four rows run side by side, each over `k` in
+/// increasing order as a lone sum would, so the factor is the same to the
+/// bit as the plain row-by-row loop while four independent chains of
+/// multiply-adds keep the core busy (IK's normal matrices of about a
+/// hundred coordinates spent most of their factorisation waiting on one
+/// chain's additions).
 pub fn cholesky(a: &mut [f64], n: usize) -> bool {
     debug_assert_eq!(a.len(), n * n);
     for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            d -= a[j * n + k] * a[j * n + k];
+        let (head, tail) = a.split_at_mut((j + 1) * n);
+        let row_j = &mut head[j * n..(j + 1) * n];
+        let mut d = row_j[j];
+        for &v in &row_j[..j] {
+            d -= v * v;
         }
         if d <= 0.0 || !d.is_finite() {
             return false;
         }
         let d = d.sqrt();
-        a[j * n + j] = d;
-        for i in j + 1..n {
-            let mut s = a[i * n + j];
-            for k in 0..j {
-                s -= a[i * n + k] * a[j * n + k];
+        row_j[j] = d;
+        let lj = &row_j[..j];
+        let mut rows = tail.chunks_exact_mut(4 * n);
+        for block in &mut rows {
+            let (r0, rest) = block.split_at_mut(n);
+            let (r1, rest) = rest.split_at_mut(n);
+            let (r2, r3) = rest.split_at_mut(n);
+            let (mut s0, mut s1, mut s2, mut s3) = (r0[j], r1[j], r2[j], r3[j]);
+            for (k, &x) in lj.iter().enumerate() {
+                s0 -= r0[k] * x;
+                s1 -= r1[k] * x;
+                s2 -= r2[k] * x;
+                s3 -= r3[k] * x;
             }
-            a[i * n + j] = s / d;
+            r0[j] = s0 / d;
+            r1[j] = s1 / d;
+            r2[j] = s2 / d;
+            r3[j] = s3 / d;
+        }
+        for row in rows.into_remainder().chunks_exact_mut(n) {
+            let mut s = row[j];
+            for (k, &x) in lj.iter().enumerate() {
+                s -= row[k] * x;
+            }
+            row[j] = s / d;
         }
     }
     true
@@ -75,6 +103,58 @@ mod tests {
         cholesky_solve(&a, n, &mut b);
         for i in 0..n {
             assert!((b[i] - x[i]).abs() < 1e-12, "{} vs {}", b[i], x[i]);
+        }
+    }
+
+    /// The plain row-by-row factorisation [`cholesky`] must equal bit for bit.
+    fn cholesky_rows(a: &mut [f64], n: usize) -> bool {
+        for j in 0..n {
+            let mut d = a[j * n + j];
+            for k in 0..j {
+                d -= a[j * n + k] * a[j * n + k];
+            }
+            if d <= 0.0 || !d.is_finite() {
+                return false;
+            }
+            let d = d.sqrt();
+            a[j * n + j] = d;
+            for i in j + 1..n {
+                let mut s = a[i * n + j];
+                for k in 0..j {
+                    s -= a[i * n + k] * a[j * n + k];
+                }
+                a[i * n + j] = s / d;
+            }
+        }
+        true
+    }
+
+    #[test]
+    fn interleaved_rows_factor_to_the_bit() {
+        // Sizes around the four-row blocks, and one of IK's size.
+        for n in [1, 2, 3, 4, 5, 7, 8, 9, 31, 117] {
+            let mut seed = 0x9E37_79B9_7F4A_7C15u64 ^ n as u64;
+            let mut next = || {
+                seed = seed
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            };
+            let m: Vec<f64> = (0..n * n).map(|_| next()).collect();
+            let mut a = vec![0.0; n * n];
+            for i in 0..n {
+                for j in 0..n {
+                    a[i * n + j] = (0..n).map(|k| m[i * n + k] * m[j * n + k]).sum::<f64>()
+                        + if i == j { 0.1 } else { 0.0 };
+                }
+            }
+            let mut b = a.clone();
+            assert!(cholesky(&mut a, n));
+            assert!(cholesky_rows(&mut b, n));
+            assert!(
+                a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()),
+                "n = {n}"
+            );
         }
     }
 

@@ -1,0 +1,76 @@
+//! The dense Cholesky factorisation at IK's size on the 520-muscle spine
+//! model (117 rows) and at gait2392's (about 30), against the plain
+//! row-by-row loop it replaced (the baseline, measured in the same run):
+//! `dense::cholesky` runs four rows' sums side by side and gives the same
+//! factor to the bit (`dense::tests::interleaved_rows_factor_to_the_bit`).
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use msk_mechanics::dense::cholesky;
+use std::hint::black_box;
+
+/// The row-by-row factorisation (baseline).
+fn cholesky_rows(a: &mut [f64], n: usize) -> bool {
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[j * n + k] * a[j * n + k];
+        }
+        if d <= 0.0 || !d.is_finite() {
+            return false;
+        }
+        let d = d.sqrt();
+        a[j * n + j] = d;
+        for i in j + 1..n {
+            let mut s = a[i * n + j];
+            for k in 0..j {
+                s -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = s / d;
+        }
+    }
+    true
+}
+
+/// A symmetric positive definite `n x n` matrix, `M M^T + 0.1 I`.
+fn spd(n: usize) -> Vec<f64> {
+    let mut seed = 12345u64;
+    let mut next = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let m: Vec<f64> = (0..n * n).map(|_| next()).collect();
+    let mut a = vec![0.0; n * n];
+    for i in 0..n {
+        for j in 0..n {
+            a[i * n + j] = (0..n).map(|k| m[i * n + k] * m[j * n + k]).sum::<f64>()
+                + if i == j { 0.1 } else { 0.0 };
+        }
+    }
+    a
+}
+
+fn bench(c: &mut Criterion) {
+    let mut g = c.benchmark_group("cholesky");
+    for n in [30, 117] {
+        let a = spd(n);
+        let mut w = a.clone();
+        g.bench_function(BenchmarkId::new("rows_baseline", n), |b| {
+            b.iter(|| {
+                w.copy_from_slice(&a);
+                black_box(cholesky_rows(black_box(&mut w), n))
+            })
+        });
+        g.bench_function(BenchmarkId::new("interleaved", n), |b| {
+            b.iter(|| {
+                w.copy_from_slice(&a);
+                black_box(cholesky(black_box(&mut w), n))
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
