@@ -48,16 +48,20 @@ def rows_of(path: Path) -> int:
     raise ValueError(f"{path}: no endheader")
 
 
-def timed(cmd: list[str], log: Path) -> float:
-    """Wall seconds of `cmd`; raises with the log's tail when it fails."""
+def timed(cmd: list[str], log: Path, env: dict | None = None) -> tuple[float, float]:
+    """Wall and CPU (user + system) seconds of `cmd`; raises with the log's
+    tail when it fails. CPU time is what a loaded machine does not inflate
+    (the other sessions' processes take the cores, not this one's work)."""
     t0 = time.perf_counter()
     with open(log, "w") as f:
-        r = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT)
+        p = subprocess.Popen(cmd, stdout=f, stderr=subprocess.STDOUT, env=env)
+        _, status, usage = os.wait4(p.pid, 0)
     dt = time.perf_counter() - t0
-    if r.returncode != 0:
+    code = os.waitstatus_to_exitcode(status)
+    if code != 0:
         tail = log.read_text(errors="replace")[-2000:]
-        raise RuntimeError(f"{' '.join(cmd)} exited {r.returncode}:\n{tail}")
-    return dt
+        raise RuntimeError(f"{' '.join(cmd)} exited {code}:\n{tail}")
+    return dt, usage.ru_utime + usage.ru_stime
 
 
 class Bench:
@@ -69,19 +73,24 @@ class Bench:
         self.trial = self.w / "trial"
         self.rows: list[dict] = []
         self.notes: list[str] = []
+        self.opensim_rows: list[dict] = []
+        # One thread per process: per-frame figures are single-threaded
+        # (the targets are), and CPU time then equals work done.
+        self.env = dict(os.environ, RAYON_NUM_THREADS="1")
 
     def exe(self, name: str) -> str:
         return str(self.bin / name)
 
     def run(self, stage: str, cmd: list[str], output: Path | None, *, first_frame: list[str] | None = None,
             first_output: Path | None = None) -> dict:
-        log = self.w / f"{stage.split()[0].lower()}.log"
+        slug = "".join(ch if ch.isalnum() else "_" for ch in stage.lower())[:24]
+        log = self.w / f"{slug}.log"
         row = {"stage": stage}
         try:
-            row["whole_s"] = timed(cmd, log)
+            row["whole_s"], row["whole_cpu"] = timed(cmd, log, self.env)
             row["frames"] = rows_of(output) if output else 1
             if first_frame is not None:
-                row["startup_s"] = timed(first_frame, self.w / f"{stage.split()[0].lower()}_first.log")
+                row["startup_s"], row["startup_cpu"] = timed(first_frame, self.w / f"{slug}_first.log", self.env)
                 row["startup_frames"] = rows_of(first_output) if first_output else 1
         except Exception as e:  # a failed stage is a row, not the end of the run
             row["error"] = str(e).splitlines()[0]
@@ -120,6 +129,10 @@ class Bench:
         length = "cyclistFullBodyMuscleActuated_MuscleAnalysis_Length.sto"
         self.run("MuscleAnalysis (520 muscles, no moment arms)", [*ma, "--out-dir", str(w / "ma")], w / "ma" / length,
                  first_frame=[*ma, *first, "--out-dir", str(w / "ma1")], first_output=w / "ma1" / length)
+        self.run("SCSO without the SO reference solve", [b("msk-scso"), *common, *res, *scso_args, "--no-so-reference", "--prefix", "scso", "--out-dir", str(w / "scso_noref")],
+                 w / "scso_noref" / "scso_StaticOptimization_force.sto",
+                 first_frame=[b("msk-scso"), *common, *res, *scso_args, "--no-so-reference", *first, "--prefix", "scso", "--out-dir", str(w / "scso_noref1")],
+                 first_output=w / "scso_noref1" / "scso_StaticOptimization_force.sto")
         jra = [b("msk-jra"), *common, *res, "--forces", str(force), "--joints", ",".join(LUMBAR), "--on", "child", "--in", "child"]
         self.run("JRA (every lumbar level)", [*jra, "--out", str(w / "jra.sto")], w / "jra.sto",
                  first_frame=[*jra, *first, "--out", str(w / "jra1.sto")], first_output=w / "jra1.sto")
@@ -145,8 +158,6 @@ class Bench:
             print(json.dumps(res), flush=True)
             self.opensim_rows.append(res)
 
-    opensim_rows: list[dict] = []
-
 
 def uptime() -> str:
     try:
@@ -155,70 +166,114 @@ def uptime() -> str:
         return "uptime unavailable"
 
 
+TRIAL = ("IK", "ID", "SO", "JRA (every lumbar level)")
+OPENSIM_KEY = {"IK": "ik", "ID": "id", "SO": "so", "JRA (every lumbar level)": "jra"}
+
+
+def per_frame_after_startup(r: dict, key: str) -> float | None:
+    """(whole - first frame alone) / (frames - 1), in ms; `key` is `s` (wall) or `cpu`."""
+    first = r.get(f"startup_{key}")
+    if first is None or r["frames"] < 2:
+        return None
+    whole = r["whole_s"] if key == "s" else r["whole_cpu"]
+    return 1000 * (whole - first) / (r["frames"] - 1)
+
+
 def table(b: Bench, load_before: str, load_after: str, generate_s: float) -> str:
     osim = {r["stage"]: r for r in b.opensim_rows}
-    key = {"IK": "ik", "ID": "id", "SO": "so", "JRA (every lumbar level)": "jra"}
     lines = [
-        "| stage | frames | whole run (s) | ms/frame (whole) | first frame alone (s) | ms/frame after start-up | OpenSim 4.6 | ratio whole | ratio per frame |",
-        "|---|---:|---:|---:|---:|---:|---|---:|---:|",
+        "| stage | frames | wall (s) | CPU (s) | wall ms/frame | first frame alone, wall / CPU (s) | CPU ms/frame after start-up"
+        " | OpenSim 4.6 (s, frames) | ratio whole (wall) | ratio per frame (CPU) |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
-    trial_total = 0.0
     for r in b.rows:
         if "error" in r:
-            lines.append(f"| {r['stage']} | | failed: {r['error']} | | | | | | |")
+            lines.append(f"| {r['stage']} | | failed: {r['error']} | | | | | | | |")
             continue
-        n = r["frames"]
-        whole = r["whole_s"]
-        per = 1000 * whole / n
-        st = r.get("startup_s")
-        after = f"{1000 * (whole - st) / (n - 1):.3f}" if st is not None and n > 1 else ""
-        o = osim.get(key.get(r["stage"], ""))
+        n, whole, cpu = r["frames"], r["whole_s"], r["whole_cpu"]
+        first = f"{r['startup_s']:.3f} / {r['startup_cpu']:.3f}" if "startup_s" in r else ""
+        after = per_frame_after_startup(r, "cpu")
+        o = osim.get(OPENSIM_KEY.get(r["stage"], ""))
         ocell = rw = rf = ""
         if o and "error" not in o:
-            ocell = f"{o['seconds']:.2f} s / {o['frames']} frames ({1000 * o['seconds'] / o['frames']:.0f} ms/frame)"
-            rf = f"{(o['seconds'] / o['frames']) / (whole / n):.0f}"
+            ocell = f"{o['seconds']:.2f} s, {o['frames']}"
+            # OpenSim's per-frame cost: its run less its start-up, over its frames.
+            ofr = 1000 * max(o["seconds"] - o.get("startup", 0.0), 0.0) / o["frames"]
+            if after:
+                rf = f"{ofr / after:.0f}"
             if o["frames"] == n:
-                rw = f"{o['seconds'] / whole:.0f}"
+                rw = f"{o['seconds'] / whole:.1f}"
         elif o:
             ocell = f"failed: {o['error']}"
-        if r["stage"] in ("IK", "ID", "SO", "JRA (every lumbar level)"):
-            trial_total += whole
-        lines.append(
-            f"| {r['stage']} | {n} | {whole:.3f} | {per:.3f} | {'' if st is None else f'{st:.3f}'} | {after} | {ocell} | {rw} | {rf} |")
-    shares = []
-    for r in b.rows:
-        if r["stage"] in ("IK", "ID", "SO", "JRA (every lumbar level)") and "whole_s" in r:
-            shares.append(f"{r['stage'].split()[0]} {100 * r['whole_s'] / trial_total:.0f} %")
-    so = next((r for r in b.rows if r["stage"].startswith("SO") and "whole_s" in r), None)
-    scso = next((r for r in b.rows if r["stage"].startswith("SCSO") and "whole_s" in r), None)
-    extra = []
-    if so and scso:
-        def after(r):
-            return (r["whole_s"] - r["startup_s"]) / (r["frames"] - 1)
-        extra.append(f"SCSO / SO per frame after start-up: {after(scso) / after(so):.2f}")
+        lines.append(f"| {r['stage']} | {n} | {whole:.3f} | {cpu:.3f} | {1000 * whole / n:.3f} | {first} | "
+                     f"{'' if after is None else f'{after:.3f}'} | {ocell} | {rw} | {rf} |")
+    done = [r for r in b.rows if r["stage"] in TRIAL and "whole_s" in r]
+    wall = sum(r["whole_s"] for r in done)
+    cpu = sum(r["whole_cpu"] for r in done)
+    shares = ", ".join(f"{r['stage'].split()[0]} {100 * r['whole_s'] / wall:.0f} %" for r in done)
+    by = {r["stage"]: r for r in b.rows if "whole_s" in r}
+    extra = [f"The whole trial (IK, ID, SO, JRA): {wall:.2f} s wall, {cpu:.2f} s CPU ({shares} of the wall time)."]
+    so = by.get("SO")
+    for name in ("SCSO (lumbar x, z)", "SCSO without the SO reference solve"):
+        r = by.get(name)
+        if so and r:
+            a, c = per_frame_after_startup(r, "cpu"), per_frame_after_startup(so, "cpu")
+            if a and c:
+                extra.append(f"{name} / SO, CPU per frame after start-up: {a / c:.2f}.")
+    targets = []
+    def verdict(ok: bool) -> str:
+        return "reached" if ok else "not reached"
+    targets.append(f"1. Whole trial IK through JRA under 2 s wall: {wall:.2f} s wall, {cpu:.2f} s CPU, {verdict(wall < 2.0)}.")
+    if so and per_frame_after_startup(so, "cpu"):
+        v = per_frame_after_startup(so, "cpu")
+        targets.append(f"2. SO under 1.5 ms per frame single-threaded, fill included: {v:.2f} ms CPU per frame after start-up, {verdict(v < 1.5)}.")
+    sc = by.get("SCSO (lumbar x, z)")
+    if so and sc and per_frame_after_startup(sc, "cpu"):
+        v = per_frame_after_startup(sc, "cpu") / per_frame_after_startup(so, "cpu")
+        targets.append(f"3. SCSO at most 1.2 times SO per frame (lumbar joints, x and z): {v:.2f}, {verdict(v <= 1.2)}.")
+    ik, ma = by.get("IK"), by.get("MuscleAnalysis (520 muscles, no moment arms)")
+    if ik and ma and per_frame_after_startup(ik, "cpu") and per_frame_after_startup(ma, "cpu"):
+        a, m = per_frame_after_startup(ik, "cpu"), per_frame_after_startup(ma, "cpu")
+        targets.append(f"4. IK under 1 ms per frame: {a:.2f} ms, {verdict(a < 1.0)}; MuscleAnalysis of 520 muscles under 1 ms per frame:"
+                       f" {m:.2f} ms, {verdict(m < 1.0)}.")
+    starts = [f"{r['stage'].split()[0]} {100 * r['startup_cpu'] / r['whole_cpu']:.0f} %" for r in b.rows
+              if "startup_cpu" in r and r.get("whole_cpu")]
+    targets.append("5. Start-up (first frame alone) as a share of the whole run's CPU time here: " + ", ".join(starts)
+                   + " (the gait cases' ratios to OpenSim are `make bench-pipeline`'s).")
     text = [
         "# The 520-muscle spine trial benchmark",
         "",
         "Written by `make bench-spine` (tools/bench/spine.py); do not edit by hand.",
         "",
         f"Model: `{Path(b.model).name}` (520 muscles, 117 unlocked coordinates). Trial: `msk-fixtures spine-trial`"
-        f" ({NAME}: 300 frames at 100 Hz, trunk flexion-extension, 1 mm marker noise, feet and hand loads; generated in {generate_s:.2f} s).",
+        f" ({NAME}: 300 frames at 100 Hz, trunk flexion-extension, 1 mm marker noise, feet and hand loads;"
+        f" generated in {generate_s:.2f} s; see tools/fixtures/src/spine.rs).",
         f"Machine: {os.cpu_count()} cores, {platform.machine()}. Load before: `{load_before}`; after: `{load_after}`.",
         "",
-        "Every msk figure is the release binary's wall clock, start-up and file I/O included; frames are the rows of the file"
-        " the run writes. \"First frame alone\" is the same command over `--time 0 0` (its start-up: model, inputs, splines,"
-        " everything before the first frame); \"ms/frame after start-up\" is (whole - first frame alone) / (frames - 1)."
-        f" The whole trial (IK, ID, SO, JRA) took {trial_total:.2f} s ({', '.join(shares)}).",
-        " SO, SCSO and JRA use the model's reserves plus the trial's residual actuators (`spine_flexion_residuals.xml`: the free base's"
-        " five unactuated coordinates and the 24 unlocked rib coordinates, optimal force 1); the marker noise leaves every frame infeasible without them."
-        f" ID, SO, SCSO, MuscleAnalysis and JRA low-pass the coordinates at {LOWPASS:g} Hz. OpenSim 4.6 runs the same files through its Python API"
-        " (tool construction, model load and run timed inside the process, interpreter start-up and `import opensim` excluded);"
-        f" its SO runs {OPENSIM_SO_FRAMES} frames (the ratio per frame compares those).",
+        "Each msk stage is the release binary a user runs, one thread (`RAYON_NUM_THREADS=1`), timed whole: start-up and file"
+        " I/O included, wall clock and CPU time (user + system; on a loaded machine the wall clock also counts the time other"
+        " processes hold the cores). Frames are the rows of the file the run writes. \"First frame alone\" is the same"
+        " command over `--time 0 0`: its start-up (model, inputs, splines, everything before the first frame) plus one frame;"
+        " \"CPU ms/frame after start-up\" is (whole - first frame alone) / (frames - 1) in CPU time.",
+        "SO, SCSO and JRA use the model's reserves plus the trial's residual actuators (`spine_flexion_residuals.xml`: the"
+        " free base's five unactuated coordinates and the 24 unlocked rib coordinates, optimal force 1); the marker noise"
+        f" leaves every frame infeasible without them. ID, SO, SCSO, MuscleAnalysis and JRA low-pass the coordinates at {LOWPASS:g} Hz"
+        " and read IK's motion; JRA reads SO's forces. Scale is mass only (to 74 kg); the other stages use the unscaled model,"
+        " the one the trial was generated from.",
+        "OpenSim 4.6 runs the same files through its Python API, one process per stage (tools/bench/spine_opensim.py): its"
+        " time is from constructing the tool (which loads the model) to the end of its run; interpreter start-up and"
+        f" `import opensim` are excluded. Its SO runs {OPENSIM_SO_FRAMES} frames. \"Ratio whole\" is OpenSim's time over msk's"
+        " wall time for the same frames; \"ratio per frame\" is OpenSim's (time - its start-up) / frames over msk's CPU ms/frame"
+        " after start-up, OpenSim's start-up being its model read and `initSystem()`, timed apart in the same process.",
         "",
         *lines,
         "",
         *[f"- {e}" for e in extra],
         *[f"- {n}" for n in b.notes],
+        "",
+        "## Issue 24's targets on this run",
+        "",
+        *targets,
         "",
     ]
     return "\n".join(text)
@@ -234,7 +289,7 @@ def main():
     a = p.parse_args()
     b = Bench(a)
     load_before = uptime()
-    gen = timed([b.exe("msk-fixtures"), "spine-trial", "--model", b.model, "--out", str(b.trial)], b.w / "generate.log")
+    gen, _ = timed([b.exe("msk-fixtures"), "spine-trial", "--model", b.model, "--out", str(b.trial)], b.w / "generate.log")
     b.stages()
     b.opensim(a.opensim_python)
     text = table(b, load_before, uptime(), gen)

@@ -7,7 +7,8 @@ Writes the stage's setup into --out and runs the tool from it; ID, SO and
 JRA read msk's IK motion (--msk/ik.mot) and JRA msk's SO forces, so both
 programs solve the same problems. Prints one JSON line: the seconds
 from constructing the tool (which loads the model) to the end of its
-run, and the rows of the file it wrote. Run by tools/bench/spine.py with
+run, the rows of the file it wrote, and its start-up measured apart
+(reading the model and building its system, `Model(path).initSystem()`). Run by tools/bench/spine.py with
 the interpreter that has `opensim` 4.6 installed.
 """
 
@@ -132,13 +133,17 @@ def main():
         make, result = osim.AnalyzeTool, out / f"{NAME}_JointReaction_ReactionLoads.sto"
     path = out / "setup.xml"
     path.write_text(setup)
+    # Its start-up, measured apart: the model read and its system built.
+    t0 = time.perf_counter()
+    osim.Model(a.model).initSystem()
+    startup = time.perf_counter() - t0
     t0 = time.perf_counter()
     tool = make(str(path))
     ok = tool.run()
     dt = time.perf_counter() - t0
     if ok is False:
         raise SystemExit(f"OpenSim's {a.stage} tool returned failure")
-    print(json.dumps({"seconds": dt, "frames": rows_of(result)}))
+    print(json.dumps({"seconds": dt, "frames": rows_of(result), "startup": startup}))
 
 
 if __name__ == "__main__":
