@@ -49,10 +49,8 @@ if [ -d "$REF/opensim-models" ]; then
   row "arm26" ID "$A/FilteredResults/arm26_InverseDynamics.sto" "$BIN/msk-id" --setup "$A/arm26_Setup_InverseDynamics.xml"
   row "arm26" SO "$A/so/arm26_StaticOptimization_force.sto" "$BIN/msk-so" --setup "$A/arm26_Setup_StaticOptimization.xml" --out-dir "$A/so"
   G=$W/gait2354
-  # The reference folder ships OpenSim's subject01_walk1_ik.mot, which the ID setup reads; keep it for ID.
-  cp "$G/subject01_walk1_ik.mot" "$W/gait2354_reference_ik.mot"
+  # IK rewrites the subject01_walk1_ik.mot the ID setup reads (as a user's chain does).
   row "gait2354 walk" IK "$G/subject01_walk1_ik.mot" "$BIN/msk-ik" --setup "$G/subject01_Setup_IK.xml"
-  cp "$W/gait2354_reference_ik.mot" "$G/subject01_walk1_ik.mot"
   row "gait2354 walk" ID "$G/ResultsInverseDynamics/inverse_dynamics.sto" "$BIN/msk-id" --setup "$G/subject01_Setup_InverseDynamics.xml"
   S=$W/gait2392_so_jra
   # The JointReaction setup reads SO's forces from the setup's results folder.
