@@ -236,7 +236,7 @@ def table(b: Bench, load_before: str, load_after: str, generate_s: float) -> str
         a, m = per_frame_after_startup(ik, "cpu"), per_frame_after_startup(ma, "cpu")
         targets.append(f"4. IK under 1 ms per frame: {a:.2f} ms, {verdict(a < 1.0)}; MuscleAnalysis of 520 muscles under 1 ms per frame:"
                        f" {m:.2f} ms, {verdict(m < 1.0)}.")
-    starts = [f"{r['stage'].split()[0]} {100 * r['startup_cpu'] / r['whole_cpu']:.0f} %" for r in b.rows
+    starts = [f"{r['stage'].split(' (')[0]} {100 * r['startup_cpu'] / r['whole_cpu']:.0f} %" for r in b.rows
               if "startup_cpu" in r and r.get("whole_cpu")]
     targets.append("5. Start-up (first frame alone) as a share of the whole run's CPU time here: " + ", ".join(starts)
                    + " (the gait cases' ratios to OpenSim are `make bench-pipeline`'s).")
