@@ -333,10 +333,7 @@ pub fn export(
             &mut w,
             ch.bodies,
             ns,
-            &SceneUpdate {
-                deletions: [],
-                entities: body_entities(stamp),
-            },
+            &SceneUpdate::of(body_entities(stamp)),
         )?;
         count("/bodies");
         if let Some(c) = ch.muscles {
@@ -372,15 +369,7 @@ pub fn export(
                     e
                 })
                 .collect();
-            put(
-                &mut w,
-                c,
-                ns,
-                &SceneUpdate {
-                    deletions: [],
-                    entities,
-                },
-            )?;
+            put(&mut w, c, ns, &SceneUpdate::of(entities))?;
             count("/muscles");
         }
         if let Some(c) = ch.model_markers {
@@ -395,15 +384,7 @@ pub fn export(
                     color: Color::rgb(1.0, 0.55, 0.0),
                 })
                 .collect();
-            put(
-                &mut w,
-                c,
-                ns,
-                &SceneUpdate {
-                    deletions: [],
-                    entities: vec![e],
-                },
-            )?;
+            put(&mut w, c, ns, &SceneUpdate::of(vec![e]))?;
             count("/markers/model");
         }
         if let Some(c) = ch.loads {
@@ -441,15 +422,7 @@ pub fn export(
                     e
                 })
                 .collect();
-            put(
-                &mut w,
-                c,
-                ns,
-                &SceneUpdate {
-                    deletions: [],
-                    entities,
-                },
-            )?;
+            put(&mut w, c, ns, &SceneUpdate::of(entities))?;
             count("/loads");
         }
         if let Some(c) = ch.signals {
@@ -485,15 +458,7 @@ pub fn export(
                     color: Color::rgb(0.1, 0.5, 1.0),
                 })
                 .collect();
-            put(
-                &mut w,
-                c,
-                ns,
-                &SceneUpdate {
-                    deletions: [],
-                    entities: vec![e],
-                },
-            )?;
+            put(&mut w, c, ns, &SceneUpdate::of(vec![e]))?;
             count("/markers/experimental");
         }
     }

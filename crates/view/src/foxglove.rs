@@ -286,6 +286,16 @@ pub struct SceneUpdate<'a> {
     pub entities: Vec<Entity<'a>>,
 }
 
+impl<'a> SceneUpdate<'a> {
+    /// An update that adds or replaces these entities and deletes nothing.
+    pub fn of(entities: Vec<Entity<'a>>) -> Self {
+        Self {
+            deletions: [],
+            entities,
+        }
+    }
+}
+
 /// The arrow from `tail` along `vector` scaled by `scale` (m per unit),
 /// `None` for a zero or non-finite vector.
 pub fn arrow(tail: [f64; 3], vector: [f64; 3], scale: f64, color: Color) -> Option<Arrow> {
