@@ -95,8 +95,8 @@ impl Output {
 }
 
 /// Write `files` (name, table) into `dir`, creating it (and its parents)
-/// first, as OpenSim creates `results_directory`. Each file is written
-/// atomically; `precision` is the number of decimals (`output_precision`).
+/// first, as OpenSim creates `results_directory`. The files are written as
+/// one set ([`msk_formats::atomic::FileSet`]: all or none); `precision` is the number of decimals (`output_precision`).
 pub fn write_outputs(
     dir: &Path,
     files: &[(String, &Table)],
@@ -109,11 +109,10 @@ pub fn write_outputs(
     let options = WriteOptions {
         precision: Precision::Fixed(precision),
     };
-    let mut written = Vec::with_capacity(files.len());
+    // One set: a failed write leaves the folder's earlier files as they were.
+    let mut set = msk_formats::atomic::FileSet::new(dir).map_err(AnalysisError::Write)?;
     for (name, table) in files {
-        let path = dir.join(name);
-        write_storage(&path, table, &options).map_err(AnalysisError::Write)?;
-        written.push(path);
+        write_storage(&set.stage(name), table, &options).map_err(AnalysisError::Write)?;
     }
-    Ok(written)
+    set.commit().map_err(AnalysisError::Write)
 }

@@ -17,6 +17,11 @@
 //! names the file, the line or element, and what was expected.
 //! [`broken_pipe`] lets a binary that prints to stdout exit quietly (0)
 //! when the reader goes away (`| head`).
+//!
+//! Outputs never replace inputs: every binary passes its run's inputs and
+//! outputs to [`check_outputs`] before computing, which refuses (exit 2) an
+//! output that is the same file as an input, and [`check_prefix`] refuses a
+//! file-name prefix that would leave the output folder.
 
 use std::fmt::Display;
 use std::process::ExitCode;
@@ -96,9 +101,127 @@ pub fn print(text: &str) -> std::io::Result<()> {
     }
 }
 
+/// An output path that would destroy one of the run's inputs, or a prefix
+/// that would leave the output folder.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct OutputClash(String);
+
+impl std::fmt::Display for OutputClash {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for OutputClash {}
+
+/// Whether `a` and `b` name the same existing file (device and inode on
+/// Unix, canonical paths elsewhere). A path that does not exist is no
+/// file, so it is never an input.
+fn same_file(a: &std::path::Path, b: &std::path::Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        match (std::fs::metadata(a), std::fs::metadata(b)) {
+            (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
+            _ => false,
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+            (Ok(x), Ok(y)) => x == y,
+            _ => false,
+        }
+    }
+}
+
+/// Refuse, before anything is computed, an output that is one of the run's
+/// inputs (`--out in.trc` with `--markers in.trc`), or two outputs that are
+/// the same file. Each entry is the option (or setup element) that named
+/// the path, and the path.
+pub fn check_outputs(
+    inputs: &[(&str, &std::path::Path)],
+    outputs: &[(&str, &std::path::Path)],
+) -> Result<(), OutputClash> {
+    for &(out_flag, out) in outputs {
+        for &(in_flag, input) in inputs {
+            if same_file(out, input) {
+                return Err(OutputClash(format!(
+                    "{out_flag} {} is also the input {in_flag}; writing it would destroy that input; choose another output path",
+                    out.display()
+                )));
+            }
+        }
+    }
+    for (i, &(a_flag, a)) in outputs.iter().enumerate() {
+        for &(b_flag, b) in &outputs[i + 1..] {
+            if a == b || same_file(a, b) {
+                return Err(OutputClash(format!(
+                    "{a_flag} {} and {b_flag} {} are the same file; choose different output paths",
+                    a.display(),
+                    b.display()
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Refuse a file-name prefix that is not a plain name (a path separator,
+/// `..`, or empty), so every output stays inside its output folder.
+pub fn check_prefix(flag: &str, prefix: &str) -> Result<(), OutputClash> {
+    let plain = !prefix.is_empty()
+        && prefix != "."
+        && prefix != ".."
+        && !prefix.contains('/')
+        && !prefix.contains(std::path::MAIN_SEPARATOR);
+    if plain {
+        Ok(())
+    } else {
+        Err(OutputClash(format!(
+            "{flag} {prefix:?}: expected a file-name prefix without path separators or `..` (outputs stay in the output folder)"
+        )))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_output_that_is_an_input_is_refused() {
+        let dir = std::env::temp_dir().join(format!("msk-cli-clash-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("sub")).unwrap();
+        let input = dir.join("in.trc");
+        std::fs::write(&input, "x").unwrap();
+        let other = dir.join("sub/../in.trc");
+        let fresh = dir.join("out.mot");
+        let e = check_outputs(&[("--markers", &input)], &[("--out", &other)]).unwrap_err();
+        let m = e.to_string();
+        assert!(m.starts_with("--out "), "{m}");
+        assert!(m.contains("is also the input --markers"), "{m}");
+        assert!(check_outputs(&[("--markers", &input)], &[("--out", &fresh)]).is_ok());
+        let e = check_outputs(&[], &[("--out", &fresh), ("--residuals", &fresh)]).unwrap_err();
+        assert!(e.to_string().contains("are the same file"), "{e}");
+        #[cfg(unix)]
+        {
+            let link = dir.join("link.trc");
+            let _ = std::fs::remove_file(&link);
+            std::os::unix::fs::symlink(&input, &link).unwrap();
+            assert!(check_outputs(&[("--markers", &input)], &[("--out", &link)]).is_err());
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn prefixes_stay_in_the_folder() {
+        assert!(check_prefix("--prefix", "trial").is_ok());
+        assert!(check_prefix("--prefix", "a.b").is_ok());
+        for bad in ["../x", "a/b", "..", ".", ""] {
+            let e = check_prefix("--prefix", bad).unwrap_err();
+            assert!(e.to_string().starts_with("--prefix"), "{e}");
+        }
+    }
 
     #[test]
     fn codes_are_the_documented_ones() {

@@ -64,6 +64,9 @@ pub enum EhfmError {
         /// What is missing and what was expected.
         message: String,
     },
+    /// An output would replace one of the run's inputs (bad input).
+    #[error(transparent)]
+    Output(#[from] msk_cli::OutputClash),
     /// Inverse kinematics of the box failed.
     #[error(transparent)]
     Ik(#[from] msk_ik::IkError),

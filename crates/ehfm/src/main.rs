@@ -49,10 +49,10 @@ struct Common {
     #[arg(long)]
     no_onset_fit: bool,
     /// One-handed lift with this hand (r or l).
-    #[arg(long)]
+    #[arg(long, value_parser = parse_hand)]
     one_hand: Option<char>,
-    /// Box mass (kg).
-    #[arg(long, default_value_t = 10.0)]
+    /// Box mass (kg, > 0).
+    #[arg(long, default_value_t = 10.0, value_parser = parse_positive)]
     box_mass: f64,
     /// Box depth, height, width (m).
     #[arg(long, num_args = 3, default_values_t = [0.30, 0.25, 0.40])]
@@ -160,6 +160,47 @@ struct CompareArgs {
     plot: Option<PathBuf>,
 }
 
+/// `--one-hand`: `r` or `l`.
+fn parse_hand(s: &str) -> Result<char, String> {
+    match s {
+        "r" | "R" => Ok('r'),
+        "l" | "L" => Ok('l'),
+        _ => Err(format!("expected r or l, found {s:?}")),
+    }
+}
+
+/// A finite number > 0 (box mass).
+fn parse_positive(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        Ok(v) => Err(format!("expected a number > 0, found {v}")),
+        Err(e) => Err(format!("{s:?}: {e}")),
+    }
+}
+
+/// Refuse, before computing, an output `<--out>/<name>` that is one of the
+/// run's inputs (the model, the markers, `extra`).
+fn check_outputs(c: &Common, extra: &[(&str, &Path)], names: &[&str]) -> Result<(), EhfmError> {
+    let mut inputs = vec![
+        ("--model", c.model.as_path()),
+        ("--markers", c.markers.as_path()),
+    ];
+    inputs.extend_from_slice(extra);
+    let paths: Vec<PathBuf> = names.iter().map(|n| c.out.join(n)).collect();
+    let outputs: Vec<(&str, &Path)> = paths.iter().map(|p| ("--out", p.as_path())).collect();
+    Ok(msk_cli::check_outputs(&inputs, &outputs)?)
+}
+
+/// The ExternalLoads file and its data file, as inputs.
+fn loads_inputs(grf: Option<&Path>) -> Vec<PathBuf> {
+    grf.into_iter()
+        .flat_map(|p| {
+            let data = msk_formats::read_external_loads(p).ok().map(|l| l.datafile);
+            std::iter::once(p.to_path_buf()).chain(data)
+        })
+        .collect()
+}
+
 fn hands(c: &Common) -> Hands {
     c.one_hand.map(Hands::one).unwrap_or_default()
 }
@@ -235,6 +276,11 @@ fn welded_cmd(
     constraint: bool,
     average: bool,
 ) -> Result<(), EhfmError> {
+    check_outputs(
+        c,
+        &[("--coordinates", coordinates)],
+        &["model_ik.osim", "model_so.osim"],
+    )?;
     let l = load(c)?;
     let spec = spec(c);
     let columns = spec
@@ -349,6 +395,29 @@ fn handling_window(a: &CompareArgs) -> Result<[f64; 2], EhfmError> {
 fn compare_cmd(a: &CompareArgs) -> Result<(), EhfmError> {
     use msk_ehfm::compare::{compare, ApproachRun, CompareOptions};
     let window = handling_window(a)?;
+    let approach_files: Vec<PathBuf> = a
+        .approaches
+        .iter()
+        .flat_map(|k| {
+            let folder = a.dir.join(format!("a{k}"));
+            [folder.join("jra.sto"), folder.join("residuals.sto")]
+        })
+        .collect();
+    let mut inputs: Vec<(&str, &Path)> = approach_files
+        .iter()
+        .map(|p| ("a file of --dir", p.as_path()))
+        .collect();
+    inputs.extend(a.phases.as_deref().map(|p| ("--phases", p)));
+    let outputs: Vec<(&str, &Path)> = [
+        ("--out", Some(a.out.as_path())),
+        ("--markdown", a.markdown.as_deref()),
+        ("--curves", a.curves.as_deref()),
+        ("--plot", a.plot.as_deref()),
+    ]
+    .into_iter()
+    .filter_map(|(f, p)| p.map(|p| (f, p)))
+    .collect();
+    msk_cli::check_outputs(&inputs, &outputs)?;
     let mut runs = Vec::with_capacity(a.approaches.len());
     for &k in &a.approaches {
         let folder = a.dir.join(format!("a{k}"));
@@ -401,6 +470,10 @@ fn run(cli: Cli) -> Result<(), EhfmError> {
             print_cycle(&l.cycle)?;
         }
         Command::Approach1 { common: c, grf } => {
+            let grf_files = loads_inputs(grf.as_deref());
+            let extra: Vec<(&str, &Path)> =
+                grf_files.iter().map(|p| ("--grf", p.as_path())).collect();
+            check_outputs(&c, &extra, &["external_loads.xml", "external_loads.mot"])?;
             let l = load(&c)?;
             let h = approach1::hand_loads(
                 &l.model,
@@ -421,6 +494,7 @@ fn run(cli: Cli) -> Result<(), EhfmError> {
             print_cycle(&l.cycle)?;
         }
         Command::Approach2(c) => {
+            check_outputs(&c, &[], &["model_so_handling.osim"])?;
             let l = load(&c)?;
             let m = approach2::add_box_mass(&l.model, c.box_mass, &hands(&c), &c.model)?;
             mkdir(&c.out)?;
@@ -443,6 +517,10 @@ fn run(cli: Cli) -> Result<(), EhfmError> {
             grip,
             gcv,
         } => {
+            let grf_files = loads_inputs(grf.as_deref());
+            let extra: Vec<(&str, &Path)> =
+                grf_files.iter().map(|p| ("--grf", p.as_path())).collect();
+            check_outputs(&c, &extra, &["external_loads.xml", "external_loads.mot"])?;
             let l = load(&c)?;
             let mut options = Options::default();
             options.bounds.delta = Vector3::new(grip[0], grip[1], grip[2]);

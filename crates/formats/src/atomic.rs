@@ -4,6 +4,12 @@
 //! rename never crosses file systems) and are renamed over the target only
 //! once everything was written and flushed. Make-style pipelines rely on
 //! this: a target that exists is complete.
+//!
+//! A set of files that belong together (msk-so's activations, forces and
+//! diagnostics) is written as a unit with [`FileSet`]: every file goes into a
+//! temporary folder inside the target folder, and only when all were
+//! written are they renamed into place, so a failed run leaves the earlier
+//! set as it was.
 
 use std::io::{BufWriter, Write};
 use std::path::Path;
@@ -63,6 +69,73 @@ pub fn write_atomic_bytes(path: &Path, bytes: &[u8]) -> Result<(), FormatError> 
     write_atomic(path, |w| w.write_all(bytes))
 }
 
+/// Files written together: staged in a temporary folder inside `dir`, then
+/// renamed into `dir` by [`FileSet::commit`]. Dropped without a commit, the
+/// staged files are removed and `dir` is left as it was.
+#[derive(Debug)]
+pub struct FileSet {
+    dir: std::path::PathBuf,
+    staging: tempfile::TempDir,
+    names: Vec<std::ffi::OsString>,
+}
+
+impl FileSet {
+    /// A set whose files end up in `dir` (which must exist).
+    pub fn new(dir: &Path) -> Result<Self, FormatError> {
+        let staging = tempfile::Builder::new()
+            .prefix(".msk-set-")
+            .tempdir_in(dir)
+            .map_err(|source| FormatError::Write {
+                path: dir.to_path_buf(),
+                source,
+            })?;
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            staging,
+            names: Vec::new(),
+        })
+    }
+
+    /// Where to write the file that becomes `dir/name` at the commit.
+    pub fn stage(&mut self, name: &str) -> std::path::PathBuf {
+        self.names.push(name.into());
+        self.staging.path().join(name)
+    }
+
+    /// The final path of `name` in the target folder.
+    pub fn target(&self, name: &str) -> std::path::PathBuf {
+        self.dir.join(name)
+    }
+
+    /// Rename every staged file into the target folder; returns their final
+    /// paths in the order they were staged.
+    pub fn commit(self) -> Result<Vec<std::path::PathBuf>, FormatError> {
+        // A target that is a folder would fail its rename after the earlier
+        // files were moved: refuse before any rename.
+        for name in &self.names {
+            let target = self.dir.join(name);
+            if target.is_dir() {
+                return Err(FormatError::Write {
+                    path: target,
+                    source: std::io::Error::other("is a folder, not a file"),
+                });
+            }
+        }
+        let mut done = Vec::with_capacity(self.names.len());
+        for name in &self.names {
+            let target = self.dir.join(name);
+            std::fs::rename(self.staging.path().join(name), &target).map_err(|source| {
+                FormatError::Write {
+                    path: target.clone(),
+                    source,
+                }
+            })?;
+            done.push(target);
+        }
+        Ok(done)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -91,6 +164,44 @@ mod tests {
         write_atomic_str(&target, "x").unwrap();
         let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
         assert_eq!(mode(&target), mode(&plain));
+    }
+
+    #[test]
+    fn a_failed_set_leaves_the_earlier_set() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("a.sto"), "old a").unwrap();
+        std::fs::write(dir.path().join("b.sto"), "old b").unwrap();
+        let mut set = FileSet::new(dir.path()).unwrap();
+        write_atomic_str(&set.stage("a.sto"), "new a").unwrap();
+        let failed = write_atomic(&set.stage("b.sto"), |_| Err(std::io::Error::other("boom")));
+        assert!(failed.is_err());
+        drop(set);
+        assert_eq!(
+            std::fs::read_to_string(dir.path().join("a.sto")).unwrap(),
+            "old a"
+        );
+        assert_eq!(
+            std::fs::read_to_string(dir.path().join("b.sto")).unwrap(),
+            "old b"
+        );
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+
+        let mut set = FileSet::new(dir.path()).unwrap();
+        write_atomic_str(&set.stage("a.sto"), "new a").unwrap();
+        write_atomic_str(&set.stage("b.sto"), "new b").unwrap();
+        let paths = set.commit().unwrap();
+        assert_eq!(paths, [dir.path().join("a.sto"), dir.path().join("b.sto")]);
+        assert_eq!(std::fs::read_to_string(&paths[1]).unwrap(), "new b");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+
+        // A target that is a folder fails the commit before any rename.
+        std::fs::create_dir(dir.path().join("c.sto")).unwrap();
+        let mut set = FileSet::new(dir.path()).unwrap();
+        write_atomic_str(&set.stage("a.sto"), "newer a").unwrap();
+        write_atomic_str(&set.stage("c.sto"), "c").unwrap();
+        assert!(set.commit().is_err());
+        assert_eq!(std::fs::read_to_string(&paths[0]).unwrap(), "new a");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 3);
     }
 
     #[test]

@@ -117,6 +117,25 @@ fn main_inner(args: Args) -> Result<(), IdError> {
         .or_else(|| setup.as_ref().map(|s| s.forces_to_exclude.clone()))
         .unwrap_or_default();
 
+    let loads_data = loads_path
+        .as_deref()
+        .and_then(|p| msk_formats::external_loads::read_external_loads(p).ok())
+        .map(|l| l.datafile);
+    let mut inputs = vec![
+        ("--model", model_path.as_path()),
+        ("--coordinates", coordinates_path.as_path()),
+    ];
+    inputs.extend(args.setup.as_deref().map(|p| ("--setup", p)));
+    inputs.extend(loads_path.as_deref().map(|p| ("--external-loads", p)));
+    inputs.extend(
+        loads_data
+            .as_deref()
+            .map(|p| ("the external loads' <datafile>", p)),
+    );
+    let mut outputs = vec![("--out", out.as_path())];
+    outputs.extend(args.residuals.as_deref().map(|p| ("--residuals", p)));
+    msk_cli::check_outputs(&inputs, &outputs).map_err(|e| IdError::Usage(e.to_string()))?;
+
     let loaded = msk_model::osim::read(&model_path)?;
     warnings.extend(loaded.warnings.iter().cloned());
     let model = loaded.model;

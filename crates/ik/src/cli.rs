@@ -217,6 +217,27 @@ pub fn read_task_set(path: &Path) -> Result<Vec<IkTask>, IkError> {
 pub fn run_cli(cli: &Cli) -> Result<Summary, IkError> {
     let mut warnings = Vec::new();
     let plan = plan(cli, &mut warnings)?;
+    let mut inputs = vec![
+        ("--model", plan.model.as_path()),
+        ("--markers", plan.markers.as_path()),
+    ];
+    if let Some(p) = &cli.setup {
+        inputs.push(("--setup", p.as_path()));
+    }
+    if let Some(p) = &cli.tasks {
+        inputs.push(("--tasks", p.as_path()));
+    }
+    if let Some(p) = &plan.coordinates {
+        inputs.push(("--coordinates-reference", p.as_path()));
+    }
+    let mut outputs = vec![("--out", plan.out.as_path())];
+    if let Some(p) = &plan.errors {
+        outputs.push(("--marker-errors", p.as_path()));
+    }
+    if let Some(p) = &plan.locations {
+        outputs.push(("--marker-locations", p.as_path()));
+    }
+    msk_cli::check_outputs(&inputs, &outputs)?;
     let loaded = msk_model::osim::read(&plan.model).map_err(|e| IkError::Model {
         path: plan.model.clone(),
         message: format!("cannot read the model (expected an OpenSim .osim file): {e}"),

@@ -28,6 +28,9 @@ pub enum IkError {
     /// independent coordinate, a coordinate driven twice, a loop).
     #[error(transparent)]
     Coupling(#[from] msk_model::coupler::CouplingError),
+    /// An output path is one of the inputs (bad input, exit 2).
+    #[error(transparent)]
+    Output(#[from] msk_cli::OutputClash),
     /// The computation failed (no frame could be solved, output not written).
     #[error("{0}")]
     Computation(String),

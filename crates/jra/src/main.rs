@@ -196,6 +196,35 @@ fn main_inner(args: Args) -> Result<(), JraError> {
         (None, Some(s)) => s.precision,
         (None, None) => Precision::Fixed(8),
     };
+    let kinematics_path = match &inputs.kinematics {
+        KinematicInput::Coordinates(p) | KinematicInput::States(p) => p.as_path(),
+    };
+    let loads_data = inputs
+        .external_loads
+        .as_deref()
+        .and_then(|p| msk_formats::external_loads::read_external_loads(p).ok())
+        .map(|l| l.datafile);
+    let mut files = vec![
+        ("--model", model_path.as_path()),
+        ("--coordinates", kinematics_path),
+    ];
+    files.extend(args.setup.as_deref().map(|p| ("--setup", p)));
+    files.extend(force_set_files.iter().map(|p| ("--actuators", p.as_path())));
+    files.extend(inputs.forces.as_deref().map(|p| ("--forces", p)));
+    files.extend(
+        inputs
+            .external_loads
+            .as_deref()
+            .map(|p| ("--external-loads", p)),
+    );
+    files.extend(
+        loads_data
+            .as_deref()
+            .map(|p| ("the external loads' <datafile>", p)),
+    );
+    let mut outputs = vec![("--out", out.as_path())];
+    outputs.extend(args.balance.as_deref().map(|p| ("--balance", p)));
+    msk_cli::check_outputs(&files, &outputs).map_err(|e| JraError::Usage(e.to_string()))?;
     let result = run(&model, &inputs)?;
     if let Some(d) = result
         .upstream

@@ -116,6 +116,10 @@ pub fn run_cli(cli: &Cli) -> Result<Summary, ScaleError> {
         path: model_path.clone(),
         message: e.to_string(),
     })?;
+    msk_cli::check_outputs(
+        &[("--model", model_path.as_path())],
+        &[("--out", out.as_path())],
+    )?;
     let mut model = loaded.model;
     scale_to_mass(&mut model, mass)?;
     let run = ScaleRun {

@@ -27,6 +27,9 @@ pub enum ScaleError {
     /// Marker placement (IK on the static pose) failed.
     #[error("marker placement: {0}")]
     Ik(#[from] msk_ik::IkError),
+    /// An output would replace one of the run's inputs (bad input).
+    #[error(transparent)]
+    Output(#[from] msk_cli::OutputClash),
     /// The computation failed.
     #[error("{0}")]
     Computation(String),

@@ -98,6 +98,39 @@ pub fn run_setup_file(path: &Path, options: &ToolOptions) -> Result<ScaleRun, Sc
     let setup = file.scale()?;
     let mut run = run_setup(&file, &setup, options)?;
     run.warnings.splice(0..0, file.warnings.iter().cloned());
+    let named = [
+        ("--setup", Some(path)),
+        (
+            "the setup's GenericModelMaker <model_file>",
+            setup.generic_model_maker.model_file.as_deref(),
+        ),
+        (
+            "the setup's <marker_set_file>",
+            setup.generic_model_maker.marker_set_file.as_deref(),
+        ),
+        (
+            "the setup's ModelScaler <marker_file>",
+            setup.model_scaler.marker_file.as_deref(),
+        ),
+        (
+            "the setup's MarkerPlacer <marker_file>",
+            setup.marker_placer.marker_file.as_deref(),
+        ),
+        (
+            "the setup's <coordinate_file>",
+            setup.marker_placer.coordinate_file.as_deref(),
+        ),
+    ];
+    let inputs: Vec<(&str, &Path)> = named
+        .iter()
+        .filter_map(|&(flag, p)| p.map(|p| (flag, p)))
+        .collect();
+    let outputs: Vec<(&str, &Path)> = run
+        .outputs
+        .iter()
+        .map(|o| (o.what, o.path.as_path()))
+        .collect();
+    msk_cli::check_outputs(&inputs, &outputs)?;
     Ok(run)
 }
 

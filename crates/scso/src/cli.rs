@@ -158,6 +158,10 @@ pub fn prepare(args: &Args) -> Result<Prepared, ScsoError> {
              expected neither flag"
         )));
     }
+    let prefix = config.prefix.as_deref().unwrap_or("scso");
+    let mut names = msk_so::cli::OUTPUT_NAMES.to_vec();
+    names.extend(["SCSO_stability.sto", "SO_activation.sto"]);
+    msk_so::cli::check_outputs(&config, &args.so.out_dir, prefix, &names).map_err(so_error)?;
     let loaded = load_model(&config.model, &config.actuators, config.replace_force_set)?;
     let model = loaded.model;
     let axes: Vec<Axis> = args

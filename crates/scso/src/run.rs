@@ -3,6 +3,7 @@
 //! columns) and the stability table, each header recording the run's
 //! settings ([`ScsoResult::record_settings`]).
 
+use msk_formats::atomic::FileSet;
 use msk_formats::{write_storage, Precision, Table, WriteOptions};
 use msk_so::{FrameStatus, Frames, RunSettings, SoTables, FRAMES_PER_CHUNK};
 use std::path::{Path, PathBuf};
@@ -144,24 +145,30 @@ impl ScsoResult {
         settings.record_in(&mut self.so_activation);
     }
 
-    /// Write msk-so's three files for the SCSO solution and
-    /// `<prefix>_SCSO_stability.sto`; returns every path written.
+    /// Write msk-so's three files for the SCSO solution,
+    /// `<prefix>_SCSO_stability.sto` and `<prefix>_SO_activation.sto` as
+    /// one set (all or none); returns every path written.
     pub fn write(
         &self,
         dir: &Path,
         prefix: &str,
         precision: usize,
     ) -> Result<Vec<PathBuf>, ScsoError> {
-        let mut paths = self.scso.write(dir, prefix, precision)?.to_vec();
-        let p = dir.join(format!("{prefix}_SCSO_stability.sto"));
+        let mut set = FileSet::new(dir)?;
+        self.scso.write_staged(&mut set, prefix, precision)?;
         let opts = WriteOptions {
             precision: Precision::Fixed(precision),
         };
-        write_storage(&p, &self.stability, &opts)?;
-        paths.push(p);
-        let p = dir.join(format!("{prefix}_SO_activation.sto"));
-        write_storage(&p, &self.so_activation, &opts)?;
-        paths.push(p);
-        Ok(paths)
+        write_storage(
+            &set.stage(&format!("{prefix}_SCSO_stability.sto")),
+            &self.stability,
+            &opts,
+        )?;
+        write_storage(
+            &set.stage(&format!("{prefix}_SO_activation.sto")),
+            &self.so_activation,
+            &opts,
+        )?;
+        Ok(set.commit()?)
     }
 }

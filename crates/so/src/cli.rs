@@ -297,6 +297,14 @@ pub fn config(args: &Args) -> Result<Config, SoError> {
     if args.prefix.is_some() {
         c.prefix = args.prefix.clone();
     }
+    if let Some(p) = &c.prefix {
+        let flag = if args.prefix.is_some() {
+            "--prefix"
+        } else {
+            "the setup's name (the output prefix)"
+        };
+        msk_cli::check_prefix(flag, p)?;
+    }
     if c.options.exponent.is_nan() || c.options.exponent < 1.0 {
         return Err(usage(format!(
             "exponent {} must be >= 1",
@@ -331,6 +339,8 @@ pub fn run(
 ) -> Result<Vec<PathBuf>, Failure> {
     let loaded = load_model(&c.model, &c.actuators, c.replace_force_set).map_err(Failure::Input)?;
     let model = &loaded.model;
+    let prefix = c.prefix.clone().unwrap_or_else(|| model.name.clone());
+    check_outputs(c, out_dir, &prefix, &OUTPUT_NAMES).map_err(Failure::Input)?;
     let table = read_storage(&c.coordinates).map_err(|e| Failure::Input(e.into()))?;
     check_coordinates(model, &table.labels, c).map_err(Failure::Input)?;
     let states =
@@ -349,7 +359,6 @@ pub fn run(
             out_dir.display()
         )))
     })?;
-    let prefix = c.prefix.clone().unwrap_or_else(|| model.name.clone());
     let paths = tables
         .write(out_dir, &prefix, c.precision)
         .map_err(Failure::Computation)?;
@@ -379,6 +388,49 @@ pub fn run(
         return Err(Failure::Infeasible(bad));
     }
     Ok(paths.to_vec())
+}
+
+/// The files msk-so writes, after `<prefix>_`.
+pub const OUTPUT_NAMES: [&str; 3] = [
+    "StaticOptimization_activation.sto",
+    "StaticOptimization_force.sto",
+    "StaticOptimization_diagnostics.sto",
+];
+
+/// Refuse, before computing, a prefix that leaves `out_dir` or an output
+/// `<prefix>_<name>` that is one of the run's inputs (model, coordinates,
+/// external loads and their data file, actuator files).
+pub fn check_outputs(
+    c: &Config,
+    out_dir: &std::path::Path,
+    prefix: &str,
+    names: &[&str],
+) -> Result<(), SoError> {
+    msk_cli::check_prefix("--prefix", prefix)?;
+    let loads_data = c
+        .external_loads
+        .as_deref()
+        .and_then(|p| msk_formats::read_external_loads(p).ok())
+        .map(|l| l.datafile);
+    let mut inputs = vec![
+        ("--model", c.model.as_path()),
+        ("--coordinates", c.coordinates.as_path()),
+    ];
+    inputs.extend(c.external_loads.as_deref().map(|p| ("--external-loads", p)));
+    inputs.extend(
+        loads_data
+            .as_deref()
+            .map(|p| ("the external loads' <datafile>", p)),
+    );
+    inputs.extend(c.actuators.iter().map(|p| ("--actuators", p.as_path())));
+    let paths: Vec<PathBuf> = names
+        .iter()
+        .map(|n| out_dir.join(format!("{prefix}_{n}")))
+        .collect();
+    let outputs: Vec<(&str, &std::path::Path)> =
+        paths.iter().map(|p| ("--out-dir", p.as_path())).collect();
+    msk_cli::check_outputs(&inputs, &outputs)?;
+    Ok(())
 }
 
 /// The motion has a column for every free coordinate a muscle crosses.

@@ -28,6 +28,10 @@ pub enum SoError {
     /// A storage file could not be read or written.
     #[error(transparent)]
     Format(#[from] msk_formats::FormatError),
+    /// An output would replace an input, or a prefix leaves the output
+    /// folder (bad input).
+    #[error(transparent)]
+    Output(#[from] msk_cli::OutputClash),
     /// A frame could not be computed (non-finite generalized forces...).
     #[error("computation: {0}")]
     Computation(String),

@@ -14,6 +14,7 @@
 
 use std::path::{Path, PathBuf};
 
+use msk_formats::atomic::FileSet;
 use msk_formats::{write_storage, Precision, Table, WriteOptions};
 
 use crate::error::SoError;
@@ -184,22 +185,37 @@ impl SoTables {
         Ok(())
     }
 
-    /// Write the three files into `dir` (atomically each); returns their
-    /// paths in the order activation, force, diagnostics.
+    /// Write the three files into `dir` as one set (all or none, see
+    /// [`FileSet`]); returns their paths in the order activation, force,
+    /// diagnostics.
     pub fn write(
         &self,
         dir: &Path,
         prefix: &str,
         precision: usize,
     ) -> Result<[PathBuf; 3], SoError> {
+        let mut set = FileSet::new(dir)?;
+        let paths = self.write_staged(&mut set, prefix, precision)?;
+        set.commit()?;
+        Ok(paths)
+    }
+
+    /// Stage the three files in `set`; returns their final paths in the
+    /// order activation, force, diagnostics.
+    pub fn write_staged(
+        &self,
+        set: &mut FileSet,
+        prefix: &str,
+        precision: usize,
+    ) -> Result<[PathBuf; 3], SoError> {
         let opts = WriteOptions {
             precision: Precision::Fixed(precision),
         };
-        let paths = ["activation", "force", "diagnostics"]
-            .map(|s| dir.join(format!("{prefix}_StaticOptimization_{s}.sto")));
-        write_storage(&paths[0], &self.activation, &opts)?;
-        write_storage(&paths[1], &self.force, &opts)?;
-        write_storage(&paths[2], &self.diagnostics, &opts)?;
-        Ok(paths)
+        let names = ["activation", "force", "diagnostics"]
+            .map(|s| format!("{prefix}_StaticOptimization_{s}.sto"));
+        write_storage(&set.stage(&names[0]), &self.activation, &opts)?;
+        write_storage(&set.stage(&names[1]), &self.force, &opts)?;
+        write_storage(&set.stage(&names[2]), &self.diagnostics, &opts)?;
+        Ok(names.map(|n| set.target(&n)))
     }
 }

@@ -1,5 +1,6 @@
-//! What the binaries' exit-code tests share: the project's own fixtures and
-//! an output path that cannot be written.
+//! What the binaries' exit-code tests share: the project's own fixtures, an
+//! output path that cannot be written, and a snapshot of a folder's files to
+//! assert that a refused run changed nothing.
 
 use std::path::{Path, PathBuf};
 
@@ -18,4 +19,55 @@ pub fn unwritable_output(dir: &Path, name: &str) -> PathBuf {
     let blocker = dir.join("blocker");
     std::fs::write(&blocker, "a file, not a folder").expect("write the blocker file");
     blocker.join(name)
+}
+
+/// Every file under a folder with its bytes: taken before and after a run
+/// that must change nothing (no file written, replaced or removed).
+#[derive(Debug, PartialEq, Eq)]
+pub struct Snapshot(Vec<(PathBuf, Vec<u8>)>);
+
+impl Snapshot {
+    /// The files under `dir` (recursively), sorted by path. Panics on an
+    /// unreadable folder (a test set-up failure).
+    pub fn of_dir(dir: &Path) -> Self {
+        let mut files = Vec::new();
+        let mut todo = vec![dir.to_path_buf()];
+        while let Some(d) = todo.pop() {
+            for e in std::fs::read_dir(&d).expect("read the test folder") {
+                let p = e.expect("read a folder entry").path();
+                if p.is_dir() {
+                    todo.push(p);
+                } else {
+                    let bytes = std::fs::read(&p).expect("read a test file");
+                    files.push((p, bytes));
+                }
+            }
+        }
+        files.sort();
+        Self(files)
+    }
+
+    /// Panic, naming the files, if `dir` no longer holds exactly this.
+    pub fn assert_unchanged(&self, dir: &Path) {
+        let now = Self::of_dir(dir);
+        if &now != self {
+            let names = |s: &Self| {
+                s.0.iter()
+                    .map(|(p, b)| format!("{} ({} bytes)", p.display(), b.len()))
+                    .collect::<Vec<_>>()
+            };
+            panic!(
+                "the folder changed\nbefore: {:#?}\nafter: {:#?}",
+                names(self),
+                names(&now)
+            );
+        }
+    }
+}
+
+/// Copy fixture `rel` into `dir` as `name`; returns the copy's path.
+pub fn copy_fixture(rel: &str, dir: &Path, name: &str) -> PathBuf {
+    let to = dir.join(name);
+    std::fs::copy(fixture(rel), &to).expect("copy a fixture");
+    to
 }

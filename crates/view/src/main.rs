@@ -10,7 +10,7 @@
 //! Exit codes: 0 success, 2 bad input or usage, 1 computation or write
 //! failure. Outputs are written atomically.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -107,8 +107,44 @@ fn opt_series(p: &Option<PathBuf>) -> Result<Option<msk_view::types::Series>, Vi
     p.as_deref().map(read_series).transpose()
 }
 
+/// Refuse an output that is one of the run's inputs (exit 2).
+fn check_out(inputs: &[(&str, Option<&Path>)], out: &Path) -> Result<(), ViewError> {
+    let inputs: Vec<(&str, &Path)> = inputs
+        .iter()
+        .filter_map(|&(flag, p)| p.map(|p| (flag, p)))
+        .collect();
+    msk_cli::check_outputs(&inputs, &[("--out", out)]).map_err(|e| ViewError::Input(e.to_string()))
+}
+
+/// The files directly inside `dir` that a report may read from it (all but
+/// earlier `.html` reports, which a rerun replaces).
+fn files_in(dir: Option<&Path>) -> Vec<PathBuf> {
+    dir.and_then(|d| std::fs::read_dir(d).ok())
+        .map(|entries| {
+            entries
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_none_or(|x| x != "html"))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
 fn mcap(a: &McapArgs) -> Result<(), ViewError> {
     let start = Instant::now();
+    check_out(
+        &[
+            ("--model", Some(a.model.as_path())),
+            ("--coordinates", Some(a.coordinates.as_path())),
+            ("--markers", a.markers.as_deref()),
+            ("--external-loads", a.external_loads.as_deref()),
+            ("--activations", a.activations.as_deref()),
+            ("--forces", a.forces.as_deref()),
+            ("--id", a.id.as_deref()),
+            ("--residuals", a.residuals.as_deref()),
+            ("--jra", a.jra.as_deref()),
+        ],
+        &a.out,
+    )?;
     let (model, _warnings) = read_model(&a.model)?;
     let outline = outline(&model);
     let mut poser = Poser::new(
@@ -157,6 +193,29 @@ fn mcap(a: &McapArgs) -> Result<(), ViewError> {
 }
 
 fn report(a: &ReportArgs) -> Result<(), ViewError> {
+    let mut inputs = vec![
+        ("--model", a.model.as_deref()),
+        ("--markers", a.markers.as_deref()),
+    ];
+    let dir_files = files_in(a.dir.as_deref());
+    let ehfm_files = files_in(a.ehfm.as_deref());
+    let comparison_files = files_in(a.comparison.as_deref());
+    inputs.extend(
+        dir_files
+            .iter()
+            .map(|p| ("a file of --dir", Some(p.as_path()))),
+    );
+    inputs.extend(
+        ehfm_files
+            .iter()
+            .map(|p| ("a file of --ehfm", Some(p.as_path()))),
+    );
+    inputs.extend(
+        comparison_files
+            .iter()
+            .map(|p| ("a file of --comparison", Some(p.as_path()))),
+    );
+    check_out(&inputs, &a.out)?;
     let html = if let Some(dir) = &a.comparison {
         ComparisonReport::gather(dir)?.to_html()?
     } else {

@@ -25,6 +25,7 @@ pub struct IccArgs {
 
 /// ICC(A,1).
 pub fn icc(a: IccArgs) -> Result<()> {
+    a.out.check(&[a.input.as_path()], &[])?;
     let t = load(&a.input)?;
     let cols = pick_columns(&t, &a.columns, &[])?;
     let raters = cols
@@ -73,6 +74,7 @@ pub struct TrendArgs {
 
 /// Trends through the origin and the uncertainty limit.
 pub fn trend(a: TrendArgs) -> Result<()> {
+    a.out.check(&[a.input.as_path()], &[])?;
     let t = load(&a.input)?;
     let x = column(&t, &a.x)?;
     let ys = pick_columns(&t, &a.y, &[a.x.as_str()])?;

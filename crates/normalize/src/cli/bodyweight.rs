@@ -50,6 +50,7 @@ pub struct FitArgs {
 
 /// Fits of force against body weight.
 pub fn fit(a: FitArgs) -> Result<()> {
+    a.out.check(&[a.input.as_path()], &[])?;
     let t = load(&a.input)?;
     let x = column(&t, &a.x)?;
     let ys = pick_columns(&t, &a.y, &[a.x.as_str()])?;
@@ -208,6 +209,13 @@ fn load_offset_table(spec: &str) -> Result<OffsetTable> {
 
 /// Applies one normalization.
 pub fn apply(a: ApplyArgs) -> Result<()> {
+    a.out.check(
+        &[Some(a.input.as_path()), a.flexion_file.as_deref()]
+            .into_iter()
+            .flatten()
+            .collect::<Vec<_>>(),
+        &[("--plot", a.plot.as_deref())],
+    )?;
     let t = load(&a.input)?;
     let mut used: Vec<&str> = vec![];
     for c in [&a.bw_column, &a.standing_column, &a.flexion_column]
@@ -378,6 +386,8 @@ pub struct TestArgs {
 
 /// The success test for every technique, as tables C.1 to C.5.
 pub fn test(a: TestArgs) -> Result<()> {
+    a.out
+        .check(&[a.input.as_path()], &[("--plot", a.plot.as_deref())])?;
     let t = load(&a.input)?;
     let x = column(&t, &a.x)?;
     let mut exclude = vec![a.x.as_str()];

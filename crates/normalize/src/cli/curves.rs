@@ -40,6 +40,8 @@ pub struct TimenormArgs {
 
 /// Time normalization to N points.
 pub fn timenorm(a: TimenormArgs) -> Result<()> {
+    a.out
+        .check(&[a.input.as_path()], &[("--plot", a.plot.as_deref())])?;
     let t = load(&a.input)?;
     let time = column(&t, &a.time_column)?;
     let cols = pick_columns(&t, &a.columns, &[a.time_column.as_str()])?;
@@ -107,6 +109,7 @@ pub struct PeaksArgs {
 
 /// Peaks per half and Eq. 4.11.
 pub fn peaks(a: PeaksArgs) -> Result<()> {
+    a.out.check(&[a.input.as_path()], &[])?;
     let t = load(&a.input)?;
     let cols = pick_columns(&t, &a.columns, &[])?;
     let pct = percent_axis(t.rows());
@@ -184,6 +187,13 @@ pub struct XcorrArgs {
 
 /// Normalized cross-correlation.
 pub fn xcorr(a: XcorrArgs) -> Result<()> {
+    a.out.check(
+        &[Some(a.input.as_path()), a.y_file.as_deref()]
+            .into_iter()
+            .flatten()
+            .collect::<Vec<_>>(),
+        &[],
+    )?;
     let tx = load(&a.input)?;
     let ty = match &a.y_file {
         Some(p) => load(p)?,
@@ -220,6 +230,10 @@ pub struct DtwMeanArgs {
 
 /// DTW average within subjects, then across subjects.
 pub fn dtw_mean(a: DtwMeanArgs) -> Result<()> {
+    a.out.check(
+        &a.subjects.iter().map(|p| p.as_path()).collect::<Vec<_>>(),
+        &[("--plot", a.plot.as_deref())],
+    )?;
     let tables = a
         .subjects
         .iter()

@@ -56,6 +56,24 @@ pub struct OutputArgs {
     report: Option<PathBuf>,
 }
 
+impl OutputArgs {
+    /// Refuse, before computing, an output (`--output`, `--report`, the
+    /// `others` such as `--plot`) that is one of the run's `inputs`.
+    pub fn check(&self, inputs: &[&Path], others: &[(&str, Option<&Path>)]) -> Result<()> {
+        let inputs: Vec<(&str, &Path)> = inputs.iter().map(|&p| ("file", p)).collect();
+        let outputs: Vec<(&str, &Path)> = [
+            ("--output", self.output.as_deref()),
+            ("--report", self.report.as_deref()),
+        ]
+        .into_iter()
+        .chain(others.iter().copied())
+        .filter_map(|(flag, p)| p.map(|p| (flag, p)))
+        .collect();
+        msk_cli::check_outputs(&inputs, &outputs)?;
+        Ok(())
+    }
+}
+
 /// Dispatches a parsed command line.
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {

@@ -81,6 +81,58 @@ fn bad(message: impl Into<String>) -> Failure {
     Failure::Input(anyhow!(message.into()))
 }
 
+/// Refuse, before anything is written, an output name that leaves the
+/// results folder (a prefix with a path separator) or an output that is one
+/// of the run's inputs.
+fn check_outputs(
+    setup: &AnalyzeSetup,
+    overrides: &Overrides,
+    dir: &std::path::Path,
+    files: &[(String, &msk_formats::Table)],
+) -> Result<(), Failure> {
+    let input_error = |e: msk_cli::OutputClash| Failure::Input(anyhow::Error::new(e));
+    for (name, _) in files {
+        msk_cli::check_prefix("the output name (from --prefix or the setup's name)", name)
+            .map_err(input_error)?;
+    }
+    let loads_data = setup
+        .external_loads_file
+        .as_deref()
+        .and_then(|p| msk_formats::read_external_loads(p).ok())
+        .map(|l| l.datafile);
+    let named = [
+        ("--model", overrides.model.as_deref()),
+        ("--coordinates", overrides.coordinates.as_deref()),
+        ("--states", overrides.states.as_deref()),
+        ("the setup's <model_file>", setup.model_file.as_deref()),
+        (
+            "the setup's <coordinates_file>",
+            setup.coordinates_file.as_deref(),
+        ),
+        ("the setup's <states_file>", setup.states_file.as_deref()),
+        ("the setup's <speeds_file>", setup.speeds_file.as_deref()),
+        (
+            "the setup's <external_loads_file>",
+            setup.external_loads_file.as_deref(),
+        ),
+        ("the external loads' <datafile>", loads_data.as_deref()),
+    ];
+    let mut inputs: Vec<(&str, &std::path::Path)> = named
+        .iter()
+        .filter_map(|&(f, p)| p.map(|p| (f, p)))
+        .collect();
+    inputs.extend(
+        setup
+            .force_set_files
+            .iter()
+            .map(|p| ("the setup's <force_set_files>", p.as_path())),
+    );
+    let paths: Vec<PathBuf> = files.iter().map(|(n, _)| dir.join(n)).collect();
+    let outputs: Vec<(&str, &std::path::Path)> =
+        paths.iter().map(|p| ("--out-dir", p.as_path())).collect();
+    msk_cli::check_outputs(&inputs, &outputs).map_err(input_error)
+}
+
 /// Split a comma or space separated list.
 pub fn split_list(s: &str) -> Vec<String> {
     s.split(|c: char| c == ',' || c.is_whitespace())
@@ -182,6 +234,7 @@ pub fn run_tool(
     }
     let files: Vec<(String, &msk_formats::Table)> =
         run.files.iter().map(|(n, t)| (n.clone(), t)).collect();
+    check_outputs(&setup, &overrides, &run.results_directory, &files)?;
     write_outputs(&run.results_directory, &files, run.precision).map_err(classify)?;
     let filter = run.cutoff.map_or_else(
         || "unfiltered".to_string(),

@@ -136,6 +136,13 @@ fn load_markers_motion(args: &MarkersArgs) -> Result<(Model, PathBuf, Motion), F
         .clone()
         .or_else(|| setup.as_ref().and_then(|s| s.coordinates_file.clone()))
         .ok_or_else(|| Failure::Input(anyhow!("no coordinates: give --coordinates or --setup")))?;
+    let mut inputs = vec![
+        ("--model", model_path.as_path()),
+        ("--coordinates", coordinates.as_path()),
+    ];
+    inputs.extend(args.setup.as_deref().map(|p| ("--setup", p)));
+    msk_cli::check_outputs(&inputs, &[("--out", args.out.as_path())])
+        .map_err(|e| Failure::Input(anyhow::Error::new(e)))?;
     let loaded = msk_model::osim::read(&model_path).input("reading the model")?;
     for w in &loaded.warnings {
         eprintln!("warning: {w}");
