@@ -203,6 +203,19 @@ pub fn parse_storage_with_warnings(
                 ),
             ));
         }
+        if let Some(col) = values.iter().position(|v| !v.is_finite()) {
+            return Err(FormatError::parse(
+                path,
+                lineno,
+                format!(
+                    "row {}, column {} ({:?}): {} is not a finite number",
+                    row_index + 1,
+                    col + 1,
+                    column_label(&table, has_time, col),
+                    values[col]
+                ),
+            ));
+        }
         let (time, row) = if has_time {
             (values[0], &values[1..])
         } else {

@@ -322,7 +322,7 @@ pub fn parse_trc(text: &str, path: &Path) -> Result<MarkerTable, FormatError> {
             )));
         }
         let time = parse_f64(tokens[1])
-            .filter(|t| !t.is_nan())
+            .filter(|t| t.is_finite())
             .ok_or_else(|| err(lineno, format!("expected a time, found {:?}", tokens[1])))?;
         if let Some(&prev) = table.time.last() {
             if time < prev {
@@ -354,6 +354,15 @@ pub fn parse_trc(text: &str, path: &Path) -> Result<MarkerTable, FormatError> {
                             ),
                         )
                     })?;
+                    if a.is_infinite() {
+                        return Err(err(
+                            lineno,
+                            format!(
+                                "marker {:?}: coordinate {s} is not finite (leave the fields empty for a missing marker)",
+                                table.marker_names[m]
+                            ),
+                        ));
+                    }
                 }
                 v
             };

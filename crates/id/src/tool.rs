@@ -98,11 +98,32 @@ impl<'m> InverseDynamics<'m> {
         warnings: &mut Vec<String>,
     ) -> Self {
         let enabled = enabled_forces(model, exclude, warnings);
+        // One line per class and reason (60 muscles of one class would
+        // otherwise give 60 lines).
+        let mut groups: Vec<(&str, &str, Vec<&str>)> = Vec::new();
         for (f, _) in model.forces.iter().zip(&enabled).filter(|(_, &on)| on) {
             if let PassiveForceSupport::Unsupported(why) = treatment(f) {
+                match groups
+                    .iter_mut()
+                    .find(|(c, w, _)| *c == f.class && *w == why)
+                {
+                    Some((_, _, names)) => names.push(&f.name),
+                    None => groups.push((&f.class, why, vec![&f.name])),
+                }
+            }
+        }
+        for (class, why, names) in groups {
+            if let [name] = names.as_slice() {
                 warnings.push(format!(
-                    "force {:?} ({}) is not excluded but {why}: it is taken as zero",
-                    f.name, f.class
+                    "force {name:?} ({class}) is not excluded but {why}: it is taken as zero"
+                ));
+            } else {
+                let shown: Vec<String> = names.iter().take(3).map(|n| format!("{n:?}")).collect();
+                let more = if names.len() > 3 { ", ..." } else { "" };
+                warnings.push(format!(
+                    "{} forces of class {class} ({}{more}) are not excluded but {why}: they are taken as zero",
+                    names.len(),
+                    shown.join(", ")
                 ));
             }
         }

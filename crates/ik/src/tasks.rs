@@ -222,6 +222,19 @@ impl Tasks {
             }
             _ => None,
         };
+        // Each marker fixes at most 3 numbers of a pose, each coordinate
+        // task one: fewer than the free coordinates leave some undetermined
+        // (the solver then keeps their previous values or defaults).
+        let free = model.coordinates.iter().filter(|c| !c.locked).count();
+        let determined = 3 * markers.len() + goals.len();
+        if determined < free {
+            warnings.push(format!(
+                "{markers_source}: {} marker task(s) and {} coordinate task(s) fix at most {determined} \
+                 of the model's {free} unlocked coordinates; the others are not determined by the data",
+                markers.len(),
+                goals.len()
+            ));
+        }
         Ok(Self {
             markers,
             coordinates: goals,

@@ -194,6 +194,7 @@ impl Motion {
             .file
             .as_ref()
             .map_or_else(|| table.name.clone(), |p| p.display().to_string());
+        check_radians(model, table, &file)?;
         let n = model.coordinates.len();
         let mut columns: Vec<Option<usize>> = vec![None; n];
         for (j, label) in table.labels.iter().enumerate() {
@@ -553,4 +554,46 @@ impl StatesMotion {
             .filter(|&f| f == start || f == end || self.storage_rows[f].is_multiple_of(step))
             .collect()
     }
+}
+
+/// How far beyond its range a rotational value in radians must lie before
+/// the file is taken to hold degrees (a full turn: no joint needs it).
+const DEGREES_HINT_MARGIN: f64 = std::f64::consts::TAU;
+
+/// Refuse a table that says `inDegrees=no` but whose rotational columns
+/// lie more than a full turn outside their coordinates' ranges: degrees
+/// read as radians would give wrong numbers without a word.
+pub(crate) fn check_radians(model: &Model, table: &Table, file: &str) -> Result<(), MotionError> {
+    if table.in_degrees {
+        return Ok(());
+    }
+    for c in &model.coordinates {
+        if c.motion_type != MotionType::Rotational {
+            continue;
+        }
+        let value_path = format!("/{}/value", c.name);
+        let Some(j) = table
+            .labels
+            .iter()
+            .position(|l| *l == c.name || l.ends_with(&value_path))
+        else {
+            continue;
+        };
+        let [lo, hi] = c.range;
+        for i in 0..table.nrows() {
+            let v = table.row(i)[j];
+            if v > hi + DEGREES_HINT_MARGIN || v < lo - DEGREES_HINT_MARGIN {
+                return Err(MotionError::Input {
+                    file: file.to_string(),
+                    message: format!(
+                        "column {:?} at time {}: {v} rad is more than a full turn outside the range \
+                         [{lo}, {hi}] of coordinate {}; the header says inDegrees=no but the values \
+                         look like degrees (set inDegrees=yes)",
+                        table.labels[j], table.time[i], c.name
+                    ),
+                });
+            }
+        }
+    }
+    Ok(())
 }

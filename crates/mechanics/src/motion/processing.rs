@@ -281,6 +281,7 @@ pub fn static_frames(
     range: Option<[f64; 2]>,
 ) -> Result<Frames, MotionError> {
     let table = read_storage(path)?;
+    super::check_radians(model, &table, &path.display().to_string())?;
     let n = model.coordinates.len();
     let columns: Vec<Option<usize>> = model
         .coordinates

@@ -82,6 +82,7 @@ impl CoordinateTrajectories {
         }
         let mut deduplicated = None;
         let table = apply_duplicates(table, path, options.duplicate_times, &mut deduplicated)?;
+        super::check_radians(model, &table, &path.display().to_string())?;
         let mut warnings = Vec::new();
         let mut sources = Vec::with_capacity(model.coordinates.len());
         let mut used = Vec::new();
@@ -119,6 +120,17 @@ impl CoordinateTrajectories {
                     return Err(input(path, format!(
                         "time range {t0} to {t1} is outside the data ({first} to {last}); expected a range overlapping the data"
                     )));
+                }
+                // A step's rounding is no reason to warn; a window that
+                // reaches past the data by more is clipped visibly.
+                let slack = 1e-9 * (last - first).abs().max(1.0);
+                if t0 < first - slack || t1 > last + slack {
+                    warnings.push(format!(
+                        "{}: time range {t0} to {t1} reaches past the data ({first} to {last}); {} to {} used",
+                        path.display(),
+                        t0.max(first),
+                        t1.min(last)
+                    ));
                 }
                 (t0.max(first), t1.min(last))
             }

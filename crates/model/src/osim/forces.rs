@@ -74,10 +74,66 @@ pub fn is_muscle(class: &str) -> bool {
 }
 
 fn muscle_control(r: &Reading<'_>, f: &Element) -> Result<[f64; 2], XmlError> {
-    Ok([
-        r.child_f64_or(f, "min_control", defaults::muscle_min_control(&f.tag))?,
-        r.child_f64_or(f, "max_control", 1.0)?,
-    ])
+    ordered_controls(
+        r,
+        f,
+        [
+            r.child_f64_or(f, "min_control", defaults::muscle_min_control(&f.tag))?,
+            r.child_f64_or(f, "max_control", 1.0)?,
+        ],
+    )
+}
+
+/// How a physical parameter is bounded where it is read.
+#[derive(Debug, Clone, Copy)]
+enum Bound {
+    /// Finite and > 0 (OpenSim's MuscleFixedWidthPennationModel refuses an
+    /// optimal fibre length <= 0; an actuator of zero strength cannot act).
+    Positive,
+    /// Finite and >= 0 (OpenSim accepts a zero maximum isometric force, a
+    /// disabled muscle, and a zero tendon slack length; a negative value
+    /// would reverse the force).
+    NonNegative,
+}
+
+/// `tag` of force `f` (or `default` when absent), checked against `bound`;
+/// the error names the file, the element's line and the force.
+fn bounded(
+    r: &Reading<'_>,
+    f: &Element,
+    tag: &str,
+    default: f64,
+    bound: Bound,
+    owner: &str,
+) -> Result<f64, XmlError> {
+    let v = r.child_f64_or(f, tag, default)?;
+    let (ok, expected) = match bound {
+        Bound::Positive => (v.is_finite() && v > 0.0, "a finite number > 0"),
+        Bound::NonNegative => (v.is_finite() && v >= 0.0, "a finite number >= 0"),
+    };
+    if ok {
+        return Ok(v);
+    }
+    let at = f.child(tag).unwrap_or(f);
+    Err(r.error(at, format!("{owner}: {tag} must be {expected}, found {v}")))
+}
+
+/// `[min_control, max_control]`, refused when the range is empty or NaN.
+fn ordered_controls(r: &Reading<'_>, f: &Element, c: [f64; 2]) -> Result<[f64; 2], XmlError> {
+    if c[0] <= c[1] {
+        return Ok(c);
+    }
+    let at = f.child("min_control").unwrap_or(f);
+    Err(r.error(
+        at,
+        format!(
+            "<{}> {}: min_control {} must not exceed max_control {}",
+            f.tag,
+            f.name(),
+            c[0],
+            c[1]
+        ),
+    ))
 }
 
 /// Fill the class parameters a muscle element leaves out (numbers into
@@ -198,9 +254,30 @@ pub fn read_force(
         warnings.extend(check_min_control(&name, &f.tag, control, &parameters));
         warnings.extend(check_unimplemented_flags(r, &name, f)?);
         ForceKind::Muscle(Muscle {
-            max_isometric_force: r.child_f64_or(f, "max_isometric_force", 1000.0)?,
-            optimal_fiber_length: r.child_f64_or(f, "optimal_fiber_length", 0.1)?,
-            tendon_slack_length: r.child_f64_or(f, "tendon_slack_length", 0.2)?,
+            max_isometric_force: bounded(
+                r,
+                f,
+                "max_isometric_force",
+                1000.0,
+                Bound::NonNegative,
+                &owner,
+            )?,
+            optimal_fiber_length: bounded(
+                r,
+                f,
+                "optimal_fiber_length",
+                0.1,
+                Bound::Positive,
+                &owner,
+            )?,
+            tendon_slack_length: bounded(
+                r,
+                f,
+                "tendon_slack_length",
+                0.2,
+                Bound::NonNegative,
+                &owner,
+            )?,
             pennation_angle_at_optimal: r.child_f64_or(f, "pennation_angle_at_optimal", 0.0)?,
             max_contraction_velocity: r.child_f64_or(f, "max_contraction_velocity", 10.0)?,
             control,
@@ -221,7 +298,7 @@ pub fn read_force(
                 ];
                 ForceKind::CoordinateActuator {
                     coordinate: ctx.coordinate(f, "coordinate", &owner)?,
-                    optimal_force: r.child_f64_or(f, "optimal_force", 1.0)?,
+                    optimal_force: bounded(r, f, "optimal_force", 1.0, Bound::Positive, &owner)?,
                     control: actuator_control(r, f)?,
                 }
             }
@@ -246,7 +323,7 @@ pub fn read_force(
                         None => nalgebra::Vector3::x(),
                     },
                     force_is_global: r.child_bool_or(f, "force_is_global", false)?,
-                    optimal_force: r.child_f64_or(f, "optimal_force", 1.0)?,
+                    optimal_force: bounded(r, f, "optimal_force", 1.0, Bound::Positive, &owner)?,
                     control: actuator_control(r, f)?,
                 }
             }
@@ -269,7 +346,7 @@ pub fn read_force(
                         None => nalgebra::Vector3::z(),
                     },
                     torque_is_global: r.child_bool_or(f, "torque_is_global", true)?,
-                    optimal_force: r.child_f64_or(f, "optimal_force", 1.0)?,
+                    optimal_force: bounded(r, f, "optimal_force", 1.0, Bound::Positive, &owner)?,
                     control: actuator_control(r, f)?,
                 }
             }
@@ -291,7 +368,7 @@ pub fn read_force(
                     body_b: ctx.body(f, "bodyB", &owner)?,
                     point_b: vec3_or_zero(r, f, "pointB")?,
                     points_are_global: r.child_bool_or(f, "points_are_global", false)?,
-                    optimal_force: r.child_f64_or(f, "optimal_force", 1.0)?,
+                    optimal_force: bounded(r, f, "optimal_force", 1.0, Bound::Positive, &owner)?,
                     control: actuator_control(r, f)?,
                 }
             }
@@ -414,10 +491,14 @@ pub fn read_force(
 }
 
 fn actuator_control(r: &Reading<'_>, f: &Element) -> Result<[f64; 2], XmlError> {
-    Ok([
-        r.child_f64_or(f, "min_control", f64::NEG_INFINITY)?,
-        r.child_f64_or(f, "max_control", f64::INFINITY)?,
-    ])
+    ordered_controls(
+        r,
+        f,
+        [
+            r.child_f64_or(f, "min_control", f64::NEG_INFINITY)?,
+            r.child_f64_or(f, "max_control", f64::INFINITY)?,
+        ],
+    )
 }
 
 fn ligament_default_curve() -> Result<crate::function::Function, crate::function::FunctionError> {

@@ -109,14 +109,21 @@ pub fn build(up: &Upgraded, path: &Path, warnings: &mut Vec<String>) -> Result<M
             None => [0.0; 6],
         };
         // OpenSim's default mass is NaN, which Body::getMassProperties rejects.
-        let mass = r.f64(r.required(b, "mass")?)?;
-        if mass < 0.0 {
+        let mass_el = r.required(b, "mass")?;
+        let mass = r.f64(mass_el)?;
+        if !(mass.is_finite() && mass >= 0.0) {
             return Err(r.error(
-                b,
-                format!("body {name}: mass must not be negative, found {mass}"),
+                mass_el,
+                format!("body {name}: mass must be a finite number >= 0, found {mass}"),
             ));
         }
         let inertia = effective_inertia(&name, mass, inertia, warnings);
+        if let Some(problem) = invalid_inertia(&inertia) {
+            return Err(r.error(
+                b.child("inertia").unwrap_or(b),
+                format!("body {name}: inertia {inertia:?} (xx yy zz xy xz yz) {problem}"),
+            ));
+        }
         bodies.push(Body {
             name,
             mass,
@@ -394,7 +401,38 @@ pub fn build(up: &Upgraded, path: &Path, warnings: &mut Vec<String>) -> Result<M
         extra,
     };
     model.tree_order = super::tree::multibody_tree_order(&model, warnings);
+    if let Some(b) = disconnected_body(&model) {
+        let at = body_elements.get(b - 1).copied().unwrap_or(m);
+        return Err(r.error(
+            at,
+            format!(
+                "body {} is not connected to ground by joints (its joints form a cycle among \
+                 themselves, or it has none); OpenSim would add a FreeJoint, msk does not: \
+                 add a joint from ground",
+                model.bodies[b].name
+            ),
+        ));
+    }
     Ok(model)
+}
+
+/// The first body no chain of joints (in either direction) links to ground.
+fn disconnected_body(model: &Model) -> Option<usize> {
+    let mut reached = vec![false; model.bodies.len()];
+    reached[0] = true;
+    let mut changed = true;
+    while changed {
+        changed = false;
+        for j in &model.joints {
+            let (p, c) = (j.parent_frame.body, j.child_frame.body);
+            if reached[p] != reached[c] {
+                reached[p] = true;
+                reached[c] = true;
+                changed = true;
+            }
+        }
+    }
+    reached.iter().position(|r| !r)
 }
 
 /// `Body::getInertia`: a massless body's inertia is zero whatever the file
@@ -414,6 +452,32 @@ fn effective_inertia(
         return [0.0; 6];
     }
     inertia
+}
+
+/// Why `[xx, yy, zz, xy, xz, yz]` is not a physical inertia, as Simbody's
+/// `Inertia::isValidInertiaMatrix` decides (which OpenSim's bodies go
+/// through): finite, moments >= 0, each moment at most the sum of the other
+/// two, each product at most half the moment about the third axis, all
+/// within a relative slop.
+fn invalid_inertia(i: &[f64; 6]) -> Option<&'static str> {
+    if i.iter().any(|v| !v.is_finite()) {
+        return Some("is not finite");
+    }
+    let [xx, yy, zz, xy, xz, yz] = *i;
+    if xx < 0.0 || yy < 0.0 || zz < 0.0 {
+        return Some("has a negative moment of inertia");
+    }
+    let slop = (xx + yy + zz).max(1.0) * crate::model::SIGNIFICANT_REAL;
+    if xx + yy + slop < zz || xx + zz + slop < yy || yy + zz + slop < xx {
+        return Some(
+            "violates the triangle inequality (each moment at most the sum of the other two)",
+        );
+    }
+    if xx + slop < (2.0 * yz).abs() || yy + slop < (2.0 * xz).abs() || zz + slop < (2.0 * xy).abs()
+    {
+        return Some("has a product of inertia larger than half the moment about the third axis");
+    }
+    None
 }
 
 /// A point given in `frame`, expressed in the frame's body.
