@@ -40,7 +40,7 @@ fn a_negative_box_mass_is_refused() {
     let dir = setup();
     let mut args = vec!["approach1"];
     args.extend(COMMON);
-    args.extend(["--out", "a1", "--box-mass", "-10"]);
+    args.extend(["--out", "a1", "--box-mass=-10"]);
     refused(&dir, &args, "expected a number > 0, found -10");
 }
 

@@ -59,16 +59,15 @@ fn storage_errors() {
 }
 
 #[test]
-fn nan_coordinate_reads_but_fails_the_finite_check() {
-    let t = read_storage(&bad("nan_coordinate.mot")).unwrap();
-    assert!(t.row(1)[1].is_nan());
-    let e = t.check_finite().unwrap_err().to_string();
+fn nan_coordinate_fails_where_it_is_read() {
+    let e = read_storage(&bad("nan_coordinate.mot"))
+        .expect_err("a NaN value is refused")
+        .to_string();
     for f in [
-        "\"Coordinates\"",
-        "\"knee_angle_r\"",
-        "NaN",
-        "time 0.1",
+        "nan_coordinate.mot:",
         "row 2",
+        "\"knee_angle_r\"",
+        "NaN is not a finite number",
     ] {
         assert!(e.contains(f), "{e:?} lacks {f:?}");
     }
