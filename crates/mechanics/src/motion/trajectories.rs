@@ -82,7 +82,7 @@ impl CoordinateTrajectories {
         }
         let mut deduplicated = None;
         let table = apply_duplicates(table, path, options.duplicate_times, &mut deduplicated)?;
-        super::check_radians(model, &table, &path.display().to_string())?;
+        super::check_radians(model, table, &path.display().to_string())?;
         let mut warnings = Vec::new();
         let mut sources = Vec::with_capacity(model.coordinates.len());
         let mut used = Vec::new();
