@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 use msk_formats::Table;
 use msk_mechanics::dynamics::AppliedForces;
 use msk_mechanics::kinematics::Data;
-use msk_model::model::ForceKind;
+use msk_model::model::{ForceKind, PointToPointActuator};
 use msk_model::Model;
 use msk_muscle::path::{evaluate_path, PathSet, PathWorkspace, PreparedKind};
 use msk_muscle::wrap::PathElement;
@@ -107,47 +107,24 @@ impl ActuatorSet {
             ForceKind::CoordinateActuator { coordinate, .. } => {
                 out.add_mobility(*coordinate, value)
             }
-            ForceKind::PointActuator {
-                body,
-                point,
-                point_is_global,
-                direction,
-                force_is_global,
-                ..
-            } => {
-                let mut f = direction.normalize() * value;
-                if !force_is_global {
-                    f = kin.body_pose[*body].rotation * f;
-                }
-                let p = if *point_is_global {
-                    *point
-                } else {
-                    at(*body, point)
-                };
-                out.add_force_at(*body, &p, &f);
+            ForceKind::PointActuator(a) => {
+                let pose = &kin.body_pose[a.body];
+                let f = a.force_in_ground(&pose.rotation, value);
+                out.add_force_at(a.body, &a.point_in_ground(pose), &f);
             }
-            ForceKind::TorqueActuator {
-                body_a,
-                body_b,
-                axis,
-                torque_is_global,
-                ..
-            } => {
-                let mut t = axis.normalize() * value;
-                if !torque_is_global {
-                    t = kin.body_pose[*body_a].rotation * t;
-                }
-                out.add_torque(*body_a, &t);
-                out.add_torque(*body_b, &(-t));
+            ForceKind::TorqueActuator(a) => {
+                let t = a.torque_in_ground(&kin.body_pose[a.body_a].rotation, value);
+                out.add_torque(a.body_a, &t);
+                out.add_torque(a.body_b, &(-t));
             }
-            ForceKind::PointToPointActuator {
+            ForceKind::PointToPointActuator(PointToPointActuator {
                 body_a,
                 point_a,
                 body_b,
                 point_b,
                 points_are_global,
                 ..
-            } => {
+            }) => {
                 let (pa, pb) = if *points_are_global {
                     (*point_a, *point_b)
                 } else {

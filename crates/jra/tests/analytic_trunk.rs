@@ -12,7 +12,7 @@ use assert_cmd::Command;
 use msk_formats::external_loads::{write_external_loads, ExternalForce, ExternalLoads};
 use msk_formats::{read_storage, write_storage, Table, WriteOptions};
 use msk_model::builder::{ModelBuilder, Offset};
-use msk_model::model::{Force, ForceKind};
+use msk_model::model::{Force, ForceKind, PointToPointActuator};
 use nalgebra::{Rotation3, Vector3};
 
 const G: f64 = 9.80665;
@@ -69,7 +69,7 @@ fn write_inputs(dir: &Path) {
         name: "erector".into(),
         class: "PointToPointActuator".into(),
         applies_force: true,
-        kind: ForceKind::PointToPointActuator {
+        kind: ForceKind::PointToPointActuator(PointToPointActuator {
             body_a: lower,
             point_a: v(-0.05, 0.1),
             body_b: upper,
@@ -77,7 +77,7 @@ fn write_inputs(dir: &Path) {
             points_are_global: false,
             optimal_force: 1000.0,
             control: [-1.0, 1.0],
-        },
+        }),
         extra: Vec::new(),
     });
     msk_model::osim::write(&model, &dir.join("trunk2.osim")).expect("write model");

@@ -9,6 +9,7 @@
 //!
 //! - [`osim`]: XML element tree to [`Model`] and back (version upgrades live here).
 //! - [`model`]: the model types.
+//! - [`force`]: the force elements (actuators, bushings, limits, ligaments).
 //! - [`function`]: OpenSim's functions with analytic derivatives.
 //! - [`coupler`]: the enforced coordinate couplers, checked and in evaluation order.
 //! - [`coupling`]: the speed coupling those couplers impose (moment arms, motions).
@@ -22,6 +23,7 @@
 pub mod builder;
 pub mod coupler;
 pub mod coupling;
+pub mod force;
 pub mod function;
 pub mod model;
 pub mod osim;

@@ -14,6 +14,10 @@ use nalgebra::{Matrix3, Vector3};
 use crate::function::Function;
 use msk_formats::xml::Element;
 
+pub use crate::force::{
+    Bushing, CoordinateLimit, Force, ForceKind, PointActuator, PointToPointActuator, TorqueActuator,
+};
+
 /// `SimTK::SignificantReal` for double (eps^(7/8)).
 pub const SIGNIFICANT_REAL: f64 = 1.9323902697e-14;
 
@@ -309,164 +313,6 @@ impl Constraint {
             Self::Weld { .. } => "WeldConstraint",
             Self::Point { .. } => "PointConstraint",
         }
-    }
-}
-
-/// A force element.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Force {
-    /// Name.
-    pub name: String,
-    /// OpenSim class (4.x name, e.g. `Thelen2003Muscle`).
-    pub class: String,
-    /// `appliesForce`.
-    pub applies_force: bool,
-    /// What the force is.
-    pub kind: ForceKind,
-    /// Class-specific properties not modelled as typed fields, kept
-    /// verbatim so that writing the model back preserves them.
-    pub extra: Vec<Element>,
-}
-
-/// The typed part of a force element.
-#[derive(Debug, Clone, PartialEq)]
-pub enum ForceKind {
-    /// Any muscle class (Thelen, Millard, DeGroote, Schutte, Delp, ...).
-    Muscle(Muscle),
-    /// `CoordinateActuator`.
-    CoordinateActuator {
-        /// Driven coordinate.
-        coordinate: CoordIndex,
-        /// Optimal force.
-        optimal_force: f64,
-        /// Control bounds.
-        control: [f64; 2],
-    },
-    /// `PointActuator`.
-    PointActuator {
-        /// Body the force acts on.
-        body: BodyIndex,
-        /// Point of application.
-        point: Vector3<f64>,
-        /// Whether `point` is in ground (else in `body`).
-        point_is_global: bool,
-        /// Direction of the force.
-        direction: Vector3<f64>,
-        /// Whether `direction` is in ground (else in `body`).
-        force_is_global: bool,
-        /// Optimal force.
-        optimal_force: f64,
-        /// Control bounds.
-        control: [f64; 2],
-    },
-    /// `TorqueActuator`.
-    TorqueActuator {
-        /// Body A (the torque acts on B and the opposite on A).
-        body_a: BodyIndex,
-        /// Body B.
-        body_b: BodyIndex,
-        /// Axis of the torque.
-        axis: Vector3<f64>,
-        /// Whether `axis` is in ground (else in body A).
-        torque_is_global: bool,
-        /// Optimal force.
-        optimal_force: f64,
-        /// Control bounds.
-        control: [f64; 2],
-    },
-    /// `PointToPointActuator`.
-    PointToPointActuator {
-        /// Body A.
-        body_a: BodyIndex,
-        /// Point on A.
-        point_a: Vector3<f64>,
-        /// Body B.
-        body_b: BodyIndex,
-        /// Point on B.
-        point_b: Vector3<f64>,
-        /// Whether the points are in ground.
-        points_are_global: bool,
-        /// Optimal force.
-        optimal_force: f64,
-        /// Control bounds.
-        control: [f64; 2],
-    },
-    /// `BushingForce`: linear springs and dampers between two frames.
-    Bushing {
-        /// First frame.
-        frame1: BodyFrame,
-        /// Second frame.
-        frame2: BodyFrame,
-        /// Rotational stiffness (N m/rad) about x, y, z.
-        rotational_stiffness: Vector3<f64>,
-        /// Translational stiffness (N/m).
-        translational_stiffness: Vector3<f64>,
-        /// Rotational damping.
-        rotational_damping: Vector3<f64>,
-        /// Translational damping.
-        translational_damping: Vector3<f64>,
-    },
-    /// `CoordinateLimitForce`.
-    CoordinateLimit {
-        /// Coordinate limited.
-        coordinate: CoordIndex,
-        /// Stiffness above the upper limit (N m/degree as in OpenSim).
-        upper_stiffness: f64,
-        /// Upper limit (degrees).
-        upper_limit: f64,
-        /// Stiffness below the lower limit.
-        lower_stiffness: f64,
-        /// Lower limit (degrees).
-        lower_limit: f64,
-        /// Damping (N m s/degree).
-        damping: f64,
-        /// Transition region (degrees).
-        transition: f64,
-    },
-    /// `PointToPointSpring`.
-    PointToPointSpring {
-        /// Body 1.
-        body1: BodyIndex,
-        /// Point on body 1.
-        point1: Vector3<f64>,
-        /// Body 2.
-        body2: BodyIndex,
-        /// Point on body 2.
-        point2: Vector3<f64>,
-        /// Stiffness.
-        stiffness: f64,
-        /// Rest length.
-        rest_length: f64,
-    },
-    /// `Ligament`: a path with a force-length curve.
-    Ligament {
-        /// Path.
-        path: GeometryPath,
-        /// Resting length.
-        resting_length: f64,
-        /// Force scale.
-        pcsa_force: f64,
-        /// Normalized force-length curve.
-        force_length_curve: Function,
-    },
-    /// Any other force class, kept as XML only (see [`Force::extra`]).
-    Other,
-}
-
-impl ForceKind {
-    /// Whether the force element is an OpenSim actuator (muscles and the
-    /// coordinate, point, torque and point-to-point actuators): what
-    /// `Actuators` selects in a tool's force-set keywords and what static
-    /// optimization and joint reaction take controls or forces for.
-    pub fn is_actuator(&self) -> bool {
-        matches!(
-            self,
-            Self::Muscle(_)
-                | Self::CoordinateActuator { .. }
-                | Self::PointActuator { .. }
-                | Self::TorqueActuator { .. }
-                | Self::PointToPointActuator { .. }
-        )
     }
 }
 

@@ -84,9 +84,37 @@ fn a_negative_moment_of_inertia_is_refused() {
     );
 }
 
+/// Accepted, with a warning naming the file, the line and the body: released
+/// models have such inertias and OpenSim 4.6 runs them as given.
+fn warned(from: &str, to: &str, expected: &str) {
+    let (text, line) = changed(from, to);
+    let loaded = osim::parse(&text, Path::new("changed.osim"))
+        .unwrap_or_else(|e| panic!("{to} refused: {e}"));
+    let warning = loaded
+        .warnings
+        .iter()
+        .find(|w| w.contains(expected))
+        .unwrap_or_else(|| panic!("no warning {expected:?} in {:?}", loaded.warnings));
+    assert!(
+        warning.starts_with(&format!("changed.osim:{line}: body ")),
+        "no file and line {line} in {warning}"
+    );
+    let body = loaded
+        .model
+        .bodies
+        .iter()
+        .find(|b| b.inertia[0] == 1.0 || b.inertia[3] == 0.06)
+        .expect("the changed body");
+    assert!(
+        body.inertia[1] == 0.1,
+        "not used as given: {:?}",
+        body.inertia
+    );
+}
+
 #[test]
-fn an_inertia_violating_the_triangle_inequality_is_refused() {
-    refused(
+fn an_inertia_violating_the_triangle_inequality_is_warned_about_and_used() {
+    warned(
         "<inertia>0.06796140156666773 0.06191391943003541 0.0545525797529034 0 0 0</inertia>",
         "<inertia>1 0.1 0.1 0 0 0</inertia>",
         "violates the triangle inequality",
@@ -94,8 +122,8 @@ fn an_inertia_violating_the_triangle_inequality_is_refused() {
 }
 
 #[test]
-fn a_product_of_inertia_too_large_is_refused() {
-    refused(
+fn a_product_of_inertia_too_large_is_warned_about_and_used() {
+    warned(
         "<inertia>0.06796140156666773 0.06191391943003541 0.0545525797529034 0 0 0</inertia>",
         "<inertia>0.1 0.1 0.1 0.06 0 0</inertia>",
         "product of inertia larger than half",

@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use msk_model::function::Function;
-use msk_model::model::{ForceKind, Model, Muscle};
+use msk_model::model::{ForceKind, Model, Muscle, PointActuator};
 use msk_model::osim;
 
 const PATH: &str = r#"<GeometryPath name="path"><PathPointSet><objects>
@@ -217,7 +217,7 @@ fn an_actuator_file_sees_its_own_defaults_over_the_models() {
     assert_eq!(optimal_force(&loaded.model, "r2"), 77.0);
     let point = loaded.model.forces.iter().find(|f| f.name == "r3");
     assert!(
-        matches!(point.map(|f| &f.kind), Some(ForceKind::PointActuator { optimal_force, .. }) if *optimal_force == 1000.0)
+        matches!(point.map(|f| &f.kind), Some(ForceKind::PointActuator(PointActuator { optimal_force, .. })) if *optimal_force == 1000.0)
     );
 }
 

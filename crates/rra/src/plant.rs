@@ -20,7 +20,7 @@
 //! point and direction in ground or in the body), `J_w^T a` on body A and
 //! `-J_w^T a` on body B for a torque actuator (`TorqueActuator::computeForce`).
 
-use nalgebra::{Point3, Vector3};
+use nalgebra::Vector3;
 
 use msk_mechanics::dense::{cholesky, cholesky_solve};
 use msk_mechanics::dynamics::{
@@ -30,7 +30,7 @@ use msk_mechanics::dynamics::{
 use msk_mechanics::kinematics::{frame_jacobian, update, Data};
 use msk_mechanics::loads::LoadSet;
 use msk_model::coupler::{enforced_couplers, Coupler};
-use msk_model::model::{BodyIndex, ForceKind, Model};
+use msk_model::model::{ForceKind, Model, PointActuator, TorqueActuator};
 
 use crate::RraError;
 
@@ -40,29 +40,9 @@ pub enum ActuatorKind {
     /// A generalized force on one coordinate.
     Coordinate(usize),
     /// A force at a point of a body.
-    Point {
-        /// The body.
-        body: BodyIndex,
-        /// The point (body frame, or ground when `point_is_global`).
-        point: Vector3<f64>,
-        /// Whether `point` is in ground.
-        point_is_global: bool,
-        /// Unit direction (ground, or body when not `force_is_global`).
-        direction: Vector3<f64>,
-        /// Whether `direction` is in ground.
-        force_is_global: bool,
-    },
+    Point(PointActuator),
     /// A torque on body A, the opposite on body B.
-    Torque {
-        /// Body A.
-        body_a: BodyIndex,
-        /// Body B.
-        body_b: BodyIndex,
-        /// Unit axis (ground, or body A when not `torque_is_global`).
-        axis: Vector3<f64>,
-        /// Whether `axis` is in ground.
-        torque_is_global: bool,
-    },
+    Torque(TorqueActuator),
 }
 
 /// One actuator RRA controls.
@@ -89,42 +69,12 @@ pub fn actuators(model: &Model) -> Result<Vec<Actuator>, RraError> {
                 optimal_force,
                 control,
             } => (ActuatorKind::Coordinate(*coordinate), *optimal_force, *control),
-            ForceKind::PointActuator {
-                body,
-                point,
-                point_is_global,
-                direction,
-                force_is_global,
-                optimal_force,
-                control,
-            } => (
-                ActuatorKind::Point {
-                    body: *body,
-                    point: *point,
-                    point_is_global: *point_is_global,
-                    direction: direction.try_normalize(0.0).unwrap_or_else(Vector3::zeros),
-                    force_is_global: *force_is_global,
-                },
-                *optimal_force,
-                *control,
-            ),
-            ForceKind::TorqueActuator {
-                body_a,
-                body_b,
-                axis,
-                torque_is_global,
-                optimal_force,
-                control,
-            } => (
-                ActuatorKind::Torque {
-                    body_a: *body_a,
-                    body_b: *body_b,
-                    axis: axis.try_normalize(0.0).unwrap_or_else(Vector3::zeros),
-                    torque_is_global: *torque_is_global,
-                },
-                *optimal_force,
-                *control,
-            ),
+            ForceKind::PointActuator(p) => {
+                (ActuatorKind::Point(p.clone()), p.optimal_force, p.control)
+            }
+            ForceKind::TorqueActuator(t) => {
+                (ActuatorKind::Torque(t.clone()), t.optimal_force, t.control)
+            }
             k if k.is_actuator() => {
                 return Err(RraError::Input(format!(
                     "actuator {:?} ({}) is not supported; RRA here takes coordinate, point and torque actuators (use replace_force_set with the RRA actuators)",
@@ -358,45 +308,22 @@ impl<'a> Plant<'a> {
             let col = &mut self.gen[a * n..(a + 1) * n];
             match &act.kind {
                 ActuatorKind::Coordinate(k) => col[*k] = 1.0,
-                ActuatorKind::Point {
-                    body,
-                    point,
-                    point_is_global,
-                    direction,
-                    force_is_global,
-                } => {
-                    if *body == 0 {
+                ActuatorKind::Point(p) => {
+                    if p.body == 0 {
                         continue;
                     }
-                    let pose = &self.kin.body_pose[*body];
-                    let station = if *point_is_global {
-                        (pose.inverse() * Point3::from(*point)).coords
-                    } else {
-                        *point
-                    };
-                    let d = if *force_is_global {
-                        *direction
-                    } else {
-                        pose.rotation * direction
-                    };
-                    frame_jacobian(self.model, &self.kin, *body, &station, &mut self.jac);
+                    let pose = &self.kin.body_pose[p.body];
+                    let d = p.force_in_ground(&pose.rotation, 1.0);
+                    let station = p.point_in_body(pose);
+                    frame_jacobian(self.model, &self.kin, p.body, &station, &mut self.jac);
                     for (k, g) in col.iter_mut().enumerate() {
                         let j = &self.jac[6 * k + 3..6 * k + 6];
                         *g += j[0] * d.x + j[1] * d.y + j[2] * d.z;
                     }
                 }
-                ActuatorKind::Torque {
-                    body_a,
-                    body_b,
-                    axis,
-                    torque_is_global,
-                } => {
-                    let m = if *torque_is_global {
-                        *axis
-                    } else {
-                        self.kin.body_pose[*body_a].rotation * axis
-                    };
-                    for (body, sign) in [(*body_a, 1.0), (*body_b, -1.0)] {
+                ActuatorKind::Torque(t) => {
+                    let m = t.torque_in_ground(&self.kin.body_pose[t.body_a].rotation, 1.0);
+                    for (body, sign) in [(t.body_a, 1.0), (t.body_b, -1.0)] {
                         if body == 0 {
                             continue;
                         }

@@ -25,7 +25,8 @@ use msk_mechanics::kinematics::{self, Data};
 use msk_model::coupling::Coupling;
 use msk_model::function::Function;
 use msk_model::model::{
-    Constraint, ForceKind, GeometryPath, JointKind, Model, MotionType, PathPointKind, WrapShape,
+    Bushing, Constraint, ForceKind, GeometryPath, JointKind, Model, MotionType, PathPointKind,
+    WrapShape,
 };
 use msk_model::rotation::rotation_xyz;
 use msk_muscle::path::{evaluate_path, MusclePath, PathWorkspace};
@@ -257,7 +258,7 @@ fn scale_geometry(model: &mut Model, set: &ScaleSet) -> Result<(), ScaleError> {
         match &mut f.kind {
             ForceKind::Muscle(m) => scale_path(&mut m.path, &of),
             ForceKind::Ligament { path, .. } => scale_path(path, &of),
-            ForceKind::Bushing { frame1, frame2, .. } => {
+            ForceKind::Bushing(Bushing { frame1, frame2, .. }) => {
                 for fr in [frame1, frame2] {
                     if let Some(s) = of(fr.body) {
                         fr.translation.component_mul_assign(&s);

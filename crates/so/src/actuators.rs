@@ -84,22 +84,10 @@ pub fn actuators(model: &Model) -> Result<Vec<Actuator>, SoError> {
                 *optimal_force,
                 ActuatorKind::Coordinate(*coordinate),
             ),
-            ForceKind::PointActuator {
-                optimal_force,
-                control,
-                ..
-            }
-            | ForceKind::TorqueActuator {
-                optimal_force,
-                control,
-                ..
-            }
-            | ForceKind::PointToPointActuator {
-                optimal_force,
-                control,
-                ..
-            } => (*control, *optimal_force, ActuatorKind::Body),
-            _ => continue,
+            other => match other.actuator_gain() {
+                Some((optimal_force, control)) => (control, optimal_force, ActuatorKind::Body),
+                None => continue,
+            },
         };
         out.push(Actuator {
             name: f.name.clone(),

@@ -29,7 +29,7 @@
 use msk_mechanics::dynamics::{add_passive_forces, AppliedForces};
 use msk_mechanics::kinematics::Data;
 use msk_mechanics::loads::LoadSet;
-use msk_model::model::{ForceKind, Model, MotionType};
+use msk_model::model::{Bushing, CoordinateLimit, ForceKind, Model, MotionType};
 use nalgebra::{Point3, Vector3};
 
 use crate::actuators::Actuator;
@@ -92,7 +92,7 @@ impl ForceRecords {
             }
             let name = &f.name;
             match &f.kind {
-                ForceKind::CoordinateLimit { .. } => {
+                ForceKind::CoordinateLimit(_) => {
                     labels.extend([name.clone(), "PotentialEnergy".into()]);
                     sources.push(Source::Passive(k));
                 }
@@ -105,7 +105,7 @@ impl ForceRecords {
                     }
                     sources.push(Source::Passive(k));
                 }
-                ForceKind::Bushing { frame1, frame2, .. } => {
+                ForceKind::Bushing(Bushing { frame1, frame2, .. }) => {
                     for frame in [frame1, frame2] {
                         let root = format!("{name}.{}", frame.name);
                         for what in ["force", "torque"] {
@@ -190,7 +190,7 @@ fn passive_values(
 ) -> usize {
     let force = |b: usize| -> Vector3<f64> { applied.body[b].fixed_rows::<3>(3).into_owned() };
     match &model.forces[k].kind {
-        ForceKind::CoordinateLimit { coordinate, .. } => {
+        ForceKind::CoordinateLimit(CoordinateLimit { coordinate, .. }) => {
             out[0] = applied.mobility[*coordinate];
             out[1] = coordinate_limit_energy(model, k, kin.q[*coordinate]);
             2
@@ -209,7 +209,7 @@ fn passive_values(
             }
             12
         }
-        ForceKind::Bushing { frame1, frame2, .. } => {
+        ForceKind::Bushing(Bushing { frame1, frame2, .. }) => {
             for (slot, b) in [frame1.body, frame2.body].into_iter().enumerate() {
                 let f = force(b);
                 // About the ground origin in `applied`; about the body's
@@ -236,7 +236,7 @@ fn alone(model: &Model, kin: &Data, k: usize, scratch: &mut RecordScratch) {
 /// `CoordinateLimitForce::computePotentialEnergy` at coordinate value `q`
 /// (formula and units as OpenSim has them).
 fn coordinate_limit_energy(model: &Model, k: usize, q: f64) -> f64 {
-    let ForceKind::CoordinateLimit {
+    let ForceKind::CoordinateLimit(CoordinateLimit {
         coordinate,
         upper_stiffness,
         upper_limit,
@@ -244,7 +244,7 @@ fn coordinate_limit_energy(model: &Model, k: usize, q: f64) -> f64 {
         lower_limit,
         transition,
         ..
-    } = model.forces[k].kind
+    }) = model.forces[k].kind
     else {
         return 0.0;
     };

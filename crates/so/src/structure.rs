@@ -11,7 +11,10 @@
 
 use std::collections::BTreeSet;
 
-use msk_model::model::{Constraint, CoordIndex, ForceKind, Model, PathPointKind};
+use msk_model::model::{
+    Constraint, CoordIndex, ForceKind, Model, PathPointKind, PointActuator, PointToPointActuator,
+    TorqueActuator,
+};
 
 use crate::actuators::{Actuator, ActuatorKind};
 
@@ -157,13 +160,18 @@ pub fn structure(model: &Model, actuators: &[Actuator]) -> Structure {
                         }
                     }
                 }
-                (_, ForceKind::PointActuator { body, .. }) => {
+                (_, ForceKind::PointActuator(PointActuator { body, .. })) => {
                     for j in chain(model, *body) {
                         joint_coordinates(model, j, &mut coords);
                     }
                 }
-                (_, ForceKind::TorqueActuator { body_a, body_b, .. })
-                | (_, ForceKind::PointToPointActuator { body_a, body_b, .. }) => {
+                (_, ForceKind::TorqueActuator(TorqueActuator { body_a, body_b, .. }))
+                | (
+                    _,
+                    ForceKind::PointToPointActuator(PointToPointActuator {
+                        body_a, body_b, ..
+                    }),
+                ) => {
                     between(model, &BTreeSet::from([*body_a, *body_b]), &mut coords);
                 }
                 _ => {}

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use msk_formats::{write_storage, Table, WriteOptions};
 use msk_jra::ActuatorSet;
 use msk_model::builder::{ModelBuilder, Offset};
-use msk_model::model::{Force, ForceKind};
+use msk_model::model::{Force, ForceKind, PointActuator, PointToPointActuator, TorqueActuator};
 use msk_model::Model;
 use nalgebra::Vector3;
 
@@ -56,9 +56,9 @@ pub fn constant_forces(model: &Model, set: &ActuatorSet, fraction: f64) -> Vec<f
         .map(|(a, &i)| match &model.forces[i].kind {
             ForceKind::Muscle(m) => fraction * m.max_isometric_force * (1.0 + 0.01 * a as f64),
             ForceKind::CoordinateActuator { optimal_force, .. }
-            | ForceKind::PointActuator { optimal_force, .. }
-            | ForceKind::TorqueActuator { optimal_force, .. }
-            | ForceKind::PointToPointActuator { optimal_force, .. } => {
+            | ForceKind::PointActuator(PointActuator { optimal_force, .. })
+            | ForceKind::TorqueActuator(TorqueActuator { optimal_force, .. })
+            | ForceKind::PointToPointActuator(PointToPointActuator { optimal_force, .. }) => {
                 let sign = if a % 2 == 0 { 1.0 } else { -1.0 };
                 sign * fraction * optimal_force
             }

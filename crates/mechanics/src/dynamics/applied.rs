@@ -18,7 +18,9 @@
 use nalgebra::{Matrix3, Point3, Vector3, Vector6};
 
 use crate::kinematics::{body_frame_transform, Data, Stage};
-use msk_model::model::{BodyIndex, CoordIndex, Force, ForceKind, Model, MotionType};
+use msk_model::model::{
+    BodyIndex, Bushing, CoordIndex, CoordinateLimit, Force, ForceKind, Model, MotionType,
+};
 use msk_model::rotation::xyz_angles;
 
 /// Forces applied to the model in one frame, besides gravity.
@@ -89,13 +91,13 @@ pub enum PassiveForceSupport {
 /// How [`add_passive_forces`] treats `force`.
 pub fn treatment(force: &Force) -> PassiveForceSupport {
     match &force.kind {
-        ForceKind::CoordinateLimit { .. }
-        | ForceKind::Bushing { .. }
+        ForceKind::CoordinateLimit(_)
+        | ForceKind::Bushing(_)
         | ForceKind::PointToPointSpring { .. } => PassiveForceSupport::Applied,
         ForceKind::CoordinateActuator { .. }
-        | ForceKind::PointActuator { .. }
-        | ForceKind::TorqueActuator { .. }
-        | ForceKind::PointToPointActuator { .. } => PassiveForceSupport::NoControl,
+        | ForceKind::PointActuator(_)
+        | ForceKind::TorqueActuator(_)
+        | ForceKind::PointToPointActuator(_) => PassiveForceSupport::NoControl,
         ForceKind::Muscle(_) => {
             PassiveForceSupport::Unsupported("muscle forces need a muscle state")
         }
@@ -123,24 +125,23 @@ fn step(y0: f64, y1: f64, x0: f64, x1: f64, x: f64) -> f64 {
     }
 }
 
-/// `CoordinateLimitForce::calcLimitForce` for coordinate value `q`, rate `qdot`.
-#[allow(clippy::too_many_arguments)]
+/// `CoordinateLimitForce::calcLimitForce` for coordinate value `q`, rate
+/// `qdot`; `rotational` says whether the limits and stiffnesses are per degree.
 pub(crate) fn coordinate_limit_force(
+    limit: &CoordinateLimit,
     rotational: bool,
-    upper_stiffness: f64,
-    upper_limit: f64,
-    lower_stiffness: f64,
-    lower_limit: f64,
-    damping: f64,
-    transition: f64,
     q: f64,
     qdot: f64,
 ) -> f64 {
     let w = if rotational { 1.0f64.to_radians() } else { 1.0 };
-    let (qup, qlow) = (w * upper_limit, w * lower_limit);
-    let (kup, klow, damp) = (upper_stiffness / w, lower_stiffness / w, damping / w);
-    let k_up = step(0.0, kup, qup, qup + w * transition, q);
-    let k_low = step(klow, 0.0, qlow - w * transition, qlow, q);
+    let (qup, qlow) = (w * limit.upper_limit, w * limit.lower_limit);
+    let (kup, klow, damp) = (
+        limit.upper_stiffness / w,
+        limit.lower_stiffness / w,
+        limit.damping / w,
+    );
+    let k_up = step(0.0, kup, qup, qup + w * limit.transition, q);
+    let k_low = step(klow, 0.0, qlow - w * limit.transition, qlow, q);
     // OpenSim divides by the stiffness to get the transition shape; a zero
     // stiffness there gives NaN, here no damping on that side.
     let shape = |k: f64, kmax: f64| if kmax != 0.0 { k / kmax } else { 0.0 };
@@ -167,17 +168,13 @@ fn n_body_xyz(q: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 /// The `BushingForce` between two frames: adds its body forces to `out`.
-#[allow(clippy::too_many_arguments)]
-fn bushing(
-    kin: &Data,
-    frame1: &msk_model::model::BodyFrame,
-    frame2: &msk_model::model::BodyFrame,
-    k_rot: &Vector3<f64>,
-    k_trans: &Vector3<f64>,
-    c_rot: &Vector3<f64>,
-    c_trans: &Vector3<f64>,
-    out: &mut AppliedForces,
-) {
+fn bushing(kin: &Data, bushing: &Bushing, out: &mut AppliedForces) {
+    let (frame1, frame2) = (&bushing.frame1, &bushing.frame2);
+    let (k_rot, k_trans) = (
+        &bushing.rotational_stiffness,
+        &bushing.translational_stiffness,
+    );
+    let (c_rot, c_trans) = (&bushing.rotational_damping, &bushing.translational_damping);
     let (b1, b2) = (frame1.body, frame2.body);
     let x_gf = kin.body_pose[b1] * body_frame_transform(frame1);
     let x_gm = kin.body_pose[b2] * body_frame_transform(frame2);
@@ -223,47 +220,13 @@ pub fn add_passive_forces(model: &Model, kin: &Data, enabled: &[bool], out: &mut
         .filter(|(f, &on)| on && f.applies_force)
     {
         match &force.kind {
-            ForceKind::CoordinateLimit {
-                coordinate,
-                upper_stiffness,
-                upper_limit,
-                lower_stiffness,
-                lower_limit,
-                damping,
-                transition,
-            } => {
-                let k = *coordinate;
+            ForceKind::CoordinateLimit(limit) => {
+                let k = limit.coordinate;
                 let rotational = model.coordinates[k].motion_type == MotionType::Rotational;
-                let f = coordinate_limit_force(
-                    rotational,
-                    *upper_stiffness,
-                    *upper_limit,
-                    *lower_stiffness,
-                    *lower_limit,
-                    *damping,
-                    *transition,
-                    kin.q[k],
-                    kin.qdot[k],
-                );
+                let f = coordinate_limit_force(limit, rotational, kin.q[k], kin.qdot[k]);
                 out.add_mobility(k, f);
             }
-            ForceKind::Bushing {
-                frame1,
-                frame2,
-                rotational_stiffness,
-                translational_stiffness,
-                rotational_damping,
-                translational_damping,
-            } => bushing(
-                kin,
-                frame1,
-                frame2,
-                rotational_stiffness,
-                translational_stiffness,
-                rotational_damping,
-                translational_damping,
-                out,
-            ),
+            ForceKind::Bushing(b) => bushing(kin, b, out),
             ForceKind::PointToPointSpring {
                 body1,
                 point1,
@@ -323,21 +286,25 @@ mod tests {
     fn coordinate_limit_force_is_linear_beyond_the_transition() {
         // 10 N m/deg above 30 deg with a 5 deg transition: at 40 deg,
         // -10 * (40 - 30) N m; inside the limits, no force.
-        let f = coordinate_limit_force(
-            true,
-            10.0,
-            30.0,
-            10.0,
-            -30.0,
-            0.0,
-            5.0,
-            40f64.to_radians(),
-            0.0,
-        );
+        let limit =
+            |upper_stiffness, upper_limit, lower_stiffness, lower_limit, damping, transition| {
+                CoordinateLimit {
+                    coordinate: 0,
+                    upper_stiffness,
+                    upper_limit,
+                    lower_stiffness,
+                    lower_limit,
+                    damping,
+                    transition,
+                }
+            };
+        let rotational = limit(10.0, 30.0, 10.0, -30.0, 0.0, 5.0);
+        let f = coordinate_limit_force(&rotational, true, 40f64.to_radians(), 0.0);
         assert!((f + 100.0).abs() < 1e-9, "{f}");
-        let f0 = coordinate_limit_force(true, 10.0, 30.0, 10.0, -30.0, 0.1, 5.0, 0.0, 3.0);
-        assert_eq!(f0, 0.0);
-        let fl = coordinate_limit_force(false, 100.0, 0.1, 200.0, -0.1, 0.0, 0.01, -0.2, 0.0);
+        let damped = limit(10.0, 30.0, 10.0, -30.0, 0.1, 5.0);
+        assert_eq!(coordinate_limit_force(&damped, true, 0.0, 3.0), 0.0);
+        let translational = limit(100.0, 0.1, 200.0, -0.1, 0.0, 0.01);
+        let fl = coordinate_limit_force(&translational, false, -0.2, 0.0);
         assert!((fl - 200.0 * 0.1).abs() < 1e-12, "{fl}");
     }
 }

@@ -5,7 +5,10 @@ use super::frames::{vec3_or_zero, FrameTable};
 use super::functions::function_property;
 use super::paths::read_path;
 use super::read::Names;
-use crate::model::{BodyFrame, BodyIndex, Force, ForceKind, Muscle};
+use crate::model::{
+    BodyFrame, BodyIndex, Bushing, CoordinateLimit, Force, ForceKind, Muscle, PointActuator,
+    PointToPointActuator, TorqueActuator,
+};
 use msk_formats::xml::{parse_f64, Element, Reading, XmlError};
 
 /// What force reading needs from the model built so far.
@@ -314,7 +317,7 @@ pub fn read_force(
                     "min_control",
                     "max_control",
                 ];
-                ForceKind::PointActuator {
+                ForceKind::PointActuator(PointActuator {
                     body: ctx.body(f, "body", &owner)?,
                     point: vec3_or_zero(r, f, "point")?,
                     point_is_global: r.child_bool_or(f, "point_is_global", false)?,
@@ -325,7 +328,7 @@ pub fn read_force(
                     force_is_global: r.child_bool_or(f, "force_is_global", false)?,
                     optimal_force: bounded(r, f, "optimal_force", 1.0, Bound::Positive, &owner)?,
                     control: actuator_control(r, f)?,
-                }
+                })
             }
             "TorqueActuator" => {
                 typed = &[
@@ -338,7 +341,7 @@ pub fn read_force(
                     "min_control",
                     "max_control",
                 ];
-                ForceKind::TorqueActuator {
+                ForceKind::TorqueActuator(TorqueActuator {
                     body_a: ctx.body(f, "bodyA", &owner)?,
                     body_b: ctx.body(f, "bodyB", &owner)?,
                     axis: match f.child("axis") {
@@ -348,7 +351,7 @@ pub fn read_force(
                     torque_is_global: r.child_bool_or(f, "torque_is_global", true)?,
                     optimal_force: bounded(r, f, "optimal_force", 1.0, Bound::Positive, &owner)?,
                     control: actuator_control(r, f)?,
-                }
+                })
             }
             "PointToPointActuator" => {
                 typed = &[
@@ -362,7 +365,7 @@ pub fn read_force(
                     "min_control",
                     "max_control",
                 ];
-                ForceKind::PointToPointActuator {
+                ForceKind::PointToPointActuator(PointToPointActuator {
                     body_a: ctx.body(f, "bodyA", &owner)?,
                     point_a: vec3_or_zero(r, f, "pointA")?,
                     body_b: ctx.body(f, "bodyB", &owner)?,
@@ -370,7 +373,7 @@ pub fn read_force(
                     points_are_global: r.child_bool_or(f, "points_are_global", false)?,
                     optimal_force: bounded(r, f, "optimal_force", 1.0, Bound::Positive, &owner)?,
                     control: actuator_control(r, f)?,
-                }
+                })
             }
             "BushingForce" => {
                 typed = &[
@@ -384,14 +387,14 @@ pub fn read_force(
                     "translational_damping",
                 ];
                 let (frame1, frame2) = ctx.two_frames(f, &format!("/forceset/{name}"))?;
-                ForceKind::Bushing {
+                ForceKind::Bushing(Bushing {
                     frame1,
                     frame2,
                     rotational_stiffness: vec3_or_zero(r, f, "rotational_stiffness")?,
                     translational_stiffness: vec3_or_zero(r, f, "translational_stiffness")?,
                     rotational_damping: vec3_or_zero(r, f, "rotational_damping")?,
                     translational_damping: vec3_or_zero(r, f, "translational_damping")?,
-                }
+                })
             }
             "CoordinateLimitForce" => {
                 typed = &[
@@ -404,7 +407,7 @@ pub fn read_force(
                     "damping",
                     "transition",
                 ];
-                ForceKind::CoordinateLimit {
+                ForceKind::CoordinateLimit(CoordinateLimit {
                     coordinate: ctx.coordinate(f, "coordinate", &owner)?,
                     upper_stiffness: r.child_f64_or(f, "upper_stiffness", 1.0)?,
                     upper_limit: r.child_f64_or(f, "upper_limit", 0.0)?,
@@ -412,7 +415,7 @@ pub fn read_force(
                     lower_limit: r.child_f64_or(f, "lower_limit", 0.0)?,
                     damping: r.child_f64_or(f, "damping", 0.001)?,
                     transition: r.child_f64_or(f, "transition", 0.1)?,
-                }
+                })
             }
             "PointToPointSpring" => {
                 let (b1, b2) = if f.child("socket_body1").is_some() {

@@ -118,11 +118,22 @@ pub fn build(up: &Upgraded, path: &Path, warnings: &mut Vec<String>) -> Result<M
             ));
         }
         let inertia = effective_inertia(&name, mass, inertia, warnings);
-        if let Some(problem) = invalid_inertia(&inertia) {
-            return Err(r.error(
-                b.child("inertia").unwrap_or(b),
-                format!("body {name}: inertia {inertia:?} (xx yy zz xy xz yz) {problem}"),
-            ));
+        match invalid_inertia(&inertia) {
+            Some(InertiaProblem::Unphysical(problem)) => {
+                return Err(r.error(
+                    b.child("inertia").unwrap_or(b),
+                    format!("body {name}: inertia {inertia:?} (xx yy zz xy xz yz) {problem}"),
+                ));
+            }
+            // Released models carry such inertias (gait2392's toes, the
+            // FATLS lineage's toes), and OpenSim 4.6 uses them as given:
+            // Simbody checks `isValidInertiaMatrix` only in debug builds.
+            Some(InertiaProblem::Inconsistent(problem)) => warnings.push(format!(
+                "{}:{}: body {name}: inertia {inertia:?} (xx yy zz xy xz yz) {problem}; used as given, as OpenSim 4.6 does",
+                path.display(),
+                b.child("inertia").unwrap_or(b).line
+            )),
+            None => {}
         }
         bodies.push(Body {
             name,
@@ -454,28 +465,38 @@ fn effective_inertia(
     inertia
 }
 
-/// Why `[xx, yy, zz, xy, xz, yz]` is not a physical inertia, as Simbody's
-/// `Inertia::isValidInertiaMatrix` decides (which OpenSim's bodies go
-/// through): finite, moments >= 0, each moment at most the sum of the other
-/// two, each product at most half the moment about the third axis, all
-/// within a relative slop.
-fn invalid_inertia(i: &[f64; 6]) -> Option<&'static str> {
+/// What is wrong with an inertia `[xx, yy, zz, xy, xz, yz]`.
+enum InertiaProblem {
+    /// Not finite or a negative moment: no body has it; refused.
+    Unphysical(&'static str),
+    /// Finite and non-negative but not a rigid body's inertia, as Simbody's
+    /// `Inertia::isValidInertiaMatrix` decides: each moment at most the sum
+    /// of the other two, each product at most half the moment about the
+    /// third axis, all within a relative slop. Warned about.
+    Inconsistent(&'static str),
+}
+
+fn invalid_inertia(i: &[f64; 6]) -> Option<InertiaProblem> {
     if i.iter().any(|v| !v.is_finite()) {
-        return Some("is not finite");
+        return Some(InertiaProblem::Unphysical("is not finite"));
     }
     let [xx, yy, zz, xy, xz, yz] = *i;
     if xx < 0.0 || yy < 0.0 || zz < 0.0 {
-        return Some("has a negative moment of inertia");
+        return Some(InertiaProblem::Unphysical(
+            "has a negative moment of inertia",
+        ));
     }
     let slop = (xx + yy + zz).max(1.0) * crate::model::SIGNIFICANT_REAL;
     if xx + yy + slop < zz || xx + zz + slop < yy || yy + zz + slop < xx {
-        return Some(
+        return Some(InertiaProblem::Inconsistent(
             "violates the triangle inequality (each moment at most the sum of the other two)",
-        );
+        ));
     }
     if xx + slop < (2.0 * yz).abs() || yy + slop < (2.0 * xz).abs() || zz + slop < (2.0 * xy).abs()
     {
-        return Some("has a product of inertia larger than half the moment about the third axis");
+        return Some(InertiaProblem::Inconsistent(
+            "has a product of inertia larger than half the moment about the third axis",
+        ));
     }
     None
 }

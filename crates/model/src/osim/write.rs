@@ -5,8 +5,9 @@ use std::path::Path;
 use super::functions::{function_element, num_el, nums_el};
 use super::OsimError;
 use crate::model::{
-    BodyFrame, Constraint, Coordinate, Force, ForceKind, GeometryPath, Joint, JointKind, Model,
-    PathPointKind, WrapObject, WrapShape,
+    BodyFrame, Bushing, Constraint, Coordinate, CoordinateLimit, Force, ForceKind, GeometryPath,
+    Joint, JointKind, Model, PathPointKind, PointActuator, PointToPointActuator, TorqueActuator,
+    WrapObject, WrapShape,
 };
 use msk_formats::xml::Element;
 
@@ -418,7 +419,7 @@ fn force(model: &Model, f: &Force) -> Element {
             c.push(num_el("optimal_force", *optimal_force));
             control(&mut e, ctl);
         }
-        ForceKind::PointActuator {
+        ForceKind::PointActuator(PointActuator {
             body,
             point,
             point_is_global,
@@ -426,7 +427,7 @@ fn force(model: &Model, f: &Force) -> Element {
             force_is_global,
             optimal_force,
             control: ctl,
-        } => {
+        }) => {
             c.push(text("body", model.bodies[*body].name.clone()));
             c.push(vec3("point", point));
             c.push(boolean("point_is_global", *point_is_global));
@@ -435,14 +436,14 @@ fn force(model: &Model, f: &Force) -> Element {
             c.push(num_el("optimal_force", *optimal_force));
             control(&mut e, ctl);
         }
-        ForceKind::TorqueActuator {
+        ForceKind::TorqueActuator(TorqueActuator {
             body_a,
             body_b,
             axis,
             torque_is_global,
             optimal_force,
             control: ctl,
-        } => {
+        }) => {
             c.push(text("bodyA", model.bodies[*body_a].name.clone()));
             c.push(text("bodyB", model.bodies[*body_b].name.clone()));
             c.push(vec3("axis", axis));
@@ -450,7 +451,7 @@ fn force(model: &Model, f: &Force) -> Element {
             c.push(num_el("optimal_force", *optimal_force));
             control(&mut e, ctl);
         }
-        ForceKind::PointToPointActuator {
+        ForceKind::PointToPointActuator(PointToPointActuator {
             body_a,
             point_a,
             body_b,
@@ -458,7 +459,7 @@ fn force(model: &Model, f: &Force) -> Element {
             points_are_global,
             optimal_force,
             control: ctl,
-        } => {
+        }) => {
             c.push(text("bodyA", model.bodies[*body_a].name.clone()));
             c.push(text("bodyB", model.bodies[*body_b].name.clone()));
             c.push(vec3("pointA", point_a));
@@ -467,14 +468,14 @@ fn force(model: &Model, f: &Force) -> Element {
             c.push(num_el("optimal_force", *optimal_force));
             control(&mut e, ctl);
         }
-        ForceKind::Bushing {
+        ForceKind::Bushing(Bushing {
             frame1,
             frame2,
             rotational_stiffness,
             translational_stiffness,
             rotational_damping,
             translational_damping,
-        } => {
+        }) => {
             let mut frames = Element::new("frames");
             let s1 = frame_socket(model, frame1, &mut frames);
             let s2 = frame_socket(model, frame2, &mut frames);
@@ -486,7 +487,7 @@ fn force(model: &Model, f: &Force) -> Element {
             c.push(vec3("rotational_damping", rotational_damping));
             c.push(vec3("translational_damping", translational_damping));
         }
-        ForceKind::CoordinateLimit {
+        ForceKind::CoordinateLimit(CoordinateLimit {
             coordinate,
             upper_stiffness,
             upper_limit,
@@ -494,7 +495,7 @@ fn force(model: &Model, f: &Force) -> Element {
             lower_limit,
             damping,
             transition,
-        } => {
+        }) => {
             c.push(text(
                 "coordinate",
                 model.coordinates[*coordinate].name.clone(),

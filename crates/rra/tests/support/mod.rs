@@ -14,7 +14,7 @@ use msk_mechanics::dynamics::{inverse_dynamics, AppliedForces, DynamicsData};
 use msk_mechanics::kinematics::{frame_jacobian, update, Data};
 use msk_mechanics::loads::LoadSet;
 use msk_model::builder::{ModelBuilder, Offset};
-use msk_model::model::{Constraint, Force, ForceKind, Model};
+use msk_model::model::{Constraint, Force, ForceKind, Model, PointActuator, TorqueActuator};
 use msk_model::Function;
 use msk_rra::setup::Task;
 use nalgebra::{Matrix6, Vector3, Vector6};
@@ -205,8 +205,8 @@ pub fn loads(model: &Model, table: &Table) -> LoadSet {
 
 fn actuator(name: &str, kind: ForceKind) -> Force {
     let class = match kind {
-        ForceKind::PointActuator { .. } => "PointActuator",
-        ForceKind::TorqueActuator { .. } => "TorqueActuator",
+        ForceKind::PointActuator(_) => "PointActuator",
+        ForceKind::TorqueActuator(_) => "TorqueActuator",
         _ => "CoordinateActuator",
     };
     Force {
@@ -230,7 +230,7 @@ pub fn with_actuators(mut model: Model) -> Model {
     ] {
         model.forces.push(actuator(
             name,
-            ForceKind::PointActuator {
+            ForceKind::PointActuator(PointActuator {
                 body: pelvis,
                 point: Vector3::new(-0.07, 0.0, 0.0),
                 point_is_global: false,
@@ -238,7 +238,7 @@ pub fn with_actuators(mut model: Model) -> Model {
                 force_is_global: true,
                 optimal_force: f0,
                 control: [-inf, inf],
-            },
+            }),
         ));
     }
     for (name, axis) in [
@@ -248,14 +248,14 @@ pub fn with_actuators(mut model: Model) -> Model {
     ] {
         model.forces.push(actuator(
             name,
-            ForceKind::TorqueActuator {
+            ForceKind::TorqueActuator(TorqueActuator {
                 body_a: pelvis,
                 body_b: 0,
                 axis,
                 torque_is_global: true,
                 optimal_force: 2.0,
                 control: [-inf, inf],
-            },
+            }),
         ));
     }
     let lumbar = model.coordinate_index("lumbar_extension").unwrap();

@@ -24,7 +24,7 @@ use msk_mechanics::dynamics::{treatment, InverseDynamicsStep, PassiveForceSuppor
 use msk_mechanics::kinematics::{frame_jacobian, Data};
 use msk_mechanics::loads::LoadSet;
 use msk_model::coupling::Coupling;
-use msk_model::model::{BodyFrame, Constraint, ForceKind, Model};
+use msk_model::model::{BodyFrame, Constraint, ForceKind, Model, PointToPointActuator};
 use msk_muscle::path::{evaluate_path, PathSet, PathState, PathWorkspace, SparseMomentArms};
 use nalgebra::{Point3, Vector3};
 
@@ -404,48 +404,14 @@ impl<'m> ModelSo<'m> {
         };
         match (&a.kind, &model.forces[a.force].kind) {
             (ActuatorKind::Coordinate(c), _) => gen[*c] = 1.0,
-            (
-                _,
-                ForceKind::PointActuator {
-                    body,
-                    point,
-                    point_is_global,
-                    direction,
-                    force_is_global,
-                    ..
-                },
-            ) => {
-                let pose = &kin.body_pose[*body];
-                let station = if *point_is_global {
-                    (pose.inverse() * Point3::from(*point)).coords
-                } else {
-                    *point
-                };
-                let d = direction.normalize();
-                let f = if *force_is_global {
-                    d
-                } else {
-                    pose.rotation * d
-                };
-                add_force(*body, &station, &f, &mut ws.jacobian, gen);
+            (_, ForceKind::PointActuator(p)) => {
+                let pose = &kin.body_pose[p.body];
+                let f = p.force_in_ground(&pose.rotation, 1.0);
+                add_force(p.body, &p.point_in_body(pose), &f, &mut ws.jacobian, gen);
             }
-            (
-                _,
-                ForceKind::TorqueActuator {
-                    body_a,
-                    body_b,
-                    axis,
-                    torque_is_global,
-                    ..
-                },
-            ) => {
-                let u = axis.normalize();
-                let torque = if *torque_is_global {
-                    u
-                } else {
-                    kin.body_pose[*body_a].rotation * u
-                };
-                for (body, sign) in [(*body_a, 1.0), (*body_b, -1.0)] {
+            (_, ForceKind::TorqueActuator(t)) => {
+                let torque = t.torque_in_ground(&kin.body_pose[t.body_a].rotation, 1.0);
+                for (body, sign) in [(t.body_a, 1.0), (t.body_b, -1.0)] {
                     if body == 0 {
                         continue;
                     }
@@ -458,14 +424,14 @@ impl<'m> ModelSo<'m> {
             }
             (
                 _,
-                ForceKind::PointToPointActuator {
+                ForceKind::PointToPointActuator(PointToPointActuator {
                     body_a,
                     point_a,
                     body_b,
                     point_b,
                     points_are_global,
                     ..
-                },
+                }),
             ) => {
                 let (pa, pb) = (&kin.body_pose[*body_a], &kin.body_pose[*body_b]);
                 let (ga, gb, sa, sb) = if *points_are_global {

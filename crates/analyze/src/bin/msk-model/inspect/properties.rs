@@ -22,7 +22,10 @@
 use std::collections::BTreeMap;
 
 use msk_model::function::Function;
-use msk_model::model::{BodyFrame, Constraint, Force, ForceKind, Model, Muscle, WrapShape};
+use msk_model::model::{
+    BodyFrame, Bushing, Constraint, CoordinateLimit, Force, ForceKind, Model, Muscle,
+    PointActuator, PointToPointActuator, TorqueActuator, WrapShape,
+};
 use msk_model::osim::defaults;
 use serde::ser::{Serialize, Serializer};
 use serde_json::{json, Map, Value};
@@ -256,7 +259,7 @@ pub fn other_force(model: &Model, f: &Force) -> Value {
                 "min_control": lo, "max_control": hi,
             })
         }
-        ForceKind::PointActuator {
+        ForceKind::PointActuator(PointActuator {
             body,
             point,
             point_is_global,
@@ -264,7 +267,7 @@ pub fn other_force(model: &Model, f: &Force) -> Value {
             force_is_global,
             optimal_force,
             control: c,
-        } => {
+        }) => {
             let (lo, hi) = control(c);
             json!({
                 "body": body_name(model, *body),
@@ -276,14 +279,14 @@ pub fn other_force(model: &Model, f: &Force) -> Value {
                 "min_control": lo, "max_control": hi,
             })
         }
-        ForceKind::TorqueActuator {
+        ForceKind::TorqueActuator(TorqueActuator {
             body_a,
             body_b,
             axis,
             torque_is_global,
             optimal_force,
             control: c,
-        } => {
+        }) => {
             let (lo, hi) = control(c);
             json!({
                 "bodyA": body_name(model, *body_a),
@@ -294,7 +297,7 @@ pub fn other_force(model: &Model, f: &Force) -> Value {
                 "min_control": lo, "max_control": hi,
             })
         }
-        ForceKind::PointToPointActuator {
+        ForceKind::PointToPointActuator(PointToPointActuator {
             body_a,
             point_a,
             body_b,
@@ -302,7 +305,7 @@ pub fn other_force(model: &Model, f: &Force) -> Value {
             points_are_global,
             optimal_force,
             control: c,
-        } => {
+        }) => {
             let (lo, hi) = control(c);
             json!({
                 "bodyA": body_name(model, *body_a),
@@ -314,14 +317,14 @@ pub fn other_force(model: &Model, f: &Force) -> Value {
                 "min_control": lo, "max_control": hi,
             })
         }
-        ForceKind::Bushing {
+        ForceKind::Bushing(Bushing {
             frame1,
             frame2,
             rotational_stiffness,
             translational_stiffness,
             rotational_damping,
             translational_damping,
-        } => json!({
+        }) => json!({
             "frame1": frame(model, frame1),
             "frame2": frame(model, frame2),
             "rotational_stiffness": vec3(rotational_stiffness),
@@ -329,7 +332,7 @@ pub fn other_force(model: &Model, f: &Force) -> Value {
             "rotational_damping": vec3(rotational_damping),
             "translational_damping": vec3(translational_damping),
         }),
-        ForceKind::CoordinateLimit {
+        ForceKind::CoordinateLimit(CoordinateLimit {
             coordinate,
             upper_stiffness,
             upper_limit,
@@ -337,7 +340,7 @@ pub fn other_force(model: &Model, f: &Force) -> Value {
             lower_limit,
             damping,
             transition,
-        } => json!({
+        }) => json!({
             "coordinate": coordinate_name(model, *coordinate),
             "upper_stiffness": num(*upper_stiffness),
             "upper_limit": num(*upper_limit),
