@@ -84,9 +84,25 @@ fn a_negative_moment_of_inertia_is_refused() {
     );
 }
 
+/// Simbody checks the triangle inequality and the products only in debug
+/// builds, so OpenSim 4.6 loads such inertias (the FATLS cyclist model's
+/// toes): accepted with a warning naming the body.
+fn warned(from: &str, to: &str, expected: &str) {
+    let (text, _) = changed(from, to);
+    let loaded = match osim::parse(&text, Path::new("changed.osim")) {
+        Ok(l) => l,
+        Err(e) => panic!("{to} refused: {e}"),
+    };
+    assert!(
+        loaded.warnings.iter().any(|w| w.contains(expected)),
+        "{expected:?} not in {:?}",
+        loaded.warnings
+    );
+}
+
 #[test]
-fn an_inertia_violating_the_triangle_inequality_is_refused() {
-    refused(
+fn an_inertia_violating_the_triangle_inequality_is_accepted_with_a_warning() {
+    warned(
         "<inertia>0.06796140156666773 0.06191391943003541 0.0545525797529034 0 0 0</inertia>",
         "<inertia>1 0.1 0.1 0 0 0</inertia>",
         "violates the triangle inequality",
@@ -94,8 +110,8 @@ fn an_inertia_violating_the_triangle_inequality_is_refused() {
 }
 
 #[test]
-fn a_product_of_inertia_too_large_is_refused() {
-    refused(
+fn a_product_of_inertia_too_large_is_accepted_with_a_warning() {
+    warned(
         "<inertia>0.06796140156666773 0.06191391943003541 0.0545525797529034 0 0 0</inertia>",
         "<inertia>0.1 0.1 0.1 0.06 0 0</inertia>",
         "product of inertia larger than half",

@@ -124,6 +124,11 @@ pub fn build(up: &Upgraded, path: &Path, warnings: &mut Vec<String>) -> Result<M
                 format!("body {name}: inertia {inertia:?} (xx yy zz xy xz yz) {problem}"),
             ));
         }
+        if let Some(problem) = unphysical_inertia(&inertia) {
+            warnings.push(format!(
+                "body {name}: inertia {inertia:?} (xx yy zz xy xz yz) {problem}; used as given, as OpenSim 4.6 does"
+            ));
+        }
         bodies.push(Body {
             name,
             mass,
@@ -454,19 +459,27 @@ fn effective_inertia(
     inertia
 }
 
-/// Why `[xx, yy, zz, xy, xz, yz]` is not a physical inertia, as Simbody's
-/// `Inertia::isValidInertiaMatrix` decides (which OpenSim's bodies go
-/// through): finite, moments >= 0, each moment at most the sum of the other
-/// two, each product at most half the moment about the third axis, all
-/// within a relative slop.
+/// Why `[xx, yy, zz, xy, xz, yz]` cannot be used: not finite, or a
+/// negative moment.
 fn invalid_inertia(i: &[f64; 6]) -> Option<&'static str> {
     if i.iter().any(|v| !v.is_finite()) {
         return Some("is not finite");
     }
-    let [xx, yy, zz, xy, xz, yz] = *i;
+    let [xx, yy, zz, ..] = *i;
     if xx < 0.0 || yy < 0.0 || zz < 0.0 {
         return Some("has a negative moment of inertia");
     }
+    None
+}
+
+/// Why a finite, non-negative inertia is not physical, as Simbody's
+/// `Inertia::isValidInertiaMatrix` decides: each moment at most the sum of
+/// the other two, each product at most half the moment about the third
+/// axis, within a relative slop. Simbody checks this only in debug builds
+/// (`SimTK_ERRCHK`), so OpenSim 4.6 loads such models (the FATLS cyclist
+/// model's toes, 0.0001 0.0002 0.001): a warning, not an error.
+fn unphysical_inertia(i: &[f64; 6]) -> Option<&'static str> {
+    let [xx, yy, zz, xy, xz, yz] = *i;
     let slop = (xx + yy + zz).max(1.0) * crate::model::SIGNIFICANT_REAL;
     if xx + yy + slop < zz || xx + zz + slop < yy || yy + zz + slop < xx {
         return Some(
