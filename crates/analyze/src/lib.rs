@@ -4,6 +4,8 @@
 //! - [`kinematics`]: PointKinematics and BodyKinematics tables.
 //! - [`muscles`]: MuscleAnalysis tables (lengths, fibre kinematics, forces,
 //!   powers, moment arms and moments).
+//! - [`posture`]: static trunk-flexion postures split between pelvis and
+//!   lumbar levels by a lumbopelvic ratio (thesis study 3).
 //! - [`tool`]: an AnalyzeTool setup run as OpenSim runs it: the motion
 //!   read and optionally low-passed once, every analysis that is `on`
 //!   recording the frames its `step_interval` selects between the tool's
@@ -16,6 +18,7 @@
 
 pub mod kinematics;
 pub mod muscles;
+pub mod posture;
 pub mod tool;
 
 use std::path::{Path, PathBuf};

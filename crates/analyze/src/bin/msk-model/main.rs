@@ -8,6 +8,7 @@ mod failure;
 mod inspect;
 mod kinematics_export;
 mod muscle_analysis;
+mod posture;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -56,6 +57,10 @@ enum Command {
     /// OpenSim's MuscleAnalysis files (lengths, fibre kinematics, forces,
     /// powers, moment arms and moments) along a coordinates motion.
     MuscleAnalysis(muscle_analysis::MuscleAnalysisArgs),
+    /// A static `.mot` for a total trunk flexion (degrees), split between
+    /// the pelvis and the lumbar levels by the lumbopelvic ratio of Bruno
+    /// et al. 2015 (2.5 at 12 deg to 1.0 at 121 deg; docs/study3.md).
+    Posture(posture::PostureArgs),
 }
 
 fn main() -> ExitCode {
@@ -100,5 +105,6 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Markers(args) => kinematics_export::markers(&args),
         Command::PointKinematics(args) => kinematics_export::point(&args),
         Command::BodyKinematics(args) => kinematics_export::body(&args),
+        Command::Posture(args) => posture::run(&args),
     }
 }
