@@ -150,3 +150,40 @@ workflow-slurm: $(WORKFLOW_VENV)/installed $(WORKFLOW_BUILD)
 # (tools/workflow/check.sh; --slurm also through SLURM).
 workflow-check: $(WORKFLOW_VENV)/installed $(WORKFLOW_BUILD)
 	tools/workflow/check.sh $(abspath $(BIN)) $(abspath target/workflow-check) $(CHECK_FLAGS)
+
+# `make study3` (not part of `make test`): the thesis' study 3
+# (tools/study3/Snakefile, docs/study3.md): the lifting model and the
+# cyclist model ($(SPINE_MODEL)) scaled to 11 body masses, 13 static trunk
+# flexions each, SO then JRA at the five lumbar levels, the four
+# normalizations tested per level and task, into $(OUT)/study3; then
+# docs/study3.md and docs/study3/*.svg from its report. Uses the workflow's
+# virtual environment (target/workflow-venv) and STUDY3_CORES (2) cores.
+# `make study3-slurm` runs it through SLURM (the workflow's profile);
+# `make study3-check` checks resuming, -c1 against -c2 and (CHECK_FLAGS=--slurm)
+# SLURM against local, byte for byte (tools/study3/check.sh).
+.PHONY: study3 study3-slurm study3-bins study3-check
+STUDY3_OUT ?= $(OUT)/study3
+STUDY3_CORES ?= 2
+STUDY3_FLAGS ?=
+STUDY3_CONFIG ?=
+STUDY3_BINS := msk-scale msk-model msk-so msk-jra msk-normalize
+STUDY3_BUILD := $(if $(filter target/release,$(BIN)),study3-bins)
+STUDY3_SMK = $(WORKFLOW_VENV)/bin/snakemake --snakefile $(abspath tools/study3/Snakefile) \
+  --directory $(abspath $(STUDY3_OUT)) --config bin=$(abspath $(BIN)) cyclist_file=$(SPINE_MODEL) $(STUDY3_CONFIG)
+
+study3-bins:
+	$(CARGO) build --release $(addprefix --bin ,$(STUDY3_BINS))
+
+study3: $(WORKFLOW_VENV)/installed $(STUDY3_BUILD)
+	@mkdir -p $(STUDY3_OUT)
+	$(STUDY3_SMK) --cores $(STUDY3_CORES) $(STUDY3_FLAGS)
+	tools/study3/docs.sh $(abspath $(STUDY3_OUT))
+
+study3-slurm: $(WORKFLOW_VENV)/installed $(STUDY3_BUILD)
+	$(WORKFLOW_SLURM_START)
+	@mkdir -p $(STUDY3_OUT)
+	$(STUDY3_SMK) --profile $(abspath $(WORKFLOW_PROFILE)) $(STUDY3_FLAGS)
+	tools/study3/docs.sh $(abspath $(STUDY3_OUT))
+
+study3-check: $(WORKFLOW_VENV)/installed $(STUDY3_BUILD)
+	tools/study3/check.sh $(abspath $(BIN)) $(abspath target/study3-check) $(SPINE_MODEL) $(CHECK_FLAGS)

@@ -2,6 +2,7 @@
 
 mod agreement;
 mod bodyweight;
+mod collect;
 mod curves;
 
 use anyhow::{Context, Result};
@@ -43,6 +44,8 @@ enum Command {
     DtwMean(curves::DtwMeanArgs),
     /// Linear trends y = ax with the slope tested against 1 and the uncertainty limit threshold / largest slope (D-SI.6, D-SI.7).
     Trend(agreement::TrendArgs),
+    /// Collect one column of many result files (one per subject and task, e.g. JRA of static tasks) into a subjects x tasks table for fit and test.
+    Collect(collect::CollectArgs),
 }
 
 /// Output options shared by the subcommands.
@@ -86,6 +89,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Xcorr(a) => curves::xcorr(a),
         Command::DtwMean(a) => curves::dtw_mean(a),
         Command::Trend(a) => agreement::trend(a),
+        Command::Collect(a) => collect::collect(a),
     }
 }
 
