@@ -22,6 +22,7 @@
 pub mod builder;
 pub mod coupler;
 pub mod coupling;
+pub mod expression;
 pub mod function;
 pub mod model;
 pub mod osim;

@@ -328,6 +328,32 @@ pub struct Force {
     pub extra: Vec<Element>,
 }
 
+/// One stiffness curve of a [`ForceKind::NonlinearBushing`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum BushingCurve {
+    /// A function of the deflection (`FunctionBasedBushingForce`).
+    Function(crate::Function),
+    /// A Lepton expression of `theta_x theta_y theta_z delta_x delta_y
+    /// delta_z` (`ExpressionBasedBushingForce`; each of its six uses them all).
+    Expression(crate::expression::Expression),
+}
+
+impl BushingCurve {
+    /// The variables of an `ExpressionBasedBushingForce` expression, in the
+    /// order of [`BushingCurve::eval`]'s deflections.
+    pub const VARIABLES: [&'static str; 6] = [
+        "theta_x", "theta_y", "theta_z", "delta_x", "delta_y", "delta_z",
+    ];
+
+    /// The curve's value for component `k` (0..6) of the deflections `dq`.
+    pub fn eval(&self, k: usize, dq: &[f64; 6]) -> f64 {
+        match self {
+            Self::Function(f) => f.eval(dq[k])[0],
+            Self::Expression(e) => e.eval(dq),
+        }
+    }
+}
+
 /// The typed part of a force element.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ForceKind {
@@ -401,6 +427,23 @@ pub enum ForceKind {
         rotational_stiffness: Vector3<f64>,
         /// Translational stiffness (N/m).
         translational_stiffness: Vector3<f64>,
+        /// Rotational damping.
+        rotational_damping: Vector3<f64>,
+        /// Translational damping.
+        translational_damping: Vector3<f64>,
+    },
+    /// `FunctionBasedBushingForce` and `ExpressionBasedBushingForce`: each
+    /// of the three moments and three forces a function of its own
+    /// deflection (body-fixed X-Y-Z angles of frame 2 in frame 1, then the
+    /// translation), `f = -(g(q) + c qdot)`, applied as [`ForceKind::Bushing`].
+    NonlinearBushing {
+        /// First frame.
+        frame1: BodyFrame,
+        /// Second frame.
+        frame2: BodyFrame,
+        /// `m_x(theta_x)`, `m_y(theta_y)`, `m_z(theta_z)`, `f_x(delta_x)`,
+        /// `f_y(delta_y)`, `f_z(delta_z)`.
+        stiffness: Box<[BushingCurve; 6]>,
         /// Rotational damping.
         rotational_damping: Vector3<f64>,
         /// Translational damping.

@@ -257,7 +257,8 @@ fn scale_geometry(model: &mut Model, set: &ScaleSet) -> Result<(), ScaleError> {
         match &mut f.kind {
             ForceKind::Muscle(m) => scale_path(&mut m.path, &of),
             ForceKind::Ligament { path, .. } => scale_path(path, &of),
-            ForceKind::Bushing { frame1, frame2, .. } => {
+            ForceKind::Bushing { frame1, frame2, .. }
+            | ForceKind::NonlinearBushing { frame1, frame2, .. } => {
                 for fr in [frame1, frame2] {
                     if let Some(s) = of(fr.body) {
                         fr.translation.component_mul_assign(&s);

@@ -105,7 +105,8 @@ impl ForceRecords {
                     }
                     sources.push(Source::Passive(k));
                 }
-                ForceKind::Bushing { frame1, frame2, .. } => {
+                ForceKind::Bushing { frame1, frame2, .. }
+                | ForceKind::NonlinearBushing { frame1, frame2, .. } => {
                     for frame in [frame1, frame2] {
                         let root = format!("{name}.{}", frame.name);
                         for what in ["force", "torque"] {
@@ -209,7 +210,8 @@ fn passive_values(
             }
             12
         }
-        ForceKind::Bushing { frame1, frame2, .. } => {
+        ForceKind::Bushing { frame1, frame2, .. }
+        | ForceKind::NonlinearBushing { frame1, frame2, .. } => {
             for (slot, b) in [frame1.body, frame2.body].into_iter().enumerate() {
                 let f = force(b);
                 // About the ground origin in `applied`; about the body's

@@ -10,6 +10,9 @@
 //! - `BushingForce`: Simbody's `Force::LinearBushing` (the frame-2 pose in
 //!   frame 1 as body-fixed X-Y-Z angles and a translation; `f = -(k q + c
 //!   qdot)`; the rotational part mapped to a moment by `N^T`).
+//! - `FunctionBasedBushingForce`, `ExpressionBasedBushingForce`: the same
+//!   deflections and mapping (OpenSim's `TwoFrameLinker`), each component's
+//!   elastic part a function or Lepton expression: `f = -(g(q) + c qdot)`.
 //! - `PointToPointSpring`: `k (l - l0)` along the line between the points.
 //!
 //! Actuators apply nothing without controls (ID gives them none) and
@@ -91,6 +94,7 @@ pub fn treatment(force: &Force) -> PassiveForceSupport {
     match &force.kind {
         ForceKind::CoordinateLimit { .. }
         | ForceKind::Bushing { .. }
+        | ForceKind::NonlinearBushing { .. }
         | ForceKind::PointToPointSpring { .. } => PassiveForceSupport::Applied,
         ForceKind::CoordinateActuator { .. }
         | ForceKind::PointActuator { .. }
@@ -166,14 +170,15 @@ fn n_body_xyz(q: &Vector3<f64>) -> Matrix3<f64> {
     )
 }
 
-/// The `BushingForce` between two frames: adds its body forces to `out`.
-#[allow(clippy::too_many_arguments)]
+/// A bushing between two frames (`BushingForce`, and the function- and
+/// expression-based ones): adds its body forces to `out`. `stiffness`
+/// maps the deflections (X-Y-Z angles, then the translation) to the
+/// elastic generalized forces `g(q)`; the bushing applies `-(g(q) + c qdot)`.
 fn bushing(
     kin: &Data,
     frame1: &msk_model::model::BodyFrame,
     frame2: &msk_model::model::BodyFrame,
-    k_rot: &Vector3<f64>,
-    k_trans: &Vector3<f64>,
+    stiffness: impl Fn(&[f64; 6]) -> [f64; 6],
     c_rot: &Vector3<f64>,
     c_trans: &Vector3<f64>,
     out: &mut AppliedForces,
@@ -200,8 +205,9 @@ fn bushing(
     let w_fm_m = r_fm.transpose() * w_fm;
     let n = n_body_xyz(&q_rot);
     let qdot_rot = n * w_fm_m;
-    let f_rot = -(k_rot.component_mul(&q_rot) + c_rot.component_mul(&qdot_rot));
-    let f_trans = -(k_trans.component_mul(&p_fm) + c_trans.component_mul(&v_fm));
+    let g = stiffness(&[q_rot.x, q_rot.y, q_rot.z, p_fm.x, p_fm.y, p_fm.z]);
+    let f_rot = -(Vector3::new(g[0], g[1], g[2]) + c_rot.component_mul(&qdot_rot));
+    let f_trans = -(Vector3::new(g[3], g[4], g[5]) + c_trans.component_mul(&v_fm));
     let m2 = x_gm.rotation * (n.transpose() * f_rot);
     let f2 = r_gf * f_trans;
     // On body 2 at M: (m2, f2); on body 1 the opposite, at the same point.
@@ -258,8 +264,32 @@ pub fn add_passive_forces(model: &Model, kin: &Data, enabled: &[bool], out: &mut
                 kin,
                 frame1,
                 frame2,
-                rotational_stiffness,
-                translational_stiffness,
+                |q| {
+                    let (kr, kt) = (rotational_stiffness, translational_stiffness);
+                    [
+                        kr.x * q[0],
+                        kr.y * q[1],
+                        kr.z * q[2],
+                        kt.x * q[3],
+                        kt.y * q[4],
+                        kt.z * q[5],
+                    ]
+                },
+                rotational_damping,
+                translational_damping,
+                out,
+            ),
+            ForceKind::NonlinearBushing {
+                frame1,
+                frame2,
+                stiffness,
+                rotational_damping,
+                translational_damping,
+            } => bushing(
+                kin,
+                frame1,
+                frame2,
+                |q| std::array::from_fn(|k| stiffness[k].eval(k, q)),
                 rotational_damping,
                 translational_damping,
                 out,

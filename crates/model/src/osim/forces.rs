@@ -5,7 +5,7 @@ use super::frames::{vec3_or_zero, FrameTable};
 use super::functions::function_property;
 use super::paths::read_path;
 use super::read::Names;
-use crate::model::{BodyFrame, BodyIndex, Force, ForceKind, Muscle};
+use crate::model::{BodyFrame, BodyIndex, BushingCurve, Force, ForceKind, Muscle};
 use msk_formats::xml::{parse_f64, Element, Reading, XmlError};
 
 /// What force reading needs from the model built so far.
@@ -389,6 +389,90 @@ pub fn read_force(
                     frame2,
                     rotational_stiffness: vec3_or_zero(r, f, "rotational_stiffness")?,
                     translational_stiffness: vec3_or_zero(r, f, "translational_stiffness")?,
+                    rotational_damping: vec3_or_zero(r, f, "rotational_damping")?,
+                    translational_damping: vec3_or_zero(r, f, "translational_damping")?,
+                }
+            }
+            "FunctionBasedBushingForce" | "ExpressionBasedBushingForce" => {
+                const FUNCTIONS: [&str; 6] = [
+                    "m_x_theta_x_function",
+                    "m_y_theta_y_function",
+                    "m_z_theta_z_function",
+                    "f_x_delta_x_function",
+                    "f_y_delta_y_function",
+                    "f_z_delta_z_function",
+                ];
+                const EXPRESSIONS: [&str; 6] = [
+                    "Mx_expression",
+                    "My_expression",
+                    "Mz_expression",
+                    "Fx_expression",
+                    "Fy_expression",
+                    "Fz_expression",
+                ];
+                let expression = f.tag == "ExpressionBasedBushingForce";
+                typed = if expression {
+                    &[
+                        "appliesForce",
+                        "socket_frame1",
+                        "socket_frame2",
+                        "frames",
+                        "Mx_expression",
+                        "My_expression",
+                        "Mz_expression",
+                        "Fx_expression",
+                        "Fy_expression",
+                        "Fz_expression",
+                        "rotational_damping",
+                        "translational_damping",
+                    ]
+                } else {
+                    &[
+                        "appliesForce",
+                        "socket_frame1",
+                        "socket_frame2",
+                        "frames",
+                        "m_x_theta_x_function",
+                        "m_y_theta_y_function",
+                        "m_z_theta_z_function",
+                        "f_x_delta_x_function",
+                        "f_y_delta_y_function",
+                        "f_z_delta_z_function",
+                        "rotational_damping",
+                        "translational_damping",
+                    ]
+                };
+                let (frame1, frame2) = ctx.two_frames(f, &format!("/forceset/{name}"))?;
+                // Absent curves are zero, as OpenSim constructs them.
+                let mut curves: Vec<BushingCurve> = Vec::with_capacity(6);
+                for k in 0..6 {
+                    let curve = if expression {
+                        let text = f.child_text(EXPRESSIONS[k]).unwrap_or("0.0");
+                        let e =
+                            crate::expression::Expression::parse(text, &BushingCurve::VARIABLES)
+                                .map_err(|e| {
+                                    r.error(
+                                        f.child(EXPRESSIONS[k]).unwrap_or(f),
+                                        format!("{owner}: <{}>: {e}", EXPRESSIONS[k]),
+                                    )
+                                })?;
+                        BushingCurve::Expression(e)
+                    } else {
+                        let context = || format!("<{}> of {owner}", FUNCTIONS[k]);
+                        BushingCurve::Function(
+                            function_property(r, f, FUNCTIONS[k], &context)?
+                                .unwrap_or(crate::Function::Constant(0.0)),
+                        )
+                    };
+                    curves.push(curve);
+                }
+                let stiffness: [BushingCurve; 6] = curves
+                    .try_into()
+                    .map_err(|_| r.error(f, format!("{owner}: six curves expected")))?;
+                ForceKind::NonlinearBushing {
+                    frame1,
+                    frame2,
+                    stiffness: Box::new(stiffness),
                     rotational_damping: vec3_or_zero(r, f, "rotational_damping")?,
                     translational_damping: vec3_or_zero(r, f, "translational_damping")?,
                 }

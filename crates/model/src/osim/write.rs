@@ -486,6 +486,48 @@ fn force(model: &Model, f: &Force) -> Element {
             c.push(vec3("rotational_damping", rotational_damping));
             c.push(vec3("translational_damping", translational_damping));
         }
+        ForceKind::NonlinearBushing {
+            frame1,
+            frame2,
+            stiffness,
+            rotational_damping,
+            translational_damping,
+        } => {
+            let mut frames = Element::new("frames");
+            let s1 = frame_socket(model, frame1, &mut frames);
+            let s2 = frame_socket(model, frame2, &mut frames);
+            c.push(text("socket_frame1", s1));
+            c.push(text("socket_frame2", s2));
+            c.push(frames);
+            const FUNCTIONS: [&str; 6] = [
+                "m_x_theta_x_function",
+                "m_y_theta_y_function",
+                "m_z_theta_z_function",
+                "f_x_delta_x_function",
+                "f_y_delta_y_function",
+                "f_z_delta_z_function",
+            ];
+            const EXPRESSIONS: [&str; 6] = [
+                "Mx_expression",
+                "My_expression",
+                "Mz_expression",
+                "Fx_expression",
+                "Fy_expression",
+                "Fz_expression",
+            ];
+            for (k, curve) in stiffness.iter().enumerate() {
+                match curve {
+                    crate::model::BushingCurve::Function(fun) => {
+                        c.push(function_element(fun, FUNCTIONS[k]))
+                    }
+                    crate::model::BushingCurve::Expression(e) => {
+                        c.push(text(EXPRESSIONS[k], e.text.clone()))
+                    }
+                }
+            }
+            c.push(vec3("rotational_damping", rotational_damping));
+            c.push(vec3("translational_damping", translational_damping));
+        }
         ForceKind::CoordinateLimit {
             coordinate,
             upper_stiffness,

@@ -329,6 +329,22 @@ pub fn other_force(model: &Model, f: &Force) -> Value {
             "rotational_damping": vec3(rotational_damping),
             "translational_damping": vec3(translational_damping),
         }),
+        ForceKind::NonlinearBushing {
+            frame1,
+            frame2,
+            stiffness,
+            rotational_damping,
+            translational_damping,
+        } => json!({
+            "frame1": frame(model, frame1),
+            "frame2": frame(model, frame2),
+            "stiffness": stiffness.iter().map(|c| match c {
+                msk_model::model::BushingCurve::Function(f) => format!("{f:?}"),
+                msk_model::model::BushingCurve::Expression(e) => e.text.clone(),
+            }).collect::<Vec<_>>(),
+            "rotational_damping": vec3(rotational_damping),
+            "translational_damping": vec3(translational_damping),
+        }),
         ForceKind::CoordinateLimit {
             coordinate,
             upper_stiffness,
