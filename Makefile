@@ -179,10 +179,15 @@ study3: $(WORKFLOW_VENV)/installed $(STUDY3_BUILD)
 	$(STUDY3_SMK) --cores $(STUDY3_CORES) $(STUDY3_FLAGS)
 	tools/study3/docs.sh $(abspath $(STUDY3_OUT))
 
+# One SLURM job per 26 simulations (SO and JRA) by default: the jobs are
+# short, and SLURM's per-job cost (2.7 s here) would dominate; set
+# STUDY3_SLURM_GROUPS= for one SLURM job per job (docs/study3.md, Measured).
+STUDY3_SLURM_GROUPS ?= --groups so=sim jra=sim --group-components sim=26 --cores $(STUDY3_CORES)
+
 study3-slurm: $(WORKFLOW_VENV)/installed $(STUDY3_BUILD)
 	$(WORKFLOW_SLURM_START)
 	@mkdir -p $(STUDY3_OUT)
-	$(STUDY3_SMK) --profile $(abspath $(WORKFLOW_PROFILE)) $(STUDY3_FLAGS)
+	$(STUDY3_SMK) --profile $(abspath $(WORKFLOW_PROFILE)) $(STUDY3_SLURM_GROUPS) $(STUDY3_FLAGS)
 	tools/study3/docs.sh $(abspath $(STUDY3_OUT))
 
 study3-check: $(WORKFLOW_VENV)/installed $(STUDY3_BUILD)
