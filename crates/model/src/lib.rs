@@ -23,6 +23,7 @@
 pub mod builder;
 pub mod coupler;
 pub mod coupling;
+pub mod expression;
 pub mod force;
 pub mod function;
 pub mod model;

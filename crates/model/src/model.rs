@@ -15,7 +15,8 @@ use crate::function::Function;
 use msk_formats::xml::Element;
 
 pub use crate::force::{
-    Bushing, CoordinateLimit, Force, ForceKind, PointActuator, PointToPointActuator, TorqueActuator,
+    Bushing, BushingCurve, CoordinateLimit, Force, ForceKind, NonlinearBushing, PointActuator,
+    PointToPointActuator, TorqueActuator,
 };
 
 /// `SimTK::SignificantReal` for double (eps^(7/8)).

@@ -29,7 +29,7 @@
 use msk_mechanics::dynamics::{add_passive_forces, AppliedForces};
 use msk_mechanics::kinematics::Data;
 use msk_mechanics::loads::LoadSet;
-use msk_model::model::{Bushing, CoordinateLimit, ForceKind, Model, MotionType};
+use msk_model::model::{Bushing, CoordinateLimit, ForceKind, Model, MotionType, NonlinearBushing};
 use nalgebra::{Point3, Vector3};
 
 use crate::actuators::Actuator;
@@ -105,7 +105,8 @@ impl ForceRecords {
                     }
                     sources.push(Source::Passive(k));
                 }
-                ForceKind::Bushing(Bushing { frame1, frame2, .. }) => {
+                ForceKind::Bushing(Bushing { frame1, frame2, .. })
+                | ForceKind::NonlinearBushing(NonlinearBushing { frame1, frame2, .. }) => {
                     for frame in [frame1, frame2] {
                         let root = format!("{name}.{}", frame.name);
                         for what in ["force", "torque"] {
@@ -209,7 +210,8 @@ fn passive_values(
             }
             12
         }
-        ForceKind::Bushing(Bushing { frame1, frame2, .. }) => {
+        ForceKind::Bushing(Bushing { frame1, frame2, .. })
+        | ForceKind::NonlinearBushing(NonlinearBushing { frame1, frame2, .. }) => {
             for (slot, b) in [frame1.body, frame2.body].into_iter().enumerate() {
                 let f = force(b);
                 // About the ground origin in `applied`; about the body's

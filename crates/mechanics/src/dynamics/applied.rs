@@ -10,6 +10,9 @@
 //! - `BushingForce`: Simbody's `Force::LinearBushing` (the frame-2 pose in
 //!   frame 1 as body-fixed X-Y-Z angles and a translation; `f = -(k q + c
 //!   qdot)`; the rotational part mapped to a moment by `N^T`).
+//! - `FunctionBasedBushingForce`, `ExpressionBasedBushingForce`: the same
+//!   deflections and mapping (OpenSim's `TwoFrameLinker`), each component's
+//!   elastic part a function or Lepton expression: `f = -(g(q) + c qdot)`.
 //! - `PointToPointSpring`: `k (l - l0)` along the line between the points.
 //!
 //! Actuators apply nothing without controls (ID gives them none) and
@@ -19,7 +22,7 @@ use nalgebra::{Matrix3, Point3, Vector3, Vector6};
 
 use crate::kinematics::{body_frame_transform, Data, Stage};
 use msk_model::model::{
-    BodyIndex, Bushing, CoordIndex, CoordinateLimit, Force, ForceKind, Model, MotionType,
+    BodyFrame, BodyIndex, CoordIndex, CoordinateLimit, Force, ForceKind, Model, MotionType,
 };
 use msk_model::rotation::xyz_angles;
 
@@ -93,6 +96,7 @@ pub fn treatment(force: &Force) -> PassiveForceSupport {
     match &force.kind {
         ForceKind::CoordinateLimit(_)
         | ForceKind::Bushing(_)
+        | ForceKind::NonlinearBushing(_)
         | ForceKind::PointToPointSpring { .. } => PassiveForceSupport::Applied,
         ForceKind::CoordinateActuator { .. }
         | ForceKind::PointActuator(_)
@@ -167,14 +171,17 @@ fn n_body_xyz(q: &Vector3<f64>) -> Matrix3<f64> {
     )
 }
 
-/// The `BushingForce` between two frames: adds its body forces to `out`.
-fn bushing(kin: &Data, bushing: &Bushing, out: &mut AppliedForces) {
-    let (frame1, frame2) = (&bushing.frame1, &bushing.frame2);
-    let (k_rot, k_trans) = (
-        &bushing.rotational_stiffness,
-        &bushing.translational_stiffness,
-    );
-    let (c_rot, c_trans) = (&bushing.rotational_damping, &bushing.translational_damping);
+/// A bushing between two frames (`BushingForce`, and the function- and
+/// expression-based ones): adds its body forces to `out`. `stiffness`
+/// maps the deflections (X-Y-Z angles, then the translation) to the
+/// elastic generalized forces `g(q)`; the bushing applies `-(g(q) + c qdot)`.
+fn bushing(
+    kin: &Data,
+    (frame1, frame2): (&BodyFrame, &BodyFrame),
+    stiffness: impl Fn(&[f64; 6]) -> [f64; 6],
+    (c_rot, c_trans): (&Vector3<f64>, &Vector3<f64>),
+    out: &mut AppliedForces,
+) {
     let (b1, b2) = (frame1.body, frame2.body);
     let x_gf = kin.body_pose[b1] * body_frame_transform(frame1);
     let x_gm = kin.body_pose[b2] * body_frame_transform(frame2);
@@ -197,8 +204,9 @@ fn bushing(kin: &Data, bushing: &Bushing, out: &mut AppliedForces) {
     let w_fm_m = r_fm.transpose() * w_fm;
     let n = n_body_xyz(&q_rot);
     let qdot_rot = n * w_fm_m;
-    let f_rot = -(k_rot.component_mul(&q_rot) + c_rot.component_mul(&qdot_rot));
-    let f_trans = -(k_trans.component_mul(&p_fm) + c_trans.component_mul(&v_fm));
+    let g = stiffness(&[q_rot.x, q_rot.y, q_rot.z, p_fm.x, p_fm.y, p_fm.z]);
+    let f_rot = -(Vector3::new(g[0], g[1], g[2]) + c_rot.component_mul(&qdot_rot));
+    let f_trans = -(Vector3::new(g[3], g[4], g[5]) + c_trans.component_mul(&v_fm));
     let m2 = x_gm.rotation * (n.transpose() * f_rot);
     let f2 = r_gf * f_trans;
     // On body 2 at M: (m2, f2); on body 1 the opposite, at the same point.
@@ -226,7 +234,26 @@ pub fn add_passive_forces(model: &Model, kin: &Data, enabled: &[bool], out: &mut
                 let f = coordinate_limit_force(limit, rotational, kin.q[k], kin.qdot[k]);
                 out.add_mobility(k, f);
             }
-            ForceKind::Bushing(b) => bushing(kin, b, out),
+            ForceKind::Bushing(b) => {
+                let (kr, kt) = (&b.rotational_stiffness, &b.translational_stiffness);
+                let linear = |q: &[f64; 6]| {
+                    [
+                        kr.x * q[0],
+                        kr.y * q[1],
+                        kr.z * q[2],
+                        kt.x * q[3],
+                        kt.y * q[4],
+                        kt.z * q[5],
+                    ]
+                };
+                let damping = (&b.rotational_damping, &b.translational_damping);
+                bushing(kin, (&b.frame1, &b.frame2), linear, damping, out)
+            }
+            ForceKind::NonlinearBushing(b) => {
+                let curves = |q: &[f64; 6]| std::array::from_fn(|k| b.stiffness[k].eval(k, q));
+                let damping = (&b.rotational_damping, &b.translational_damping);
+                bushing(kin, (&b.frame1, &b.frame2), curves, damping, out)
+            }
             ForceKind::PointToPointSpring {
                 body1,
                 point1,

@@ -24,7 +24,7 @@ use std::collections::BTreeMap;
 use msk_model::function::Function;
 use msk_model::model::{
     BodyFrame, Bushing, Constraint, CoordinateLimit, Force, ForceKind, Model, Muscle,
-    PointActuator, PointToPointActuator, TorqueActuator, WrapShape,
+    NonlinearBushing, PointActuator, PointToPointActuator, TorqueActuator, WrapShape,
 };
 use msk_model::osim::defaults;
 use serde::ser::{Serialize, Serializer};
@@ -329,6 +329,22 @@ pub fn other_force(model: &Model, f: &Force) -> Value {
             "frame2": frame(model, frame2),
             "rotational_stiffness": vec3(rotational_stiffness),
             "translational_stiffness": vec3(translational_stiffness),
+            "rotational_damping": vec3(rotational_damping),
+            "translational_damping": vec3(translational_damping),
+        }),
+        ForceKind::NonlinearBushing(NonlinearBushing {
+            frame1,
+            frame2,
+            stiffness,
+            rotational_damping,
+            translational_damping,
+        }) => json!({
+            "frame1": frame(model, frame1),
+            "frame2": frame(model, frame2),
+            "stiffness": stiffness.iter().map(|c| match c {
+                msk_model::model::BushingCurve::Function(f) => format!("{f:?}"),
+                msk_model::model::BushingCurve::Expression(e) => e.text.clone(),
+            }).collect::<Vec<_>>(),
             "rotational_damping": vec3(rotational_damping),
             "translational_damping": vec3(translational_damping),
         }),
