@@ -31,6 +31,9 @@
 //!   approach (D-SI.6), table D.2's largest slope and adjusted safe limit.
 //! - [`boxspec`]: the box (mass, size, handles, markers) and its pose from
 //!   markers.
+//! - [`trial`]: a trial loaded for the approaches (model, markers, motion
+//!   cycle), approach 3 and 4's welded models, the handling window of a
+//!   phases file: what the binary and in-process chains share.
 
 pub mod agreement;
 pub mod approach1;
@@ -42,6 +45,7 @@ pub mod cycle;
 pub mod handles;
 pub mod loads;
 pub mod onset;
+pub mod trial;
 pub mod weld_frame;
 pub mod welded;
 

@@ -11,11 +11,9 @@ use clap::{Args, Parser, Subcommand};
 use msk_ehfm::approach1::{self, Hands};
 use msk_ehfm::approach5::{run_approach5, Options};
 use msk_ehfm::boxspec::BoxSpec;
-use msk_ehfm::cycle::{self, Cycle, CycleOptions};
-use msk_ehfm::{approach2, loads, weld_frame, welded, EhfmError};
-use msk_formats::read_trc;
-use msk_mechanics::motion::{Motion, MotionOptions};
-use msk_model::model::Model;
+use msk_ehfm::cycle::Cycle;
+use msk_ehfm::trial::{self, CycleSettings, Loaded};
+use msk_ehfm::{approach2, loads, EhfmError};
 use msk_signal::gcvspl::FitMode;
 use nalgebra::Vector3;
 
@@ -214,46 +212,17 @@ fn spec(c: &Common) -> BoxSpec {
     )
 }
 
-struct Loaded {
-    model: Model,
-    markers: msk_formats::MarkerTable,
-    cycle: Cycle,
+fn settings(c: &Common) -> CycleSettings {
+    CycleSettings {
+        threshold: c.threshold,
+        hands: hands(c),
+        noise_sd: c.noise_sd,
+        onset_fit: !c.no_onset_fit,
+    }
 }
 
 fn load(c: &Common) -> Result<Loaded, EhfmError> {
-    let model = msk_model::osim::read(&c.model)?.model;
-    hands(c).body_indices(&model, &c.model)?;
-    let markers = read_trc(&c.markers)?.to_meters();
-    let opts = CycleOptions {
-        threshold: c.threshold,
-        hand_markers: hands(c).markers,
-        noise_sd: c.noise_sd,
-        ..CycleOptions::default()
-    };
-    let g = model.gravity;
-    let up = if g.norm() > 0.0 {
-        -g / g.norm()
-    } else {
-        Vector3::y()
-    };
-    let signal = cycle::hand_signal_from_markers(&markers, &up, &opts, &c.markers)?;
-    let cycle = cycle::detect(&signal, &opts, &c.markers)?;
-    let cycle = if c.no_onset_fit {
-        cycle
-    } else {
-        msk_ehfm::onset::refine(
-            &markers,
-            &cycle,
-            &opts,
-            msk_ehfm::onset::OnsetWindow::default(),
-            &c.markers,
-        )?
-    };
-    Ok(Loaded {
-        model,
-        markers,
-        cycle,
-    })
+    trial::load(&c.model, &c.markers, &settings(c))
 }
 
 fn mkdir(out: &Path) -> Result<(), EhfmError> {
@@ -282,84 +251,18 @@ fn welded_cmd(
         &["model_ik.osim", "model_so.osim"],
     )?;
     let l = load(c)?;
-    let spec = spec(c);
-    let columns = spec
-        .marker_columns(&l.markers.marker_names)
-        .map_err(|missing| {
-            EhfmError::input(
-                &c.markers,
-                format!(
-                    "box marker(s) {} not in the marker file",
-                    missing.join(", ")
-                ),
-            )
-        })?;
-    let motion = Motion::read(&l.model, coordinates, &MotionOptions::default())
-        .map_err(|e| EhfmError::input(coordinates, e.to_string()))?;
-    let i1 = motion
-        .time
-        .iter()
-        .enumerate()
-        .min_by(|a, b| {
-            (a.1 - l.cycle.load_on)
-                .abs()
-                .total_cmp(&(b.1 - l.cycle.load_on).abs())
-        })
-        .map(|(i, _)| i)
-        .ok_or_else(|| EhfmError::input(coordinates, "no rows"))?;
-    let q1 = motion.q(i1).to_vec();
-    let row = l.markers.nearest_row(l.cycle.load_on).unwrap_or(0);
-    let h = hands(c);
-    let pose = spec.pose(l.markers.frame(row), &columns).ok_or_else(|| {
-        EhfmError::input(
-            &c.markers,
-            "a box marker is missing at the start of handling (t_1)",
-        )
-    })?;
-    let hand_poses = if average {
-        weld_frame::handling_hand_poses(
-            &l.model,
-            &motion,
-            &l.markers,
-            &spec,
-            &columns,
-            l.cycle.handling(),
-            &h,
-            &pose,
-            &c.model,
-        )?
-    } else {
-        let mut data = msk_mechanics::kinematics::Data::new(&l.model);
-        msk_mechanics::kinematics::update_positions(&l.model, &mut data, &q1);
-        h.body_indices(&l.model, &c.model)?
-            .iter()
-            .map(|&b| data.body_pose[b])
-            .collect()
-    };
-    let build = |with_constraint| {
-        welded::weld_box_at(
-            &l.model,
-            &q1,
-            &spec,
-            &pose,
-            &hand_poses,
-            &h,
-            with_constraint,
-            &c.model,
-        )
-    };
-    let ik_model = build(true)?.model;
-    let so_model = if constraint {
-        None
-    } else {
-        Some(build(false)?.model)
-    };
-    mkdir(&c.out)?;
-    msk_model::osim::write(&ik_model, &c.out.join("model_ik.osim"))?;
-    msk_model::osim::write(
-        so_model.as_ref().unwrap_or(&ik_model),
-        &c.out.join("model_so.osim"),
+    let models = trial::welded_models(
+        &l,
+        coordinates,
+        &spec(c),
+        &hands(c),
+        constraint,
+        average,
+        [&c.model, &c.markers],
     )?;
+    mkdir(&c.out)?;
+    msk_model::osim::write(&models.ik, &c.out.join("model_ik.osim"))?;
+    msk_model::osim::write(models.so_model(), &c.out.join("model_so.osim"))?;
     print_cycle(&l.cycle)?;
     Ok(())
 }
@@ -374,22 +277,7 @@ fn handling_window(a: &CompareArgs) -> Result<[f64; 2], EhfmError> {
             "give the handling phase with --phases or --window",
         ));
     };
-    let text =
-        std::fs::read_to_string(p).map_err(|e| EhfmError::input(p, format!("cannot read: {e}")))?;
-    for (n, line) in text.lines().enumerate() {
-        let f: Vec<&str> = line.split_whitespace().collect();
-        if f.first() == Some(&"handling") {
-            let num = |s: Option<&&str>| s.and_then(|s| s.parse::<f64>().ok());
-            return match (num(f.get(1)), num(f.get(2))) {
-                (Some(a), Some(b)) => Ok([a, b]),
-                _ => Err(EhfmError::input(
-                    p,
-                    format!("line {}: expected `handling T0 T1`", n + 1),
-                )),
-            };
-        }
-    }
-    Err(EhfmError::input(p, "no `handling T0 T1` line"))
+    trial::read_handling(p)
 }
 
 fn compare_cmd(a: &CompareArgs) -> Result<(), EhfmError> {

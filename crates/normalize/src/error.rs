@@ -68,6 +68,15 @@ pub enum NormalizeError {
         /// The system error.
         source: std::io::Error,
     },
+    /// An error of a step named by `context` (a column, a file); the
+    /// message is both, as one line.
+    #[error("{context}: {error}")]
+    Context {
+        /// What was being done.
+        context: String,
+        /// The error.
+        error: Box<NormalizeError>,
+    },
     /// A file could not be written.
     #[error("writing {}: {source}", path.display())]
     Write {
@@ -94,6 +103,9 @@ impl From<msk_formats::FormatError> for NormalizeError {
 impl NormalizeError {
     /// True when the input (data or files) is at fault rather than the computation.
     pub fn is_bad_input(&self) -> bool {
+        if let NormalizeError::Context { error, .. } = self {
+            return error.is_bad_input();
+        }
         !matches!(
             self,
             NormalizeError::NoConvergence { .. } | NormalizeError::Write { .. }

@@ -9,6 +9,8 @@
 //!   6.3.4.1), lifting and lowering halves, peaks, Eq. 4.11.
 //! - [`bodyweight`]: BWDN, SDN, BWON, BWPCN (5.3.2, C-SI.1) and the success
 //!   test (Pearson r with body weight, successful when p >= 0.05).
+//! - [`apply`]: one technique applied to the columns of a table (what
+//!   `msk-normalize apply` runs).
 //! - [`fit`]: the power curve y = a x^b by nonlinear least squares and by
 //!   the log-log method.
 //! - [`table`]: the BWON offset b against trunk flexion, with table D.1
@@ -34,6 +36,7 @@
 //! body kinematics do), detect motion cycles, or test residuals for
 //! normality (the Kolmogorov-Smirnov check of 5.4).
 
+pub mod apply;
 pub mod bodyweight;
 pub mod dtw;
 pub mod error;

@@ -1,18 +1,15 @@
 //! Body-weight subcommands: fit, apply, test (chapter 5, C-SI.1, D-SI.4).
 
 use super::{column, emit_data, emit_text, load, pick_columns, OutputArgs};
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
-use msk_normalize::bodyweight::{
-    bwdn, bwon, bwon_per_instant, bwpcn, normalize_and_test, sdn, Method,
-};
+use msk_normalize::apply::{Applied, ApplyOptions};
+use msk_normalize::bodyweight::{normalize_and_test, Method};
 use msk_normalize::fit::{power_fit, power_fit_loglog};
-use msk_normalize::io::DataTable;
 use msk_normalize::plot::{plot_svg, Series, Style};
 use msk_normalize::report::{num, TextTable};
 use msk_normalize::stats::{linregress, trend_through_origin};
-use msk_normalize::table::{OffsetTable, OutOfRange};
-use msk_normalize::NormalizeError;
+use msk_normalize::table::OffsetTable;
 use std::path::PathBuf;
 
 /// Models fitted by `fit`.
@@ -217,113 +214,29 @@ pub fn apply(a: ApplyArgs) -> Result<()> {
         &[("--plot", a.plot.as_deref())],
     )?;
     let t = load(&a.input)?;
-    let mut used: Vec<&str> = vec![];
-    for c in [&a.bw_column, &a.standing_column, &a.flexion_column]
-        .into_iter()
-        .flatten()
-    {
-        used.push(c.as_str());
-    }
-    let cols = pick_columns(&t, &a.columns, &used)?;
-    let rows = t.rows();
-    let bw: Vec<f64> = match (&a.bw_column, a.bw) {
-        (Some(c), _) => column(&t, c)?.to_vec(),
-        (None, Some(v)) => {
-            if !(v.is_finite() && v > 0.0) {
-                bail!(NormalizeError::InvalidInput {
-                    what: "--bw".into(),
-                    message: format!("body weight must be a positive number of newtons, got {v}")
-                });
-            }
-            vec![v; rows]
-        }
-        (None, None) if a.method == Technique::Sdn => vec![1.0; rows],
-        (None, None) => bail!(NormalizeError::InvalidInput {
-            what: "apply".into(),
-            message: "give the body weight: --bw N or --bw-column NAME".into()
-        }),
+    let table = a.table.as_deref().map(load_offset_table).transpose()?;
+    let flexion = match (&table, &a.flexion_file) {
+        (Some(_), Some(p)) => Some(load(p)?),
+        _ => None,
     };
-    let offsets: Option<Vec<f64>> = match (&a.table, a.method) {
-        (Some(spec), Technique::Bwon) => {
-            let table = load_offset_table(spec)?;
-            let ft = match &a.flexion_file {
-                Some(p) => load(p)?,
-                None => t.clone(),
-            };
-            let fc = a
-                .flexion_column
-                .as_deref()
-                .ok_or_else(|| NormalizeError::InvalidInput {
-                    what: "apply --table".into(),
-                    message: "needs --flexion-column (trunk flexion in degrees)".into(),
-                })?;
-            let angles = column(&ft, fc)?;
-            if angles.len() != rows {
-                bail!(NormalizeError::LengthMismatch {
-                    what: format!("forces in {} and flexion '{fc}'", a.input.display()),
-                    left: rows,
-                    right: angles.len()
-                });
-            }
-            let policy = if a.clamp {
-                OutOfRange::Clamp
-            } else {
-                OutOfRange::Error
-            };
-            Some(
-                table
-                    .offsets_at(angles, policy)
-                    .with_context(|| format!("offsets for flexion column '{fc}'"))?,
-            )
-        }
-        (Some(_), _) => bail!(NormalizeError::InvalidInput {
-            what: "apply --table".into(),
-            message: "an offset table only applies to --method bwon".into()
-        }),
-        (None, _) => None,
+    let options = ApplyOptions {
+        technique: match a.method {
+            Technique::Bwdn => msk_normalize::apply::Technique::Bwdn,
+            Technique::Sdn => msk_normalize::apply::Technique::Sdn,
+            Technique::Bwon => msk_normalize::apply::Technique::Bwon,
+            Technique::Bwpcn => msk_normalize::apply::Technique::Bwpcn,
+        },
+        columns: &a.columns,
+        bw: a.bw,
+        bw_column: a.bw_column.as_deref(),
+        b: a.b,
+        offsets: table.as_ref().map(|t| (t, flexion.as_ref())),
+        flexion_column: a.flexion_column.as_deref(),
+        clamp: a.clamp,
+        standing_column: a.standing_column.as_deref(),
+        standing: a.standing,
     };
-    let need_b = || {
-        a.b.ok_or_else(|| NormalizeError::InvalidInput {
-            what: "apply".into(),
-            message: "BWON and BWPCN need --b (or --table for BWON)".into(),
-        })
-    };
-    let mut out = DataTable::new(&a.input);
-    if let Ok(time) = t.column("time") {
-        out.push("time", time.to_vec());
-    }
-    for c in &cols {
-        let y = column(&t, c)?;
-        let ctx = || format!("{}: normalizing column '{c}'", a.input.display());
-        let v = match a.method {
-            Technique::Bwdn => bwdn(y, &bw).with_context(ctx)?,
-            Technique::Sdn => {
-                let s: Vec<f64> = match (&a.standing_column, a.standing) {
-                    (Some(sc), _) => column(&t, sc)?.to_vec(),
-                    (None, Some(v)) => vec![v; rows],
-                    _ => bail!(NormalizeError::InvalidInput {
-                        what: "apply --method sdn".into(),
-                        message: "needs --standing-column or --standing".into()
-                    }),
-                };
-                sdn(y, &s).with_context(ctx)?
-            }
-            Technique::Bwon => match &offsets {
-                Some(b) if a.bw_column.is_none() => {
-                    bwon_per_instant(y, bw[0], b).with_context(ctx)?
-                }
-                Some(b) => y
-                    .iter()
-                    .zip(b)
-                    .zip(&bw)
-                    .map(|((y, b), x)| (y - b) / x)
-                    .collect(),
-                None => bwon(y, &bw, need_b()?).with_context(ctx)?,
-            },
-            Technique::Bwpcn => bwpcn(y, &bw, need_b()?).with_context(ctx)?,
-        };
-        out.push(c.clone(), v);
-    }
+    let Applied { table: out, bw } = msk_normalize::apply::apply(&t, &options)?;
     if let Some(p) = &a.plot {
         let x: Vec<f64> = match t.column("time") {
             Ok(time) => time.to_vec(),
