@@ -9,7 +9,7 @@ CARGO ?= cargo
 OUT ?= out
 BIN := target/release
 
-.PHONY: demo test build build-demo fixtures bench clean pipeline bench-pipeline bench-spine conformance figures
+.PHONY: demo test build build-demo fixtures bench clean pipeline bench-pipeline bench-spine conformance figures uncertainty
 DEMO_TRIALS ?= stoop_natural
 # The binaries the demo runs: building only these skips msk-scso, msk-scale
 # and msk-fixtures (the generator), about a tenth of a fresh release build.
@@ -33,6 +33,13 @@ demo: build-demo
 # `make pipeline` runs all six fixture trials (make -j2 pipeline for two cores).
 pipeline: build
 	$(MAKE) -C tools/pipeline OUT=$(abspath $(OUT))/pipeline BIN=$(abspath $(BIN)) FIXTURES=$(abspath fixtures)
+
+# `make uncertainty`: the Monte Carlo study of stoop_natural (500 runs, every
+# source; docs/uncertainty.md) into out/uncertainty, after the pipeline's own
+# run of the trial, the anchor the in-process chain must reproduce.
+uncertainty: build
+	$(MAKE) -C tools/uncertainty OUT=$(abspath $(OUT))/uncertainty BIN=$(abspath $(BIN)) \
+	  FIXTURES=$(abspath fixtures) PIPELINE_OUT=$(abspath $(OUT))/pipeline
 
 # `make figures` regenerates docs/figures.md from the six trials' pipeline and
 # EHF&M outputs (every figure the docs state about the fixtures).

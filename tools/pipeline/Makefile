@@ -14,6 +14,7 @@
 #   make -C tools/pipeline TRIALS="stoop_fast squat_fast" OUT=/tmp/p
 #   make -C tools/pipeline TIME="1.5 2.0"     a time window (as the e2e test)
 #   make -C tools/pipeline RRA=1              residual reduction between IK and ID/SO
+#   make -C tools/pipeline UNCERTAINTY=1      Monte Carlo bands and Sobol indices per trial
 #
 # Paths below are relative to this directory unless overridden (the root
 # Makefile passes absolute ones).
@@ -171,4 +172,23 @@ $(OUT)/%_rra/rra_Kinematics_q.sto $(OUT)/%_rra/rra_adjusted.osim &: $(OUT)/%_ik.
 ifeq ($(RRA),1)
 coords = $(OUT)/$(1)_rra/rra_Kinematics_q.sto
 stage_model = $(OUT)/$(1)_rra/rra_adjusted.osim
+endif
+
+# ------------------------------------------------------- UNCERTAINTY=1 (issue 25)
+# After each trial's curves, the Monte Carlo study of its loads
+# (tools/uncertainty: UNCERTAINTY_SAMPLES runs of every source, bands, peak
+# intervals, P(peak > 3400 N), Sobol indices) as $(OUT)/<trial>_uncertainty_*,
+# the trial's curves file as the anchor of the in-process chain.
+UNCERTAINTY ?=
+UNCERTAINTY_SAMPLES ?= 500
+
+uncertainty: $(TRIALS:%=$(OUT)/%_uncertainty_summary.md)
+
+$(OUT)/%_uncertainty_summary.md: $(OUT)/%_curves.sto
+	$(MAKE) --no-print-directory -C $(HERE)../uncertainty TRIAL=$* NAME=$*_uncertainty \
+	  BIN=$(abspath $(BIN)) FIXTURES=$(abspath $(FIXTURES)) MODEL=$(abspath $(MODEL)) \
+	  PIPELINE_OUT=$(abspath $(OUT)) OUT=$(abspath $(OUT)) SAMPLES=$(UNCERTAINTY_SAMPLES)
+
+ifeq ($(UNCERTAINTY),1)
+all: uncertainty
 endif

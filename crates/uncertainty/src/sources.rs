@@ -1,0 +1,118 @@
+//! The sampled sources, their default spreads and where those come from.
+//!
+//! | source | what is drawn per run | default | literature |
+//! |---|---|---|---|
+//! | `markers` | per marker and axis a constant offset (soft-tissue artefact), N(0, 5 mm); per frame, marker and axis white noise N(0, 1 mm); markers on the box (`BOX_*`) are left as recorded | 5 mm, 1 mm | skin-marker artefacts of several mm to 1-2 cm (Leardini et al. 2005, Gait Posture, "Soft tissue artifact assessment and compensation"; Mörl and Blickhan 2006, Eur Spine J, lumbar skin markers against MRI); photogrammetric noise under 1 mm (Chiari et al. 2005, Gait Posture, "Instrumental errors") |
+//! | `segments` | per body a mass factor 1 + N(0, 10 %), the masses then rescaled to the model's total mass, inertia scaled with the mass; per body and axis a mass-centre shift N(0, 10 mm) | 10 %, 10 mm | segment parameters from different regression sets differ by about 10 % and more for the trunk, mass centres by 1-2 cm (de Leva 1996, J Biomech; Rao et al. 2006, J Biomech, effect of the parameter set on inverse dynamics) |
+//! | `max_force` | per muscle a factor 1 + N(0, 20 %) on the maximum isometric force | 20 % | the specific tension used for trunk muscles ranges over a factor of about two across models (30 to 100 N/cm^2; e.g. Bogduk et al. 1992, Spine, lumbar back muscle model) |
+//! | `plates` | per plate a calibration gain 1 + N(0, 1 %) on force and moment (not the centre of pressure) | 1 % | in-situ force-plate errors of about 1-2 % (Collins et al. 2009, Gait Posture, calibration with an instrumented pole) |
+//! | `cutoff` | the low-pass cutoff of coordinates and plates, uniform on [4, 8] Hz | [4, 8] Hz | 6 Hz in the thesis (6.3.4); 4-8 Hz the usual range for lifting kinematics (Winter 2009, Biomechanics and Motor Control of Human Movement, ch. 3; Kristianslund et al. 2012, J Biomech, on matching the cutoffs of kinematics and forces) |
+//! | `approach` | the EHF&M approach, uniform among 1, 2 and 5 | {1, 2, 5} | thesis ch. 4: the approaches' L5/S1 peaks differ by 10-19 % on the fixtures; approaches 3 and 4 need IK on the welded model and do not run in process yet |
+//! | `bodyweight` | the BWPCN exponent b, uniform on [1.0, 1.4] (nominal 1.1927) | [1.0, 1.4] | thesis 5.4: b varies with flexion and level, b_avg = 1.1927 at L2/L3 (fig. 5.3); the range is this crate's assumption around it |
+//!
+//! These defaults are this crate's reading of the ranges those papers
+//! report, not values any of them prescribes; `--spread` overrides each.
+//!
+//! The mass factors keep the total mass (the subject is weighed; only its
+//! distribution is uncertain). Every normal factor is held above 0.1.
+
+use std::str::FromStr;
+
+/// A sampled source.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Source {
+    /// Marker soft-tissue artefact and noise.
+    Markers,
+    /// Segment masses and mass centres.
+    Segments,
+    /// Muscle maximum isometric forces.
+    MaxForce,
+    /// Force-plate calibration.
+    Plates,
+    /// The low-pass cutoff.
+    Cutoff,
+    /// The EHF&M approach.
+    Approach,
+    /// The body-weight normalization exponent.
+    BodyWeight,
+}
+
+impl Source {
+    /// Every source, in stream order.
+    pub const ALL: [Source; 7] = [
+        Source::Markers,
+        Source::Segments,
+        Source::MaxForce,
+        Source::Plates,
+        Source::Cutoff,
+        Source::Approach,
+        Source::BodyWeight,
+    ];
+
+    /// The name on the command line and in the outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Source::Markers => "markers",
+            Source::Segments => "segments",
+            Source::MaxForce => "max_force",
+            Source::Plates => "plates",
+            Source::Cutoff => "cutoff",
+            Source::Approach => "approach",
+            Source::BodyWeight => "bodyweight",
+        }
+    }
+}
+
+impl FromStr for Source {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Source::ALL
+            .into_iter()
+            .find(|x| x.name() == s)
+            .ok_or_else(|| {
+                format!(
+                    "unknown source {s:?}; expected one of {}",
+                    Source::ALL.map(Source::name).join(", ")
+                )
+            })
+    }
+}
+
+/// The spreads of the sources (module table).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spreads {
+    /// Soft-tissue artefact SD per marker and axis (m).
+    pub marker_sta_m: f64,
+    /// Marker noise SD per frame and axis (m).
+    pub marker_noise_m: f64,
+    /// Relative SD of each segment mass.
+    pub mass_rel: f64,
+    /// Mass-centre shift SD per axis (m).
+    pub com_m: f64,
+    /// Relative SD of each maximum isometric force.
+    pub max_force_rel: f64,
+    /// Relative SD of each plate's gain.
+    pub plate_rel: f64,
+    /// Cutoff range (Hz).
+    pub cutoff_hz: [f64; 2],
+    /// The approaches chosen among.
+    pub approaches: Vec<u8>,
+    /// The BWPCN exponent: nominal and range.
+    pub bwpcn_b: (f64, [f64; 2]),
+}
+
+impl Default for Spreads {
+    fn default() -> Self {
+        Self {
+            marker_sta_m: 0.005,
+            marker_noise_m: 0.001,
+            mass_rel: 0.10,
+            com_m: 0.010,
+            max_force_rel: 0.20,
+            plate_rel: 0.01,
+            cutoff_hz: [4.0, 8.0],
+            approaches: vec![1, 2, 5],
+            bwpcn_b: (1.1927, [1.0, 1.4]),
+        }
+    }
+}
