@@ -42,6 +42,9 @@ use msk_jra::tool::{JraInputs, KinematicInput};
 use msk_jra::{Accelerations, Decompose, OutputOptions};
 use msk_mechanics::motion::{frames, CoordinateOptions};
 use msk_model::model::{ForceKind, Model};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
 use nalgebra::Vector3;
 
 use crate::mc::{Draw, Sampled};
@@ -121,6 +124,8 @@ pub struct Chain {
     /// The IK coordinates of the unperturbed markers (when markers are not sampled).
     nominal_ik: Option<Table>,
     body_weight: f64,
+    /// Time spent in each stage over all runs (ns): IK, plates, hand loads, SO, JRA, curves.
+    stage_ns: [AtomicU64; 6],
 }
 
 /// The nominal (unsampled) value of everything [`Chain::run_with`] varies.
@@ -144,6 +149,17 @@ pub struct Inputs {
     pub approach: u8,
     /// BWPCN exponent.
     pub bwpcn_b: f64,
+}
+
+/// Approach 5 as `tools/ehfm` runs it (`A5_FLAGS`): the box coordinates
+/// GCV-smoothed and grips within 5, 10 and 5 cm of the handles, since with
+/// 1 mm of marker noise the interpolated box accelerations ask for moments
+/// no grip within 5 cm balances.
+pub fn approach5_options() -> msk_ehfm::approach5::Options {
+    let mut o = msk_ehfm::approach5::Options::default();
+    o.bounds.delta = Vector3::new(0.05, 0.10, 0.05);
+    o.smoothing = msk_signal::gcvspl::FitMode::Gcv;
+    o
 }
 
 fn roundtrip(
@@ -199,6 +215,7 @@ impl Chain {
             sources,
             nominal_ik: None,
             body_weight,
+            stage_ns: Default::default(),
         };
         if !chain.sources.contains(&Source::Markers) {
             let markers = chain.markers.clone();
@@ -342,6 +359,7 @@ impl Chain {
         let scratch = tempfile::tempdir()
             .map_err(|e| UncertaintyError::Computation(format!("scratch folder: {e}")))?;
         let dir = scratch.path();
+        let mut clock = Instant::now();
         // 1. Markers and IK.
         let sampled_markers = self.sources.contains(&Source::Markers);
         let markers = if sampled_markers {
@@ -376,6 +394,7 @@ impl Chain {
         };
         let ik_path = dir.join("ik.mot");
         write_storage(&ik_path, &ik, &WriteOptions::default())?;
+        self.lap(0, &mut clock);
         // 2. Plates: gain, low-pass.
         let mut plates = self.grf_table.clone();
         let width = plates.ncols();
@@ -411,6 +430,7 @@ impl Chain {
         let mut grf = self.grf.clone();
         grf.datafile = grf_mot.clone();
         write_external_loads(&grf_xml, &grf)?;
+        self.lap(1, &mut clock);
         // 3. Cycle and hand loads.
         let settings = CycleSettings::default();
         let cycle = detect_cycle(&self.model, &markers, &settings, &self.files.markers)?;
@@ -457,7 +477,7 @@ impl Chain {
                     self.model.gravity,
                     &markers,
                     cycle.handling(),
-                    &msk_ehfm::approach5::Options::default(),
+                    &approach5_options(),
                     &self.files.markers,
                 )?;
                 let h = r.hand_loads([&hands.bodies[0], &hands.bodies[1]]);
@@ -469,6 +489,7 @@ impl Chain {
                 )))
             }
         }
+        self.lap(2, &mut clock);
         // 4. SO.
         let states = CoordinateOptions {
             lowpass: Some(x.cutoff),
@@ -494,6 +515,7 @@ impl Chain {
         let tables = so.tables(&result)?;
         let forces_path = dir.join("so_StaticOptimization_force.sto");
         write_storage(&forces_path, &tables.force, &WriteOptions::default())?;
+        self.lap(3, &mut clock);
         // 5. JRA.
         let mut decompose = Vec::new();
         for j in JOINTS {
@@ -519,6 +541,7 @@ impl Chain {
             },
         )?;
         let table = roundtrip(&jra.table, Precision::Fixed(8), &self.files.markers)?;
+        self.lap(4, &mut clock);
         // 6. Time normalization, peaks, BWPCN.
         for (c, label) in CURVES.iter().enumerate() {
             let j = table
@@ -544,7 +567,34 @@ impl Chain {
         scalars[..6].copy_from_slice(&peaks);
         scalars[6] =
             msk_normalize::bodyweight::bwpcn(&[scalars[0]], &[self.body_weight], x.bwpcn_b)?[0];
+        self.lap(5, &mut clock);
         Ok(())
+    }
+
+    fn lap(&self, stage: usize, clock: &mut Instant) {
+        let now = Instant::now();
+        let ns = now.duration_since(*clock).as_nanos() as u64;
+        self.stage_ns[stage].fetch_add(ns, Ordering::Relaxed);
+        *clock = now;
+    }
+
+    /// Seconds spent in each stage so far, summed over runs and threads:
+    /// IK, plates, hand loads, SO, JRA, curves.
+    pub fn stage_seconds(&self) -> [(&'static str, f64); 6] {
+        let names = [
+            "IK",
+            "plates",
+            "cycle and hand loads",
+            "SO",
+            "JRA",
+            "curves",
+        ];
+        std::array::from_fn(|i| {
+            (
+                names[i],
+                self.stage_ns[i].load(Ordering::Relaxed) as f64 * 1e-9,
+            )
+        })
     }
 
     /// The run with every input nominal: the pipeline's curves.

@@ -323,6 +323,15 @@ fn run(a: Args) -> Result<(), UncertaintyError> {
                 .collect::<Vec<_>>()
                 .join(", ")
         );
+        let stages: Vec<String> = chain
+            .stage_seconds()
+            .iter()
+            .map(|(n, t)| format!("{n} {t:.1} s"))
+            .collect();
+        eprintln!(
+            "msk-uncertainty: time in the stages, summed over runs and threads: {}",
+            stages.join(", ")
+        );
         if let Some(h) = headline(&summary, &name) {
             msk_cli::print(&format!("{h}\n"))
                 .map_err(|e| UncertaintyError::Computation(format!("stdout: {e}")))?;

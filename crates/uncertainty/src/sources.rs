@@ -7,7 +7,7 @@
 //! | `max_force` | per muscle a factor 1 + N(0, 20 %) on the maximum isometric force | 20 % | the specific tension used for trunk muscles ranges over a factor of about two across models (30 to 100 N/cm^2; e.g. Bogduk et al. 1992, Spine, lumbar back muscle model) |
 //! | `plates` | per plate a calibration gain 1 + N(0, 1 %) on force and moment (not the centre of pressure) | 1 % | in-situ force-plate errors of about 1-2 % (Collins et al. 2009, Gait Posture, calibration with an instrumented pole) |
 //! | `cutoff` | the low-pass cutoff of coordinates and plates, uniform on [4, 8] Hz | [4, 8] Hz | 6 Hz in the thesis (6.3.4); 4-8 Hz the usual range for lifting kinematics (Winter 2009, Biomechanics and Motor Control of Human Movement, ch. 3; Kristianslund et al. 2012, J Biomech, on matching the cutoffs of kinematics and forces) |
-//! | `approach` | the EHF&M approach, uniform among 1, 2 and 5 | {1, 2, 5} | thesis ch. 4: the approaches' L5/S1 peaks differ by 10-19 % on the fixtures; approaches 3 and 4 need IK on the welded model and do not run in process yet |
+//! | `approach` | the EHF&M approach, uniform among 1, 2 and 5 (5 as `tools/ehfm` runs it: GCV-smoothed box, grips within 5/10/5 cm) | {1, 2, 5} | thesis ch. 4: the approaches' L5/S1 peaks differ by 10-19 % on the fixtures; approaches 3 and 4 need IK on the welded model and do not run in process yet |
 //! | `bodyweight` | the BWPCN exponent b, uniform on [1.0, 1.4] (nominal 1.1927) | [1.0, 1.4] | thesis 5.4: b varies with flexion and level, b_avg = 1.1927 at L2/L3 (fig. 5.3); the range is this crate's assumption around it |
 //!
 //! These defaults are this crate's reading of the ranges those papers

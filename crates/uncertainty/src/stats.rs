@@ -119,7 +119,7 @@ pub fn sobol(a: &[f64], b: &[f64], ab: &[Vec<f64>]) -> Option<Vec<Indices>> {
     let all: Vec<f64> = a.iter().chain(b).copied().collect();
     let m = all.iter().sum::<f64>() / all.len() as f64;
     let v = all.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (all.len() - 1) as f64;
-    if !(v > 0.0) {
+    if v.is_nan() || v <= 0.0 {
         return None;
     }
     let mut out = Vec::with_capacity(ab.len());
