@@ -13,7 +13,10 @@
 //! together,
 //!
 //! - first order (their table 2, eq. (b), Saltelli 2010):
-//!   `S_i = (1/N) sum_j f(B)_j (f(A_B^i)_j - f(A)_j) / V`;
+//!   `S_i = (1/N) sum_j (f(B)_j - f0) (f(A_B^i)_j - f(A)_j) / V`, with the
+//!   outputs centred on their mean f0: the expectation is unchanged, as
+//!   `E[f(A_B^i) - f(A)] = 0`, and the variance a large mean adds (spinal
+//!   loads of 3000 N varying by 200 N) is gone;
 //! - total (Jansen 1999, their eq. (f)):
 //!   `ST_i = (1/(2N)) sum_j (f(A)_j - f(A_B^i)_j)^2 / V`.
 //!
@@ -127,7 +130,7 @@ pub fn sobol(a: &[f64], b: &[f64], ab: &[Vec<f64>]) -> Option<Vec<Indices>> {
     let mut t = vec![0.0; n];
     for abi in ab {
         for j in 0..n {
-            s[j] = b[j] * (abi[j] - a[j]);
+            s[j] = (b[j] - m) * (abi[j] - a[j]);
             t[j] = 0.5 * (a[j] - abi[j]).powi(2);
         }
         let (sm, sse) = mean_se(&s);
