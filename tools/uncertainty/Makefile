@@ -25,6 +25,7 @@ SAMPLES ?= 500
 SEED ?= 1
 SOURCES ?= all
 THREADS ?=
+# SO and JRA on every STEP-th frame; the anchor check runs only at 1.
 STEP ?= 1
 # Runs of the thread check (a multiple of k + 2 = 9 for the seven sources).
 CHECK_SAMPLES ?= 36
@@ -50,7 +51,7 @@ $(OUT)/$(NAME)_summary.md: $(PIPELINE_OUT)/$(TRIAL)_curves.sto
 	@mkdir -p $(OUT)
 	/usr/bin/time -f "msk-uncertainty: %e s wall, %U s user, %S s system" \
 	  $(UNCERTAINTY_BIN) $(ARGS) --samples $(SAMPLES) $(if $(THREADS),--threads $(THREADS)) \
-	  --anchor $< --out-dir $(OUT) 2> $(OUT)/$(NAME).log > $(OUT)/$(NAME)_headline.txt \
+	  $(if $(filter 1,$(STEP)),--anchor $<) --out-dir $(OUT) 2> $(OUT)/$(NAME).log > $(OUT)/$(NAME)_headline.txt \
 	  || { cat $(OUT)/$(NAME).log; exit 1; }
 	@cat $(OUT)/$(NAME).log
 
