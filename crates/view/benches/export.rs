@@ -16,6 +16,7 @@ use std::time::Instant;
 use criterion::{criterion_group, criterion_main, Criterion};
 use msk_model::model::MotionType;
 use msk_test_support::reference::reference_file;
+use msk_view::carried_box::carried_box;
 use msk_view::export::{export, Extras};
 use msk_view::inputs::{outline, read_markers, read_model, read_series};
 use msk_view::pose::Poser;
@@ -104,8 +105,10 @@ fn cases() -> Vec<Case> {
     let o = outline(&model);
     let coordinates = fixture("trials/stoop_natural_coordinates.mot");
     let act = activations(dir.path(), &o.muscles, 697);
+    let markers = read_markers(&fixture("trials/stoop_natural_markers.trc")).expect("trc");
     let extras = Extras {
-        markers: Some(read_markers(&fixture("trials/stoop_natural_markers.trc")).expect("trc")),
+        carried_box: carried_box(&markers),
+        markers: Some(markers),
         activations: Some(read_series(&act).expect("sto")),
         signals: vec![
             (

@@ -9,6 +9,7 @@
 //! | `/muscles` | `foxglove.SceneUpdate` | frame: one line strip per muscle through its current path, blue (activation 0) to red (1) |
 //! | `/markers/model` | `foxglove.SceneUpdate` | frame: model markers as spheres |
 //! | `/markers/experimental` | `foxglove.SceneUpdate` | `.trc` frame: measured markers as spheres |
+//! | `/box` | `foxglove.SceneUpdate` | `.trc` frame: the lifted box as a cube fitted to its eight corner markers (none where a corner is missing) |
 //! | `/loads` | `foxglove.SceneUpdate` | frame: external loads in ground and joint reactions in their frames, as arrows of 0.5 mm per N |
 //! | `/signals` | `msk.TrialSignals` | frame: named fields per group (`coordinates`, `moments`, `activations`, `forces`, `residuals`, `joint_loads`) for the plot panel |
 //!
@@ -27,11 +28,11 @@ use serde::Serialize;
 use serde_json::{Map, Value};
 
 use crate::foxglove::{
-    arrow, Color, Entity, FrameTransform, FrameTransforms, KeyValue, Line, Pose, SceneUpdate,
+    arrow, Color, Cube, Entity, FrameTransform, FrameTransforms, KeyValue, Line, Pose, SceneUpdate,
     Sphere, Time, Vector3, FRAME_TRANSFORMS, LINE_LIST, LINE_STRIP, SCENE_UPDATE,
 };
 use crate::pose::Poser;
-use crate::types::{FrameGeometry, Load, Markers, ModelOutline, Series};
+use crate::types::{CarriedBox, FrameGeometry, Load, Markers, ModelOutline, Series};
 use crate::ViewError;
 
 /// Arrow length per newton (m/N).
@@ -57,6 +58,8 @@ pub struct Extras {
     pub signals: Vec<(String, Series)>,
     /// JRA loads (`<joint>_on_<body>_in_<frame>_fx..pz` become arrows).
     pub joint_loads: Option<Series>,
+    /// The lifted box (see [`crate::carried_box`]).
+    pub carried_box: Option<CarriedBox>,
 }
 
 /// What an export wrote.
@@ -167,6 +170,7 @@ struct Channels {
     muscles: Option<u16>,
     model_markers: Option<u16>,
     markers: Option<u16>,
+    carried_box: Option<u16>,
     loads: Option<u16>,
     signals: Option<u16>,
 }
@@ -215,6 +219,12 @@ pub fn export(
             .markers
             .as_ref()
             .map(|_| channel(&mut w, scene_schema, "/markers/experimental"))
+            .transpose()
+            .map_err(err)?,
+        carried_box: extras
+            .carried_box
+            .as_ref()
+            .map(|_| channel(&mut w, scene_schema, "/box"))
             .transpose()
             .map_err(err)?,
         loads: has_loads
@@ -460,6 +470,23 @@ pub fn export(
                 .collect();
             put(&mut w, c, ns, &SceneUpdate::of(vec![e]))?;
             count("/markers/experimental");
+        }
+    }
+    if let (Some(c), Some(b)) = (ch.carried_box, &extras.carried_box) {
+        for (&t, pose) in b.time.iter().zip(&b.poses) {
+            let ns = nanos(t)?;
+            let mut e = Entity::new(Time::from_nanos(ns), ground, "box");
+            e.frame_locked = false;
+            e.cubes.extend(pose.map(|p| Cube {
+                pose: Pose {
+                    position: p.translation.into(),
+                    orientation: p.rotation.into(),
+                },
+                size: b.size.into(),
+                color: Color::rgb(0.65, 0.45, 0.25),
+            }));
+            put(&mut w, c, ns, &SceneUpdate::of(vec![e]))?;
+            count("/box");
         }
     }
     w.finish().map_err(err)?;

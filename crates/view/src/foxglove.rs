@@ -186,6 +186,17 @@ pub struct Sphere {
     pub color: Color,
 }
 
+/// `foxglove.CubePrimitive`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Cube {
+    /// Centre and orientation.
+    pub pose: Pose,
+    /// Edge lengths along the cube's x, y, z.
+    pub size: Vector3,
+    /// Colour.
+    pub color: Color,
+}
+
 /// `foxglove.LinePrimitive`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Line {
@@ -239,8 +250,8 @@ pub struct Entity<'a> {
     pub metadata: Vec<KeyValue>,
     /// Arrows.
     pub arrows: Vec<Arrow>,
-    /// Cubes (unused).
-    pub cubes: [u8; 0],
+    /// Cubes.
+    pub cubes: Vec<Cube>,
     /// Spheres.
     pub spheres: Vec<Sphere>,
     /// Cylinders (unused).
@@ -266,7 +277,7 @@ impl<'a> Entity<'a> {
             frame_locked: true,
             metadata: Vec::new(),
             arrows: Vec::new(),
-            cubes: [],
+            cubes: Vec::new(),
             spheres: Vec::new(),
             cylinders: [],
             lines: Vec::new(),

@@ -4,7 +4,8 @@
 //!
 //! - [`export`]: one `.mcap` file that Foxglove opens with no
 //!   configuration (body poses, bodies, muscles coloured by activation,
-//!   markers, loads as arrows, and every stage's columns by name).
+//!   markers, the lifted box, loads as arrows, and every stage's columns
+//!   by name).
 //! - [`report`]: one self-contained HTML page per trial folder, and one
 //!   for the EHF&M comparison across approaches and trials, plots drawn by
 //!   msk-plot.
@@ -12,6 +13,7 @@
 //! Only [`inputs`] and [`pose`] use msk-model; the rest works on the plain
 //! types of [`types`].
 
+pub mod carried_box;
 pub mod export;
 pub mod foxglove;
 pub mod inputs;

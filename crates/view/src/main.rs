@@ -16,6 +16,7 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand};
 use msk_formats::atomic::write_atomic_bytes;
+use msk_view::carried_box::carried_box;
 use msk_view::export::{export, Extras};
 use msk_view::inputs::{outline, read_markers, read_model, read_series};
 use msk_view::pose::{marker_errors, Poser};
@@ -52,7 +53,8 @@ struct McapArgs {
     /// Low-pass the coordinates (Hz) as the dynamics stages did.
     #[arg(long)]
     lowpass: Option<f64>,
-    /// Experimental markers (.trc).
+    /// Experimental markers (.trc); with the box's eight BOX_* corner
+    /// markers, the lifted box is drawn too (`/box`).
     #[arg(long)]
     markers: Option<PathBuf>,
     /// ExternalLoads (.xml): ground reactions and hand loads as arrows.
@@ -168,8 +170,10 @@ fn mcap(a: &McapArgs) -> Result<(), ViewError> {
     if let Some(s) = &activations {
         signals.push(("activations".to_string(), s.clone()));
     }
+    let markers = a.markers.as_deref().map(read_markers).transpose()?;
     let extras = Extras {
-        markers: a.markers.as_deref().map(read_markers).transpose()?,
+        carried_box: markers.as_ref().and_then(carried_box),
+        markers,
         activations,
         signals,
         joint_loads: opt_series(&a.jra)?,
@@ -263,11 +267,8 @@ fn main() -> ExitCode {
     match run(&cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("msk-view: {e}");
-            ExitCode::from(match e {
-                ViewError::Input(_) => 2,
-                ViewError::Compute(_) | ViewError::Write(_) => 1,
-            })
+            let exit = msk_cli::Exit::input_or_failure(matches!(e, ViewError::Input(_)));
+            msk_cli::fail("msk-view", exit, &e)
         }
     }
 }

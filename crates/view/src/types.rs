@@ -100,6 +100,18 @@ pub struct Markers {
     pub positions: Vec<[f64; 3]>,
 }
 
+/// The lifted box: its edge lengths and its pose at each frame of the
+/// experimental markers (`None` where a corner marker is missing).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CarriedBox {
+    /// Depth (x), height (y), width (z) (m).
+    pub size: [f64; 3],
+    /// Frame times (the markers').
+    pub time: Vec<f64>,
+    /// The box frame (origin at its centre) in ground, per frame.
+    pub poses: Vec<Option<Pose>>,
+}
+
 /// A rigid transform: translation and unit quaternion `[x, y, z, w]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pose {

@@ -10,6 +10,7 @@ use msk_analyze::kinematics::BodyKinematics;
 use msk_mechanics::kinematics::{self, Data};
 use msk_mechanics::motion::{MotionOptions, StatesMotion};
 use msk_muscle::path::{evaluate_path, PathSet, PathWorkspace};
+use msk_view::carried_box::carried_box;
 use msk_view::export::{export, Extras};
 use msk_view::inputs::{outline, read_markers, read_model, read_series};
 use msk_view::pose::Poser;
@@ -135,6 +136,7 @@ fn lifting_trial_reads_back_as_exported() {
             ("activations".into(), read_series(&act_path).unwrap()),
         ],
         joint_loads: None,
+        carried_box: carried_box(&markers),
     };
     let mut poser = Poser::new(&model, &coords, lowpass, Some(&loads)).unwrap();
     let (bytes, summary) = export(&o, &mut poser, &extras).unwrap();
@@ -148,6 +150,7 @@ fn lifting_trial_reads_back_as_exported() {
         ("/muscles", "foxglove.SceneUpdate"),
         ("/markers/model", "foxglove.SceneUpdate"),
         ("/markers/experimental", "foxglove.SceneUpdate"),
+        ("/box", "foxglove.SceneUpdate"),
         ("/loads", "foxglove.SceneUpdate"),
         ("/signals", "msk.TrialSignals"),
     ];
@@ -158,7 +161,7 @@ fn lifting_trial_reads_back_as_exported() {
         assert_eq!(enc, "jsonschema", "{topic}");
         assert_eq!(msg_enc, "json", "{topic}");
         let n = r.messages[topic].len();
-        let want = if topic == "/markers/experimental" {
+        let want = if topic == "/markers/experimental" || topic == "/box" {
             markers.time.len()
         } else {
             frames
@@ -166,6 +169,44 @@ fn lifting_trial_reads_back_as_exported() {
         assert_eq!(n, want, "{topic}: messages");
         assert_eq!(summary.messages[topic], want as u64, "{topic}: summary");
     }
+
+    // The box: a cube at the centroid of the eight BOX_* corners, its edges
+    // the corners' spacing (the fixture's box is 0.30 x 0.25 x 0.40 m).
+    let corners: Vec<usize> = (0..markers.names.len())
+        .filter(|&k| markers.names[k].starts_with("BOX_"))
+        .collect();
+    assert_eq!(corners.len(), 8, "{:?}", markers.names);
+    let n = markers.names.len();
+    let mut drawn = 0;
+    for (i, (_, msg)) in r.messages["/box"].iter().enumerate() {
+        let cubes = msg["entities"][0]["cubes"].as_array().unwrap();
+        let frame = &markers.positions[i * n..(i + 1) * n];
+        if corners
+            .iter()
+            .any(|&k| frame[k].iter().any(|v| !v.is_finite()))
+        {
+            assert!(cubes.is_empty(), "frame {i}: a box without its corners");
+            continue;
+        }
+        assert_eq!(cubes.len(), 1, "frame {i}");
+        let centre: Vec<f64> = (0..3)
+            .map(|a| corners.iter().map(|&k| frame[k][a]).sum::<f64>() / 8.0)
+            .collect();
+        let p = &cubes[0]["pose"]["position"];
+        for (a, key) in ["x", "y", "z"].iter().enumerate() {
+            assert!((f(&p[key]) - centre[a]).abs() < 1e-9, "frame {i}: {key}");
+        }
+        let s = &cubes[0]["size"];
+        for (key, want) in [("x", 0.30), ("y", 0.25), ("z", 0.40)] {
+            assert!(
+                (f(&s[key]) - want).abs() < 2e-3,
+                "frame {i}: size {key} {}",
+                s[key]
+            );
+        }
+        drawn += 1;
+    }
+    assert!(drawn > 600, "{drawn} frames with the box");
 
     // Message time = trial time.
     for (k, (t, _)) in r.messages["/tf"].iter().enumerate() {
@@ -325,17 +366,22 @@ fn cli_exit_codes_and_atomic_output() {
     let bin = assert_cmd::cargo::cargo_bin("msk-view");
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("t.mcap");
-    // Bad input: exit 2, no file.
-    let status = std::process::Command::new(&bin)
+    // Bad input: exit 2, the shared error line naming the file, no file.
+    let run = std::process::Command::new(&bin)
         .args(["mcap", "--model"])
         .arg(fixture("models/lifting_75kg.osim"))
         .arg("--coordinates")
         .arg(dir.path().join("missing.mot"))
         .arg("--out")
         .arg(&out)
-        .status()
+        .output()
         .unwrap();
-    assert_eq!(status.code(), Some(2));
+    assert_eq!(run.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        stderr.starts_with("msk-view: error: ") && stderr.contains("missing.mot"),
+        "{stderr}"
+    );
     assert!(!out.exists());
     // Usage error: exit 2.
     let status = std::process::Command::new(&bin)
