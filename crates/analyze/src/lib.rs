@@ -100,10 +100,14 @@ impl Output {
 /// Write `files` (name, table) into `dir`, creating it (and its parents)
 /// first, as OpenSim creates `results_directory`. The files are written as
 /// one set ([`msk_formats::atomic::FileSet`]: all or none); `precision` is the number of decimals (`output_precision`).
+///
+/// `manifest`, when given, is the set's manifest: its file name and the
+/// run's inputs and settings ([`msk_formats::atomic::FileSet::manifest`]).
 pub fn write_outputs(
     dir: &Path,
     files: &[(String, &Table)],
     precision: usize,
+    manifest: Option<(&str, Vec<(String, String)>)>,
 ) -> Result<Vec<PathBuf>, AnalysisError> {
     std::fs::create_dir_all(dir).map_err(|source| AnalysisError::CreateDir {
         path: dir.to_path_buf(),
@@ -116,6 +120,9 @@ pub fn write_outputs(
     let mut set = msk_formats::atomic::FileSet::new(dir).map_err(AnalysisError::Write)?;
     for (name, table) in files {
         write_storage(&set.stage(name), table, &options).map_err(AnalysisError::Write)?;
+    }
+    if let Some((name, entries)) = manifest {
+        set.manifest(name, entries);
     }
     set.commit().map_err(AnalysisError::Write)
 }

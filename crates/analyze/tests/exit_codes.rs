@@ -61,3 +61,12 @@ fn inspect_into_a_closed_pipe_is_not_an_error() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+#[test]
+fn msk_model_help_and_version_describe_msk_model() {
+    msk_test_support::cli::assert_help_and_version(
+        std::path::Path::new(env!("CARGO_BIN_EXE_msk-model")),
+        "msk-model",
+        "Inspect OpenSim models",
+    );
+}

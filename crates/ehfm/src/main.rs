@@ -65,7 +65,7 @@ struct Common {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Motion cycle: load on/off from hand accelerations (thesis 6.3.4.1, fig. 4.1).
+    /// Motion cycle: load on/off from hand accelerations (thesis 6.3.4.1, fig. 4.1), printed and written to --out/phases.txt.
     Cycle(Common),
     /// Approach 1: gravity-oriented half-load per hand as ExternalLoads (thesis 4.3.4.1).
     Approach1 {
@@ -354,8 +354,13 @@ fn run(cli: Cli) -> Result<(), EhfmError> {
         Command::Compare(a) => compare_cmd(&a)?,
         Command::Agreement(a) => cli::agreement::run(&a)?,
         Command::Cycle(c) => {
+            // The phases printed also go to --out/phases.txt.
+            check_outputs(&c, &[], &["phases.txt"])?;
             let l = load(&c)?;
-            print_cycle(&l.cycle)?;
+            mkdir(&c.out)?;
+            let text = l.cycle.phases_text();
+            msk_formats::atomic::write_atomic_str(&c.out.join("phases.txt"), &text)?;
+            print(&text)?;
         }
         Command::Approach1 { common: c, grf } => {
             let grf_files = loads_inputs(grf.as_deref());

@@ -122,3 +122,12 @@ fn compare_over_an_approach_table_is_refused() {
         "--out a1/jra.sto is also the input a file of --dir",
     );
 }
+
+#[test]
+fn msk_ehfm_help_and_version_describe_msk_ehfm() {
+    msk_test_support::cli::assert_help_and_version(
+        std::path::Path::new(env!("CARGO_BIN_EXE_msk-ehfm")),
+        "msk-ehfm",
+        "hand-load (EHF&M)",
+    );
+}

@@ -9,12 +9,67 @@
 //! diagnostics) is written as a unit with [`FileSet`]: every file goes into a
 //! temporary folder inside the target folder, and only when all were
 //! written are they renamed into place, so a failed run leaves the earlier
-//! set as it was.
+//! set as it was. The set carries a manifest ([`FileSet::manifest`]): the
+//! program, the run's inputs and settings, and every file of the set with
+//! its size, so that a folder holding files of two runs shows which belong
+//! together.
+//!
+//! A run interrupted by SIGINT, SIGTERM or SIGHUP removes its temporary
+//! files and staging folders before it exits (code 130, the shell's code
+//! for an interrupted command, whichever the signal): every temporary is registered while it exists,
+//! and the first one created installs the handler ([`ctrlc`], which runs it
+//! on its own thread, so removing files there is safe).
 
 use std::io::{BufWriter, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::{Mutex, Once};
 
 use super::FormatError;
+
+/// Temporaries that exist now: removed on a termination signal.
+static TEMPORARIES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+static HANDLER: Once = Once::new();
+
+/// Remove every registered temporary (files and staging folders).
+fn remove_temporaries() {
+    let list = match TEMPORARIES.lock() {
+        Ok(l) => l,
+        Err(poisoned) => poisoned.into_inner(),
+    };
+    for p in list.iter() {
+        if p.is_dir() {
+            let _ = std::fs::remove_dir_all(p);
+        } else {
+            let _ = std::fs::remove_file(p);
+        }
+    }
+}
+
+/// Register `path` as a temporary; the first call installs the signal
+/// handler (a program that installed its own keeps it: then its handler
+/// is responsible).
+fn register(path: &Path) {
+    HANDLER.call_once(|| {
+        let _ = ctrlc::set_handler(|| {
+            remove_temporaries();
+            // The handler cannot tell the signals apart; 130 is the
+            // shell's code for an interrupted command.
+            std::process::exit(130);
+        });
+    });
+    if let Ok(mut l) = TEMPORARIES.lock() {
+        l.push(path.to_path_buf());
+    }
+}
+
+/// The temporary at `path` is gone (renamed into place or removed).
+fn unregister(path: &Path) {
+    if let Ok(mut l) = TEMPORARIES.lock() {
+        if let Some(i) = l.iter().rposition(|p| p == path) {
+            l.swap_remove(i);
+        }
+    }
+}
 
 /// Write `path` atomically; `write` receives a buffered writer.
 ///
@@ -49,13 +104,19 @@ where
         builder.permissions(std::fs::Permissions::from_mode(0o666));
     }
     let mut tmp = builder.tempfile_in(dir)?;
-    {
-        let mut out = BufWriter::new(tmp.as_file_mut());
-        write(&mut out)?;
-        out.flush()?;
-    }
-    tmp.persist(path).map_err(|e| e.error)?;
-    Ok(())
+    let tmp_path = tmp.path().to_path_buf();
+    register(&tmp_path);
+    let result = (|| {
+        {
+            let mut out = BufWriter::new(tmp.as_file_mut());
+            write(&mut out)?;
+            out.flush()?;
+        }
+        tmp.persist(path).map_err(|e| e.error)?;
+        Ok(())
+    })();
+    unregister(&tmp_path);
+    result
 }
 
 /// Write a whole string atomically.
@@ -77,6 +138,13 @@ pub struct FileSet {
     dir: std::path::PathBuf,
     staging: tempfile::TempDir,
     names: Vec<std::ffi::OsString>,
+    manifest: Option<(String, Vec<(String, String)>)>,
+}
+
+impl Drop for FileSet {
+    fn drop(&mut self) {
+        unregister(self.staging.path());
+    }
 }
 
 impl FileSet {
@@ -89,11 +157,45 @@ impl FileSet {
                 path: dir.to_path_buf(),
                 source,
             })?;
+        register(staging.path());
         Ok(Self {
             dir: dir.to_path_buf(),
             staging,
             names: Vec::new(),
+            manifest: None,
         })
+    }
+
+    /// Write, at the commit, a manifest `name` into the set: the program
+    /// and version, then `entries` (the run's inputs and settings, one
+    /// `key<TAB>value` line each), then every file of the set with its size
+    /// in bytes. It is renamed into place with the other files, last.
+    pub fn manifest(&mut self, name: &str, entries: Vec<(String, String)>) {
+        self.manifest = Some((name.to_string(), entries));
+    }
+
+    fn write_manifest(&mut self) -> Result<(), FormatError> {
+        let Some((name, entries)) = self.manifest.take() else {
+            return Ok(());
+        };
+        let program = std::env::args_os()
+            .next()
+            .map(PathBuf::from)
+            .and_then(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
+            .unwrap_or_default();
+        let mut text = format!(
+            "# The files one run wrote together, its inputs and settings.\nprogram\t{program}\nversion\t{}\n",
+            env!("CARGO_PKG_VERSION")
+        );
+        for (k, v) in &entries {
+            text.push_str(&format!("{k}\t{v}\n"));
+        }
+        for n in &self.names {
+            let size = std::fs::metadata(self.staging.path().join(n)).map_or(0, |m| m.len());
+            text.push_str(&format!("file\t{}\t{size}\n", n.to_string_lossy()));
+        }
+        let path = self.stage(&name);
+        write_atomic_str(&path, &text)
     }
 
     /// Where to write the file that becomes `dir/name` at the commit.
@@ -109,7 +211,8 @@ impl FileSet {
 
     /// Rename every staged file into the target folder; returns their final
     /// paths in the order they were staged.
-    pub fn commit(self) -> Result<Vec<std::path::PathBuf>, FormatError> {
+    pub fn commit(mut self) -> Result<Vec<std::path::PathBuf>, FormatError> {
+        self.write_manifest()?;
         // A target that is a folder would fail its rename after the earlier
         // files were moved: refuse before any rename.
         for name in &self.names {
@@ -202,6 +305,35 @@ mod tests {
         assert!(set.commit().is_err());
         assert_eq!(std::fs::read_to_string(&paths[0]).unwrap(), "new a");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 3);
+    }
+
+    #[test]
+    fn a_set_carries_its_manifest() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut set = FileSet::new(dir.path()).unwrap();
+        write_atomic_str(&set.stage("t_a.sto"), "12345").unwrap();
+        write_atomic_str(&set.stage("t_b.sto"), "123").unwrap();
+        set.manifest(
+            "t_manifest.txt",
+            vec![("model_file".into(), "/m.osim".into())],
+        );
+        let paths = set.commit().unwrap();
+        assert_eq!(paths.len(), 3);
+        let text = std::fs::read_to_string(dir.path().join("t_manifest.txt")).unwrap();
+        let lines: Vec<&str> = text.lines().skip(3).collect();
+        assert_eq!(
+            lines,
+            [
+                "model_file\t/m.osim",
+                "file\tt_a.sto\t5",
+                "file\tt_b.sto\t3"
+            ],
+            "{text}"
+        );
+        assert!(
+            text.lines().nth(1).unwrap().starts_with("program\t"),
+            "{text}"
+        );
     }
 
     #[test]

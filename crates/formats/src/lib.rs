@@ -32,6 +32,26 @@ pub use setup::SetupFile;
 pub use storage::{parse_storage, read_storage, write_storage, Precision, Table, WriteOptions};
 pub use trc::{parse_trc, read_trc, write_trc, LengthUnit, MarkerTable};
 
+/// Print a reader's warnings on stderr, one line each, as
+/// `<program>: warning: <message>` (the program is the running binary's
+/// file name). The file readers (`read_storage`, `read_trc`) call this, so
+/// every binary reports a file that disagrees with its own header without
+/// each caller passing warnings along; the `*_with_warnings` entry points
+/// return them instead.
+pub fn report_warnings(warnings: &[String]) {
+    if warnings.is_empty() {
+        return;
+    }
+    let program = std::env::args_os()
+        .next()
+        .map(PathBuf::from)
+        .and_then(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
+        .unwrap_or_else(|| "msk".into());
+    for w in warnings {
+        eprintln!("{program}: warning: {w}");
+    }
+}
+
 /// Something wrong with a data or setup file, or with a table built in memory.
 #[derive(Debug, thiserror::Error)]
 pub enum FormatError {

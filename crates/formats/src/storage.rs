@@ -9,11 +9,17 @@
 //!
 //! Where OpenSim silently reads garbage (a non-numeric token, a ragged row,
 //! decreasing time) this reader fails, naming the line. Where OpenSim goes
-//! on, so does this reader, with a warning: more rows than `nRows` (OpenSim
-//! stops at `nRows`), fewer rows than `nRows` (OpenSim appends zero rows at
-//! end of file; here only the real rows are kept), `nColumns` disagreeing
-//! with the labels. A version ≤ 1 header with neither `nRows` nor
-//! `nColumns` fails, as in OpenSim.
+//! on, so does this reader, with a warning naming the file, the line, what
+//! the header says, what was found and what is assumed: more rows than
+//! `nRows` (OpenSim stops at `nRows`, so does this reader), fewer rows than
+//! `nRows` (a file cut short: OpenSim appends zero rows at end of file;
+//! here only the real rows are kept), `nColumns` disagreeing with the
+//! labels (the labels decide). A row that repeats the previous row's time
+//! with the same values (OpenSim's own writers sometimes repeat the last
+//! row) is kept with a warning, as OpenSim keeps it; a repeated time with
+//! different values is an error, since no function of time has two values
+//! at one time. A version ≤ 1 header with neither `nRows` nor `nColumns`
+//! fails, as in OpenSim.
 
 use std::io::Write;
 use std::path::Path;
@@ -38,9 +44,12 @@ const SIMM_KEYS: &[&str] = &[
     "units",
 ];
 
-/// Read a `.sto` / `.mot` file.
+/// Read a `.sto` / `.mot` file; its warnings (a header that disagrees with
+/// the rows, a repeated time) go to stderr ([`crate::report_warnings`]).
 pub fn read_storage(path: &Path) -> Result<Table, FormatError> {
-    read_storage_with_warnings(path).map(|(table, _)| table)
+    let (table, warnings) = read_storage_with_warnings(path)?;
+    crate::report_warnings(&warnings);
+    Ok(table)
 }
 
 /// Read a `.sto` / `.mot` file, also returning the warnings OpenSim would log.
@@ -119,7 +128,7 @@ pub fn parse_storage_with_warnings(
     if let Some(nc) = header.ncols {
         if nc != labels.len() {
             warnings.push(format!(
-                "{}: inconsistent header: nColumns={nc} but {} labels on line {label_lineno}",
+                "{}:{label_lineno}: header says nColumns={nc} but the label line has {} columns; the labels are used",
                 path.display(),
                 labels.len()
             ));
@@ -165,10 +174,14 @@ pub fn parse_storage_with_warnings(
             continue;
         }
         if legacy && header.nrows.is_some_and(|nr| row_index >= nr) {
+            let extra = lines[k + 1 + offset..]
+                .iter()
+                .filter(|l| !l.trim().is_empty())
+                .count();
             warnings.push(format!(
-                "{}:{lineno}: data beyond nRows={} ignored (as OpenSim does)",
+                "{}:{lineno}: header says nRows={row_index} but the file has {} data rows; the {extra} row(s) from line {lineno} on are ignored, as OpenSim does",
                 path.display(),
-                row_index
+                row_index + extra
             ));
             break;
         }
@@ -239,6 +252,24 @@ pub fn parse_storage_with_warnings(
                     ),
                 ));
             }
+            if time == prev {
+                let previous = &table.data[table.data.len() - row.len()..];
+                if previous != row {
+                    return Err(FormatError::parse(
+                        path,
+                        lineno,
+                        format!(
+                            "row {}: time {time} repeats the previous row's time with different values; expected increasing time",
+                            row_index + 1
+                        ),
+                    ));
+                }
+                warnings.push(format!(
+                    "{}:{lineno}: row {} repeats the previous row (time {time}, same values); kept, as OpenSim keeps it",
+                    path.display(),
+                    row_index + 1
+                ));
+            }
         }
         table.time.push(time);
         table.data.extend_from_slice(row);
@@ -251,11 +282,18 @@ pub fn parse_storage_with_warnings(
                 // OpenSim does not fail here: its stream extraction hits end
                 // of file and appends zero rows. Keep the real rows only.
                 warnings.push(format!(
-                    "{}:{last_line}: header says nRows={nr} but the file ends after {row_index} data rows",
+                    "{}:{last_line}: header says nRows={nr} but the file ends after {row_index} data rows (cut short?); the {row_index} rows present are used",
                     path.display()
                 ));
             }
         }
+    } else if let Some(nr) = header.nrows.filter(|&nr| nr != row_index) {
+        // STOFileAdapter (version 2/3) reads every row whatever nRows says.
+        warnings.push(format!(
+            "{}:{last_line}: header says nRows={nr} but the file has {row_index} data rows{}; the {row_index} rows present are used",
+            path.display(),
+            if row_index < nr { " (cut short?)" } else { "" }
+        ));
     }
     Ok((table, warnings))
 }
@@ -498,6 +536,40 @@ mod tests {
         assert!(
             w[0].contains("a.sto:7") && w[0].contains("nRows=3"),
             "{w:?}"
+        );
+        assert!(w[0].contains("ends after 2 data rows"), "{w:?}");
+        let v3 = "n\nversion=3\nnRows=5\nnColumns=2\nendheader\ntime\tq\n0\t1\n1\t2\n";
+        let (t, w) = parse_storage_with_warnings(v3, &p("b.sto")).unwrap();
+        assert_eq!(t.nrows(), 2);
+        assert!(
+            w.len() == 1 && w[0].starts_with("b.sto:8: header says nRows=5 but the file has 2"),
+            "{w:?}"
+        );
+        let cols = "n\nnRows=1\nnColumns=3\nendheader\ntime q\n0 1\n";
+        let (_, w) = parse_storage_with_warnings(cols, &p("c.sto")).unwrap();
+        assert!(
+            w.len() == 1
+                && w[0].starts_with("c.sto:5: header says nColumns=3 but the label line has 2"),
+            "{w:?}"
+        );
+    }
+
+    #[test]
+    fn a_repeated_row_warns_a_repeated_time_with_other_values_fails() {
+        let same = "n\nnRows=3\nnColumns=2\nendheader\ntime q\n0 1\n1 2\n1 2\n";
+        let (t, w) = parse_storage_with_warnings(same, &p("d.sto")).unwrap();
+        assert_eq!(t.nrows(), 3);
+        assert!(
+            w.len() == 1 && w[0].starts_with("d.sto:8: row 3 repeats the previous row"),
+            "{w:?}"
+        );
+        let other = "n\nnRows=3\nnColumns=2\nendheader\ntime q\n0 1\n1 2\n1 3\n";
+        let e = parse_storage(other, &p("d.sto")).unwrap_err().to_string();
+        assert!(
+            e.starts_with(
+                "d.sto:8: row 3: time 1 repeats the previous row's time with different values"
+            ),
+            "{e}"
         );
     }
 

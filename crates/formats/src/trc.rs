@@ -149,13 +149,17 @@ impl MarkerTable {
     }
 }
 
-/// Read a `.trc` file.
+/// Read a `.trc` file; its warnings (`NumFrames` disagreeing with the
+/// frames present, a repeated frame) go to stderr
+/// ([`crate::report_warnings`]).
 pub fn read_trc(path: &Path) -> Result<MarkerTable, FormatError> {
     let text = std::fs::read_to_string(path).map_err(|source| FormatError::Io {
         path: path.to_path_buf(),
         source,
     })?;
-    parse_trc(&text, path)
+    let (table, warnings) = parse_trc_with_warnings(&text, path)?;
+    crate::report_warnings(&warnings);
+    Ok(table)
 }
 
 /// OpenSim's `FileAdapter::tokenize`: split on any of `delims`, trim, keep
@@ -179,6 +183,19 @@ fn nonempty(line: &str, delims: &[char]) -> Vec<String> {
 
 /// Parse `.trc` text; `path` names the file in errors.
 pub fn parse_trc(text: &str, path: &Path) -> Result<MarkerTable, FormatError> {
+    parse_trc_with_warnings(text, path).map(|(table, _)| table)
+}
+
+/// [`parse_trc`] plus warnings: `NumFrames` disagreeing with the frames
+/// present (a file cut short, or a header not updated; OpenSim ignores
+/// `NumFrames` and so does this reader: the frames present are used), and a
+/// frame repeating the previous frame's time and coordinates (kept, as
+/// OpenSim keeps it; the same time with other coordinates is an error).
+pub fn parse_trc_with_warnings(
+    text: &str,
+    path: &Path,
+) -> Result<(MarkerTable, Vec<String>), FormatError> {
+    let mut warnings = Vec::new();
     const TAB: &[char] = &['\t', '\r'];
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let lines: Vec<&str> = text.lines().collect();
@@ -306,6 +323,7 @@ pub fn parse_trc(text: &str, path: &Path) -> Result<MarkerTable, FormatError> {
         k += 1;
     }
     let mut tokens: Vec<&str> = Vec::with_capacity(width);
+    let mut last_line = k;
     for (offset, raw) in lines[k..].iter().enumerate() {
         let lineno = k + offset + 1;
         tokens.clear();
@@ -368,11 +386,39 @@ pub fn parse_trc(text: &str, path: &Path) -> Result<MarkerTable, FormatError> {
             };
             table.positions.push(p);
         }
+        if table.time.last() == Some(&time) {
+            let n = table.positions.len();
+            let (before, this) = table.positions[n - 2 * num_markers..].split_at(num_markers);
+            let same = before
+                .iter()
+                .flatten()
+                .zip(this.iter().flatten())
+                .all(|(a, b)| a == b || (a.is_nan() && b.is_nan()));
+            if !same {
+                return Err(err(
+                    lineno,
+                    format!("time {time} repeats the previous frame's time with other coordinates; expected increasing time"),
+                ));
+            }
+            warnings.push(format!(
+                "{}:{lineno}: frame {frame} repeats the previous frame (time {time}, same coordinates); kept, as OpenSim keeps it",
+                path.display()
+            ));
+        }
         table.time.push(time);
         table.frame_numbers.push(frame);
+        last_line = lineno;
     }
-    let _ = num_frames; // OpenSim ignores NumFrames; the data decide.
-    Ok(table)
+    // OpenSim ignores NumFrames; the data decide, with a warning.
+    if usize::try_from(num_frames).ok() != Some(table.time.len()) {
+        let n = table.time.len();
+        warnings.push(format!(
+            "{}:{last_line}: header says NumFrames={num_frames} but the file has {n} frames{}; the {n} frames present are used",
+            path.display(),
+            if usize::try_from(num_frames).is_ok_and(|f| f > n) { " (cut short?)" } else { "" }
+        ));
+    }
+    Ok((table, warnings))
 }
 
 /// Write `table` as a `.trc` file (OpenSim's layout), atomically.
@@ -496,6 +542,44 @@ Frame#\tTime\tA\t\t\tB\t\t\n\
         let e = parse_trc(&bad, Path::new("x.trc")).unwrap_err().to_string();
         assert!(
             e.starts_with("x.trc:9:") && e.contains("expected 8 values"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn num_frames_disagreeing_with_the_rows_warns_with_the_line() {
+        let (t, w) = parse_trc_with_warnings(SMALL, Path::new("x.trc")).unwrap();
+        assert_eq!((t.time.len(), w.len()), (3, 0), "{w:?}");
+        let cut = SMALL.replace("3\t0.02\tnan\t2\t3\t4\t5\t6\n", "");
+        let (t, w) = parse_trc_with_warnings(&cut, Path::new("x.trc")).unwrap();
+        assert_eq!(t.time.len(), 2);
+        assert!(
+            w.len() == 1
+                && w[0].starts_with(
+                    "x.trc:8: header says NumFrames=3 but the file has 2 frames (cut short?)"
+                ),
+            "{w:?}"
+        );
+    }
+
+    #[test]
+    fn a_repeated_frame_warns_a_repeated_time_with_other_values_fails() {
+        let header_fixed = |s: String| s.replace("100\t100\t3\t2", "100\t100\t4\t2");
+        let same =
+            header_fixed(SMALL.replace("3\t0.02\tnan", "3\t0.01\t1\t2\t3\t\t\t\t\n4\t0.02\tnan"));
+        let (t, w) = parse_trc_with_warnings(&same, Path::new("x.trc")).unwrap();
+        assert_eq!(t.time.len(), 4);
+        assert!(
+            w.len() == 1 && w[0].starts_with("x.trc:9: frame 3 repeats the previous frame"),
+            "{w:?}"
+        );
+        let other =
+            header_fixed(SMALL.replace("3\t0.02\tnan", "3\t0.01\t9\t2\t3\t\t\t\t\n4\t0.02\tnan"));
+        let e = parse_trc(&other, Path::new("x.trc"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("x.trc:9: time 0.01 repeats the previous frame's time"),
             "{e}"
         );
     }

@@ -195,10 +195,10 @@ fn main_inner(args: Args) -> Result<(), IdError> {
             return Err(e.into());
         }
         for (l, v) in r.table.labels.iter().zip(&r.rms) {
-            println!("residual RMS {l}: {v:.6}");
+            eprintln!("residual RMS {l}: {v:.6}");
         }
     }
-    println!(
+    eprintln!(
         "{}: {} frames, {} generalized forces",
         out.display(),
         result.forces.nrows(),

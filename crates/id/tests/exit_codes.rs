@@ -75,3 +75,21 @@ fn filter_loads_unwritable_output_exits_1() {
         .stderr(contains("msk-filter-loads: error:"));
     assert!(!out.exists());
 }
+
+#[test]
+fn msk_id_help_and_version_describe_msk_id() {
+    msk_test_support::cli::assert_help_and_version(
+        std::path::Path::new(env!("CARGO_BIN_EXE_msk-id")),
+        "msk-id",
+        "Inverse dynamics",
+    );
+}
+
+#[test]
+fn msk_filter_loads_help_and_version_describe_msk_filter_loads() {
+    msk_test_support::cli::assert_help_and_version(
+        std::path::Path::new(env!("CARGO_BIN_EXE_msk-filter-loads")),
+        "msk-filter-loads",
+        "Low-pass the data of an ExternalLoads file",
+    );
+}

@@ -35,6 +35,7 @@ use crate::tool::{run, IkRun, RunOptions};
 #[derive(Debug, Parser)]
 #[command(
     name = "msk-ik",
+    version,
     about = "Inverse kinematics as OpenSim's InverseKinematicsTool"
 )]
 pub struct Cli {

@@ -43,3 +43,12 @@ fn unwritable_output_exits_1() {
         .stderr(contains("msk-ik: error:"));
     assert!(!out.exists());
 }
+
+#[test]
+fn msk_ik_help_and_version_describe_msk_ik() {
+    msk_test_support::cli::assert_help_and_version(
+        std::path::Path::new(env!("CARGO_BIN_EXE_msk-ik")),
+        "msk-ik",
+        "Inverse kinematics",
+    );
+}

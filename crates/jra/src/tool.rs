@@ -165,6 +165,15 @@ pub fn run(model: &Model, inputs: &JraInputs) -> Result<JraRun, JraError> {
         require_all_coordinates: false,
         time_range,
     };
+    if let (Some(r), Some(&first), Some(&last)) =
+        (inputs.time_range, table.time.first(), table.time.last())
+    {
+        warnings.extend(msk_mechanics::motion::window_warning(
+            &path,
+            r,
+            [first, last],
+        ));
+    }
     let mut motion = Motion::from_table(model, filtered.as_ref().unwrap_or(&table), &options)?;
     if let KinematicInput::States(p) = &inputs.kinematics {
         speeds_from_states(model, &table, p, &mut motion)?;
@@ -217,6 +226,24 @@ pub fn run(model: &Model, inputs: &JraInputs) -> Result<JraRun, JraError> {
         .first()
         .zip(motion.time.last())
         .map(|(&a, &b)| [a, b]);
+    if let (Some(f), Some(p), Some([t0, t1])) = (&forces, &inputs.forces, window) {
+        // Forces are interpolated and held at their ends: a file that ends
+        // (or starts) a row interval or more inside the frames would give
+        // held-constant forces, so wrong reactions without a word.
+        let [a, b] = f.span();
+        let slack = crate::upstream::WINDOW_TOLERANCE * force_interval + 1e-9;
+        if a > t0 + slack || b < t1 - slack {
+            return Err(JraError::Input {
+                path: p.clone(),
+                message: format!(
+                    "the forces span {a} to {b} s but the frames of {} span {t0} to {t1} s; \
+                     expected forces over every frame (run static optimization over the same \
+                     window, or pass --time within {a} to {b})",
+                    path.display()
+                ),
+            });
+        }
+    }
     let loads = match &inputs.external_loads {
         Some(p) => {
             let l = match window {

@@ -37,8 +37,13 @@ pub struct ApplyOptions<'a> {
     /// BWON per instant: the offset table and the table holding the trunk
     /// flexion (degrees) at the forces' instants (the input if `None`).
     pub offsets: Option<(&'a OffsetTable, Option<&'a DataTable>)>,
-    /// The trunk-flexion column (degrees) the offsets are looked up at.
+    /// The trunk-flexion column (degrees, forward flexion positive as in
+    /// the offset table) the offsets are looked up at.
     pub flexion_column: Option<&'a str>,
+    /// The flexion column has forward flexion negative (a body-kinematics
+    /// orientation): its values are negated first. A column mostly
+    /// negative without this is refused, naming the option.
+    pub flexion_negate: bool,
     /// Hold the table's end values outside its angles (else an error).
     pub clamp: bool,
     /// SDN: the column of standing forces (one row per subject).
@@ -119,7 +124,29 @@ pub fn apply(t: &DataTable, o: &ApplyOptions) -> Result<Applied> {
                     what: "apply --table".into(),
                     message: "needs --flexion-column (trunk flexion in degrees)".into(),
                 })?;
-            let angles = ft.column(fc)?;
+            let sign = if o.flexion_negate { -1.0 } else { 1.0 };
+            let angles: Vec<f64> = ft.column(fc)?.iter().map(|v| sign * v).collect();
+            let negative = angles.iter().filter(|&&v| v < 0.0).count();
+            if 2 * negative > angles.len() {
+                return Err(NormalizeError::InvalidInput {
+                    what: format!("{}: column '{fc}'", ft.source.display()),
+                    message: format!(
+                        "{negative} of {} flexion angles are negative; the offset table takes forward flexion as positive degrees (a body-kinematics orientation has it negative: {} --flexion-negate)",
+                        angles.len(),
+                        if o.flexion_negate { "drop" } else { "pass" }
+                    ),
+                });
+            }
+            let (lo, hi) = (table.angles[0], table.angles[table.angles.len() - 1]);
+            let outside = angles.iter().filter(|&&v| v < lo || v > hi).count();
+            if o.clamp && outside > 0 {
+                eprintln!(
+                    "msk-normalize: warning: {}: column '{fc}': {outside} of {} angles outside the table ({lo} to {hi} deg) held at the table's ends (--clamp)",
+                    ft.source.display(),
+                    angles.len()
+                );
+            }
+            let angles = angles.as_slice();
             if angles.len() != rows {
                 return Err(NormalizeError::LengthMismatch {
                     what: format!("forces in {} and flexion '{fc}'", t.source.display()),

@@ -58,14 +58,23 @@ impl DataTable {
             })
     }
 
-    /// Labels other than `time` and those in `exclude`.
+    /// Labels other than the axis columns ([`is_axis_label`]) and those in
+    /// `exclude`.
     pub fn data_labels(&self, exclude: &[&str]) -> Vec<String> {
         self.labels
             .iter()
-            .filter(|l| l.as_str() != "time" && !exclude.contains(&l.as_str()))
+            .filter(|l| !is_axis_label(l) && !exclude.contains(&l.as_str()))
             .cloned()
             .collect()
     }
+}
+
+/// Whether a column is an abscissa rather than data: `time`, or a percent
+/// axis (`percent`, `percent_handling`, `percent_cycle`, … as
+/// `msk-ehfm compare --curves` writes). Such columns are never taken as
+/// trials or curves when no columns are named.
+pub fn is_axis_label(label: &str) -> bool {
+    label == "time" || label == "percent" || label.starts_with("percent_")
 }
 
 /// True for paths that name OpenSim storage files.

@@ -72,10 +72,10 @@ pub fn halves(y: &[f64]) -> (&[f64], &[f64]) {
     (&y[..h], &y[y.len() - h..])
 }
 
-/// Maximum of a curve and where it occurs.
+/// An extreme of a curve (its maximum or its minimum) and where it occurs.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Peak {
-    /// The largest value.
+    /// The largest (or smallest) value.
     pub value: f64,
     /// Its index in the whole curve.
     pub index: usize,
@@ -93,7 +93,21 @@ fn max_of(y: &[f64], offset: usize) -> Option<Peak> {
         })
 }
 
-/// Peaks of a normalized cycle: whole, lifting half, lowering half.
+fn min_of(y: &[f64], offset: usize) -> Option<Peak> {
+    y.iter()
+        .enumerate()
+        .fold(None, |best: Option<Peak>, (i, &v)| match best {
+            Some(b) if b.value <= v => Some(b),
+            _ => Some(Peak {
+                value: v,
+                index: i + offset,
+            }),
+        })
+}
+
+/// Signed extremes of a normalized cycle: whole, lifting half, lowering
+/// half. Both the largest and the smallest value are kept, so a curve that
+/// is mostly negative (a shear force) shows its magnitude.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct CyclePeaks {
     /// Maximum over the whole cycle.
@@ -102,6 +116,12 @@ pub struct CyclePeaks {
     pub lifting: Peak,
     /// Maximum over the lowering half.
     pub lowering: Peak,
+    /// Minimum over the whole cycle.
+    pub whole_min: Peak,
+    /// Minimum over the lifting half.
+    pub lifting_min: Peak,
+    /// Minimum over the lowering half.
+    pub lowering_min: Peak,
 }
 
 /// Peaks of a cycle of at least two points.
@@ -114,6 +134,9 @@ pub fn cycle_peaks(y: &[f64]) -> Result<CyclePeaks> {
         whole: max_of(y, 0).ok_or_else(none)?,
         lifting: max_of(lift, 0).ok_or_else(none)?,
         lowering: max_of(low, y.len() - low.len()).ok_or_else(none)?,
+        whole_min: min_of(y, 0).ok_or_else(none)?,
+        lifting_min: min_of(lift, 0).ok_or_else(none)?,
+        lowering_min: min_of(low, y.len() - low.len()).ok_or_else(none)?,
     })
 }
 
@@ -141,6 +164,26 @@ mod tests {
             let s = 0.05 + 0.35 * i as f64 / 100.0;
             assert!((v - (3.0 * s - 1.0)).abs() < 1e-13);
         }
+    }
+
+    #[test]
+    fn peaks_keep_both_signed_extremes() {
+        // A shear-like curve: small positive start, large negative dip in
+        // the lowering half.
+        let y: Vec<f64> = (0..101)
+            .map(|i| {
+                let s = i as f64 / 100.0;
+                39.5 * (1.0 - s)
+                    - 859.0 * (std::f64::consts::PI * s).sin().powi(8) * (s > 0.5) as u8 as f64
+            })
+            .collect();
+        let p = cycle_peaks(&y).unwrap();
+        assert_eq!((p.whole.value, p.whole.index), (39.5, 0));
+        let lo = y.iter().cloned().fold(f64::INFINITY, f64::min);
+        assert_eq!(p.whole_min.value, lo);
+        assert!(lo < -800.0, "{lo}");
+        assert!(p.lowering_min.index > 50 && p.lowering_min.value == lo);
+        assert!(p.lifting_min.index < 50 && p.lifting_min.value > 0.0);
     }
 
     #[test]

@@ -58,3 +58,12 @@ fn trend_output_over_its_input_is_refused() {
         "--output trend.csv is also the input",
     );
 }
+
+#[test]
+fn msk_normalize_help_and_version_describe_msk_normalize() {
+    msk_test_support::cli::assert_help_and_version(
+        std::path::Path::new(env!("CARGO_BIN_EXE_msk-normalize")),
+        "msk-normalize",
+        "body-weight normalization",
+    );
+}

@@ -135,3 +135,12 @@ fn success_bad_input_and_failure() {
         .stderr(contains("msk-rra: error: time").and(contains("coordinate x")));
     assert!(!d.join("out").exists());
 }
+
+#[test]
+fn msk_rra_help_and_version_describe_msk_rra() {
+    msk_test_support::cli::assert_help_and_version(
+        std::path::Path::new(env!("CARGO_BIN_EXE_msk-rra")),
+        "msk-rra",
+        "Residual reduction",
+    );
+}

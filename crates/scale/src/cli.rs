@@ -24,6 +24,7 @@ use crate::tool::{run_setup_file, scale_to_mass, Output, ScaleRun, ToolOptions};
 #[derive(Debug, Parser)]
 #[command(
     name = "msk-scale",
+    version,
     about = "Scale a model to a subject as OpenSim's ScaleTool"
 )]
 pub struct Cli {

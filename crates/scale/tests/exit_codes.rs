@@ -40,3 +40,12 @@ fn unwritable_output_exits_1() {
         .stderr(contains("msk-scale: error:"));
     assert!(!out.exists());
 }
+
+#[test]
+fn msk_scale_help_and_version_describe_msk_scale() {
+    msk_test_support::cli::assert_help_and_version(
+        std::path::Path::new(env!("CARGO_BIN_EXE_msk-scale")),
+        "msk-scale",
+        "Scale a model",
+    );
+}

@@ -217,6 +217,15 @@ pub fn prepare(args: &Args) -> Result<Prepared, ScsoError> {
         msk_mechanics::motion::static_frames(&model, &config.coordinates, config.states.time_range)?
     } else {
         let table = msk_formats::read_storage(&config.coordinates)?;
+        if let (Some(r), Some(&a), Some(&b)) = (
+            config.states.time_range,
+            table.time.first(),
+            table.time.last(),
+        ) {
+            if let Some(w) = msk_mechanics::motion::window_warning(&config.coordinates, r, [a, b]) {
+                eprintln!("msk-scso: warning: {w}");
+            }
+        }
         msk_so::frames(&model, &table, &config.coordinates, &config.states)?
     };
     // Only the load rows the frames need are splined.

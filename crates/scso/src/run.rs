@@ -169,6 +169,10 @@ impl ScsoResult {
             &self.so_activation,
             &opts,
         )?;
+        set.manifest(
+            &msk_so::output::manifest_name(prefix),
+            self.scso.manifest_entries(),
+        );
         Ok(set.commit()?)
     }
 }

@@ -59,3 +59,12 @@ fn unwritable_output_exits_1_and_leaves_no_file() {
         .stderr(contains("msk-scso: error:"));
     assert!(!out.exists());
 }
+
+#[test]
+fn msk_scso_help_and_version_describe_msk_scso() {
+    msk_test_support::cli::assert_help_and_version(
+        std::path::Path::new(env!("CARGO_BIN_EXE_msk-scso")),
+        "msk-scso",
+        "Stability-constrained static optimization",
+    );
+}

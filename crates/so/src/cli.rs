@@ -331,6 +331,11 @@ pub enum Failure {
     Infeasible(usize),
 }
 
+/// The first and last times of a table (`None` when empty).
+fn data_span(t: &msk_formats::Table) -> Option<[f64; 2]> {
+    t.time.first().zip(t.time.last()).map(|(&a, &b)| [a, b])
+}
+
 /// Run static optimization as configured; returns the files written.
 pub fn run(
     c: &Config,
@@ -350,9 +355,14 @@ pub fn run(
         .first()
         .zip(states.time.last())
         .map(|(&a, &b)| [a, b]);
+    let clipped = c
+        .states
+        .time_range
+        .zip(data_span(&table))
+        .and_then(|(r, d)| msk_mechanics::motion::window_warning(&c.coordinates, r, d));
     let loads = read_loads(model, c.external_loads.as_deref(), window).map_err(Failure::Input)?;
     let so = ModelSo::new(model, loads, c.options).map_err(Failure::Input)?;
-    for w in loaded.warnings.iter().chain(&so.warnings) {
+    for w in loaded.warnings.iter().chain(&clipped).chain(&so.warnings) {
         eprintln!("msk-so: warning: {w}");
     }
     let result = so.run(&states).map_err(Failure::Computation)?;

@@ -105,6 +105,11 @@ impl RunSettings {
     }
 }
 
+/// The manifest of a set written with `prefix` (`<prefix>_manifest.txt`).
+pub fn manifest_name(prefix: &str) -> String {
+    format!("{prefix}_manifest.txt")
+}
+
 impl SoTables {
     /// Empty tables for these actuators and coordinate rows; the force file
     /// holds the actuators' forces only.
@@ -196,8 +201,19 @@ impl SoTables {
     ) -> Result<[PathBuf; 3], SoError> {
         let mut set = FileSet::new(dir)?;
         let paths = self.write_staged(&mut set, prefix, precision)?;
+        set.manifest(&manifest_name(prefix), self.manifest_entries());
         set.commit()?;
         Ok(paths)
+    }
+
+    /// The run's inputs and settings as recorded in the files' headers
+    /// (`msk_*` entries, without the prefix), for the set's manifest.
+    pub fn manifest_entries(&self) -> Vec<(String, String)> {
+        self.activation
+            .metadata
+            .iter()
+            .filter_map(|(k, v)| k.strip_prefix("msk_").map(|k| (k.to_string(), v.clone())))
+            .collect()
     }
 
     /// Stage the three files in `set`; returns their final paths in the

@@ -66,3 +66,12 @@ fn unwritable_output_exits_1_and_leaves_no_file() {
         .stderr(contains("msk-so: error:"));
     assert!(!out.exists());
 }
+
+#[test]
+fn msk_so_help_and_version_describe_msk_so() {
+    msk_test_support::cli::assert_help_and_version(
+        std::path::Path::new(env!("CARGO_BIN_EXE_msk-so")),
+        "msk-so",
+        "Static optimization",
+    );
+}

@@ -71,3 +71,34 @@ pub fn copy_fixture(rel: &str, dir: &Path, name: &str) -> PathBuf {
     std::fs::copy(fixture(rel), &to).expect("copy a fixture");
     to
 }
+
+/// Assert that `bin --version` prints `<name> <version>` and that
+/// `bin --help` names `name` and says what this binary does (`about`, a
+/// phrase of its own description, not its crate's), both exiting 0 on
+/// stdout with nothing on stderr.
+pub fn assert_help_and_version(bin: &Path, name: &str, about: &str) {
+    let run = |arg: &str| {
+        let out = std::process::Command::new(bin)
+            .arg(arg)
+            .output()
+            .expect("run the binary");
+        assert!(out.status.success(), "{name} {arg}: {:?}", out.status);
+        assert!(out.stderr.is_empty(), "{name} {arg} wrote to stderr");
+        String::from_utf8(out.stdout).expect("utf-8 output")
+    };
+    let version = run("--version");
+    assert_eq!(
+        version.trim(),
+        format!("{name} {}", env!("CARGO_PKG_VERSION")),
+        "{name} --version"
+    );
+    let help = run("--help");
+    assert!(
+        help.contains(name),
+        "{name} --help does not name the binary:\n{help}"
+    );
+    assert!(
+        help.contains(about),
+        "{name} --help does not say {about:?}:\n{help}"
+    );
+}

@@ -73,3 +73,12 @@ fn report_out_over_a_file_of_the_trial_is_refused() {
         "--out run/t_ik.mot is also the input a file of --dir",
     );
 }
+
+#[test]
+fn msk_view_help_and_version_describe_msk_view() {
+    msk_test_support::cli::assert_help_and_version(
+        std::path::Path::new(env!("CARGO_BIN_EXE_msk-view")),
+        "msk-view",
+        "MCAP for Foxglove",
+    );
+}

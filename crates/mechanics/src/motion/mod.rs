@@ -35,8 +35,8 @@ pub mod processing;
 mod trajectories;
 
 pub use processing::{
-    frames, lowpass_at_file_times, static_frames, CoordinateOptions, DuplicateTimes, Frames,
-    TargetAcceleration,
+    frames, lowpass_at_file_times, static_frames, window_warning, CoordinateOptions,
+    DuplicateTimes, Frames, TargetAcceleration,
 };
 pub use trajectories::CoordinateTrajectories;
 

@@ -141,6 +141,23 @@ pub(super) fn step_error(path: &Path, e: TableStepError) -> MotionError {
     }
 }
 
+/// The warning for a requested time range that reaches past the data
+/// (`data`: the file's first and last times) and is clipped to it, or
+/// `None` when the range lies within the data (a step's rounding allowed).
+/// The wording every stage uses (msk-id, msk-so, msk-scso, msk-jra).
+pub fn window_warning(path: &Path, range: [f64; 2], data: [f64; 2]) -> Option<String> {
+    let ([t0, t1], [first, last]) = (range, data);
+    let slack = 1e-9 * (last - first).abs().max(1.0);
+    (t0 < first - slack || t1 > last + slack).then(|| {
+        format!(
+            "{}: time range {t0} to {t1} reaches past the data ({first} to {last}); {} to {} used",
+            path.display(),
+            t0.max(first),
+            t1.min(last)
+        )
+    })
+}
+
 /// `table` with the duplicate-time policy applied.
 pub(super) fn apply_duplicates<'t>(
     table: &'t Table,

@@ -123,15 +123,11 @@ impl CoordinateTrajectories {
                 }
                 // A step's rounding is no reason to warn; a window that
                 // reaches past the data by more is clipped visibly.
-                let slack = 1e-9 * (last - first).abs().max(1.0);
-                if t0 < first - slack || t1 > last + slack {
-                    warnings.push(format!(
-                        "{}: time range {t0} to {t1} reaches past the data ({first} to {last}); {} to {} used",
-                        path.display(),
-                        t0.max(first),
-                        t1.min(last)
-                    ));
-                }
+                warnings.extend(super::processing::window_warning(
+                    path,
+                    [t0, t1],
+                    [first, last],
+                ));
                 (t0.max(first), t1.min(last))
             }
             None => (first, last),

@@ -172,10 +172,17 @@ pub struct ApplyArgs {
     /// Table with the trunk flexion angle (degrees) at the same instants as the forces; default: the input.
     #[arg(long)]
     flexion_file: Option<PathBuf>,
-    /// Column of trunk flexion (degrees), e.g. the T1 orientation from body kinematics.
+    /// Column of trunk flexion in degrees, forward flexion positive as in
+    /// the offset table. A body-kinematics orientation (the T1 or torso
+    /// rotation about z) has forward flexion negative: pass --flexion-negate.
     #[arg(long)]
     flexion_column: Option<String>,
-    /// Hold the end values of the table for angles outside it (default: error).
+    /// The flexion column has forward flexion negative (a body-kinematics
+    /// orientation): its values are negated before the table is read.
+    #[arg(long)]
+    flexion_negate: bool,
+    /// Hold the end values of the table for angles outside it (default:
+    /// error); the number of rows held is reported.
     #[arg(long)]
     clamp: bool,
     /// SDN: column of standing forces (one row per subject).
@@ -232,6 +239,7 @@ pub fn apply(a: ApplyArgs) -> Result<()> {
         b: a.b,
         offsets: table.as_ref().map(|t| (t, flexion.as_ref())),
         flexion_column: a.flexion_column.as_deref(),
+        flexion_negate: a.flexion_negate,
         clamp: a.clamp,
         standing_column: a.standing_column.as_deref(),
         standing: a.standing,

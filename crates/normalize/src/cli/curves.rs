@@ -107,7 +107,7 @@ pub struct PeaksArgs {
     out: OutputArgs,
 }
 
-/// Peaks per half and Eq. 4.11.
+/// Signed extremes (max and min) per half and Eq. 4.11 (on the maxima).
 pub fn peaks(a: PeaksArgs) -> Result<()> {
     a.out.check(&[a.input.as_path()], &[])?;
     let t = load(&a.input)?;
@@ -128,6 +128,12 @@ pub fn peaks(a: PeaksArgs) -> Result<()> {
         "lowering_at_percent",
         "reldiff_lifting_percent",
         "reldiff_lowering_percent",
+        "min",
+        "min_at_percent",
+        "lifting_min",
+        "lifting_min_at_percent",
+        "lowering_min",
+        "lowering_min_at_percent",
     ]);
     for c in &cols {
         let p = cycle_peaks(column(&t, c)?).with_context(|| context(c))?;
@@ -148,10 +154,16 @@ pub fn peaks(a: PeaksArgs) -> Result<()> {
             num(pct[p.lowering.index]),
             rl,
             rw,
+            num(p.whole_min.value),
+            num(pct[p.whole_min.index]),
+            num(p.lifting_min.value),
+            num(pct[p.lifting_min.index]),
+            num(p.lowering_min.value),
+            num(pct[p.lowering_min.index]),
         ]);
     }
     let mut notes = vec![format!(
-        "{} points: lifting = first {}, lowering = last {}",
+        "{} points: lifting = first {}, lowering = last {}; max and min are the signed extremes (a negative shear shows as its min)",
         t.rows(),
         t.rows() / 2,
         t.rows() / 2

@@ -235,7 +235,55 @@ pub fn run_tool(
     let files: Vec<(String, &msk_formats::Table)> =
         run.files.iter().map(|(n, t)| (n.clone(), t)).collect();
     check_outputs(&setup, &overrides, &run.results_directory, &files)?;
-    write_outputs(&run.results_directory, &files, run.precision).map_err(classify)?;
+    let manifest_name = format!("{}_manifest.txt", setup.name);
+    let shown = |p: &Option<std::path::PathBuf>| {
+        p.as_deref()
+            .map(|p| {
+                std::path::absolute(p)
+                    .unwrap_or_else(|_| p.to_path_buf())
+                    .display()
+                    .to_string()
+            })
+            .unwrap_or_default()
+    };
+    let manifest = vec![
+        (
+            "model_file".to_string(),
+            shown(&overrides.model.clone().or(setup.model_file.clone())),
+        ),
+        (
+            "coordinates_file".to_string(),
+            shown(
+                &overrides
+                    .coordinates
+                    .clone()
+                    .or(setup.coordinates_file.clone()),
+            ),
+        ),
+        (
+            "external_loads_file".to_string(),
+            shown(&setup.external_loads_file),
+        ),
+        (
+            "lowpass_hz".to_string(),
+            run.cutoff.map_or("-1".into(), |f| f.to_string()),
+        ),
+        (
+            "analyses".to_string(),
+            run.analyses
+                .iter()
+                .map(|(n, c, _)| format!("{n} ({c})"))
+                .collect::<Vec<_>>()
+                .join(", "),
+        ),
+    ];
+    write_outputs(
+        &run.results_directory,
+        &files,
+        run.precision,
+        Some((&manifest_name, manifest)),
+    )
+    .map_err(classify)?;
     let filter = run.cutoff.map_or_else(
         || "unfiltered".to_string(),
         |fc| format!("low-passed at {fc} Hz"),
