@@ -1,6 +1,7 @@
 # The project's two commands (see README.md):
 #   make demo   builds in release mode and runs the demo pipeline into out/
-#   make test   runs formatting, lint and every test of the workspace
+#   make test   runs formatting, lint, every test of the workspace and the
+#               documented commands (tools/docs/check-commands.sh, debug binaries)
 #
 # CI runs `make test` through .ci/run with MSK_REQUIRE_REFERENCE=1, which turns
 # a missing ../shared/reference into a failure instead of a skip.
@@ -10,7 +11,10 @@ OUT ?= out
 BIN := target/release
 
 .PHONY: demo test build build-demo fixtures bench clean pipeline bench-pipeline bench-spine conformance figures uncertainty
-DEMO_TRIALS ?= stoop_natural
+# `make demo TRIAL=squat_fast`: the demo's trial, for both its halves (the
+# stages of tools/demo and the pipeline's loads, SO and JRA it reads).
+TRIAL ?= stoop_natural
+DEMO_TRIALS ?= $(TRIAL)
 # The binaries the demo runs: building only these skips msk-scso, msk-scale
 # and msk-fixtures (the generator), about a tenth of a fresh release build.
 DEMO_BINS := msk-model msk-ik msk-id msk-ehfm msk-so msk-jra msk-normalize msk-filter-loads msk-view
@@ -25,10 +29,11 @@ fixtures: build
 	$(BIN)/msk-fixtures --out fixtures
 
 demo: build-demo
-	$(MAKE) -C tools/demo OUT=$(abspath $(OUT)) BIN=$(abspath $(BIN)) FIXTURES=$(abspath fixtures)
+	$(MAKE) -C tools/demo OUT=$(abspath $(OUT)) BIN=$(abspath $(BIN)) FIXTURES=$(abspath fixtures) TRIAL=$(TRIAL)
 	$(MAKE) -C tools/pipeline OUT=$(abspath $(OUT))/pipeline BIN=$(abspath $(BIN)) \
 	  FIXTURES=$(abspath fixtures) TRIALS="$(DEMO_TRIALS)"
-	$(MAKE) --no-print-directory -C tools/demo view OUT=$(abspath $(OUT)) BIN=$(abspath $(BIN)) FIXTURES=$(abspath fixtures)
+	$(MAKE) --no-print-directory -C tools/demo view OUT=$(abspath $(OUT)) BIN=$(abspath $(BIN)) \
+	  FIXTURES=$(abspath fixtures) TRIAL=$(TRIAL)
 
 # `make pipeline` runs all six fixture trials (make -j2 pipeline for two cores).
 pipeline: build
@@ -75,6 +80,7 @@ test:
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
 	$(CARGO) test --workspace
+	tools/docs/check-commands.sh target/debug target/check-commands
 	@if [ -s $(SKIPLOG) ]; then \
 	  echo "SKIPPED reference tests (../shared/reference not found):"; sort -u $(SKIPLOG) | sed 's/^/  /'; \
 	  if [ -n "$$MSK_REQUIRE_REFERENCE" ]; then exit 1; fi; \

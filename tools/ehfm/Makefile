@@ -30,7 +30,7 @@
 # (msk-jra warns when they are not).
 #
 # Variables: TRIALS, APPROACHES, OUT, BIN, MODEL, BOX_MASS, LOWPASS,
-# THRESHOLD, A5_FLAGS, WELD_FLAGS, REFERENCE, LIMIT.
+# THRESHOLD, A5_FLAGS, WELD_FLAGS, REFERENCE, LIMIT_APPROACHES, LIMIT.
 
 BIN ?= ../../target/release
 FIXTURES ?= ../../fixtures
@@ -44,8 +44,13 @@ BOX_MASS ?= 10
 # Low-pass cutoff (Hz) of the coordinates in ID, SO and JRA alike.
 LOWPASS ?= 6
 THRESHOLD ?= 0.6
-# Agreement: the trend lines' x approach (D-SI.7) and the safe limit (N).
-REFERENCE ?= 2
+# Agreement: the trend lines' x approach (D-SI.7: 2, or the first approach
+# run when 2 is not), the approaches of table D.2's largest slope (those of
+# 3, 4 and 5 that run) and the safe limit (N). The agreement step needs two
+# trials or more, the reference and one of 3-5: otherwise `all` skips it
+# and says why (`make -C tools/ehfm all TRIALS=stoop_fast APPROACHES="1 3 5"`).
+REFERENCE ?= $(if $(filter 2,$(APPROACHES)),2,$(firstword $(APPROACHES)))
+LIMIT_APPROACHES ?= $(filter 3 4 5,$(APPROACHES))
 LIMIT ?= 3400
 # With 1 mm marker noise the interpolated box accelerations ask for box
 # moments no grip within +-5 cm balances: GCV-smooth the box coordinates
@@ -88,9 +93,13 @@ coords_of = $(if $(filter 3 4,$(call appr_of,$(1))),$(OUT)/$(call trial_of,$(1))
 RUNS := $(foreach t,$(TRIALS),$(foreach a,$(APPROACHES),$(t)/a$(a)))
 
 .PHONY: all ik prep id so jra compare agreement report clean
-all: compare agreement
+# Why the agreement step cannot run (empty: it runs).
+NO_AGREEMENT = $(strip $(if $(word 2,$(TRIALS)),,one trial (the ICC needs two or more))\
+  $(if $(filter $(REFERENCE),$(APPROACHES)),, reference approach $(REFERENCE) not in APPROACHES)\
+  $(if $(LIMIT_APPROACHES),, none of approaches 3-5 in APPROACHES))
+all: compare $(if $(NO_AGREEMENT),,agreement)
 	@for t in $(TRIALS); do echo "== $$t"; cat $(OUT)/$${t}_compare.md; done
-	@echo "== agreement across $(TRIALS)"; cat $(OUT)/agreement.md
+	@$(if $(NO_AGREEMENT),echo "== agreement skipped: $(NO_AGREEMENT)",echo "== agreement across $(TRIALS)"; cat $(OUT)/agreement.md)
 
 ik: $(TRIALS:%=$(OUT)/%_ik.mot)
 prep: $(foreach r,$(RUNS),$(call prep,$(r))) $(TRIALS:%=$(OUT)/%_phases.txt) \
@@ -147,7 +156,7 @@ $(OUT)/%/a3/ik.mot: $(OUT)/%/a3/model_ik.osim $(OUT)/%_phases.txt
 $(OUT)/%/id.sto: $$(call prep,$$*) $$(call coords_of,$$*) $(OUT)/$$(call trial_of,$$*)_phases.txt
 	$(ID) --model $(call model_of,$*) --coordinates $(call coords_of,$*) \
 	  --external-loads $(call loads_of,$*) --exclude Muscles --lowpass $(LOWPASS) \
-	  --time $(call window,$*) --out $@ --residuals $(OUT)/$*/residuals.sto > $(OUT)/$*/id.log
+	  --time $(call window,$*) --out $@ --residuals $(OUT)/$*/residuals.sto 2> $(OUT)/$*/id.log
 
 # Static optimization: muscles, the model's reserves, pelvis residuals.
 $(OUT)/%/so/so_StaticOptimization_force.sto: $$(call prep,$$*) $$(call coords_of,$$*) $(OUT)/$$(call trial_of,$$*)_phases.txt $(RESIDUALS)
@@ -175,7 +184,7 @@ commas = $(subst $(empty) $(empty),$(comma),$(strip $(1)))
 $(OUT)/agreement.csv: $(foreach t,$(TRIALS),$(foreach a,$(APPROACHES),$(OUT)/$(t)/a$(a)/jra.sto)) $(TRIALS:%=$(OUT)/%_compare.csv)
 	$(EHFM) agreement --trials $(call commas,$(TRIALS)) --dir $(OUT) \
 	  --approaches $(call commas,$(APPROACHES)) --reference-approach $(REFERENCE) \
-	  --limit $(LIMIT) --out $@ --icc $(OUT)/agreement_icc.csv --limits $(OUT)/agreement_limits.csv \
+	  --limit-approaches $(call commas,$(LIMIT_APPROACHES)) --limit $(LIMIT) --out $@ --icc $(OUT)/agreement_icc.csv --limits $(OUT)/agreement_limits.csv \
 	  --markdown $(OUT)/agreement.md > /dev/null
 
 # The comparison as one HTML page (tables 4.1, 4.2, figure 4.5, agreement).

@@ -12,7 +12,7 @@
 #   make -C tools/pipeline SO=msk-scso        stability-constrained SO
 #   make -C tools/pipeline APPROACH=1         EHF&M approach (only 1 exists)
 #   make -C tools/pipeline TRIALS="stoop_fast squat_fast" OUT=/tmp/p
-#   make -C tools/pipeline TIME="1.5 2.0"     a time window (as the e2e test)
+#   make -C tools/pipeline TIME="1.5 2.0"     a time window (the curves: the handling phase inside it)
 #   make -C tools/pipeline RRA=1              residual reduction between IK and ID/SO
 #   make -C tools/pipeline UNCERTAINTY=1      Monte Carlo bands and Sobol indices per trial
 #
@@ -44,6 +44,11 @@ NORMALIZE ?= $(BIN)/msk-normalize
 # SO=msk-scso (or msk-so) names a workspace binary; anything else is a path.
 SO_BIN := $(if $(filter msk-so msk-scso,$(SO)),$(BIN)/$(SO),$(SO))
 SO_PREFIX := $(if $(filter msk-scso,$(notdir $(SO))),scso,so)
+# The curves, peaks and plot of another SO than msk-so carry its prefix
+# (T_curves_scso.sto, T_peaks_scso.csv): every file the SO choice changes
+# has its own name, so SO=msk-scso into a folder where msk-so ran does not
+# leave msk-so's peaks standing for msk-scso's.
+C := $(if $(filter so,$(SO_PREFIX)),,_$(SO_PREFIX))
 # msk-so and msk-scso filter as ID and JRA do (another SO binary gets no
 # flag); every stage gets the same window, TIME_FLAG.
 # msk-scso: the stability of the five lumbar levels (the thesis' SCSO); its
@@ -66,14 +71,14 @@ plates = $(FIXTURES)/trials/$(1)_grf.xml $(FIXTURES)/trials/$(1)_grf.mot
 .PHONY: all ik loads id so jra curves clean rra
 all: id curves
 	@echo "pipeline outputs in $(OUT):"
-	@for t in $(TRIALS); do echo "  $$t: L5/S1 peaks"; sed 's/^/    /' $(OUT)/$${t}_peaks.csv | head -4; done
+	@for t in $(TRIALS); do echo "  $$t: L5/S1 peaks"; sed 's/^/    /' $(OUT)/$${t}_peaks$(C).csv | head -4; done
 
 ik: $(TRIALS:%=$(OUT)/%_ik.mot)
 loads: $(TRIALS:%=$(OUT)/%_hands$(APPROACH)/external_loads.xml)
 id: $(TRIALS:%=$(OUT)/%_id.sto)
 so: $(TRIALS:%=$(OUT)/%_$(SO_PREFIX)/$(SO_PREFIX)_StaticOptimization_force.sto)
 jra: $(TRIALS:%=$(OUT)/%_jra_$(SO_PREFIX).sto)
-curves: $(TRIALS:%=$(OUT)/%_peaks.csv) $(TRIALS:%=$(OUT)/%_L5S1.svg)
+curves: $(TRIALS:%=$(OUT)/%_peaks$(C).csv) $(TRIALS:%=$(OUT)/%_L5S1$(C).svg)
 
 $(OUT):
 	mkdir -p $@
@@ -106,7 +111,7 @@ LOADS = $(OUT)/$*_hands$(APPROACH)/external_loads.xml
 $(OUT)/%_id.sto: $$(call coords,$$*) $(OUT)/%_hands$(APPROACH)/external_loads.xml $$(call stage_model,$$*)
 	$(ID) --model $(call stage_model,$*) --coordinates $< --external-loads $(LOADS) \
 	  --exclude Muscles --lowpass $(LOWPASS) $(call TIME_FLAG,$*) \
-	  --out $@ --residuals $(OUT)/$*_residuals.sto > $(OUT)/$*_id.log
+	  --out $@ --residuals $(OUT)/$*_residuals.sto 2> $(OUT)/$*_id.log
 
 # Static optimization (muscles, the model's limb reserves, pelvis residuals).
 $(OUT)/%_$(SO_PREFIX)/$(SO_PREFIX)_StaticOptimization_force.sto: $$(call coords,$$*) $(OUT)/%_hands$(APPROACH)/external_loads.xml $$(call stage_model,$$*) $(RESIDUALS)
@@ -123,19 +128,21 @@ $(OUT)/%_jra_$(SO_PREFIX).sto: $(OUT)/%_$(SO_PREFIX)/$(SO_PREFIX)_StaticOptimiza
 	  --lowpass $(LOWPASS) $(call TIME_FLAG,$*) --out $@ 2> $(OUT)/$*_jra.log
 
 # Time normalization over the handling cycle (box on to box off, from the
-# hand-acceleration threshold), 101 points, and the plot of L5/S1.
-$(OUT)/%_curves.sto $(OUT)/%_L5S1.svg &: $(OUT)/%_jra_$(SO_PREFIX).sto $(OUT)/%_hands$(APPROACH)/external_loads.xml
+# hand-acceleration threshold), 101 points, and the plot of L5/S1. With
+# TIME, the part of the handling phase inside the window (msk-normalize
+# refuses a window that misses the handling phase, naming both).
+cycle_start = awk -v w="$(TIME)" '$$1=="handling"{s=$$2; if (w!="") {split(w,t," "); if (t[1]+0>s+0) s=t[1]}; print s}' $(OUT)/$(1)_phases.txt
+cycle_end = awk -v w="$(TIME)" '$$1=="handling"{e=$$3; if (w!="") {split(w,t," "); if (t[2]+0<e+0) e=t[2]}; print e}' $(OUT)/$(1)_phases.txt
+$(OUT)/%_curves$(C).sto $(OUT)/%_L5S1$(C).svg &: $(OUT)/%_jra_$(SO_PREFIX).sto $(OUT)/%_hands$(APPROACH)/external_loads.xml
 	$(NORMALIZE) timenorm $< -n 101 \
-	  --start $$(awk '$$1=="handling"{print $$2}' $(OUT)/$*_phases.txt) \
-	  --end $$(awk '$$1=="handling"{print $$3}' $(OUT)/$*_phases.txt) \
+	  --start $$($(call cycle_start,$*)) --end $$($(call cycle_end,$*)) \
 	  --columns L5_S1_compression,L5_S1_shear_x,L5_S1_shear_z,L4_L5_compression,L4_L5_shear_x,L1_L2_compression,L1_L2_shear_x \
-	  -o $(OUT)/$*_curves.sto
+	  -o $(OUT)/$*_curves$(C).sto
 	$(NORMALIZE) timenorm $< -n 101 \
-	  --start $$(awk '$$1=="handling"{print $$2}' $(OUT)/$*_phases.txt) \
-	  --end $$(awk '$$1=="handling"{print $$3}' $(OUT)/$*_phases.txt) \
-	  --columns L5_S1_compression -o $(OUT)/$*_L5S1_curve.sto --plot $(OUT)/$*_L5S1.svg
+	  --start $$($(call cycle_start,$*)) --end $$($(call cycle_end,$*)) \
+	  --columns L5_S1_compression -o $(OUT)/$*_L5S1_curve$(C).sto --plot $(OUT)/$*_L5S1$(C).svg
 
-$(OUT)/%_peaks.csv: $(OUT)/%_curves.sto
+$(OUT)/%_peaks$(C).csv: $(OUT)/%_curves$(C).sto
 	$(NORMALIZE) peaks $< -o $@
 
 clean:

@@ -70,3 +70,24 @@ fn msk_model_help_and_version_describe_msk_model() {
         "Inspect OpenSim models",
     );
 }
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_full_device_is_a_failure_not_a_panic() {
+    // `msk-model inspect --json > /dev/full`: exit 1, the error named.
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_msk-model"))
+        .arg("inspect")
+        .arg(msk_test_support::cli::fixture("models/lifting_75kg.osim"))
+        .arg("--json")
+        .stdout(full)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.starts_with("msk-model: error: "), "{stderr}");
+}

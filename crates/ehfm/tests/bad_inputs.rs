@@ -131,3 +131,29 @@ fn msk_ehfm_help_and_version_describe_msk_ehfm() {
         "hand-load (EHF&M)",
     );
 }
+
+#[test]
+fn cycle_writes_its_phases_into_out_and_survives_a_closed_pipe() {
+    // `msk-ehfm cycle --out DIR` says the folder is created: it holds the
+    // phases printed. `| head -1`: the reader gone is no panic.
+    let dir = setup();
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_msk-ehfm"))
+        .current_dir(dir.path())
+        .arg("cycle")
+        .args(COMMON)
+        .args(["--out", "cyc"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    let phases = std::fs::read_to_string(dir.path().join("cyc/phases.txt")).unwrap();
+    assert!(
+        phases.lines().any(|l| l.starts_with("handling ")),
+        "{phases}"
+    );
+}
