@@ -149,3 +149,64 @@ fn a_trc_time_going_back_is_refused() {
     assert!(err.contains(&format!("changed.trc:{n}:")), "{err}");
     assert!(err.contains("expected non-decreasing time"), "{err}");
 }
+
+/// Headers that disagree with the rows of the fixtures: a warning that
+/// names the file, the line, what the header says and what was found.
+#[test]
+fn headers_that_disagree_with_the_rows_warn_with_file_and_line() {
+    use msk_formats::storage::parse_storage_with_warnings;
+    use msk_formats::trc::parse_trc_with_warnings;
+    let mot = fixture("trials/stoop_natural_coordinates.mot");
+    let lines: Vec<&str> = mot.lines().collect();
+    // Cut at a line boundary after 293 rows (line 300).
+    let cut = lines[..300].join("\n") + "\n";
+    let (t, w) = parse_storage_with_warnings(&cut, Path::new("cut.mot")).unwrap();
+    assert_eq!(t.nrows(), 293);
+    assert_eq!(
+        w,
+        ["cut.mot:300: header says nRows=697 but the file ends after 293 data rows (cut short?); the 293 rows present are used"]
+    );
+    let more = mot.replace("nRows=697", "nRows=600");
+    let (t, w) = parse_storage_with_warnings(&more, Path::new("more.mot")).unwrap();
+    assert_eq!(t.nrows(), 600);
+    assert!(
+        w.len() == 1 && w[0].starts_with("more.mot:608: header says nRows=600 but the file has 697 data rows; the 97 row(s) from line 608 on are ignored"),
+        "{w:?}"
+    );
+    let cols = mot.replace("nColumns=42", "nColumns=41");
+    let (_, w) = parse_storage_with_warnings(&cols, Path::new("cols.mot")).unwrap();
+    assert_eq!(
+        w,
+        ["cols.mot:7: header says nColumns=41 but the label line has 42 columns; the labels are used"]
+    );
+    // A repeated row (line 20 twice): kept with a warning; the same time
+    // with another value: an error.
+    let mut dup: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
+    dup.insert(20, lines[19].to_string());
+    let dup = dup.join("\n").replace("nRows=697", "nRows=698") + "\n";
+    let (t, w) = parse_storage_with_warnings(&dup, Path::new("dup.mot")).unwrap();
+    assert_eq!(t.nrows(), 698);
+    assert!(
+        w.len() == 1 && w[0].starts_with("dup.mot:21: row 14 repeats the previous row"),
+        "{w:?}"
+    );
+    let other = edit_line(&dup, 21, |l| l.replacen("\t0\t", "\t0.5\t", 1));
+    let e = parse_storage(&other, Path::new("dup.mot"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with(
+            "dup.mot:21: row 14: time 0.1 repeats the previous row's time with different values"
+        ),
+        "{e}"
+    );
+
+    let trc = fixture("trials/stoop_natural_markers.trc");
+    let head: Vec<&str> = trc.lines().take(60).collect();
+    let (t, w) = parse_trc_with_warnings(&(head.join("\n") + "\n"), Path::new("cut.trc")).unwrap();
+    assert_eq!(t.time.len(), 54);
+    assert_eq!(
+        w,
+        ["cut.trc:60: header says NumFrames=697 but the file has 54 frames (cut short?); the 54 frames present are used"]
+    );
+}

@@ -319,11 +319,30 @@ pub fn main() -> ExitCode {
     } else {
         eprintln!("msk-scso: {} frames (SO not solved)", prepared.frames.len());
     }
+    let diagnostics = &result.scso.diagnostics;
     for (t, status, rows) in &result.infeasible {
-        let list: Vec<String> = rows
+        let mut list: Vec<String> = rows
             .iter()
             .map(|(r, d)| format!("{r} short by {d:.6} N m"))
             .collect();
+        if list.is_empty() {
+            // Equilibrium itself failed: name what the actuators could not
+            // supply (the diagnostics' unbalanced_<coordinate> columns), as
+            // msk-so does.
+            if let Some(i) = diagnostics.time.iter().position(|x| x == t) {
+                let row = diagnostics.row(i);
+                for (label, v) in diagnostics.labels.iter().zip(row) {
+                    if let Some(c) = label.strip_prefix("unbalanced_") {
+                        if v.abs() > 1e-6 {
+                            list.push(format!("unbalanced {c} by {v:.4}"));
+                        }
+                    }
+                }
+            }
+        }
+        if list.is_empty() {
+            list.push("no detail from the solver".into());
+        }
         eprintln!("msk-scso: t = {t}: {status:?}: {}", list.join(", "));
     }
     if !result.infeasible.is_empty() && !args.so.allow_infeasible {

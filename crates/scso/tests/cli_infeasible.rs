@@ -42,6 +42,12 @@ fn infeasible_stability_is_reported_and_exits_1() {
         "{err}"
     );
     assert!(err.contains("t = 4: EquilibriumInfeasible"), "{err}");
+    // The equilibrium failure names what the actuators could not supply.
+    let line = err
+        .lines()
+        .find(|l| l.contains("t = 4: EquilibriumInfeasible"))
+        .unwrap();
+    assert!(line.contains(": unbalanced thorax_lumbar_"), "{line}");
     let st = msk_formats::read_storage(&dir.path().join("scso_SCSO_stability.sto")).unwrap();
     let status = common::col(&st, "status");
     let time = st.time.clone();

@@ -220,6 +220,14 @@ impl ClarabelSolver {
 }
 
 impl Solver for ClarabelSolver {
+    /// Drop the set-up solver: the next solve sets clarabel up afresh from
+    /// its own frame. An updated solver keeps the equilibration it computed
+    /// from the frame it was set up with, so without this its results would
+    /// depend on which frames a thread solved before (the thread count).
+    fn reset(&mut self) {
+        self.solver = None;
+    }
+
     fn solve(&mut self, frame: &FrameData, out: &mut Solution) -> Result<(), SoError> {
         self.fill(frame);
         let upd =

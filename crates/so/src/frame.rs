@@ -192,9 +192,17 @@ impl FrameSolver {
         &self.problem
     }
 
-    /// Forget the warm start: the next frame starts cold.
+    /// Forget the warm start: the next frame starts cold. Every solver
+    /// is reset, the fallbacks too, so that nothing a thread solved before
+    /// (in another chunk of frames) shapes the next result.
     pub fn reset(&mut self) {
         self.main.reset();
+        for s in [&mut self.secondary, &mut self.fallback, &mut self.reference]
+            .into_iter()
+            .flatten()
+        {
+            s.reset();
+        }
     }
 
     /// Start the next frame's solve from these multipliers (see

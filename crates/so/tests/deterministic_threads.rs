@@ -57,3 +57,43 @@ fn one_and_two_threads_give_identical_activations() {
     println!("largest activation difference to the interior point: {worst:e}");
     assert!(worst < 1e-7, "{worst}");
 }
+
+/// `--solver clarabel` too: each chunk of frames sets clarabel up afresh
+/// (its equilibration comes from the frame it is set up with), so 1, 2
+/// and 3 threads give the same bits.
+#[test]
+fn clarabel_gives_identical_activations_on_any_thread_count() {
+    let Some(d) = reference_file(
+        "clarabel_gives_identical_activations_on_any_thread_count",
+        "opensim-core/staticopt_arm26",
+    ) else {
+        return;
+    };
+    let model = msk_model::osim::read(&d.join("arm26.osim")).unwrap().model;
+    let mot = d.join("arm26_InverseKinematics.mot");
+    let table = msk_formats::read_storage(&mot).unwrap();
+    let states = frames(&model, &table, &mot, &StateOptions::default()).unwrap();
+    let options = SoOptions {
+        solver: SolverChoice::Clarabel,
+        ..SoOptions::default()
+    };
+    let so = ModelSo::new(&model, Default::default(), options).unwrap();
+    let run_on = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| so.run(&states).unwrap())
+    };
+    let one = run_on(1);
+    for threads in [2, 3] {
+        let other = run_on(threads);
+        for (k, (a, b)) in one.activations.iter().zip(&other.activations).enumerate() {
+            assert_eq!(
+                a.to_bits(),
+                b.to_bits(),
+                "{threads} threads, value {k}: {a} vs {b}"
+            );
+        }
+    }
+}

@@ -73,12 +73,28 @@ pub fn read(path: &Path) -> Table {
 }
 
 /// The names of the files in `dir`, sorted.
+///
+/// These are OpenSim's outputs: the set's manifest (`<name>_manifest.txt`,
+/// msk's own) is left out, after checking that a folder of outputs has one.
 pub fn files_in(dir: &Path) -> Vec<String> {
     let mut names: Vec<String> = std::fs::read_dir(dir)
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
         .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
         .collect();
     names.sort();
+    let manifests = names
+        .iter()
+        .filter(|n| n.ends_with("_manifest.txt"))
+        .count();
+    if names.iter().any(|n| n.ends_with(".sto")) {
+        assert_eq!(
+            manifests,
+            1,
+            "{}: one manifest expected: {names:?}",
+            dir.display()
+        );
+    }
+    names.retain(|n| !n.ends_with("_manifest.txt"));
     names
 }
 
