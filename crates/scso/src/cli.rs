@@ -325,20 +325,22 @@ pub fn main() -> ExitCode {
             .iter()
             .map(|(r, d)| format!("{r} short by {d:.6} N m"))
             .collect();
-        if list.is_empty() {
+        if *status == crate::evaluate::ScsoStatus::EquilibriumInfeasible {
             // Equilibrium itself failed: name what the actuators could not
             // supply (the diagnostics' unbalanced_<coordinate> columns), as
-            // msk-so does.
+            // msk-so does, before the stability rows left short.
+            let mut unbalanced = Vec::new();
             if let Some(i) = diagnostics.time.iter().position(|x| x == t) {
                 let row = diagnostics.row(i);
                 for (label, v) in diagnostics.labels.iter().zip(row) {
                     if let Some(c) = label.strip_prefix("unbalanced_") {
                         if v.abs() > 1e-6 {
-                            list.push(format!("unbalanced {c} by {v:.4}"));
+                            unbalanced.push(format!("unbalanced {c} by {v:.4}"));
                         }
                     }
                 }
             }
+            list.splice(0..0, unbalanced);
         }
         if list.is_empty() {
             list.push("no detail from the solver".into());
