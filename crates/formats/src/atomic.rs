@@ -53,7 +53,10 @@ fn register(path: &Path) {
         let _ = ctrlc::set_handler(|| {
             remove_temporaries();
             // The handler cannot tell the signals apart; 130 is the
-            // shell's code for an interrupted command.
+            // shell's code for an interrupted command. Exiting here is the
+            // point: the signal's default action would have killed the
+            // process anyway, only without removing the temporaries.
+            #[allow(clippy::exit)]
             std::process::exit(130);
         });
     });

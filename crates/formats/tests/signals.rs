@@ -5,7 +5,6 @@
 
 #![cfg(unix)]
 
-use std::io::Write;
 use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
