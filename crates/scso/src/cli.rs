@@ -217,6 +217,15 @@ pub fn prepare(args: &Args) -> Result<Prepared, ScsoError> {
         msk_mechanics::motion::static_frames(&model, &config.coordinates, config.states.time_range)?
     } else {
         let table = msk_formats::read_storage(&config.coordinates)?;
+        if let (Some(r), Some(&a), Some(&b)) = (
+            config.states.time_range,
+            table.time.first(),
+            table.time.last(),
+        ) {
+            if let Some(w) = msk_mechanics::motion::window_warning(&config.coordinates, r, [a, b]) {
+                eprintln!("msk-scso: warning: {w}");
+            }
+        }
         msk_so::frames(&model, &table, &config.coordinates, &config.states)?
     };
     // Only the load rows the frames need are splined.
@@ -310,11 +319,32 @@ pub fn main() -> ExitCode {
     } else {
         eprintln!("msk-scso: {} frames (SO not solved)", prepared.frames.len());
     }
+    let diagnostics = &result.scso.diagnostics;
     for (t, status, rows) in &result.infeasible {
-        let list: Vec<String> = rows
+        let mut list: Vec<String> = rows
             .iter()
             .map(|(r, d)| format!("{r} short by {d:.6} N m"))
             .collect();
+        if *status == crate::evaluate::ScsoStatus::EquilibriumInfeasible {
+            // Equilibrium itself failed: name what the actuators could not
+            // supply (the diagnostics' unbalanced_<coordinate> columns), as
+            // msk-so does, before the stability rows left short.
+            let mut unbalanced = Vec::new();
+            if let Some(i) = diagnostics.time.iter().position(|x| x == t) {
+                let row = diagnostics.row(i);
+                for (label, v) in diagnostics.labels.iter().zip(row) {
+                    if let Some(c) = label.strip_prefix("unbalanced_") {
+                        if v.abs() > 1e-6 {
+                            unbalanced.push(format!("unbalanced {c} by {v:.4}"));
+                        }
+                    }
+                }
+            }
+            list.splice(0..0, unbalanced);
+        }
+        if list.is_empty() {
+            list.push("no detail from the solver".into());
+        }
         eprintln!("msk-scso: t = {t}: {status:?}: {}", list.join(", "));
     }
     if !result.infeasible.is_empty() && !args.so.allow_infeasible {
