@@ -303,3 +303,18 @@ pub struct CoordinateLimit {
     /// Transition region (degrees).
     pub transition: f64,
 }
+
+impl CoordinateLimit {
+    /// The numeric properties under their OpenSim names, in the file's
+    /// order (what the writer writes and `msk-model inspect` reports).
+    pub fn properties(&self) -> [(&'static str, f64); 6] {
+        [
+            ("upper_stiffness", self.upper_stiffness),
+            ("upper_limit", self.upper_limit),
+            ("lower_stiffness", self.lower_stiffness),
+            ("lower_limit", self.lower_limit),
+            ("damping", self.damping),
+            ("transition", self.transition),
+        ]
+    }
+}

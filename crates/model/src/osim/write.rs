@@ -5,9 +5,9 @@ use std::path::Path;
 use super::functions::{function_element, num_el, nums_el};
 use super::OsimError;
 use crate::model::{
-    BodyFrame, Bushing, Constraint, Coordinate, CoordinateLimit, Force, ForceKind, GeometryPath,
-    Joint, JointKind, Model, NonlinearBushing, PathPointKind, PointActuator, PointToPointActuator,
-    TorqueActuator, WrapObject, WrapShape,
+    BodyFrame, Bushing, Constraint, Coordinate, Force, ForceKind, GeometryPath, Joint, JointKind,
+    Model, NonlinearBushing, PathPointKind, PointActuator, PointToPointActuator, TorqueActuator,
+    WrapObject, WrapShape,
 };
 use msk_formats::xml::Element;
 
@@ -529,25 +529,14 @@ fn force(model: &Model, f: &Force) -> Element {
             c.push(vec3("rotational_damping", rotational_damping));
             c.push(vec3("translational_damping", translational_damping));
         }
-        ForceKind::CoordinateLimit(CoordinateLimit {
-            coordinate,
-            upper_stiffness,
-            upper_limit,
-            lower_stiffness,
-            lower_limit,
-            damping,
-            transition,
-        }) => {
+        ForceKind::CoordinateLimit(limit) => {
             c.push(text(
                 "coordinate",
-                model.coordinates[*coordinate].name.clone(),
+                model.coordinates[limit.coordinate].name.clone(),
             ));
-            c.push(num_el("upper_stiffness", *upper_stiffness));
-            c.push(num_el("upper_limit", *upper_limit));
-            c.push(num_el("lower_stiffness", *lower_stiffness));
-            c.push(num_el("lower_limit", *lower_limit));
-            c.push(num_el("damping", *damping));
-            c.push(num_el("transition", *transition));
+            for (name, value) in limit.properties() {
+                c.push(num_el(name, value));
+            }
         }
         ForceKind::PointToPointSpring {
             body1,

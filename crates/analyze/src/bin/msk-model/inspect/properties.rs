@@ -23,8 +23,8 @@ use std::collections::BTreeMap;
 
 use msk_model::function::Function;
 use msk_model::model::{
-    BodyFrame, Bushing, Constraint, CoordinateLimit, Force, ForceKind, Model, Muscle,
-    NonlinearBushing, PointActuator, PointToPointActuator, TorqueActuator, WrapShape,
+    BodyFrame, Bushing, Constraint, Force, ForceKind, Model, Muscle, NonlinearBushing,
+    PointActuator, PointToPointActuator, TorqueActuator, WrapShape,
 };
 use msk_model::osim::defaults;
 use serde::ser::{Serialize, Serializer};
@@ -348,23 +348,17 @@ pub fn other_force(model: &Model, f: &Force) -> Value {
             "rotational_damping": vec3(rotational_damping),
             "translational_damping": vec3(translational_damping),
         }),
-        ForceKind::CoordinateLimit(CoordinateLimit {
-            coordinate,
-            upper_stiffness,
-            upper_limit,
-            lower_stiffness,
-            lower_limit,
-            damping,
-            transition,
-        }) => json!({
-            "coordinate": coordinate_name(model, *coordinate),
-            "upper_stiffness": num(*upper_stiffness),
-            "upper_limit": num(*upper_limit),
-            "lower_stiffness": num(*lower_stiffness),
-            "lower_limit": num(*lower_limit),
-            "damping": num(*damping),
-            "transition": num(*transition),
-        }),
+        ForceKind::CoordinateLimit(limit) => {
+            let mut o = serde_json::Map::new();
+            o.insert(
+                "coordinate".into(),
+                json!(coordinate_name(model, limit.coordinate)),
+            );
+            for (name, value) in limit.properties() {
+                o.insert(name.into(), num(value));
+            }
+            Value::Object(o)
+        }
         ForceKind::PointToPointSpring {
             body1,
             point1,
