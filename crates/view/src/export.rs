@@ -317,6 +317,7 @@ pub fn export(
             })
             .collect()
     };
+    let bodies = StampedTemplate::new(&SceneUpdate::of(body_entities(STAMP_SENTINEL)))?;
     let mut counts: BTreeMap<String, u64> = BTreeMap::new();
     let mut count = |topic: &str| *counts.entry(topic.to_string()).or_insert(0) += 1;
     for i in 0..poser.len() {
@@ -339,12 +340,7 @@ pub fn export(
         };
         put(&mut w, ch.tf, ns, &tf)?;
         count("/tf");
-        put(
-            &mut w,
-            ch.bodies,
-            ns,
-            &SceneUpdate::of(body_entities(stamp)),
-        )?;
+        put(&mut w, ch.bodies, ns, &bodies.at(stamp))?;
         count("/bodies");
         if let Some(c) = ch.muscles {
             let act = extras.activations.as_ref();
@@ -496,6 +492,65 @@ pub fn export(
         bytes: bytes.len() as u64,
     };
     Ok((bytes, summary))
+}
+
+/// A timestamp no trial reaches, marking where a template's stamps go.
+const STAMP_SENTINEL: Time = Time {
+    sec: u32::MAX,
+    nsec: 999_999_999,
+};
+
+/// A message that differs from frame to frame only in its timestamps (the
+/// bodies, fixed in their own frames): serialized once, with the stamps
+/// spliced in per frame, which gives the same bytes as serializing it anew.
+struct StampedTemplate {
+    pieces: Vec<Vec<u8>>,
+}
+
+impl StampedTemplate {
+    fn new(message: &dyn ErasedJson) -> Result<Self, ViewError> {
+        let json = message.to_json()?;
+        let marker = serde_json::to_vec(&STAMP_SENTINEL)
+            .map_err(|e| ViewError::Compute(format!("encoding JSON: {e}")))?;
+        let mut pieces = Vec::new();
+        let mut rest = &json[..];
+        while let Some(at) = rest.windows(marker.len()).position(|w| w == marker) {
+            pieces.push(rest[..at].to_vec());
+            rest = &rest[at + marker.len()..];
+        }
+        pieces.push(rest.to_vec());
+        Ok(Self { pieces })
+    }
+
+    fn at(&self, stamp: Time) -> StampedMessage<'_> {
+        StampedMessage {
+            template: self,
+            stamp,
+        }
+    }
+}
+
+/// A [`StampedTemplate`] at one time.
+struct StampedMessage<'a> {
+    template: &'a StampedTemplate,
+    stamp: Time,
+}
+
+impl ErasedJson for StampedMessage<'_> {
+    fn to_json(&self) -> Result<Vec<u8>, ViewError> {
+        let stamp = serde_json::to_vec(&self.stamp)
+            .map_err(|e| ViewError::Compute(format!("encoding JSON: {e}")))?;
+        let pieces = &self.template.pieces;
+        let mut out =
+            Vec::with_capacity(pieces.iter().map(Vec::len).sum::<usize>() + 32 * pieces.len());
+        for (k, piece) in pieces.iter().enumerate() {
+            if k > 0 {
+                out.extend_from_slice(&stamp);
+            }
+            out.extend_from_slice(piece);
+        }
+        Ok(out)
+    }
 }
 
 /// Serialize any message to JSON bytes (object-safe).
