@@ -103,23 +103,9 @@ pub fn column<'a>(t: &'a DataTable, name: &str) -> Result<&'a [f64]> {
     Ok(t.column(name)?)
 }
 
-/// The columns to analyse: those named, or every column but `time` and `exclude`.
+/// The columns to analyse (the library's [`msk_normalize::apply::pick_columns`]).
 pub fn pick_columns(t: &DataTable, named: &[String], exclude: &[&str]) -> Result<Vec<String>> {
-    let cols = if named.is_empty() {
-        t.data_labels(exclude)
-    } else {
-        for n in named {
-            t.column(n)?;
-        }
-        named.to_vec()
-    };
-    if cols.is_empty() {
-        anyhow::bail!(msk_normalize::NormalizeError::InvalidInput {
-            what: t.source.display().to_string(),
-            message: "no data columns to analyse".into(),
-        });
-    }
-    Ok(cols)
+    Ok(msk_normalize::apply::pick_columns(t, named, exclude)?)
 }
 
 /// Writes a result table (CSV to a file or stdout) and the optional report.
