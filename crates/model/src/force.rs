@@ -276,6 +276,26 @@ impl BushingCurve {
         "theta_x", "theta_y", "theta_z", "delta_x", "delta_y", "delta_z",
     ];
 
+    /// `FunctionBasedBushingForce`'s six function properties, in order.
+    pub const FUNCTION_PROPERTIES: [&'static str; 6] = [
+        "m_x_theta_x_function",
+        "m_y_theta_y_function",
+        "m_z_theta_z_function",
+        "f_x_delta_x_function",
+        "f_y_delta_y_function",
+        "f_z_delta_z_function",
+    ];
+
+    /// `ExpressionBasedBushingForce`'s six expression properties, in order.
+    pub const EXPRESSION_PROPERTIES: [&'static str; 6] = [
+        "Mx_expression",
+        "My_expression",
+        "Mz_expression",
+        "Fx_expression",
+        "Fy_expression",
+        "Fz_expression",
+    ];
+
     /// The curve's value for component `k` (0..6) of the deflections `dq`.
     pub fn eval(&self, k: usize, dq: &[f64; 6]) -> f64 {
         match self {

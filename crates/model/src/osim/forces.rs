@@ -397,22 +397,8 @@ pub fn read_force(
                 })
             }
             "FunctionBasedBushingForce" | "ExpressionBasedBushingForce" => {
-                const FUNCTIONS: [&str; 6] = [
-                    "m_x_theta_x_function",
-                    "m_y_theta_y_function",
-                    "m_z_theta_z_function",
-                    "f_x_delta_x_function",
-                    "f_y_delta_y_function",
-                    "f_z_delta_z_function",
-                ];
-                const EXPRESSIONS: [&str; 6] = [
-                    "Mx_expression",
-                    "My_expression",
-                    "Mz_expression",
-                    "Fx_expression",
-                    "Fy_expression",
-                    "Fz_expression",
-                ];
+                const FUNCTIONS: [&str; 6] = BushingCurve::FUNCTION_PROPERTIES;
+                const EXPRESSIONS: [&str; 6] = BushingCurve::EXPRESSION_PROPERTIES;
                 let expression = f.tag == "ExpressionBasedBushingForce";
                 typed = if expression {
                     &[

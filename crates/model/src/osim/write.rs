@@ -5,9 +5,9 @@ use std::path::Path;
 use super::functions::{function_element, num_el, nums_el};
 use super::OsimError;
 use crate::model::{
-    BodyFrame, Bushing, Constraint, Coordinate, Force, ForceKind, GeometryPath, Joint, JointKind,
-    Model, NonlinearBushing, PathPointKind, PointActuator, PointToPointActuator, TorqueActuator,
-    WrapObject, WrapShape,
+    BodyFrame, Bushing, BushingCurve, Constraint, Coordinate, Force, ForceKind, GeometryPath,
+    Joint, JointKind, Model, NonlinearBushing, PathPointKind, PointActuator, PointToPointActuator,
+    TorqueActuator, WrapObject, WrapShape,
 };
 use msk_formats::xml::Element;
 
@@ -500,30 +500,12 @@ fn force(model: &Model, f: &Force) -> Element {
             c.push(text("socket_frame1", s1));
             c.push(text("socket_frame2", s2));
             c.push(frames);
-            const FUNCTIONS: [&str; 6] = [
-                "m_x_theta_x_function",
-                "m_y_theta_y_function",
-                "m_z_theta_z_function",
-                "f_x_delta_x_function",
-                "f_y_delta_y_function",
-                "f_z_delta_z_function",
-            ];
-            const EXPRESSIONS: [&str; 6] = [
-                "Mx_expression",
-                "My_expression",
-                "Mz_expression",
-                "Fx_expression",
-                "Fy_expression",
-                "Fz_expression",
-            ];
+            const FUNCTIONS: [&str; 6] = BushingCurve::FUNCTION_PROPERTIES;
+            const EXPRESSIONS: [&str; 6] = BushingCurve::EXPRESSION_PROPERTIES;
             for (k, curve) in stiffness.iter().enumerate() {
                 match curve {
-                    crate::model::BushingCurve::Function(fun) => {
-                        c.push(function_element(fun, FUNCTIONS[k]))
-                    }
-                    crate::model::BushingCurve::Expression(e) => {
-                        c.push(text(EXPRESSIONS[k], e.text.clone()))
-                    }
+                    BushingCurve::Function(fun) => c.push(function_element(fun, FUNCTIONS[k])),
+                    BushingCurve::Expression(e) => c.push(text(EXPRESSIONS[k], e.text.clone())),
                 }
             }
             c.push(vec3("rotational_damping", rotational_damping));
