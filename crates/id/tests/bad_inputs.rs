@@ -146,6 +146,33 @@ fn filter_loads_cutoff_above_nyquist_is_lowered_with_msk_ids_warning() {
 }
 
 #[test]
+fn filter_loads_summary_names_the_cutoff_it_used_not_the_one_requested() {
+    let dir = setup();
+    let out = Command::cargo_bin("msk-filter-loads")
+        .unwrap()
+        .current_dir(dir.path())
+        .args(["--external-loads", "grf.xml", "--lowpass", "100000"])
+        .args(["--out", "filtered.xml"])
+        .assert()
+        .code(0)
+        .get_output()
+        .clone();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let used = stderr
+        .split("; ")
+        .nth(1)
+        .and_then(|s| s.split(" Hz used").next())
+        .unwrap_or_else(|| panic!("no cutoff-used warning in {stderr}"));
+    let used: f64 = used.parse().unwrap();
+    assert!(used > 0.0 && used < 100000.0, "{stderr}");
+    assert!(
+        stderr.contains(&format!("columns filtered at {used} Hz")),
+        "the summary should name the {used} Hz applied: {stderr}"
+    );
+    assert!(!stderr.contains("filtered at 100000 Hz"), "{stderr}");
+}
+
+#[test]
 fn forces_taken_as_zero_are_summarised_per_class() {
     let dir = setup();
     let out = id(dir.path())
