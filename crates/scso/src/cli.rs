@@ -45,7 +45,8 @@ pub struct Args {
     /// Per-muscle q: lines `<muscle> <q>` (`#` comments); others keep --q.
     #[arg(long)]
     pub q_file: Option<PathBuf>,
-    /// Joints to stabilize (comma-separated; default: every joint a muscle crosses).
+    /// Joints to stabilize (comma-separated; default: every joint a muscle
+    /// crosses). A named joint no muscle crosses is refused.
     #[arg(long, value_delimiter = ',')]
     pub joints: Option<Vec<String>>,
     /// Joint-fixed axes (comma-separated).
@@ -276,6 +277,83 @@ pub fn run_with(p: &Prepared, reuse_stable_so: bool) -> Result<ScsoResult, ScsoE
     run_trial(&system, &mut ws, &p.frames)
 }
 
+/// When stability rows are short in every infeasible frame, a sentence
+/// naming them, the muscles that cross their joints and how to leave the
+/// joints out: the usual cause is a joint that the model's muscles cross
+/// but cannot stiffen enough (the psoas alone at the hips of a trunk model).
+pub fn always_short_hint(
+    p: &Prepared,
+    infeasible: &[crate::run::InfeasibleFrame],
+) -> Option<String> {
+    let (first, rest) = infeasible.split_first()?;
+    let always: Vec<&str> = first
+        .2
+        .iter()
+        .map(|(r, _)| r.as_str())
+        .filter(|r| {
+            rest.iter()
+                .all(|(_, _, rows)| rows.iter().any(|(x, _)| x == r))
+        })
+        .collect();
+    if always.is_empty() {
+        return None;
+    }
+    let paths = msk_muscle::path::PathSet::new(&p.model).ok()?;
+    let mut joints: Vec<msk_model::model::JointIndex> = Vec::new();
+    for row in &p.spec.rows {
+        if always.contains(&row.name.as_str()) && !joints.contains(&row.joint) {
+            joints.push(row.joint);
+        }
+    }
+    let crossing: Vec<String> = joints
+        .iter()
+        .map(|&j| {
+            let muscles = crate::spec::crossing_muscles(&p.model, &paths, j);
+            let shown = muscles
+                .iter()
+                .take(6)
+                .copied()
+                .collect::<Vec<_>>()
+                .join(", ");
+            let more = muscles.len().saturating_sub(6);
+            let more = if more > 0 {
+                format!(" and {more} more")
+            } else {
+                String::new()
+            };
+            format!(
+                "{} by {} muscle(s): {shown}{more}",
+                p.model.joints[j].name,
+                muscles.len()
+            )
+        })
+        .collect();
+    let keep: Vec<&str> = p
+        .spec
+        .rows
+        .iter()
+        .filter(|r| !joints.contains(&r.joint))
+        .map(|r| p.model.joints[r.joint].name.as_str())
+        .fold(Vec::new(), |mut v, n| {
+            if !v.contains(&n) {
+                v.push(n);
+            }
+            v
+        });
+    let suggestion = if keep.is_empty() {
+        "lower --stability-level or raise --q".to_string()
+    } else {
+        format!("leave them out with --joints {}", keep.join(","))
+    };
+    Some(format!(
+        "{} short in all {} infeasible frames: the muscles crossing these joints cannot \
+         stiffen them enough ({}); {suggestion}",
+        always.join(", "),
+        infeasible.len(),
+        crossing.join("; ")
+    ))
+}
+
 /// Entry point of the binary.
 pub fn main() -> ExitCode {
     let args = Args::parse();
@@ -346,6 +424,9 @@ pub fn main() -> ExitCode {
             list.push("no detail from the solver".into());
         }
         eprintln!("msk-scso: t = {t}: {status:?}: {}", list.join(", "));
+    }
+    if let Some(hint) = always_short_hint(&prepared, &result.infeasible) {
+        eprintln!("msk-scso: {hint}");
     }
     if !result.infeasible.is_empty() && !args.so.allow_infeasible {
         return msk_cli::infeasible("msk-scso", result.infeasible.len());

@@ -61,6 +61,17 @@ pub fn crossed_joints(model: &Model, paths: &PathSet) -> Vec<JointIndex> {
         .collect()
 }
 
+/// Names of the muscles whose path crosses joint `joint`.
+pub fn crossing_muscles<'a>(model: &Model, paths: &'a PathSet, joint: JointIndex) -> Vec<&'a str> {
+    let topo = Topology::new(model);
+    paths
+        .paths
+        .iter()
+        .filter(|p| can_cross(p, &topo.child_side[joint]))
+        .map(|p| p.name.as_str())
+        .collect()
+}
+
 impl StabilitySpec {
     /// Rows for `joints` (names; None: [`crossed_joints`]) and `axes`, each
     /// at `level`, with the same `q` for all `n_actuators`.
@@ -87,8 +98,23 @@ impl StabilitySpec {
                         ))
                     })
                 })
-                .collect::<Result<_, _>>()?,
+                .collect::<Result<Vec<_>, _>>()?,
         };
+        if joints.is_some() {
+            let crossed = crossed_joints(model, paths);
+            if let Some(&j) = js.iter().find(|j| !crossed.contains(j)) {
+                return Err(ScsoError::Usage(format!(
+                    "--joints: no muscle of model {:?} crosses joint {:?}, so muscles cannot \
+                     stabilize it; expected joints that muscles cross: {:?}",
+                    model.name,
+                    model.joints[j].name,
+                    crossed
+                        .iter()
+                        .map(|&c| &model.joints[c].name)
+                        .collect::<Vec<_>>()
+                )));
+            }
+        }
         let mut rows = Vec::new();
         for j in js {
             for &axis in axes {
