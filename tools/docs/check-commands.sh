@@ -76,13 +76,17 @@ run scale "$BIN/msk-scale" --model "$M" --mass 82 --out "$OUT/lifting_82kg.osim"
 run normalize-help "$BIN/msk-normalize" timenorm --help
 run view-help sh -c "'$BIN/msk-view' mcap --help && '$BIN/msk-view' report --help"
 
-# tools/pipeline/Makefile's header: TIME, SO=msk-scso, APPROACH=1, TRIALS.
+# tools/pipeline/Makefile's header: TIME, SO=msk-scso, APPROACH=1 to 5, TRIALS.
 P="make -C $ROOT/tools/pipeline BIN=$BIN FIXTURES=$F OUT=$OUT/pipeline TRIALS=stoop_natural"
 run pipeline-time $P TIME="1.9 2.3"
 expect "$OUT/pipeline/stoop_natural_peaks.csv"
 run pipeline-scso $P TIME="1.9 2.3" SO=msk-scso
 expect "$OUT/pipeline/stoop_natural_jra_scso.sto" "$OUT/pipeline/stoop_natural_peaks_scso.csv"
 run pipeline-approach1 $P TIME="1.9 2.3" APPROACH=1
+for a in 2 3 4 5; do
+    run pipeline-approach$a $P TIME="1.9 2.3" APPROACH=$a
+    expect "$OUT/pipeline/stoop_natural_peaks_a$a.csv" "$OUT/pipeline/stoop_natural_jra_so_a$a.sto"
+done
 
 # docs/ehfm.md: one trial, three approaches (the agreement step skipped, said why).
 run ehfm-one-trial make -C "$ROOT/tools/ehfm" all BIN="$BIN" FIXTURES="$F" OUT="$OUT/ehfm" \
