@@ -130,23 +130,7 @@ fn filter_loads_default_data_over_the_input_data_is_refused() {
 }
 
 #[test]
-fn filter_loads_cutoff_above_nyquist_is_lowered_with_msk_ids_warning() {
-    let dir = setup();
-    Command::cargo_bin("msk-filter-loads")
-        .unwrap()
-        .current_dir(dir.path())
-        .args(["--external-loads", "grf.xml", "--lowpass", "100000"])
-        .args(["--out", "filtered.xml"])
-        .assert()
-        .code(0)
-        .stderr(contains(
-            "cutoff 100000 Hz is not below half the sampling rate;",
-        ))
-        .stderr(contains("Hz used, as OpenSim does"));
-}
-
-#[test]
-fn filter_loads_summary_names_the_cutoff_it_used_not_the_one_requested() {
+fn filter_loads_cutoff_above_nyquist_is_lowered_with_msk_ids_warning_and_the_summary_names_it() {
     let dir = setup();
     let out = Command::cargo_bin("msk-filter-loads")
         .unwrap()
@@ -158,6 +142,11 @@ fn filter_loads_summary_names_the_cutoff_it_used_not_the_one_requested() {
         .get_output()
         .clone();
     let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("cutoff 100000 Hz is not below half the sampling rate;")
+            && stderr.contains("Hz used, as OpenSim does"),
+        "msk-id's wording: {stderr}"
+    );
     let used = stderr
         .split("; ")
         .nth(1)
