@@ -61,14 +61,7 @@ pub fn add_box_mass(
         let i = body.inertia_matrix() + shift(mh, ch - c) + shift(added, p - c);
         body.mass = m;
         body.mass_center = c;
-        body.inertia = [
-            i[(0, 0)],
-            i[(1, 1)],
-            i[(2, 2)],
-            i[(0, 1)],
-            i[(0, 2)],
-            i[(1, 2)],
-        ];
+        body.set_inertia_matrix(&i);
     }
     Ok(out)
 }

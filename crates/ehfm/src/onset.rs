@@ -288,18 +288,13 @@ mod tests {
             })
             .map(|p: Vector3<f64>| p.into())
             .collect();
-        let markers = MarkerTable {
-            marker_names: vec!["RMC3".into(), "LMC3".into()],
-            frame_numbers: (1..=n as i64).collect(),
-            time: time.clone(),
+        let markers = MarkerTable::uniform(
+            vec!["RMC3".into(), "LMC3".into()],
+            time.clone(),
             positions,
-            data_rate: rate,
-            camera_rate: rate,
-            units: LengthUnit::Meters,
-            orig_data_rate: rate,
-            orig_data_start_frame: 1,
-            orig_num_frames: n as i64,
-        };
+            rate,
+            LengthUnit::Meters,
+        );
         let options = CycleOptions::default();
         let mean = (v[0].norm() + v[1].norm()) / 2.0;
         let (on, off) = (t0 + options.threshold / mean, t3 - options.threshold / mean);

@@ -92,6 +92,31 @@ pub struct MarkerTable {
 }
 
 impl MarkerTable {
+    /// A table recorded at `rate` Hz from its first frame on, as a
+    /// generator or an export writes one: frames numbered from 1, the
+    /// camera and original rates equal to `rate`, every frame original.
+    pub fn uniform(
+        marker_names: Vec<String>,
+        time: Vec<f64>,
+        positions: Vec<[f64; 3]>,
+        rate: f64,
+        units: LengthUnit,
+    ) -> Self {
+        let n = time.len() as i64;
+        Self {
+            marker_names,
+            time,
+            frame_numbers: (1..=n).collect(),
+            positions,
+            data_rate: rate,
+            camera_rate: rate,
+            units,
+            orig_data_rate: rate,
+            orig_data_start_frame: 1,
+            orig_num_frames: n,
+        }
+    }
+
     /// Number of frames.
     pub fn nframes(&self) -> usize {
         self.time.len()

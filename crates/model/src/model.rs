@@ -108,6 +108,19 @@ impl Body {
         let [xx, yy, zz, xy, xz, yz] = self.inertia;
         Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
     }
+
+    /// Set the inertia from a tensor about the centre of mass in body axes
+    /// (its upper triangle: the tensor is taken as symmetric).
+    pub fn set_inertia_matrix(&mut self, i: &Matrix3<f64>) {
+        self.inertia = [
+            i[(0, 0)],
+            i[(1, 1)],
+            i[(2, 2)],
+            i[(0, 1)],
+            i[(0, 2)],
+            i[(1, 2)],
+        ];
+    }
 }
 
 /// A frame fixed on a body: `translation` and body-fixed X-Y-Z `orientation`
@@ -504,5 +517,29 @@ impl Model {
             ForceKind::Muscle(m) => Some((f, m)),
             _ => None,
         })
+    }
+}
+
+#[cfg(test)]
+mod inertia_tests {
+    use super::*;
+
+    #[test]
+    fn set_inertia_matrix_inverts_inertia_matrix() {
+        let mut body = Body {
+            name: "b".into(),
+            mass: 1.0,
+            mass_center: Vector3::zeros(),
+            inertia: [1.0, 2.0, 3.0, 0.1, -0.2, 0.3],
+            joint: None,
+            visual: Vec::new(),
+        };
+        let i = body.inertia_matrix();
+        assert_eq!(i[(1, 0)], 0.1);
+        assert_eq!(i[(2, 0)], -0.2);
+        assert_eq!(i[(2, 1)], 0.3);
+        body.inertia = [0.0; 6];
+        body.set_inertia_matrix(&i);
+        assert_eq!(body.inertia, [1.0, 2.0, 3.0, 0.1, -0.2, 0.3]);
     }
 }

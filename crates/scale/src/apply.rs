@@ -415,14 +415,7 @@ pub fn scale_inertial_properties(
             }
         }
     }
-    body.inertia = [
-        i[(0, 0)],
-        i[(1, 1)],
-        i[(2, 2)],
-        i[(0, 1)],
-        i[(0, 2)],
-        i[(1, 2)],
-    ];
+    body.set_inertia_matrix(&i);
 }
 
 #[cfg(test)]

@@ -53,22 +53,17 @@ pub fn generate(name: &str) -> (Model, Trial) {
 /// The trial's markers as a table in metres, noise-free or noisy.
 pub fn marker_table(t: &Trial, noisy: bool) -> MarkerTable {
     let n = t.nframes();
-    MarkerTable {
-        marker_names: t.marker_names.clone(),
-        time: t.time.clone(),
-        frame_numbers: (1..=n as i64).collect(),
-        positions: if noisy {
+    MarkerTable::uniform(
+        t.marker_names.clone(),
+        t.time.clone(),
+        if noisy {
             t.noisy_markers.iter().map(|&p| p.into()).collect()
         } else {
             t.markers.iter().map(|&p| p.into()).collect()
         },
-        data_rate: trial::RATE,
-        camera_rate: trial::RATE,
-        units: LengthUnit::Meters,
-        orig_data_rate: trial::RATE,
-        orig_data_start_frame: 1,
-        orig_num_frames: n as i64,
-    }
+        trial::RATE,
+        LengthUnit::Meters,
+    )
 }
 
 /// The handling phase of a generated trial: its first and last frame

@@ -79,16 +79,11 @@ pub fn synthesize(
     } else {
         1.0
     };
-    MarkerTable {
-        marker_names: model.markers.iter().map(|m| m.name.clone()).collect(),
-        time: times.to_vec(),
-        frame_numbers: (1..=times.len() as i64).collect(),
+    MarkerTable::uniform(
+        model.markers.iter().map(|m| m.name.clone()).collect(),
+        times.to_vec(),
         positions,
-        data_rate: rate,
-        camera_rate: rate,
+        rate,
         units,
-        orig_data_rate: rate,
-        orig_data_start_frame: 1,
-        orig_num_frames: times.len() as i64,
-    }
+    )
 }

@@ -192,18 +192,13 @@ pub fn markers(args: &MarkersArgs) -> Result<(), Failure> {
         .is_some_and(|e| e.eq_ignore_ascii_case("trc"));
     if is_trc {
         let rate = frame_rate(&motion.time);
-        let table = MarkerTable {
-            marker_names: model.markers.iter().map(|m| m.name.clone()).collect(),
-            frame_numbers: (1..=motion.len() as i64).collect(),
-            time: motion.time.clone(),
+        let table = MarkerTable::uniform(
+            model.markers.iter().map(|m| m.name.clone()).collect(),
+            motion.time.clone(),
             positions,
-            data_rate: rate,
-            camera_rate: rate,
-            units: LengthUnit::Meters,
-            orig_data_rate: rate,
-            orig_data_start_frame: 1,
-            orig_num_frames: motion.len() as i64,
-        };
+            rate,
+            LengthUnit::Meters,
+        );
         write_trc(&args.out, &table).compute("writing the output")
     } else {
         let labels = model
