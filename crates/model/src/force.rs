@@ -116,6 +116,21 @@ impl ForceKind {
     }
 }
 
+/// A property of a force element as the `.osim` file names and holds it:
+/// what the writer writes and `msk-model inspect` reports, listed once per
+/// class by its `properties` method, in the file's order.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Property<'a> {
+    /// A number.
+    Number(f64),
+    /// A flag.
+    Flag(bool),
+    /// A vector.
+    Vector(&'a Vector3<f64>),
+    /// A body, by name.
+    Body(BodyIndex),
+}
+
 /// `PointActuator`: a force along a direction at a point of one body.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PointActuator {
@@ -136,6 +151,18 @@ pub struct PointActuator {
 }
 
 impl PointActuator {
+    /// Its properties but the control bounds, in the file's order.
+    pub fn properties(&self) -> [(&'static str, Property<'_>); 6] {
+        [
+            ("body", Property::Body(self.body)),
+            ("point", Property::Vector(&self.point)),
+            ("point_is_global", Property::Flag(self.point_is_global)),
+            ("direction", Property::Vector(&self.direction)),
+            ("force_is_global", Property::Flag(self.force_is_global)),
+            ("optimal_force", Property::Number(self.optimal_force)),
+        ]
+    }
+
     /// The point of application in ground, `pose` being the body's pose.
     pub fn point_in_ground(&self, pose: &IsometryMatrix3<f64>) -> Vector3<f64> {
         if self.point_is_global {
@@ -192,6 +219,17 @@ pub struct TorqueActuator {
 }
 
 impl TorqueActuator {
+    /// Its properties but the control bounds, in the file's order.
+    pub fn properties(&self) -> [(&'static str, Property<'_>); 5] {
+        [
+            ("bodyA", Property::Body(self.body_a)),
+            ("bodyB", Property::Body(self.body_b)),
+            ("axis", Property::Vector(&self.axis)),
+            ("torque_is_global", Property::Flag(self.torque_is_global)),
+            ("optimal_force", Property::Number(self.optimal_force)),
+        ]
+    }
+
     /// The torque of `magnitude` about the (normalized) axis, in ground;
     /// `rotation_a` is body A's orientation. A zero axis gives none.
     pub fn torque_in_ground(&self, rotation_a: &Rotation3<f64>, magnitude: f64) -> Vector3<f64> {
@@ -223,6 +261,20 @@ pub struct PointToPointActuator {
     pub control: [f64; 2],
 }
 
+impl PointToPointActuator {
+    /// Its properties but the control bounds, in the file's order.
+    pub fn properties(&self) -> [(&'static str, Property<'_>); 6] {
+        [
+            ("bodyA", Property::Body(self.body_a)),
+            ("bodyB", Property::Body(self.body_b)),
+            ("pointA", Property::Vector(&self.point_a)),
+            ("pointB", Property::Vector(&self.point_b)),
+            ("points_are_global", Property::Flag(self.points_are_global)),
+            ("optimal_force", Property::Number(self.optimal_force)),
+        ]
+    }
+}
+
 /// `BushingForce`: linear springs and dampers between two frames.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Bushing {
@@ -238,6 +290,30 @@ pub struct Bushing {
     pub rotational_damping: Vector3<f64>,
     /// Translational damping.
     pub translational_damping: Vector3<f64>,
+}
+
+impl Bushing {
+    /// Its properties but the two frames, in the file's order.
+    pub fn properties(&self) -> [(&'static str, Property<'_>); 4] {
+        [
+            (
+                "rotational_stiffness",
+                Property::Vector(&self.rotational_stiffness),
+            ),
+            (
+                "translational_stiffness",
+                Property::Vector(&self.translational_stiffness),
+            ),
+            (
+                "rotational_damping",
+                Property::Vector(&self.rotational_damping),
+            ),
+            (
+                "translational_damping",
+                Property::Vector(&self.translational_damping),
+            ),
+        ]
+    }
 }
 
 /// `FunctionBasedBushingForce` and `ExpressionBasedBushingForce`: each of

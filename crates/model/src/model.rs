@@ -16,7 +16,7 @@ use msk_formats::xml::Element;
 
 pub use crate::force::{
     Bushing, BushingCurve, CoordinateLimit, Force, ForceKind, NonlinearBushing, PointActuator,
-    PointToPointActuator, TorqueActuator,
+    PointToPointActuator, Property, TorqueActuator,
 };
 
 /// `SimTK::SignificantReal` for double (eps^(7/8)).

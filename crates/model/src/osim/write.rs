@@ -5,9 +5,8 @@ use std::path::Path;
 use super::functions::{function_element, num_el, nums_el};
 use super::OsimError;
 use crate::model::{
-    BodyFrame, Bushing, BushingCurve, Constraint, Coordinate, Force, ForceKind, GeometryPath,
-    Joint, JointKind, Model, NonlinearBushing, PathPointKind, PointActuator, PointToPointActuator,
-    TorqueActuator, WrapObject, WrapShape,
+    BodyFrame, BushingCurve, Constraint, Coordinate, Force, ForceKind, GeometryPath, Joint,
+    JointKind, Model, NonlinearBushing, PathPointKind, Property, WrapObject, WrapShape,
 };
 use msk_formats::xml::Element;
 
@@ -364,6 +363,18 @@ fn path(model: &Model, p: &GeometryPath) -> Element {
     e
 }
 
+/// Append `props` as the file's elements (bodies by name).
+fn properties(c: &mut Vec<Element>, model: &Model, props: &[(&str, Property)]) {
+    for &(name, p) in props {
+        c.push(match p {
+            Property::Number(v) => num_el(name, v),
+            Property::Flag(b) => boolean(name, b),
+            Property::Vector(v) => vec3(name, v),
+            Property::Body(b) => text(name, model.bodies[b].name.clone()),
+        });
+    }
+}
+
 fn control(e: &mut Element, c: &[f64; 2]) {
     e.children.push(num_el("min_control", c[0]));
     e.children.push(num_el("max_control", c[1]));
@@ -419,73 +430,26 @@ fn force(model: &Model, f: &Force) -> Element {
             c.push(num_el("optimal_force", *optimal_force));
             control(&mut e, ctl);
         }
-        ForceKind::PointActuator(PointActuator {
-            body,
-            point,
-            point_is_global,
-            direction,
-            force_is_global,
-            optimal_force,
-            control: ctl,
-        }) => {
-            c.push(text("body", model.bodies[*body].name.clone()));
-            c.push(vec3("point", point));
-            c.push(boolean("point_is_global", *point_is_global));
-            c.push(vec3("direction", direction));
-            c.push(boolean("force_is_global", *force_is_global));
-            c.push(num_el("optimal_force", *optimal_force));
-            control(&mut e, ctl);
+        ForceKind::PointActuator(a) => {
+            properties(c, model, &a.properties());
+            control(&mut e, &a.control);
         }
-        ForceKind::TorqueActuator(TorqueActuator {
-            body_a,
-            body_b,
-            axis,
-            torque_is_global,
-            optimal_force,
-            control: ctl,
-        }) => {
-            c.push(text("bodyA", model.bodies[*body_a].name.clone()));
-            c.push(text("bodyB", model.bodies[*body_b].name.clone()));
-            c.push(vec3("axis", axis));
-            c.push(boolean("torque_is_global", *torque_is_global));
-            c.push(num_el("optimal_force", *optimal_force));
-            control(&mut e, ctl);
+        ForceKind::TorqueActuator(a) => {
+            properties(c, model, &a.properties());
+            control(&mut e, &a.control);
         }
-        ForceKind::PointToPointActuator(PointToPointActuator {
-            body_a,
-            point_a,
-            body_b,
-            point_b,
-            points_are_global,
-            optimal_force,
-            control: ctl,
-        }) => {
-            c.push(text("bodyA", model.bodies[*body_a].name.clone()));
-            c.push(text("bodyB", model.bodies[*body_b].name.clone()));
-            c.push(vec3("pointA", point_a));
-            c.push(vec3("pointB", point_b));
-            c.push(boolean("points_are_global", *points_are_global));
-            c.push(num_el("optimal_force", *optimal_force));
-            control(&mut e, ctl);
+        ForceKind::PointToPointActuator(a) => {
+            properties(c, model, &a.properties());
+            control(&mut e, &a.control);
         }
-        ForceKind::Bushing(Bushing {
-            frame1,
-            frame2,
-            rotational_stiffness,
-            translational_stiffness,
-            rotational_damping,
-            translational_damping,
-        }) => {
+        ForceKind::Bushing(bushing) => {
             let mut frames = Element::new("frames");
-            let s1 = frame_socket(model, frame1, &mut frames);
-            let s2 = frame_socket(model, frame2, &mut frames);
+            let s1 = frame_socket(model, &bushing.frame1, &mut frames);
+            let s2 = frame_socket(model, &bushing.frame2, &mut frames);
             c.push(text("socket_frame1", s1));
             c.push(text("socket_frame2", s2));
             c.push(frames);
-            c.push(vec3("rotational_stiffness", rotational_stiffness));
-            c.push(vec3("translational_stiffness", translational_stiffness));
-            c.push(vec3("rotational_damping", rotational_damping));
-            c.push(vec3("translational_damping", translational_damping));
+            properties(c, model, &bushing.properties());
         }
         ForceKind::NonlinearBushing(NonlinearBushing {
             frame1,

@@ -23,8 +23,7 @@ use std::collections::BTreeMap;
 
 use msk_model::function::Function;
 use msk_model::model::{
-    BodyFrame, Bushing, Constraint, Force, ForceKind, Model, Muscle, NonlinearBushing,
-    PointActuator, PointToPointActuator, TorqueActuator, WrapShape,
+    BodyFrame, Constraint, Force, ForceKind, Model, Muscle, NonlinearBushing, Property, WrapShape,
 };
 use msk_model::osim::defaults;
 use serde::ser::{Serialize, Serializer};
@@ -238,6 +237,30 @@ fn path(model: &Model, p: &msk_model::model::GeometryPath) -> Value {
     })
 }
 
+/// `props` as JSON values (bodies by name).
+fn properties(model: &Model, props: &[(&str, Property)]) -> Map<String, Value> {
+    props
+        .iter()
+        .map(|&(name, p)| {
+            let v = match p {
+                Property::Number(v) => num(v),
+                Property::Flag(b) => json!(b),
+                Property::Vector(v) => vec3(v),
+                Property::Body(b) => json!(body_name(model, b)),
+            };
+            (name.to_string(), v)
+        })
+        .collect()
+}
+
+/// An actuator's properties and control bounds.
+fn actuator(model: &Model, props: &[(&str, Property)], control: &[f64; 2]) -> Value {
+    let mut o = properties(model, props);
+    o.insert("min_control".into(), num(control[0]));
+    o.insert("max_control".into(), num(control[1]));
+    Value::Object(o)
+}
+
 /// A force other than a muscle: its class-specific properties.
 pub fn other_force(model: &Model, f: &Force) -> Value {
     let mut v = json!({
@@ -259,79 +282,15 @@ pub fn other_force(model: &Model, f: &Force) -> Value {
                 "min_control": lo, "max_control": hi,
             })
         }
-        ForceKind::PointActuator(PointActuator {
-            body,
-            point,
-            point_is_global,
-            direction,
-            force_is_global,
-            optimal_force,
-            control: c,
-        }) => {
-            let (lo, hi) = control(c);
-            json!({
-                "body": body_name(model, *body),
-                "point": vec3(point),
-                "point_is_global": point_is_global,
-                "direction": vec3(direction),
-                "force_is_global": force_is_global,
-                "optimal_force": num(*optimal_force),
-                "min_control": lo, "max_control": hi,
-            })
+        ForceKind::PointActuator(a) => actuator(model, &a.properties(), &a.control),
+        ForceKind::TorqueActuator(a) => actuator(model, &a.properties(), &a.control),
+        ForceKind::PointToPointActuator(a) => actuator(model, &a.properties(), &a.control),
+        ForceKind::Bushing(b) => {
+            let mut o = properties(model, &b.properties());
+            o.insert("frame1".into(), frame(model, &b.frame1));
+            o.insert("frame2".into(), frame(model, &b.frame2));
+            Value::Object(o)
         }
-        ForceKind::TorqueActuator(TorqueActuator {
-            body_a,
-            body_b,
-            axis,
-            torque_is_global,
-            optimal_force,
-            control: c,
-        }) => {
-            let (lo, hi) = control(c);
-            json!({
-                "bodyA": body_name(model, *body_a),
-                "bodyB": body_name(model, *body_b),
-                "axis": vec3(axis),
-                "torque_is_global": torque_is_global,
-                "optimal_force": num(*optimal_force),
-                "min_control": lo, "max_control": hi,
-            })
-        }
-        ForceKind::PointToPointActuator(PointToPointActuator {
-            body_a,
-            point_a,
-            body_b,
-            point_b,
-            points_are_global,
-            optimal_force,
-            control: c,
-        }) => {
-            let (lo, hi) = control(c);
-            json!({
-                "bodyA": body_name(model, *body_a),
-                "pointA": vec3(point_a),
-                "bodyB": body_name(model, *body_b),
-                "pointB": vec3(point_b),
-                "points_are_global": points_are_global,
-                "optimal_force": num(*optimal_force),
-                "min_control": lo, "max_control": hi,
-            })
-        }
-        ForceKind::Bushing(Bushing {
-            frame1,
-            frame2,
-            rotational_stiffness,
-            translational_stiffness,
-            rotational_damping,
-            translational_damping,
-        }) => json!({
-            "frame1": frame(model, frame1),
-            "frame2": frame(model, frame2),
-            "rotational_stiffness": vec3(rotational_stiffness),
-            "translational_stiffness": vec3(translational_stiffness),
-            "rotational_damping": vec3(rotational_damping),
-            "translational_damping": vec3(translational_damping),
-        }),
         ForceKind::NonlinearBushing(NonlinearBushing {
             frame1,
             frame2,
