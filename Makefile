@@ -93,7 +93,8 @@ bench:
 # virtual environment under target/, the release binaries the cases run, then
 # tools/conformance over every case of tools/conformance/cases.toml, writing
 # docs/conformance.md and target/conformance/results.json.
-# CONFORMANCE_FLAGS="--only REGEX" runs some cases only (the report then holds those).
+# CONFORMANCE_FLAGS="--only REGEX" runs some cases only (the report then holds those);
+# "--jobs 1" runs the cases one at a time (default: one per core; costs are CPU times).
 PYTHON ?= python3
 CONFORMANCE_VENV := target/conformance-venv
 CONFORMANCE_BINS := msk-model msk-ik msk-id msk-so msk-jra msk-scale msk-ehfm msk-rra

@@ -1,14 +1,19 @@
 """`python -m conformance`: run the case list, write results.json and the report.
 
-Each case runs in its own worker process (`worker.py`), one after the
-other so that the timings are not perturbed by each other; a worker that
-dies or times out leaves the rows it had saved plus a "failed to run"
-row. Options: `--only REGEX` (case names), `--list`, `--no-report`.
+Each case runs in its own worker process (`worker.py`), `--jobs` of them
+at a time (default: one per core). The costs are CPU times of each
+worker's own processes (`runner.py`), so running cases side by side
+changes them little, while it halves the wall time on two cores; `--jobs
+1` runs them one after the other. A worker that dies or times out leaves
+the rows it had saved plus a "failed to run" row. Rows are reported in
+the case list's order whatever order the cases finish in. Options:
+`--only REGEX` (case names), `--list`, `--no-report`, `--jobs N`.
 """
 
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
 import datetime
 import json
 import os
@@ -39,6 +44,8 @@ def main(argv=None) -> int:
                    help="with --only: report the other cases from their rows of an earlier run")
     p.add_argument("--list", action="store_true")
     p.add_argument("--no-report", action="store_true")
+    p.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
+                   help="cases run side by side (default: one per core)")
     args = p.parse_args(argv)
     args.reference = os.path.abspath(args.reference)
     args.out = os.path.abspath(args.out)
@@ -65,8 +72,9 @@ def main(argv=None) -> int:
     started = time.perf_counter()
     all_rows = []
     env = dict(os.environ, PYTHONPATH=os.path.dirname(HERE))
-    for case in cases:
-        from .context import slug
+    from .context import slug
+
+    def run_case(case):
         case_dir = os.path.join(args.out, slug(case["name"]))
         rows_file = os.path.join(case_dir, "rows.json")
         if os.path.exists(rows_file):
@@ -94,13 +102,18 @@ def main(argv=None) -> int:
         if reason:
             rows.append(failed(case["name"], case.get("model", "").split(":", 1)[-1], "worker",
                                "the rest of the case", reason).to_json())
+        seconds = time.perf_counter() - t0
         for r in rows:
-            r["case_seconds"] = round(time.perf_counter() - t0, 1)
-        all_rows.extend(rows)
+            r["case_seconds"] = round(seconds, 1)
         bad = sum(1 for r in rows if r["status"] not in ("pass", "difference"))
-        print(f"{case['name']}: {len(rows)} rows, {bad} not passing, {time.perf_counter() - t0:.1f} s",
+        print(f"{case['name']}: {len(rows)} rows, {bad} not passing, {seconds:.1f} s",
               flush=True)
-    from .context import slug
+        return rows
+
+    jobs = max(1, args.jobs)
+    with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
+        for rows in pool.map(run_case, cases):
+            all_rows.extend(rows)
     for case in reused:
         rows_file = os.path.join(args.out, slug(case["name"]), "rows.json")
         if os.path.exists(rows_file):
@@ -121,6 +134,7 @@ def main(argv=None) -> int:
         "msk_dirty": bool(_git(root, "status", "--porcelain", "--untracked-files=no")),
         "cases": len(cases),
         "reused_cases": len(reused),
+        "jobs": jobs,
         "models": len({c.get("model") for c in cases if c.get("model")}),
     }
     results = os.path.join(args.out, "results.json")

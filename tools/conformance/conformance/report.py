@@ -71,7 +71,9 @@ def write(path: str, meta: dict, rows: list[dict]) -> None:
       "Every row runs one stage of one case through OpenSim's Python API and through "
       "msk's release binaries on the same inputs, in the same run.")
     w("")
-    w(f"- Run: {meta.get('date')}, {meta.get('elapsed_s')} s in all, {meta.get('machine')}; "
+    w(f"- Run: {meta.get('date')}, {meta.get('elapsed_s')} s in all"
+      + (f" ({meta['jobs']} cases at a time)" if meta.get("jobs") else "")
+      + f", {meta.get('machine')}; "
       f"OpenSim {meta.get('opensim')} (PyPI `opensim`), Python {meta.get('python')}; msk "
       f"{meta.get('msk_commit')}{' with uncommitted changes' if meta.get('msk_dirty') else ''}"
       + (f"; {meta['reused_cases']} cases' rows reused from an earlier run (`--reuse-others`)"
