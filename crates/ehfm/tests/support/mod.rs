@@ -52,7 +52,6 @@ pub fn generate(name: &str) -> (Model, Trial) {
 
 /// The trial's markers as a table in metres, noise-free or noisy.
 pub fn marker_table(t: &Trial, noisy: bool) -> MarkerTable {
-    let n = t.nframes();
     MarkerTable::uniform(
         t.marker_names.clone(),
         t.time.clone(),
