@@ -128,7 +128,7 @@ mod tests {
         // A hand of 0.5 kg with its centre at the origin, 5 kg added at
         // (0, -0.1, 0): the combined centre is at -0.1 * 5 / 5.5; the
         // moment about z through it is m_h c^2 + m_a (0.1 - c)^2 + I_zz.
-        let mut b = msk_model::builder::ModelBuilder::new("h");
+        let mut b = msk_model_builder::ModelBuilder::new("h");
         b.add_body(
             "hand_r",
             0.5,
@@ -138,9 +138,9 @@ mod tests {
         b.add_free_joint(
             "free",
             "ground",
-            msk_model::builder::Offset::identity(),
+            msk_model_builder::Offset::identity(),
             "hand_r",
-            msk_model::builder::Offset::identity(),
+            msk_model_builder::Offset::identity(),
             ["a", "b", "c", "x", "y", "z"],
         );
         b.add_marker("RMC3", "hand_r", Vector3::new(0.0, -0.1, 0.0));

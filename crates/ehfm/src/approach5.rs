@@ -30,8 +30,8 @@ use std::path::Path;
 use msk_formats::MarkerTable;
 use msk_ik::{run, RunOptions, Tasks};
 use msk_mechanics::kinematics::{self, Data};
-use msk_model::builder::{ModelBuilder, Offset};
 use msk_model::model::Model;
+use msk_model_builder::{ModelBuilder, Offset};
 use msk_signal::gcvspl::{FitMode, Fitter, Spline};
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 

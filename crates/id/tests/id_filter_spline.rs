@@ -8,7 +8,7 @@
 
 use msk_formats::Table;
 use msk_id::coordinates::{CoordinateOptions, CoordinateTrajectories};
-use msk_model::builder::{ModelBuilder, Offset};
+use msk_model_builder::{ModelBuilder, Offset};
 use msk_signal::filter::Butterworth3;
 use nalgebra::Vector3;
 use std::f64::consts::PI;

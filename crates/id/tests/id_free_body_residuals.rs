@@ -6,7 +6,7 @@ use msk_id::residuals::{free_base, Residuals};
 use msk_id::tool::InverseDynamics;
 use msk_mechanics::kinematics::body_mass_center;
 use msk_mechanics::loads::LoadSet;
-use msk_model::builder::{ModelBuilder, Offset};
+use msk_model_builder::{ModelBuilder, Offset};
 use nalgebra::Vector3;
 
 const MASS: f64 = 7.5;

@@ -316,8 +316,8 @@ impl ActuatorForces {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use msk_model::builder::{ModelBuilder, Offset};
     use msk_model::model::Force;
+    use msk_model_builder::{ModelBuilder, Offset};
 
     #[test]
     fn other_forces_record_columns_are_not_reported_as_extra() {

@@ -193,7 +193,7 @@ pub fn resolve(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use msk_model::builder::{ModelBuilder, Offset};
+    use msk_model_builder::{ModelBuilder, Offset};
 
     fn model() -> Model {
         let mut b = ModelBuilder::new("m");

@@ -11,8 +11,8 @@ use std::path::Path;
 use assert_cmd::Command;
 use msk_formats::external_loads::{write_external_loads, ExternalForce, ExternalLoads};
 use msk_formats::{read_storage, write_storage, Table, WriteOptions};
-use msk_model::builder::{ModelBuilder, Offset};
 use msk_model::model::{Force, ForceKind, PointToPointActuator};
+use msk_model_builder::{ModelBuilder, Offset};
 use nalgebra::{Rotation3, Vector3};
 
 const G: f64 = 9.80665;

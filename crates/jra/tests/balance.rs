@@ -16,8 +16,8 @@ use msk_formats::{write_storage, Precision, Table, WriteOptions};
 use msk_jra::output::OutputOptions;
 use msk_jra::tool::{run, JraInputs, KinematicInput};
 use msk_jra::Accelerations;
-use msk_model::builder::{ModelBuilder, Offset};
 use msk_model::model::{BodyFrame, Constraint, Force, ForceKind, Model};
+use msk_model_builder::{ModelBuilder, Offset};
 use nalgebra::Vector3;
 
 const G: f64 = 9.80665;

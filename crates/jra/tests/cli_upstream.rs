@@ -10,8 +10,8 @@ use std::path::Path;
 
 use assert_cmd::Command;
 use msk_formats::{read_storage, write_storage, Precision, Table, WriteOptions};
-use msk_model::builder::{ModelBuilder, Offset};
 use msk_model::model::{Force, ForceKind};
+use msk_model_builder::{ModelBuilder, Offset};
 use nalgebra::Vector3;
 
 const G: f64 = 9.80665;

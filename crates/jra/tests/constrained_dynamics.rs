@@ -17,9 +17,9 @@
 use msk_jra::selection::resolve;
 use msk_jra::{Accelerations, ActuatorSet, JointReaction};
 use msk_mechanics::loads::LoadSet;
-use msk_model::builder::{ModelBuilder, Offset};
 use msk_model::function::Function;
 use msk_model::model::{BodyFrame, Constraint, Force, ForceKind, Model};
+use msk_model_builder::{ModelBuilder, Offset};
 use nalgebra::Vector3;
 
 const G: f64 = 9.81;

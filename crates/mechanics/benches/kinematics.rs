@@ -2,9 +2,9 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use msk_mechanics::kinematics::{self, Data};
-use msk_model::builder::{AxisSpec, ModelBuilder, Offset};
 use msk_model::osim;
 use msk_model::{Function, Model};
+use msk_model_builder::{AxisSpec, ModelBuilder, Offset};
 use msk_test_support::reference::reference_file;
 use nalgebra::Vector3;
 use std::hint::black_box;

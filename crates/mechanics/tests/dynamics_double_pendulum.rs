@@ -3,7 +3,7 @@
 
 use msk_mechanics::dynamics::{inverse_dynamics, AppliedForces, DynamicsData};
 use msk_mechanics::kinematics::{self, Data};
-use msk_model::builder::{ModelBuilder, Offset};
+use msk_model_builder::{ModelBuilder, Offset};
 use nalgebra::Vector3;
 
 const L1: f64 = 0.8;

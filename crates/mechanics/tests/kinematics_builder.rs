@@ -2,9 +2,9 @@
 
 mod kinematics_support;
 
-use msk_model::builder::{AxisSpec, BuildError, ModelBuilder, Offset};
 use msk_model::model::{JointKind, MotionType};
 use msk_model::Function;
+use msk_model_builder::{AxisSpec, BuildError, ModelBuilder, Offset};
 use nalgebra::Vector3;
 
 fn unit() -> [f64; 6] {

@@ -14,13 +14,10 @@
 //! - [`coupler`]: the enforced coordinate couplers, checked and in evaluation order.
 //! - [`coupling`]: the speed coupling those couplers impose (moment arms, motions).
 //! - [`rotation`]: body-fixed X-Y-Z Euler angles to rotation matrices and back.
-//! - `builder` (feature `builder`): models built in code by name.
 //!
 //! What it assumes: OpenSim 4.6 semantics as documented in
 //! `shared/methods/opensim_notes.md`.
 
-#[cfg(any(test, feature = "builder"))]
-pub mod builder;
 pub mod coupler;
 pub mod coupling;
 pub mod expression;

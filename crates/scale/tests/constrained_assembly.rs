@@ -14,9 +14,9 @@
 use nalgebra::Vector3;
 
 use msk_ik::tasks::Tasks;
-use msk_model::builder::{ModelBuilder, Offset};
 use msk_model::model::{Constraint, Model};
 use msk_model::Function;
+use msk_model_builder::{ModelBuilder, Offset};
 use msk_scale::assembler::{assemble, AssemblyRun, OPENSIM_ACCURACY};
 
 const Q1: f64 = 0.2;

@@ -4,7 +4,7 @@
 use nalgebra::Vector3;
 
 use msk_formats::storage::{read_storage, write_storage_to, Precision, WriteOptions};
-use msk_model::builder::{ModelBuilder, Offset};
+use msk_model_builder::{ModelBuilder, Offset};
 use msk_scale::states::static_pose_states;
 use msk_scale::tool::{run_setup_file, ToolOptions};
 use msk_test_support::reference::reference_file;

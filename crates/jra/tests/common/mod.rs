@@ -6,9 +6,9 @@ use std::path::{Path, PathBuf};
 
 use msk_formats::{write_storage, Table, WriteOptions};
 use msk_jra::ActuatorSet;
-use msk_model::builder::{ModelBuilder, Offset};
 use msk_model::model::{Force, ForceKind, PointActuator, PointToPointActuator, TorqueActuator};
 use msk_model::Model;
+use msk_model_builder::{ModelBuilder, Offset};
 use nalgebra::Vector3;
 
 /// A pendulum: body `link` of `mass` kg (mass centre 0.5 m below the pin)

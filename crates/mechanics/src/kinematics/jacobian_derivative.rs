@@ -149,8 +149,8 @@ fn joint_own(
 mod tests {
     use super::*;
     use crate::kinematics::{frame_jacobian, update_positions};
-    use msk_model::builder::{AxisSpec, ModelBuilder, Offset};
     use msk_model::function::Function;
+    use msk_model_builder::{AxisSpec, ModelBuilder, Offset};
 
     /// A chain with a free joint, a custom joint whose axes are driven by
     /// non-linear functions (one coordinate driving two rotations and a

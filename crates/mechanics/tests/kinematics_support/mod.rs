@@ -1,9 +1,9 @@
 //! Hand-built models and smooth motions shared by the kinematics tests.
 #![allow(dead_code)]
 
-use msk_model::builder::{AxisSpec, ModelBuilder, Offset};
 use msk_model::model::MotionType;
 use msk_model::{Function, Model};
+use msk_model_builder::{AxisSpec, ModelBuilder, Offset};
 use nalgebra::Vector3;
 
 /// Link lengths of the pendulums.

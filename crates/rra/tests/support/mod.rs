@@ -13,9 +13,9 @@ use msk_formats::storage::Table;
 use msk_mechanics::dynamics::{inverse_dynamics, AppliedForces, DynamicsData};
 use msk_mechanics::kinematics::{frame_jacobian, update, Data};
 use msk_mechanics::loads::LoadSet;
-use msk_model::builder::{ModelBuilder, Offset};
 use msk_model::model::{Constraint, Force, ForceKind, Model, PointActuator, TorqueActuator};
 use msk_model::Function;
+use msk_model_builder::{ModelBuilder, Offset};
 use msk_rra::setup::Task;
 use nalgebra::{Matrix6, Vector3, Vector6};
 

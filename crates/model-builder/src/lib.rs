@@ -1,4 +1,7 @@
-//! Building models in code (tests, fixture generators).
+//! # msk-model-builder: models built in code
+//!
+//! For tests, fixture generators and components built on the fly (the
+//! ehfm crate's hand-held box); not part of `msk-model`'s API.
 //!
 //! [`ModelBuilder`] starts from a model holding only ground; bodies, joints
 //! and markers are added by name, coordinates are created by the joints
@@ -7,7 +10,7 @@
 //! OpenSim's `CustomJoint::constructCoordinates` does.
 //!
 //! ```
-//! use msk_model::builder::{ModelBuilder, Offset};
+//! use msk_model_builder::{ModelBuilder, Offset};
 //! use nalgebra::Vector3;
 //!
 //! let mut b = ModelBuilder::new("pendulum");
@@ -20,8 +23,8 @@
 
 use nalgebra::Vector3;
 
-use crate::function::Function;
-use crate::model::{
+use msk_model::function::Function;
+use msk_model::model::{
     Body, BodyFrame, BodyIndex, Coordinate, Joint, JointKind, Marker, Model, MotionType,
     TransformAxis,
 };
