@@ -104,6 +104,52 @@ fn a_min_control_below_minimum_activation_is_reported() {
     );
 }
 
+/// arm26 (opensim-core's StaticOptimization test model) has Thelen muscles
+/// with minimum_activation 0, which OpenSim 4.6 refuses to load.
+#[test]
+fn a_thelen_minimum_activation_below_0_01_is_reported_and_used() {
+    let forces = muscle(
+        "Thelen2003Muscle",
+        "t",
+        "<minimum_activation>0</minimum_activation><min_control>0.00001</min_control>",
+    );
+    let loaded = parse(&document(40000, "", &forces));
+    let named = |text: &str| {
+        loaded
+            .warnings
+            .iter()
+            .filter(|w| w.contains("muscle t") && w.contains(text))
+            .count()
+    };
+    assert_eq!(
+        named("minimum_activation 0 is below 0.01"),
+        1,
+        "{:?}",
+        loaded.warnings
+    );
+    assert_eq!(
+        named("below minimum_activation"),
+        0,
+        "{:?}",
+        loaded.warnings
+    );
+    let m = muscle_of(&loaded.model, "t");
+    assert_eq!(m.parameter("minimum_activation"), Some(0.0));
+    assert_eq!(m.control[0], 0.00001);
+    // Millard accepts a minimum activation of 0.
+    let millard = muscle(
+        "Millard2012EquilibriumMuscle",
+        "m",
+        "<minimum_activation>0</minimum_activation>",
+    );
+    let loaded = parse(&document(40000, "", &millard));
+    assert!(
+        !loaded.warnings.iter().any(|w| w.contains("is below 0.01")),
+        "{:?}",
+        loaded.warnings
+    );
+}
+
 #[test]
 fn class_parameters_are_filled_and_unknown_numbers_kept_as_xml() {
     let forces = muscle(

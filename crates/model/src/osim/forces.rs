@@ -163,30 +163,47 @@ pub fn fill_muscle_defaults(
     }
 }
 
-/// OpenSim's `initSystem` rejects a Thelen or Millard muscle whose
+/// OpenSim's `initSystem` rejects a Thelen muscle whose
+/// `minimum_activation` is below 0.01, and a Thelen or Millard muscle whose
 /// `min_control` is below its `minimum_activation` (Thelen2003Muscle.cpp,
-/// Millard2012EquilibriumMuscle.cpp `extendFinalizeFromProperties`).
+/// Millard2012EquilibriumMuscle.cpp `extendFinalizeFromProperties`). msk
+/// uses such a muscle as given, with these warnings.
 fn check_min_control(
     name: &str,
     class: &str,
     control: [f64; 2],
     parameters: &[(String, f64)],
-) -> Option<String> {
+) -> Vec<String> {
+    let mut warnings = Vec::new();
     if !matches!(class, "Thelen2003Muscle" | "Millard2012EquilibriumMuscle") {
-        return None;
+        return warnings;
     }
-    let minimum_activation = parameters
+    let Some(minimum_activation) = parameters
         .iter()
         .find(|(n, _)| n == "minimum_activation")
-        .map(|(_, v)| *v)?;
-    (control[0] < minimum_activation).then(|| {
-        format!(
+        .map(|(_, v)| *v)
+    else {
+        return warnings;
+    };
+    if class == "Thelen2003Muscle" && minimum_activation < THELEN_MINIMUM_ACTIVATION {
+        warnings.push(format!(
+            "muscle {name} ({class}): minimum_activation {minimum_activation} is below \
+             {THELEN_MINIMUM_ACTIVATION}, which OpenSim 4.6 refuses (\"Minimum activation cannot be \
+             less than 0.01\"): it cannot load this model"
+        ));
+    }
+    if control[0] < minimum_activation {
+        warnings.push(format!(
             "muscle {name} ({class}): min_control {} is below minimum_activation {minimum_activation}; \
              OpenSim 4.6 refuses to initialize such a model",
             control[0]
-        )
-    })
+        ));
+    }
+    warnings
 }
+
+/// The smallest `minimum_activation` OpenSim 4.6's Thelen2003Muscle accepts.
+const THELEN_MINIMUM_ACTIVATION: f64 = 0.01;
 
 /// Children of `f` other than `typed`, kept verbatim.
 fn untyped(f: &Element, typed: &[&str]) -> Vec<Element> {

@@ -54,7 +54,21 @@ def static_optimization(ctx, spec) -> list:
     base = f"{run.name}_{analysis}"
     theirs_act = os.path.join(run.osim_dir, f"{base}_activation.sto")
     theirs_force = os.path.join(run.osim_dir, f"{base}_force.sto")
-    run.run_osim("analyze", lambda: count_rows(theirs_act))
+    # A model OpenSim 4.6 refuses to load (arm26: Thelen muscles with
+    # minimum_activation 0, which OpenSim's own test file still has) is
+    # compared with OpenSim's stored standard, saying why.
+    refused = ""
+    try:
+        run.run_osim("analyze", lambda: count_rows(theirs_act))
+    except SideError as e:
+        if e.side != "OpenSim" or not spec.get("standard_activation"):
+            raise
+        refused = (f"OpenSim 4.6 refuses this model ({str(e)[len('OpenSim: '):][:240]}); msk against "
+                   f"OpenSim's stored standard instead, with its tolerance")
+        theirs_act = ctx.resolve(spec["standard_activation"])
+        theirs_force = ctx.resolve(spec["standard_force"])
+        run.frames = count_rows(theirs_act)
+        run.osim_timing = None
     # `msk_flags`: e.g. --match-ipopt, where OpenSim's stored tolerance was set
     # on IPOPT's stopping point rather than on the optimum.
     extra = [str(a) for a in spec.get("msk_flags", [])]
@@ -76,6 +90,10 @@ def static_optimization(ctx, spec) -> list:
                 "N or N m, RMS per column", spec.get("force_tolerance_source", spec.get("tolerance_source", "")),
                 spec.get("standard_force"), known=spec.get("known_difference_force")),
     ]
+    if refused:
+        for r in rows:
+            r.reason = refused + (f"; {r.reason}" if r.reason else "")
+        return rows
     lower = lower_cost(theirs_act, mine_act)
     for r in rows:
         if r.status == "FAIL" and lower:
