@@ -22,6 +22,10 @@ use crate::envelope::{self, Envelope};
 use crate::ipm::Factorization;
 use crate::problem::{FrameData, Problem};
 
+/// [`Normal::factor`] updates the last `C W C'` instead of forming it
+/// anew when at most one column in this many changed weight.
+const UPDATE_FRACTION: usize = 8;
+
 /// Source of a stored value of `C`.
 #[derive(Debug, Clone, Copy)]
 enum Src {
@@ -47,6 +51,8 @@ struct Groups {
     runs: Vec<(usize, usize)>,
     /// Start of each group's runs in `runs` (length groups + 1).
     run_ptr: Vec<usize>,
+    /// Group of each column (`usize::MAX` for a column with no rows).
+    group_of: Vec<usize>,
 }
 
 impl Groups {
@@ -67,9 +73,13 @@ impl Groups {
         let mut out = Self {
             ptr: vec![0],
             run_ptr: vec![0],
+            group_of: vec![usize::MAX; n],
             ..Self::default()
         };
-        for m in members {
+        for (g, m) in members.into_iter().enumerate() {
+            for &j in &m {
+                out.group_of[j] = g;
+            }
             let rows = &prow[colptr[m[0]]..colptr[m[0] + 1]];
             out.runs.extend(runs(rows));
             out.run_ptr.push(out.runs.len());
@@ -116,6 +126,12 @@ pub(crate) struct Normal {
     free_runs: Vec<(usize, usize)>,
     free_run_ptr: Vec<usize>,
     nmat: Vec<f64>,
+    /// `C W C'` (lower triangle, permuted) of the weights `formed_weights`
+    /// and this frame's `C`, kept for [`Normal::factor`]'s update.
+    formed: Vec<f64>,
+    formed_weights: Vec<f64>,
+    /// Whether `formed` is of this frame's `C` (false after a load).
+    formed_valid: bool,
     /// A group's dense block of the normal matrix.
     block: Vec<f64>,
     /// Right-hand side in the factor's (permuted) order.
@@ -213,6 +229,9 @@ impl Normal {
             free_runs,
             free_run_ptr,
             nmat: vec![0.0; (m + nf) * (m + nf)],
+            formed: vec![0.0; (m + nf) * (m + nf)],
+            formed_weights: vec![0.0; n],
+            formed_valid: false,
             block: vec![0.0; r * r],
             tp: vec![0.0; m + nf],
         }
@@ -225,6 +244,7 @@ impl Normal {
 
     /// Take the frame's values of `A` and `G`.
     pub fn load(&mut self, frame: &FrameData) {
+        self.formed_valid = false;
         for (dst, s) in self.cval.iter_mut().zip(&self.csrc) {
             *dst = match *s {
                 Src::Eq(e) => frame.eq[e],
@@ -249,47 +269,8 @@ impl Normal {
     pub fn factor(&mut self, weights: &[f64], row_diag: &[f64]) {
         let m = self.m;
         let mf = m + self.free.len();
-        self.nmat.fill(0.0);
-        let g = &self.groups;
-        for k in 0..g.lead.len() {
-            let cols = &g.cols[g.ptr[k]..g.ptr[k + 1]];
-            let lead = g.lead[k];
-            let rows = &self.prow[self.colptr[lead]..self.colptr[lead + 1]];
-            let runs = &g.runs[g.run_ptr[k]..g.run_ptr[k + 1]];
-            if let [j] = *cols {
-                if weights[j] != 0.0 {
-                    let vals = &self.cval[self.colptr[j]..self.colptr[j + 1]];
-                    accumulate(&mut self.nmat, mf, rows, runs, vals, weights[j]);
-                }
-                continue;
-            }
-            let r = rows.len();
-            let block = &mut self.block[..r * r];
-            block.fill(0.0);
-            let mut any = false;
-            for &j in cols {
-                let hi = weights[j];
-                if hi == 0.0 {
-                    continue;
-                }
-                any = true;
-                let vals = &self.cval[self.colptr[j]..self.colptr[j + 1]];
-                for a in 0..r {
-                    let ca = vals[a] * hi;
-                    let row = &mut block[a * r..a * r + a + 1];
-                    for (x, vb) in row.iter_mut().zip(&vals[..=a]) {
-                        *x += ca * vb;
-                    }
-                }
-            }
-            if !any {
-                continue;
-            }
-            for a in 0..r {
-                let src = &block[a * r..a * r + a + 1];
-                add_row(&mut self.nmat, rows[a] * mf, rows, runs, a, src, 1.0);
-            }
-        }
+        self.form(weights);
+        self.nmat.copy_from_slice(&self.formed);
         for (i, &d) in row_diag.iter().enumerate() {
             if d != 0.0 {
                 let p = self.env.inv[i];
@@ -333,6 +314,83 @@ impl Normal {
             }
         }
         envelope::factor_signed(&mut self.nmat, mf, &self.env.first, m);
+    }
+
+    /// `formed = C W C'` (lower triangle, permuted) for `weights`: an
+    /// update of the last one when few columns changed weight since (the
+    /// dual solver's iterations within a frame move a few activations
+    /// across their bounds), else formed anew. An update sums the same
+    /// terms in another order: equal to rounding.
+    fn form(&mut self, weights: &[f64]) {
+        let mf = self.m + self.free.len();
+        if self.formed_valid {
+            let changed = weights
+                .iter()
+                .zip(&self.formed_weights)
+                .filter(|(w, f)| w != f)
+                .count();
+            if changed * UPDATE_FRACTION <= weights.len() {
+                let g = &self.groups;
+                for (j, (&w, f)) in weights.iter().zip(self.formed_weights.iter_mut()).enumerate() {
+                    if w == *f {
+                        continue;
+                    }
+                    let delta = w - *f;
+                    *f = w;
+                    let k = g.group_of[j];
+                    if k == usize::MAX {
+                        continue;
+                    }
+                    let r = self.colptr[j]..self.colptr[j + 1];
+                    let runs = &g.runs[g.run_ptr[k]..g.run_ptr[k + 1]];
+                    accumulate(&mut self.formed, mf, &self.prow[r.clone()], runs, &self.cval[r], delta);
+                }
+                return;
+            }
+        }
+        self.formed.fill(0.0);
+        self.formed_weights.copy_from_slice(weights);
+        self.formed_valid = true;
+        let g = &self.groups;
+        for k in 0..g.lead.len() {
+            let cols = &g.cols[g.ptr[k]..g.ptr[k + 1]];
+            let lead = g.lead[k];
+            let rows = &self.prow[self.colptr[lead]..self.colptr[lead + 1]];
+            let runs = &g.runs[g.run_ptr[k]..g.run_ptr[k + 1]];
+            if let [j] = *cols {
+                if weights[j] != 0.0 {
+                    let vals = &self.cval[self.colptr[j]..self.colptr[j + 1]];
+                    accumulate(&mut self.formed, mf, rows, runs, vals, weights[j]);
+                }
+                continue;
+            }
+            let r = rows.len();
+            let block = &mut self.block[..r * r];
+            block.fill(0.0);
+            let mut any = false;
+            for &j in cols {
+                let hi = weights[j];
+                if hi == 0.0 {
+                    continue;
+                }
+                any = true;
+                let vals = &self.cval[self.colptr[j]..self.colptr[j + 1]];
+                for a in 0..r {
+                    let ca = vals[a] * hi;
+                    let row = &mut block[a * r..a * r + a + 1];
+                    for (x, vb) in row.iter_mut().zip(&vals[..=a]) {
+                        *x += ca * vb;
+                    }
+                }
+            }
+            if !any {
+                continue;
+            }
+            for a in 0..r {
+                let src = &block[a * r..a * r + a + 1];
+                add_row(&mut self.formed, rows[a] * mf, rows, runs, a, src, 1.0);
+            }
+        }
     }
 
     /// Solve with the last factor: `rows` (length m, original order) and
