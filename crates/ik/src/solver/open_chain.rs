@@ -8,12 +8,44 @@
 use super::*;
 
 impl Solver<'_> {
-    /// `H = J^T J`, `g = J^T r`, and the active bound set.
+    /// `H = J^T J`, `g = J^T r`, and the active bound set. A marker's
+    /// three rows of `J` share their nonzero columns (the coordinates that
+    /// move it); they are added to `H` together, each entry taking the
+    /// three products in row order as the row-by-row sum does (the
+    /// products with a zero entry add exact zeros), so `H` and `g` are the
+    /// dense sums with a third of the passes over `H`.
     pub(super) fn normal_equations(&mut self) {
         let m = self.m;
         self.h.fill(0.0);
         self.g.fill(0.0);
-        for row in 0..self.nres {
+        let markers = 3 * self.tasks.markers.len();
+        for row in (0..markers).step_by(3) {
+            let j0 = &self.jr[row * m..(row + 1) * m];
+            let j1 = &self.jr[(row + 1) * m..(row + 2) * m];
+            let j2 = &self.jr[(row + 2) * m..(row + 3) * m];
+            let (r0, r1, r2) = (self.r[row], self.r[row + 1], self.r[row + 2]);
+            for i in 0..m {
+                let (a0, a1, a2) = (j0[i], j1[i], j2[i]);
+                if a0 == 0.0 && a1 == 0.0 && a2 == 0.0 {
+                    continue;
+                }
+                // g in the row-by-row order, skipping zero entries as it does.
+                for (a, r) in [(a0, r0), (a1, r1), (a2, r2)] {
+                    if a != 0.0 {
+                        self.g[i] += a * r;
+                    }
+                }
+                let h = &mut self.h[i * m..i * m + i + 1];
+                for (k, x) in h.iter_mut().enumerate() {
+                    let mut v = *x;
+                    v += a0 * j0[k];
+                    v += a1 * j1[k];
+                    v += a2 * j2[k];
+                    *x = v;
+                }
+            }
+        }
+        for row in markers..self.nres {
             let jrow = &self.jr[row * m..(row + 1) * m];
             let rv = self.r[row];
             if rv == 0.0 && jrow.iter().all(|&v| v == 0.0) {
