@@ -314,10 +314,11 @@ impl Solver<'_> {
             .fold(0.0f64, f64::max)
             .max(1e-12);
         self.basis.reduce_matrix(&mut self.a, scale, &mut self.t);
-        if !cholesky(&mut self.a, m) {
+        envelope(&self.a, m, &mut self.first);
+        if !cholesky(&mut self.a, m, &self.first) {
             return false;
         }
-        cholesky_solve(&self.a, m, &mut self.dz);
+        cholesky_solve(&self.a, m, &self.first, &mut self.dz);
         self.basis.project_out(&mut self.dz);
         for (d, &n) in self.dz.iter_mut().zip(&self.dz_normal) {
             *d += n;

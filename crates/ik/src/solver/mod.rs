@@ -46,7 +46,7 @@ use crate::basis::{gram_eigen, symmetric_eigen, RowBasis};
 use crate::constraints::{max_abs, CoordinateMap, LoopConstraints, LoopCurvature, Role};
 use crate::error::IkError;
 use crate::tasks::{Target, Tasks};
-use msk_mechanics::dense::{cholesky, cholesky_solve};
+use crate::cholesky::{cholesky, cholesky_solve, envelope};
 
 /// Relative singular value of the loop-constraint Jacobian below which a
 /// constraint direction is degenerate (see [`Solver::linearize`]).
@@ -193,6 +193,8 @@ pub struct Solver<'m> {
     has_centre: bool,
     lambda: f64,
     has_solution: bool,
+    /// First nonzero column of each row of the factored matrix.
+    first: Vec<usize>,
 }
 
 impl<'m> Solver<'m> {
@@ -268,6 +270,7 @@ impl<'m> Solver<'m> {
             has_centre: false,
             lambda: 1e-3,
             has_solution: false,
+            first: vec![0; m],
         };
         solver.reset_to_defaults();
         Ok(solver)

@@ -100,13 +100,14 @@ impl Solver<'_> {
                 self.a[i * m + i] = 1.0;
             }
         }
-        if !cholesky(&mut self.a, m) {
+        envelope(&self.a, m, &mut self.first);
+        if !cholesky(&mut self.a, m, &self.first) {
             return false;
         }
         for i in 0..m {
             self.dz[i] = if self.active[i] { 0.0 } else { -self.g[i] };
         }
-        cholesky_solve(&self.a, m, &mut self.dz);
+        cholesky_solve(&self.a, m, &self.first, &mut self.dz);
         true
     }
 }
