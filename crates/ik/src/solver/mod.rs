@@ -43,10 +43,10 @@ use msk_mechanics::kinematics::{self, Data};
 use msk_model::model::Model;
 
 use crate::basis::{gram_eigen, symmetric_eigen, RowBasis};
+use crate::cholesky::{cholesky, cholesky_solve, envelope};
 use crate::constraints::{max_abs, CoordinateMap, LoopConstraints, LoopCurvature, Role};
 use crate::error::IkError;
 use crate::tasks::{Target, Tasks};
-use crate::cholesky::{cholesky, cholesky_solve, envelope};
 
 /// Relative singular value of the loop-constraint Jacobian below which a
 /// constraint direction is degenerate (see [`Solver::linearize`]).
@@ -195,6 +195,8 @@ pub struct Solver<'m> {
     has_solution: bool,
     /// First nonzero column of each row of the factored matrix.
     first: Vec<usize>,
+    /// Coordinates on a marker's chain (its nonzero Jacobian columns).
+    touched: Vec<usize>,
 }
 
 impl<'m> Solver<'m> {
@@ -271,6 +273,7 @@ impl<'m> Solver<'m> {
             lambda: 1e-3,
             has_solution: false,
             first: vec![0; m],
+            touched: Vec::with_capacity(n),
         };
         solver.reset_to_defaults();
         Ok(solver)
@@ -347,7 +350,6 @@ impl<'m> Solver<'m> {
             self.jr.fill(0.0);
         }
         let total: f64 = self.weight.iter().sum();
-        let n = self.model.coordinates.len();
         for (i, task) in self.tasks.markers.iter().enumerate() {
             let rows = 3 * i..3 * i + 3;
             if self.weight[i] <= 0.0 || total <= 0.0 {
@@ -361,14 +363,29 @@ impl<'m> Solver<'m> {
             let e = (p - self.observed[i]) * scale;
             self.r[3 * i..3 * i + 3].copy_from_slice(e.as_slice());
             if jacobian {
-                kinematics::station_jacobian(
-                    self.model,
-                    &self.data,
-                    marker.body,
-                    &marker.location,
-                    &mut self.jq,
-                );
-                for k in 0..n {
+                // kinematics::station_jacobian's columns, visited along the
+                // marker's chain only (the coordinates off it have zero
+                // columns), in increasing coordinate order as a pass over
+                // all of them adds them; `jq` is zero off the visit.
+                let (model, data) = (self.model, &self.data);
+                self.touched.clear();
+                let mut b = marker.body;
+                while let Some(j) = model.bodies[b].joint {
+                    let origin = data.joint_origin[j];
+                    for c in data.joint_columns[j].clone() {
+                        let w = &data.column_angular[c];
+                        let v = data.column_linear[c] + w.cross(&(p - origin));
+                        let k = data.column_coordinate[c];
+                        for r in 0..3 {
+                            self.jq[3 * k + r] += v[r];
+                        }
+                        self.touched.push(k);
+                    }
+                    b = model.joints[j].parent_frame.body;
+                }
+                self.touched.sort_unstable();
+                self.touched.dedup();
+                for &k in &self.touched {
                     if let Some(col) = self.map.column[k] {
                         let f = scale * self.map.factor[k];
                         if f != 0.0 {
@@ -377,6 +394,7 @@ impl<'m> Solver<'m> {
                             }
                         }
                     }
+                    self.jq[3 * k..3 * k + 3].fill(0.0);
                 }
             }
         }
