@@ -331,7 +331,11 @@ impl Normal {
                 .count();
             if changed * UPDATE_FRACTION <= weights.len() {
                 let g = &self.groups;
-                for (j, (&w, f)) in weights.iter().zip(self.formed_weights.iter_mut()).enumerate() {
+                for (j, (&w, f)) in weights
+                    .iter()
+                    .zip(self.formed_weights.iter_mut())
+                    .enumerate()
+                {
                     if w == *f {
                         continue;
                     }
@@ -343,7 +347,14 @@ impl Normal {
                     }
                     let r = self.colptr[j]..self.colptr[j + 1];
                     let runs = &g.runs[g.run_ptr[k]..g.run_ptr[k + 1]];
-                    accumulate(&mut self.formed, mf, &self.prow[r.clone()], runs, &self.cval[r], delta);
+                    accumulate(
+                        &mut self.formed,
+                        mf,
+                        &self.prow[r.clone()],
+                        runs,
+                        &self.cval[r],
+                        delta,
+                    );
                 }
                 return;
             }
