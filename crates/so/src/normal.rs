@@ -323,7 +323,12 @@ impl Normal {
     /// terms in another order: equal to rounding.
     fn form(&mut self, weights: &[f64]) {
         let mf = self.m + self.free.len();
-        if self.formed_valid {
+        // Only without free rows: with them (welds), the dual solver's
+        // stall test and its interior-point fallback meet rounding-level
+        // changes of the factor as different iterations (activations
+        // within the interior point's tolerance, 1e-7, rather than equal),
+        // so those problems keep the formation anew.
+        if self.formed_valid && self.free.is_empty() {
             let changed = weights
                 .iter()
                 .zip(&self.formed_weights)
