@@ -480,3 +480,73 @@ fn add_row(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::problem::ProblemBuilder;
+
+    /// A banded problem: 12 rows, 40 activations crossing 1 to 4
+    /// consecutive rows (some sharing a pattern, as muscles crossing the
+    /// same joints do), values from a fixed stream.
+    fn problem() -> (Problem, FrameData) {
+        let mut seed = 11u64;
+        let mut rnd = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut b = ProblemBuilder::new(2.0);
+        let rows: Vec<usize> = (0..12).map(|r| b.add_eq_row(format!("q{r}"))).collect();
+        let mut entries = Vec::new();
+        for j in 0..40 {
+            let v = b.add_activation(format!("m{j}"), [0.0, 1.0]);
+            let (start, len) = ((j * 7) % 10, 1 + j % 4);
+            for r in start..(start + len).min(12) {
+                entries.push(b.eq_entry(rows[r], v));
+            }
+        }
+        let problem = b.build().expect("problem");
+        let mut frame = problem.frame();
+        for e in entries {
+            frame.set_eq(e, rnd() - 0.3);
+        }
+        (problem, frame)
+    }
+
+    /// The normal matrix updated by the columns whose weight changed
+    /// factors to the same solution as the one formed anew, to rounding;
+    /// a load forms it anew.
+    #[test]
+    fn updated_matrix_solves_as_the_fresh_one() {
+        let (problem, frame) = problem();
+        let n = problem.n();
+        let mut updated = Normal::new(&problem, Vec::new(), Factorization::Envelope);
+        updated.load(&frame);
+        let diag = vec![1e-3; updated.m];
+        let mut w: Vec<f64> = (0..n).map(|j| 0.5 + (j % 3) as f64).collect();
+        updated.factor(&w, &diag);
+        let rhs: Vec<f64> = (0..updated.m).map(|i| 1.0 - 0.1 * i as f64).collect();
+        for step in 0..4 {
+            // Two columns leave the interior set, one comes back.
+            w[(7 * step) % n] = 0.0;
+            w[(7 * step + 3) % n] = 0.0;
+            w[(5 * step + 1) % n] = 1.25;
+            updated.factor(&w, &diag);
+            let mut fresh = Normal::new(&problem, Vec::new(), Factorization::Envelope);
+            fresh.load(&frame);
+            fresh.factor(&w, &diag);
+            let (mut xu, mut xf) = (rhs.clone(), rhs.clone());
+            updated.solve(&mut xu, &mut []);
+            fresh.solve(&mut xf, &mut []);
+            let scale = xf.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            for (u, f) in xu.iter().zip(&xf) {
+                assert!((u - f).abs() <= 1e-12 * scale, "step {step}: {u} vs {f}");
+            }
+            assert_ne!(updated.formed_weights, vec![0.0; n]);
+        }
+        updated.load(&frame);
+        assert!(!updated.formed_valid);
+    }
+}
