@@ -37,8 +37,9 @@ impl<'m> Poser<'m> {
         lowpass: Option<f64>,
         external_loads: Option<&Path>,
     ) -> Result<Self, ViewError> {
-        let motion = StatesMotion::read(model, coordinates, &MotionOptions::default(), lowpass)
-            .map_err(|e| ViewError::Input(e.to_string()))?;
+        let motion =
+            StatesMotion::read_positions(model, coordinates, &MotionOptions::default(), lowpass)
+                .map_err(|e| ViewError::Input(e.to_string()))?;
         let paths = PathSet::new(model).map_err(|e| ViewError::Input(e.to_string()))?;
         let loads = match external_loads {
             Some(p) => {
@@ -150,7 +151,7 @@ pub fn marker_errors(
     coordinates: &Path,
     measured: &Markers,
 ) -> Result<Vec<MarkerError>, ViewError> {
-    let motion = StatesMotion::read(model, coordinates, &MotionOptions::default(), None)
+    let motion = StatesMotion::read_positions(model, coordinates, &MotionOptions::default(), None)
         .map_err(|e| ViewError::Input(e.to_string()))?
         .motion;
     let n = measured.names.len();

@@ -190,6 +190,26 @@ impl Motion {
         table: &Table,
         options: &MotionOptions,
     ) -> Result<Self, MotionError> {
+        Self::build(model, table, options, true)
+    }
+
+    /// The coordinates of [`Motion::from_table`] alone: the same `q`, with
+    /// `qdot` and `qddot` left zero (no splines fitted), for what only
+    /// poses the model (viewers, marker and path geometry).
+    pub fn positions_from_table(
+        model: &Model,
+        table: &Table,
+        options: &MotionOptions,
+    ) -> Result<Self, MotionError> {
+        Self::build(model, table, options, false)
+    }
+
+    fn build(
+        model: &Model,
+        table: &Table,
+        options: &MotionOptions,
+        derivatives: bool,
+    ) -> Result<Self, MotionError> {
         let file = options
             .file
             .as_ref()
@@ -241,15 +261,20 @@ impl Motion {
             }
             coupling.apply_positions(q);
         }
-        let column_of =
-            |k: CoordIndex| -> Vec<f64> { (0..rows).map(|i| q_all[i * n + k]).collect() };
-        let per_coordinate: Vec<Vec<f64>> = (0..n).map(column_of).collect();
-        let splines =
-            GcvSplineSet::interpolate(5, &table.time, per_coordinate.iter().map(Vec::as_slice))
-                .map_err(|source| MotionError::Spline {
-                    file: file.clone(),
-                    source,
-                })?;
+        let splines = if derivatives {
+            let column_of =
+                |k: CoordIndex| -> Vec<f64> { (0..rows).map(|i| q_all[i * n + k]).collect() };
+            let per_coordinate: Vec<Vec<f64>> = (0..n).map(column_of).collect();
+            Some(
+                GcvSplineSet::interpolate(5, &table.time, per_coordinate.iter().map(Vec::as_slice))
+                    .map_err(|source| MotionError::Spline {
+                        file: file.clone(),
+                        source,
+                    })?,
+            )
+        } else {
+            None
+        };
         let keep: Vec<usize> = (0..rows)
             .filter(|&i| {
                 options
@@ -272,8 +297,10 @@ impl Motion {
             let t = table.time[i];
             motion.time.push(t);
             motion.q.extend_from_slice(&q_all[i * n..(i + 1) * n]);
-            splines.eval_into(t, 1, &mut motion.qdot[f * n..(f + 1) * n]);
-            splines.eval_into(t, 2, &mut motion.qddot[f * n..(f + 1) * n]);
+            if let Some(splines) = &splines {
+                splines.eval_into(t, 1, &mut motion.qdot[f * n..(f + 1) * n]);
+                splines.eval_into(t, 2, &mut motion.qddot[f * n..(f + 1) * n]);
+            }
         }
         Ok(motion)
     }
@@ -458,7 +485,21 @@ impl StatesMotion {
         let table = read_storage(path)?;
         let mut options = options.clone();
         options.file.get_or_insert_with(|| path.to_path_buf());
-        Self::from_table(model, &table, &options, lowpass)
+        Self::build(model, &table, &options, lowpass, true)
+    }
+
+    /// [`StatesMotion::read`] without speeds and accelerations (see
+    /// [`Motion::positions_from_table`]): the same frames and coordinates.
+    pub fn read_positions(
+        model: &Model,
+        path: &Path,
+        options: &MotionOptions,
+        lowpass: Option<f64>,
+    ) -> Result<Self, MotionError> {
+        let table = read_storage(path)?;
+        let mut options = options.clone();
+        options.file.get_or_insert_with(|| path.to_path_buf());
+        Self::build(model, &table, &options, lowpass, false)
     }
 
     /// Build from a table. `options.time_range`, when given, keeps the
@@ -469,6 +510,19 @@ impl StatesMotion {
         options: &MotionOptions,
         lowpass: Option<f64>,
     ) -> Result<Self, MotionError> {
+        Self::build(model, table, options, lowpass, true)
+    }
+
+    fn build(
+        model: &Model,
+        table: &Table,
+        options: &MotionOptions,
+        lowpass: Option<f64>,
+        derivatives: bool,
+    ) -> Result<Self, MotionError> {
+        let motion_of = |table: &Table, options: &MotionOptions| {
+            Motion::build(model, table, options, derivatives)
+        };
         let file = options
             .file
             .as_ref()
@@ -481,7 +535,7 @@ impl StatesMotion {
             table
         };
         let Some(fc) = lowpass.filter(|&fc| fc > 0.0) else {
-            let motion = Motion::from_table(model, table, options)?;
+            let motion = motion_of(table, options)?;
             // Without a filter the storage is the table itself (the rows
             // `Motion::from_table` keeps).
             let storage_rows = (0..table.nrows())
@@ -505,8 +559,7 @@ impl StatesMotion {
         let filtered = lowpass_table(table, fc).map_err(|e| table_step(e, &file))?;
         let storage = filtered.table;
         // All rows, so that the splines see the padding as OpenSim's do.
-        let all = Motion::from_table(
-            model,
+        let all = motion_of(
             &storage,
             &MotionOptions {
                 time_range: None,
