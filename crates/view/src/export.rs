@@ -20,17 +20,17 @@
 //! is fixed, zstd runs single-threaded, JSON fields come in struct order.
 
 use std::collections::BTreeMap;
-use std::io::Cursor;
+use std::io::{Cursor, Write};
 
 use mcap::records::MessageHeader;
 use mcap::{WriteOptions, Writer};
-use serde::Serialize;
 use serde_json::{Map, Value};
 
 use crate::foxglove::{
-    arrow, Color, Cube, Entity, FrameTransform, FrameTransforms, KeyValue, Line, Pose, SceneUpdate,
-    Sphere, Time, Vector3, FRAME_TRANSFORMS, LINE_LIST, LINE_STRIP, SCENE_UPDATE,
+    arrow, Color, Cube, Entity, FrameTransform, KeyValue, Line, Pose, SceneUpdate, Sphere, Time,
+    TriangleList, Vector3, FRAME_TRANSFORMS, LINE_LIST, LINE_STRIP, SCENE_UPDATE,
 };
+use crate::json::{self, Sentinels, Template, HOLES, STAMP_HOLE};
 use crate::pose::Poser;
 use crate::types::{CarriedBox, FrameGeometry, Load, Markers, ModelOutline, Series};
 use crate::ViewError;
@@ -167,6 +167,7 @@ fn reaction_columns(jra: &Series) -> Vec<(String, String, [usize; 6])> {
 struct Channels {
     tf: u16,
     bodies: u16,
+    meshes: Option<u16>,
     muscles: Option<u16>,
     model_markers: Option<u16>,
     markers: Option<u16>,
@@ -207,6 +208,13 @@ pub fn export(
     let ch = Channels {
         tf: channel(&mut w, tf_schema, "/tf").map_err(err)?,
         bodies: channel(&mut w, scene_schema, "/bodies").map_err(err)?,
+        meshes: outline
+            .bodies
+            .iter()
+            .any(|b| !b.meshes.is_empty())
+            .then(|| channel(&mut w, scene_schema, "/meshes"))
+            .transpose()
+            .map_err(err)?,
         muscles: (!outline.muscles.is_empty())
             .then(|| channel(&mut w, scene_schema, "/muscles"))
             .transpose()
@@ -252,9 +260,8 @@ pub fn export(
     let mut put = |w: &mut Writer<Cursor<Vec<u8>>>,
                    channel_id: u16,
                    log_time: u64,
-                   message: &dyn ErasedJson|
+                   data: &[u8]|
      -> Result<(), ViewError> {
-        let data = message.to_json()?;
         sequence += 1;
         w.write_to_known_channel(
             &MessageHeader {
@@ -263,134 +270,202 @@ pub fn export(
                 log_time,
                 publish_time: log_time,
             },
-            &data,
+            data,
         )
         .map_err(err)
     };
 
     let ground = "ground";
-    let mut g = FrameGeometry::default();
-    let body_entities = |stamp: Time| -> Vec<Entity<'_>> {
-        outline
-            .bodies
-            .iter()
-            .map(|b| {
-                let mut e = Entity::new(stamp, &b.name, &b.name);
-                e.metadata.push(KeyValue {
-                    key: "mass (kg)".into(),
-                    value: format!("{}", b.mass),
-                });
-                let bone = Color::rgb(0.85, 0.82, 0.74);
-                let own = b.joint_centres.first().copied().unwrap_or([0.0; 3]);
-                let mut points: Vec<Vector3> = Vec::new();
-                for &c in b.joint_centres.iter().skip(1) {
-                    points.extend([Vector3::from(own), Vector3::from(c)]);
-                }
-                if b.joint_centres.len() <= 1 {
-                    let tip = [0, 1, 2].map(|k| own[k] + 2.0 * (b.mass_center[k] - own[k]));
-                    points.extend([Vector3::from(own), Vector3::from(tip)]);
-                }
-                e.lines.push(Line {
-                    kind: LINE_LIST,
-                    pose: Pose::at([0.0; 3]),
-                    thickness: 0.02,
-                    scale_invariant: false,
-                    points,
-                    color: bone,
-                    colors: [],
-                    indices: [],
-                });
-                for &c in &b.joint_centres {
-                    e.spheres.push(Sphere {
-                        pose: Pose::at(c),
-                        size: [0.03; 3].into(),
-                        color: Color::rgb(0.35, 0.35, 0.4),
-                    });
-                }
-                let d = 0.05 * b.mass.max(0.0).cbrt().clamp(0.3, 3.0);
-                e.spheres.push(Sphere {
-                    pose: Pose::at(b.mass_center),
-                    size: [d; 3].into(),
-                    color: Color { a: 0.6, ..bone },
-                });
-                e
-            })
-            .collect()
+    let s = Sentinels::new();
+    let n = |k: usize| s.numbers[k].as_slice();
+    let h = |k: usize| HOLES[k];
+    // /tf: one template per body, holes: stamp, translation, rotation.
+    let tf_holes: Vec<&[u8]> = std::iter::once(s.stamp.as_slice())
+        .chain((0..7).map(n))
+        .collect();
+    let tf_parts = outline
+        .bodies
+        .iter()
+        .map(|b| {
+            Template::of(
+                &FrameTransform {
+                    timestamp: STAMP_HOLE,
+                    parent_frame_id: ground,
+                    child_frame_id: &b.name,
+                    translation: [h(0), h(1), h(2)].into(),
+                    rotation: [h(3), h(4), h(5), h(6)].into(),
+                },
+                &tf_holes,
+            )
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let bodies = Template::of(
+        &SceneUpdate::of(body_entities(outline, STAMP_HOLE)),
+        &[s.stamp.as_slice()],
+    )?;
+    // /muscles: one entity template per muscle, holes: stamp, metadata,
+    // points, colour.
+    let meta_hole = json::to_vec(&KeyValue {
+        key: "\u{1}".into(),
+        value: "\u{1}".into(),
+    })?;
+    let point_hole = json::to_vec(&Vector3::from([h(0), h(1), h(2)]))?;
+    let muscle_parts = outline
+        .muscles
+        .iter()
+        .map(|name| {
+            let mut e = Entity::new(STAMP_HOLE, ground, name);
+            e.frame_locked = false;
+            e.metadata.push(KeyValue {
+                key: "\u{1}".into(),
+                value: "\u{1}".into(),
+            });
+            e.lines.push(Line {
+                kind: LINE_STRIP,
+                pose: Pose::at([0.0; 3]),
+                thickness: 0.006,
+                scale_invariant: false,
+                points: vec![[h(0), h(1), h(2)].into()],
+                color: Color {
+                    r: h(3),
+                    g: h(4),
+                    b: h(5),
+                    a: 1.0,
+                },
+                colors: [],
+                indices: [],
+            });
+            Template::of(&e, &[&s.stamp, &meta_hole, &point_hole, n(3), n(4), n(5)])
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    // Markers: an entity template (holes: stamp, spheres) and a sphere
+    // template (holes: position).
+    let spheres = |id: &'static str, size: f64, color: Color| -> Result<_, ViewError> {
+        let sphere = Sphere {
+            pose: Pose::at([h(0), h(1), h(2)]),
+            size: [size; 3].into(),
+            color,
+        };
+        let sphere_json = json::to_vec(&sphere)?;
+        let mut e = Entity::new(STAMP_HOLE, ground, id);
+        e.frame_locked = false;
+        e.spheres.push(sphere);
+        Ok((
+            Template::of(&SceneUpdate::of(vec![e]), &[&s.stamp, &sphere_json])?,
+            Template::new(&sphere_json, &[n(0), n(1), n(2)]),
+        ))
     };
-    let bodies = StampedTemplate::new(&SceneUpdate::of(body_entities(STAMP_SENTINEL)))?;
+    let model_markers = spheres("model markers", 0.02, Color::rgb(1.0, 0.55, 0.0))?;
+    let measured_markers = spheres("experimental markers", 0.015, Color::rgb(0.1, 0.5, 1.0))?;
+    let signal_fields = extras
+        .signals
+        .iter()
+        .map(|(group, s)| SignalGroup::new(group, s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut signal_order: Vec<usize> = (0..signal_fields.len()).collect();
+    // serde_json's maps are sorted by key (the last group of a name wins).
+    signal_order.sort_by(|&a, &b| signal_fields[a].name.cmp(&signal_fields[b].name));
+    signal_order.dedup_by(|a, b| {
+        let same = signal_fields[*a].name == signal_fields[*b].name;
+        if same {
+            *b = (*a).max(*b);
+        }
+        same
+    });
+    let meshes = meshes_message(outline)?;
+
+    let mut buf: Vec<u8> = Vec::new();
+    let mut g = FrameGeometry::default();
     let mut counts: BTreeMap<String, u64> = BTreeMap::new();
     let mut count = |topic: &str| *counts.entry(topic.to_string()).or_insert(0) += 1;
     for i in 0..poser.len() {
         poser.frame(i, &mut g);
         let ns = nanos(g.time)?;
         let stamp = Time::from_nanos(ns);
-        let tf = FrameTransforms {
-            transforms: outline
-                .bodies
-                .iter()
-                .zip(&g.poses)
-                .map(|(b, p)| FrameTransform {
-                    timestamp: stamp,
-                    parent_frame_id: ground,
-                    child_frame_id: &b.name,
-                    translation: p.translation.into(),
-                    rotation: p.rotation.into(),
-                })
-                .collect(),
-        };
-        put(&mut w, ch.tf, ns, &tf)?;
+        if let (0, Some(c), Some(m)) = (i, ch.meshes, &meshes) {
+            buf.clear();
+            m.write(&mut buf, |_, out| json::time(out, stamp));
+            put(&mut w, c, ns, &buf)?;
+            count("/meshes");
+        }
+        buf.clear();
+        buf.extend_from_slice(b"{\"transforms\":[");
+        for (k, (t, p)) in tf_parts.iter().zip(&g.poses).enumerate() {
+            if k > 0 {
+                buf.push(b',');
+            }
+            let v = [
+                p.translation[0],
+                p.translation[1],
+                p.translation[2],
+                p.rotation[0],
+                p.rotation[1],
+                p.rotation[2],
+                p.rotation[3],
+            ];
+            t.write(&mut buf, |k, out| match k {
+                0 => json::time(out, stamp),
+                k => json::number(out, v[k - 1]),
+            });
+        }
+        buf.extend_from_slice(b"]}");
+        put(&mut w, ch.tf, ns, &buf)?;
         count("/tf");
-        put(&mut w, ch.bodies, ns, &bodies.at(stamp))?;
+        buf.clear();
+        bodies.write(&mut buf, |_, out| json::time(out, stamp));
+        put(&mut w, ch.bodies, ns, &buf)?;
         count("/bodies");
         if let Some(c) = ch.muscles {
             let act = extras.activations.as_ref();
             let at = act.and_then(|a| a.locate(g.time));
-            let entities = outline
+            buf.clear();
+            buf.extend_from_slice(b"{\"deletions\":[],\"entities\":[");
+            for (k, ((name, points), t)) in outline
                 .muscles
                 .iter()
                 .zip(&g.muscles)
-                .map(|(name, points)| {
-                    let a = match (act, at) {
-                        (Some(s), Some(at)) => s.index(name).map(|j| s.value(at, j)),
-                        _ => None,
-                    };
-                    let mut e = Entity::new(stamp, ground, name);
-                    e.frame_locked = false;
-                    if let Some(a) = a {
-                        e.metadata.push(KeyValue {
-                            key: "activation".into(),
-                            value: format!("{a:.3}"),
-                        });
+                .zip(&muscle_parts)
+                .enumerate()
+            {
+                let a = match (act, at) {
+                    (Some(s), Some(at)) => s.index(name).map(|j| s.value(at, j)),
+                    _ => None,
+                };
+                let colour = a.map_or(Color::rgb(0.75, 0.25, 0.25), activation_colour);
+                if k > 0 {
+                    buf.push(b',');
+                }
+                t.write(&mut buf, |hole, out| match hole {
+                    0 => json::time(out, stamp),
+                    1 => {
+                        if let Some(a) = a {
+                            out.extend_from_slice(b"{\"key\":\"activation\",\"value\":\"");
+                            // Writing into a Vec cannot fail.
+                            let _ = write!(out, "{a:.3}");
+                            out.extend_from_slice(b"\"}");
+                        }
                     }
-                    e.lines.push(Line {
-                        kind: LINE_STRIP,
-                        pose: Pose::at([0.0; 3]),
-                        thickness: 0.006,
-                        scale_invariant: false,
-                        points: points.iter().map(|&p| round_point(p).into()).collect(),
-                        color: a.map_or(Color::rgb(0.75, 0.25, 0.25), activation_colour),
-                        colors: [],
-                        indices: [],
-                    });
-                    e
-                })
-                .collect();
-            put(&mut w, c, ns, &SceneUpdate::of(entities))?;
+                    2 => {
+                        for (j, &p) in points.iter().enumerate() {
+                            if j > 0 {
+                                out.push(b',');
+                            }
+                            json::vector3(out, round_point(p));
+                        }
+                    }
+                    3 => json::number(out, colour.r),
+                    4 => json::number(out, colour.g),
+                    _ => json::number(out, colour.b),
+                });
+            }
+            buf.extend_from_slice(b"]}");
+            put(&mut w, c, ns, &buf)?;
             count("/muscles");
         }
         if let Some(c) = ch.model_markers {
-            let mut e = Entity::new(stamp, ground, "model markers");
-            e.frame_locked = false;
-            e.spheres = g
-                .markers
-                .iter()
-                .map(|&p| Sphere {
-                    pose: Pose::at(round_point(p)),
-                    size: [0.02; 3].into(),
-                    color: Color::rgb(1.0, 0.55, 0.0),
-                })
-                .collect();
-            put(&mut w, c, ns, &SceneUpdate::of(vec![e]))?;
+            buf.clear();
+            write_spheres(&mut buf, &model_markers, stamp, g.markers.iter());
+            put(&mut w, c, ns, &buf)?;
             count("/markers/model");
         }
         if let Some(c) = ch.loads {
@@ -428,24 +503,20 @@ pub fn export(
                     e
                 })
                 .collect();
-            put(&mut w, c, ns, &SceneUpdate::of(entities))?;
+            put(&mut w, c, ns, &json::to_vec(&SceneUpdate::of(entities))?)?;
             count("/loads");
         }
         if let Some(c) = ch.signals {
-            let mut msg = Map::new();
-            for (group, s) in &extras.signals {
-                let mut fields = Map::new();
-                if let Some(at) = s.locate(g.time) {
-                    for (j, l) in s.labels.iter().enumerate() {
-                        let v = s.value(at, j);
-                        if let Some(n) = serde_json::Number::from_f64(v) {
-                            fields.insert(field_name(l), Value::Number(n));
-                        }
-                    }
+            buf.clear();
+            buf.push(b'{');
+            for (k, &gi) in signal_order.iter().enumerate() {
+                if k > 0 {
+                    buf.push(b',');
                 }
-                msg.insert(group.clone(), Value::Object(fields));
+                signal_fields[gi].write(&mut buf, &extras.signals[gi].1, g.time);
             }
-            put(&mut w, c, ns, &Value::Object(msg))?;
+            buf.push(b'}');
+            put(&mut w, c, ns, &buf)?;
             count("/signals");
         }
     }
@@ -453,18 +524,16 @@ pub fn export(
         let n = m.names.len();
         for (i, &t) in m.time.iter().enumerate() {
             let ns = nanos(t)?;
-            let mut e = Entity::new(Time::from_nanos(ns), ground, "experimental markers");
-            e.frame_locked = false;
-            e.spheres = m.positions[i * n..(i + 1) * n]
-                .iter()
-                .filter(|p| p.iter().all(|v| v.is_finite()))
-                .map(|&p| Sphere {
-                    pose: Pose::at(round_point(p)),
-                    size: [0.015; 3].into(),
-                    color: Color::rgb(0.1, 0.5, 1.0),
-                })
-                .collect();
-            put(&mut w, c, ns, &SceneUpdate::of(vec![e]))?;
+            buf.clear();
+            write_spheres(
+                &mut buf,
+                &measured_markers,
+                Time::from_nanos(ns),
+                m.positions[i * n..(i + 1) * n]
+                    .iter()
+                    .filter(|p| p.iter().all(|v| v.is_finite())),
+            );
+            put(&mut w, c, ns, &buf)?;
             count("/markers/experimental");
         }
     }
@@ -481,7 +550,7 @@ pub fn export(
                 size: b.size.into(),
                 color: Color::rgb(0.65, 0.45, 0.25),
             }));
-            put(&mut w, c, ns, &SceneUpdate::of(vec![e]))?;
+            put(&mut w, c, ns, &json::to_vec(&SceneUpdate::of(vec![e]))?)?;
             count("/box");
         }
     }
@@ -494,76 +563,170 @@ pub fn export(
     Ok((bytes, summary))
 }
 
-/// A timestamp no trial reaches, marking where a template's stamps go.
-const STAMP_SENTINEL: Time = Time {
-    sec: u32::MAX,
-    nsec: 999_999_999,
-};
-
-/// A message that differs from frame to frame only in its timestamps (the
-/// bodies, fixed in their own frames): serialized once, with the stamps
-/// spliced in per frame, which gives the same bytes as serializing it anew.
-struct StampedTemplate {
-    pieces: Vec<Vec<u8>>,
-}
-
-impl StampedTemplate {
-    fn new(message: &dyn ErasedJson) -> Result<Self, ViewError> {
-        let json = message.to_json()?;
-        let marker = serde_json::to_vec(&STAMP_SENTINEL)
-            .map_err(|e| ViewError::Compute(format!("encoding JSON: {e}")))?;
-        let mut pieces = Vec::new();
-        let mut rest = &json[..];
-        while let Some(at) = rest.windows(marker.len()).position(|w| w == marker) {
-            pieces.push(rest[..at].to_vec());
-            rest = &rest[at + marker.len()..];
-        }
-        pieces.push(rest.to_vec());
-        Ok(Self { pieces })
-    }
-
-    fn at(&self, stamp: Time) -> StampedMessage<'_> {
-        StampedMessage {
-            template: self,
-            stamp,
-        }
-    }
-}
-
-/// A [`StampedTemplate`] at one time.
-struct StampedMessage<'a> {
-    template: &'a StampedTemplate,
-    stamp: Time,
-}
-
-impl ErasedJson for StampedMessage<'_> {
-    fn to_json(&self) -> Result<Vec<u8>, ViewError> {
-        let stamp = serde_json::to_vec(&self.stamp)
-            .map_err(|e| ViewError::Compute(format!("encoding JSON: {e}")))?;
-        let pieces = &self.template.pieces;
-        let mut out =
-            Vec::with_capacity(pieces.iter().map(Vec::len).sum::<usize>() + 32 * pieces.len());
-        for (k, piece) in pieces.iter().enumerate() {
-            if k > 0 {
-                out.extend_from_slice(&stamp);
+/// One entity per body drawn by simple shapes (those without meshes):
+/// lines between its joint centres, spheres at them and at its mass centre.
+fn body_entities(outline: &ModelOutline, stamp: Time) -> Vec<Entity<'_>> {
+    outline
+        .bodies
+        .iter()
+        .filter(|b| b.meshes.is_empty())
+        .map(|b| {
+            let mut e = Entity::new(stamp, &b.name, &b.name);
+            e.metadata.push(KeyValue {
+                key: "mass (kg)".into(),
+                value: format!("{}", b.mass),
+            });
+            let bone = Color::rgb(0.85, 0.82, 0.74);
+            let own = b.joint_centres.first().copied().unwrap_or([0.0; 3]);
+            let mut points: Vec<Vector3> = Vec::new();
+            for &c in b.joint_centres.iter().skip(1) {
+                points.extend([Vector3::from(own), Vector3::from(c)]);
             }
-            out.extend_from_slice(piece);
+            if b.joint_centres.len() <= 1 {
+                let tip = [0, 1, 2].map(|k| own[k] + 2.0 * (b.mass_center[k] - own[k]));
+                points.extend([Vector3::from(own), Vector3::from(tip)]);
+            }
+            e.lines.push(Line {
+                kind: LINE_LIST,
+                pose: Pose::at([0.0; 3]),
+                thickness: 0.02,
+                scale_invariant: false,
+                points,
+                color: bone,
+                colors: [],
+                indices: [],
+            });
+            for &c in &b.joint_centres {
+                e.spheres.push(Sphere {
+                    pose: Pose::at(c),
+                    size: [0.03; 3].into(),
+                    color: Color::rgb(0.35, 0.35, 0.4),
+                });
+            }
+            let d = 0.05 * b.mass.max(0.0).cbrt().clamp(0.3, 3.0);
+            e.spheres.push(Sphere {
+                pose: Pose::at(b.mass_center),
+                size: [d; 3].into(),
+                color: Color { a: 0.6, ..bone },
+            });
+            e
+        })
+        .collect()
+}
+
+/// The `/meshes` message (hole: the stamp): one entity per body with
+/// meshes, locked to the body's frame, one triangle list per mesh file;
+/// `None` when no body has one.
+fn meshes_message(outline: &ModelOutline) -> Result<Option<Template>, ViewError> {
+    let entities: Vec<Entity<'_>> = outline
+        .bodies
+        .iter()
+        .filter(|b| !b.meshes.is_empty())
+        .map(|b| {
+            let mut e = Entity::new(STAMP_HOLE, &b.name, &b.name);
+            for m in &b.meshes {
+                e.metadata.push(KeyValue {
+                    key: m.name.clone(),
+                    value: m.file.clone(),
+                });
+                let [r, g, b, a] = m.color;
+                e.triangles.push(TriangleList {
+                    pose: Pose::at([0.0; 3]),
+                    points: m.mesh.points.iter().map(|&p| p.into()).collect(),
+                    color: Color { r, g, b, a },
+                    colors: [],
+                    indices: m.mesh.indices.clone(),
+                });
+            }
+            e
+        })
+        .collect();
+    if entities.is_empty() {
+        return Ok(None);
+    }
+    let mut stamp = Vec::new();
+    json::time(&mut stamp, STAMP_HOLE);
+    Ok(Some(Template::of(&SceneUpdate::of(entities), &[&stamp])?))
+}
+
+/// A one-entity SceneUpdate of spheres at `points` (rounded to
+/// [`SCENE_RESOLUTION`]) from its entity and sphere templates.
+fn write_spheres<'p>(
+    out: &mut Vec<u8>,
+    (entity, sphere): &(Template, Template),
+    stamp: Time,
+    points: impl Iterator<Item = &'p [f64; 3]>,
+) {
+    let mut points = Some(points);
+    entity.write(out, |hole, out| {
+        if hole == 0 {
+            json::time(out, stamp);
+            return;
         }
-        Ok(out)
+        for (j, &p) in points.take().into_iter().flatten().enumerate() {
+            if j > 0 {
+                out.push(b',');
+            }
+            let p = round_point(p);
+            sphere.write(out, |k, out| json::number(out, p[k]));
+        }
+    });
+}
+
+/// One `/signals` group: its field names (JSON-escaped, sorted as
+/// serde_json's map sorts them) and, per field, the columns that map to it
+/// (labels that differ only in characters a field name cannot hold share
+/// one field; the last finite column wins, as inserting into a map does).
+struct SignalGroup {
+    name: String,
+    key: Vec<u8>,
+    fields: Vec<(Vec<u8>, Vec<usize>)>,
+}
+
+impl SignalGroup {
+    fn new(name: &str, s: &Series) -> Result<Self, ViewError> {
+        let mut by_name: BTreeMap<String, Vec<usize>> = BTreeMap::new();
+        for (j, l) in s.labels.iter().enumerate() {
+            by_name.entry(field_name(l)).or_default().push(j);
+        }
+        let fields = by_name
+            .into_iter()
+            .map(|(k, cols)| Ok((json::to_vec(&k)?, cols)))
+            .collect::<Result<Vec<_>, ViewError>>()?;
+        Ok(Self {
+            name: name.to_string(),
+            key: json::to_vec(name)?,
+            fields,
+        })
+    }
+
+    /// `"group":{"field":value,...}` at time `t` (`{}` outside the table).
+    fn write(&self, out: &mut Vec<u8>, s: &Series, t: f64) {
+        out.extend_from_slice(&self.key);
+        out.extend_from_slice(b":{");
+        if let Some(at) = s.locate(t) {
+            let mut first = true;
+            for (key, cols) in &self.fields {
+                let Some(v) = cols
+                    .iter()
+                    .rev()
+                    .map(|&j| s.value(at, j))
+                    .find(|v| v.is_finite())
+                else {
+                    continue;
+                };
+                if !first {
+                    out.push(b',');
+                }
+                first = false;
+                out.extend_from_slice(key);
+                out.push(b':');
+                json::number(out, v);
+            }
+        }
+        out.push(b'}');
     }
 }
-
-/// Serialize any message to JSON bytes (object-safe).
-trait ErasedJson {
-    fn to_json(&self) -> Result<Vec<u8>, ViewError>;
-}
-
-impl<T: Serialize> ErasedJson for T {
-    fn to_json(&self) -> Result<Vec<u8>, ViewError> {
-        serde_json::to_vec(self).map_err(|e| ViewError::Compute(format!("encoding JSON: {e}")))
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

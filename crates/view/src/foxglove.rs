@@ -219,6 +219,22 @@ pub struct Line {
     pub indices: [u32; 0],
 }
 
+/// `foxglove.TriangleListPrimitive`: triangles through `points`, three
+/// `indices` a triangle.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TriangleList {
+    /// Origin of the points.
+    pub pose: Pose,
+    /// The vertices.
+    pub points: Vec<Vector3>,
+    /// Colour.
+    pub color: Color,
+    /// Per-vertex colours (unused).
+    pub colors: [Color; 0],
+    /// Three indices into `points` per triangle.
+    pub indices: Vec<u32>,
+}
+
 /// A line strip through `points` in its entity's frame.
 pub const LINE_STRIP: u8 = 0;
 /// Segments between consecutive pairs of `points`.
@@ -233,7 +249,7 @@ pub struct KeyValue {
     pub value: String,
 }
 
-/// `foxglove.SceneEntity` with arrows, spheres and lines.
+/// `foxglove.SceneEntity` with arrows, cubes, spheres, lines and triangles.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Entity<'a> {
     /// Time of the entity.
@@ -258,8 +274,8 @@ pub struct Entity<'a> {
     pub cylinders: [u8; 0],
     /// Lines.
     pub lines: Vec<Line>,
-    /// Triangle lists (unused).
-    pub triangles: [u8; 0],
+    /// Triangle lists.
+    pub triangles: Vec<TriangleList>,
     /// Texts (unused).
     pub texts: [u8; 0],
     /// Models (unused).
@@ -281,7 +297,7 @@ impl<'a> Entity<'a> {
             spheres: Vec::new(),
             cylinders: [],
             lines: Vec::new(),
-            triangles: [],
+            triangles: Vec::new(),
             texts: [],
             models: [],
         }

@@ -17,6 +17,8 @@ pub mod carried_box;
 pub mod export;
 pub mod foxglove;
 pub mod inputs;
+pub mod json;
+pub mod mesh;
 pub mod pose;
 pub mod report;
 pub mod types;

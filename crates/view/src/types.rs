@@ -133,6 +133,23 @@ pub struct BodyOutline {
     /// Where joints attach to it: the first is its own joint (to its
     /// parent), the others its children's.
     pub joint_centres: Vec<[f64; 3]>,
+    /// Its mesh files found next to the model, in its own frame (drawn
+    /// instead of the simple shapes when there is one).
+    pub meshes: Vec<BodyMesh>,
+}
+
+/// A mesh file of a body, read and placed in the body's frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyMesh {
+    /// The `<Mesh>` component's name.
+    pub name: String,
+    /// The file it was read from.
+    pub file: String,
+    /// Colour and opacity (`<Appearance>`).
+    pub color: [f64; 4],
+    /// Triangles, points in the body frame (m): the file's points scaled
+    /// by `scale_factors` and carried by the frame the mesh is attached to.
+    pub mesh: crate::mesh::TriangleMesh,
 }
 
 /// The model as the exports draw and name it.
