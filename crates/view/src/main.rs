@@ -18,7 +18,7 @@ use clap::{Parser, Subcommand};
 use msk_formats::atomic::write_atomic_bytes;
 use msk_view::carried_box::carried_box;
 use msk_view::export::{export, Extras};
-use msk_view::inputs::{outline, read_markers, read_model, read_series};
+use msk_view::inputs::{attach_meshes, outline, read_markers, read_model, read_series};
 use msk_view::pose::{marker_errors, Poser};
 use msk_view::report::{ComparisonReport, TrialReport};
 use msk_view::ViewError;
@@ -131,6 +131,21 @@ fn files_in(dir: Option<&Path>) -> Vec<PathBuf> {
         .unwrap_or_default()
 }
 
+/// The mesh warnings on stderr: the first few, then how many more (a
+/// model without its Geometry folder names every bone).
+fn warn_meshes(warnings: &[String]) {
+    const SHOWN: usize = 5;
+    for w in warnings.iter().take(SHOWN) {
+        eprintln!("msk-view mcap: warning: {w}");
+    }
+    if warnings.len() > SHOWN {
+        eprintln!(
+            "msk-view mcap: warning: {} more mesh files not drawn (bodies without a drawn mesh keep simple shapes)",
+            warnings.len() - SHOWN
+        );
+    }
+}
+
 fn mcap(a: &McapArgs) -> Result<(), ViewError> {
     let start = Instant::now();
     check_out(
@@ -148,7 +163,9 @@ fn mcap(a: &McapArgs) -> Result<(), ViewError> {
         &a.out,
     )?;
     let (model, _warnings) = read_model(&a.model)?;
-    let outline = outline(&model);
+    let mut outline = outline(&model);
+    let mesh_warnings = attach_meshes(&mut outline, &model, &a.model);
+    warn_meshes(&mesh_warnings);
     let mut poser = Poser::new(
         &model,
         &a.coordinates,
@@ -156,16 +173,19 @@ fn mcap(a: &McapArgs) -> Result<(), ViewError> {
         a.external_loads.as_deref(),
     )?;
     let activations = opt_series(&a.activations)?;
+    let joint_loads = opt_series(&a.jra)?;
     let mut signals = vec![("coordinates".to_string(), read_series(&a.coordinates)?)];
     for (name, p) in [
         ("moments", &a.id),
         ("residuals", &a.residuals),
         ("forces", &a.forces),
-        ("joint_loads", &a.jra),
     ] {
         if let Some(s) = opt_series(p)? {
             signals.push((name.to_string(), s));
         }
+    }
+    if let Some(s) = &joint_loads {
+        signals.push(("joint_loads".to_string(), s.clone()));
     }
     if let Some(s) = &activations {
         signals.push(("activations".to_string(), s.clone()));
@@ -176,7 +196,7 @@ fn mcap(a: &McapArgs) -> Result<(), ViewError> {
         markers,
         activations,
         signals,
-        joint_loads: opt_series(&a.jra)?,
+        joint_loads,
     };
     let (bytes, summary) = export(&outline, &mut poser, &extras)?;
     write_atomic_bytes(&a.out, &bytes).map_err(|e| ViewError::Write(e.to_string()))?;

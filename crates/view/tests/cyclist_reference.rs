@@ -12,7 +12,7 @@ use msk_model::model::MotionType;
 use msk_muscle::path::{evaluate_path, PathSet, PathWorkspace};
 use msk_test_support::reference::reference_file;
 use msk_view::export::{export, Extras};
-use msk_view::inputs::{outline, read_model};
+use msk_view::inputs::{attach_meshes, outline, read_model};
 use msk_view::pose::Poser;
 use serde_json::Value;
 
@@ -58,8 +58,15 @@ fn cyclist_520_muscles_read_back() {
         return;
     };
     let (model, _) = read_model(&model_path).unwrap();
-    let o = outline(&model);
+    let mut o = outline(&model);
     assert_eq!(o.muscles.len(), 520);
+    // Its 132 mesh files are absent: each of the 77 visible ones is named
+    // (55 are hidden), every body keeps its simple shapes and there is no
+    // /meshes topic.
+    let warnings = attach_meshes(&mut o, &model, &model_path);
+    assert_eq!(warnings.len(), 77, "{:?}", warnings.first());
+    assert!(warnings[0].contains("r_pelvis.vtp"), "{}", warnings[0]);
+    assert!(o.bodies.iter().all(|b| b.meshes.is_empty()));
     let dir = tempfile::tempdir().unwrap();
     let frames = 60;
     let coords = synthetic_motion(&model, dir.path(), frames);
@@ -68,6 +75,7 @@ fn cyclist_520_muscles_read_back() {
     for topic in ["/tf", "/bodies", "/muscles", "/markers/model"] {
         assert_eq!(summary.messages[topic], frames as u64, "{topic}");
     }
+    assert!(!summary.messages.contains_key("/meshes"));
     let motion = StatesMotion::read(&model, &coords, &MotionOptions::default(), None)
         .unwrap()
         .motion;
