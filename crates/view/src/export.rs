@@ -373,6 +373,12 @@ pub fn export(
         same
     });
     let meshes = meshes_message(outline)?;
+    // Each muscle's activation column, found once.
+    let activation_columns: Vec<Option<usize>> = outline
+        .muscles
+        .iter()
+        .map(|m| extras.activations.as_ref().and_then(|s| s.index(m)))
+        .collect();
 
     let mut buf: Vec<u8> = Vec::new();
     let mut g = FrameGeometry::default();
@@ -420,15 +426,14 @@ pub fn export(
             let at = act.and_then(|a| a.locate(g.time));
             buf.clear();
             buf.extend_from_slice(b"{\"deletions\":[],\"entities\":[");
-            for (k, ((name, points), t)) in outline
-                .muscles
+            for (k, ((column, points), t)) in activation_columns
                 .iter()
                 .zip(&g.muscles)
                 .zip(&muscle_parts)
                 .enumerate()
             {
-                let a = match (act, at) {
-                    (Some(s), Some(at)) => s.index(name).map(|j| s.value(at, j)),
+                let a = match (act, at, column) {
+                    (Some(s), Some(at), &Some(j)) => Some(s.value(at, j)),
                     _ => None,
                 };
                 let colour = a.map_or(Color::rgb(0.75, 0.25, 0.25), activation_colour);

@@ -45,8 +45,8 @@ impl Series {
     }
 
     /// The row to read at time `t`: the rows either side and the weight of
-    /// the later one; `None` outside the table's span (half a step of
-    /// tolerance at either end).
+    /// the later one (a row within 1 ns of `t` is read as it is); `None`
+    /// outside the table's span (half a step of tolerance at either end).
     pub fn locate(&self, t: f64) -> Option<(usize, usize, f64)> {
         let n = self.len();
         if n == 0 {
@@ -71,6 +71,9 @@ impl Series {
         let (a, b) = (self.time[k - 1], self.time[k]);
         if (t - a).abs() <= 1e-9 {
             return Some((k - 1, k - 1, 0.0));
+        }
+        if (b - t).abs() <= 1e-9 {
+            return Some((k, k, 0.0));
         }
         let w = if b > a { (t - a) / (b - a) } else { 0.0 };
         Some((k - 1, k, w))
@@ -197,4 +200,24 @@ pub struct FrameGeometry {
     pub markers: Vec<[f64; 3]>,
     /// External loads (in ground).
     pub loads: Vec<Load>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn locate_reads_a_row_within_a_nanosecond_as_it_is() {
+        let s = Series {
+            labels: vec!["a".into()],
+            time: vec![0.0, 0.1, 0.2],
+            data: vec![1.0, 2.0, 4.0],
+            ..Series::default()
+        };
+        assert_eq!(s.locate(0.1 - 1e-12), Some((1, 1, 0.0)));
+        assert_eq!(s.locate(0.1 + 1e-12), Some((1, 1, 0.0)));
+        let at = s.locate(0.15).unwrap();
+        assert!((s.value(at, 0) - 3.0).abs() < 1e-12);
+        assert_eq!(s.locate(0.3), None);
+    }
 }
