@@ -389,7 +389,7 @@ fn decode(ty: &str, data: &[u8], big_endian: bool) -> Result<Vec<f64>, String> {
     macro_rules! each {
         ($t:ty) => {{
             const N: usize = std::mem::size_of::<$t>();
-            if data.len() % N != 0 {
+            if !data.len().is_multiple_of(N) {
                 return Err(format!(
                     "{} bytes is not a whole number of {ty}",
                     data.len()

@@ -166,6 +166,9 @@ fn model_with_meshes(dir: &Path) -> PathBuf {
     path
 }
 
+/// A body, its mesh's points in the body frame and its triangles.
+type Expected<'a> = (&'a str, Vec<Vector3<f64>>, &'a [u32]);
+
 fn v3(v: &Value) -> Vector3<f64> {
     Vector3::new(
         v["x"].as_f64().unwrap(),
@@ -202,7 +205,7 @@ fn mesh_vertices_in_ground_are_the_posed_file_points() {
             .map(|p| Vector3::new(p[0] * s[0], p[1] * s[1], p[2] * s[2]))
             .collect()
     };
-    let expected: Vec<(&str, Vec<Vector3<f64>>, &[u32])> = vec![
+    let expected: Vec<Expected<'_>> = vec![
         ("pelvis", scaled(&tetra, [2.0, 1.0, 0.5]), &tetra.indices),
         (
             "pelvis",
