@@ -5,7 +5,8 @@
 //! | topic | schema | one message per |
 //! |---|---|---|
 //! | `/tf` | `foxglove.FrameTransforms` | frame: every body's pose in `ground` |
-//! | `/bodies` | `foxglove.SceneUpdate` | frame: one entity per body, lines between its joint centres, spheres at them and at its mass centre, locked to the body's frame |
+//! | `/bodies` | `foxglove.SceneUpdate` | frame: one entity per body without a drawn mesh, lines between its joint centres, spheres at them and at its mass centre, locked to the body's frame |
+//! | `/meshes` | `foxglove.SceneUpdate` | once, at the first frame (only when a body has a mesh file found next to the model): one entity per such body, a triangle list per file, locked to the body's frame (kept until replaced; Foxglove's seek re-reads a topic's last message) |
 //! | `/muscles` | `foxglove.SceneUpdate` | frame: one line strip per muscle through its current path, blue (activation 0) to red (1) |
 //! | `/markers/model` | `foxglove.SceneUpdate` | frame: model markers as spheres |
 //! | `/markers/experimental` | `foxglove.SceneUpdate` | `.trc` frame: measured markers as spheres |
@@ -16,8 +17,11 @@
 //! Tables sampled at the frame times (linear between rows, omitted outside
 //! a table's span). Scene points are rounded to [`SCENE_RESOLUTION`]; zstd
 //! runs at level 1 (the export is meant to cost less than the SO it
-//! shows). Bytes are deterministic: the writer's library string
-//! is fixed, zstd runs single-threaded, JSON fields come in struct order.
+//! shows). The per-frame messages are [`crate::json::Template`]s filled
+//! with the frame's numbers (the bytes serde would write, without
+//! re-serializing the constant parts). Bytes are deterministic: the
+//! writer's library string is fixed, zstd runs single-threaded, JSON
+//! fields come in struct order.
 
 use std::collections::BTreeMap;
 use std::io::{Cursor, Write};
