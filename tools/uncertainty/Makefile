@@ -27,8 +27,8 @@ SOURCES ?= all
 THREADS ?=
 # SO and JRA on every STEP-th frame; the anchor check runs only at 1.
 STEP ?= 1
-# Runs of the thread check (a multiple of k + 2 = 9 for the seven sources).
-CHECK_SAMPLES ?= 36
+# Runs of the thread check (a multiple of k + 2 = 10 for the eight sources).
+CHECK_SAMPLES ?= 40
 
 UNCERTAINTY_BIN ?= $(BIN)/msk-uncertainty
 RESIDUALS := $(HERE)../pipeline/residual_actuators.xml

@@ -10,7 +10,7 @@ use std::path::Path;
 use msk_formats::MarkerTable;
 use msk_mechanics::motion::{Motion, MotionOptions};
 use msk_model::model::Model;
-use nalgebra::Vector3;
+use nalgebra::{Isometry3, IsometryMatrix3, Vector3};
 
 use crate::approach1::Hands;
 use crate::boxspec::BoxSpec;
@@ -123,21 +123,21 @@ impl WeldedModels {
     }
 }
 
-/// Approaches 3 (`constraint`) and 4: the half-boxes placed from the pose
-/// at the start of handling `t_1` (or, with `average`, from the hand-to-box
-/// pose averaged over the handling phase, [`weld_frame::handling_hand_poses`]).
-/// `coordinates` is the IK of the trial without box markers; `paths` names
-/// the model, markers and coordinates files in errors.
-pub fn welded_models(
+/// The trial at the start of handling t_1: the IK coordinates there, the
+/// box pose from its markers, the IK motion and the box markers' columns.
+struct AtLoadOn {
+    motion: Motion,
+    q1: Vec<f64>,
+    pose: Isometry3<f64>,
+    columns: Vec<usize>,
+}
+
+fn at_load_on(
     l: &Loaded,
     coordinates: &Path,
     spec: &BoxSpec,
-    hands: &Hands,
-    constraint: bool,
-    average: bool,
-    paths: [&Path; 2],
-) -> Result<WeldedModels, EhfmError> {
-    let [model_path, markers_path] = paths;
+    markers_path: &Path,
+) -> Result<AtLoadOn, EhfmError> {
     let columns = spec
         .marker_columns(&l.markers.marker_names)
         .map_err(|missing| {
@@ -170,34 +170,64 @@ pub fn welded_models(
             "a box marker is missing at the start of handling (t_1)",
         )
     })?;
-    let hand_poses = if average {
+    Ok(AtLoadOn {
+        motion,
+        q1,
+        pose,
+        columns,
+    })
+}
+
+/// The hands' poses in ground the welds are taken from: at t_1, or with
+/// `average` from the handling phase ([`weld_frame::handling_hand_poses`]).
+fn weld_hand_poses(
+    l: &Loaded,
+    at: &AtLoadOn,
+    spec: &BoxSpec,
+    hands: &Hands,
+    average: bool,
+    model_path: &Path,
+) -> Result<Vec<IsometryMatrix3<f64>>, EhfmError> {
+    if average {
         weld_frame::handling_hand_poses(
             &l.model,
-            &motion,
+            &at.motion,
             &l.markers,
             spec,
-            &columns,
+            &at.columns,
             l.cycle.handling(),
             hands,
-            &pose,
+            &at.pose,
             model_path,
-        )?
+        )
     } else {
         let mut data = msk_mechanics::kinematics::Data::new(&l.model);
-        msk_mechanics::kinematics::update_positions(&l.model, &mut data, &q1);
-        hands
+        msk_mechanics::kinematics::update_positions(&l.model, &mut data, &at.q1);
+        Ok(hands
             .body_indices(&l.model, model_path)?
             .iter()
             .map(|&b| data.body_pose[b])
-            .collect()
-    };
+            .collect())
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn build_welded(
+    l: &Loaded,
+    at: &AtLoadOn,
+    spec: &BoxSpec,
+    hands: &Hands,
+    hand_poses: &[IsometryMatrix3<f64>],
+    constraint: bool,
+    model_path: &Path,
+) -> Result<WeldedModels, EhfmError> {
     let build = |with_constraint| {
         welded::weld_box_at(
             &l.model,
-            &q1,
+            &at.q1,
             spec,
-            &pose,
-            &hand_poses,
+            &at.pose,
+            hand_poses,
             hands,
             with_constraint,
             model_path,
@@ -210,6 +240,87 @@ pub fn welded_models(
         Some(build(false)?.model)
     };
     Ok(WeldedModels { ik, so })
+}
+
+/// Approaches 3 (`constraint`) and 4: the half-boxes placed from the pose
+/// at the start of handling `t_1` (or, with `average`, from the hand-to-box
+/// pose averaged over the handling phase, [`weld_frame::handling_hand_poses`]).
+/// `coordinates` is the IK of the trial without box markers; `paths` names
+/// the model, markers and coordinates files in errors.
+pub fn welded_models(
+    l: &Loaded,
+    coordinates: &Path,
+    spec: &BoxSpec,
+    hands: &Hands,
+    constraint: bool,
+    average: bool,
+    paths: [&Path; 2],
+) -> Result<WeldedModels, EhfmError> {
+    let [model_path, markers_path] = paths;
+    let at = at_load_on(l, coordinates, spec, markers_path)?;
+    let hand_poses = weld_hand_poses(l, &at, spec, hands, average, model_path)?;
+    build_welded(l, &at, spec, hands, &hand_poses, constraint, model_path)
+}
+
+/// The welds of approaches 3 and 4 as [`welded_models`] places them: per
+/// hand, the box's pose in the hand's frame (`hand^-1 box` at t_1). Other
+/// runs of the same trial (the Monte Carlo stage's, whose markers are
+/// perturbed) can be welded at the same grip with
+/// [`welded_models_with_welds`], without the weld search again.
+#[derive(Debug, Clone)]
+pub struct Welds {
+    /// Per hand (in [`Hands`] order), the box in the hand's frame.
+    pub box_in_hand: Vec<Isometry3<f64>>,
+}
+
+/// The welds [`welded_models`] would place on this trial.
+pub fn welds(
+    l: &Loaded,
+    coordinates: &Path,
+    spec: &BoxSpec,
+    hands: &Hands,
+    average: bool,
+    paths: [&Path; 2],
+) -> Result<Welds, EhfmError> {
+    let [model_path, markers_path] = paths;
+    let at = at_load_on(l, coordinates, spec, markers_path)?;
+    let hand_poses = weld_hand_poses(l, &at, spec, hands, average, model_path)?;
+    let box_in_hand = hand_poses
+        .iter()
+        .map(|h| {
+            let h = Isometry3::from_parts(
+                h.translation,
+                nalgebra::UnitQuaternion::from_rotation_matrix(&h.rotation),
+            );
+            h.inverse() * at.pose
+        })
+        .collect();
+    Ok(Welds { box_in_hand })
+}
+
+/// [`welded_models`] with the welds given: the box at this trial's pose at
+/// t_1 and each hand where its weld puts it, the model's default pose this
+/// trial's IK at t_1.
+pub fn welded_models_with_welds(
+    l: &Loaded,
+    coordinates: &Path,
+    spec: &BoxSpec,
+    hands: &Hands,
+    constraint: bool,
+    welds: &Welds,
+    paths: [&Path; 2],
+) -> Result<WeldedModels, EhfmError> {
+    let [model_path, markers_path] = paths;
+    let at = at_load_on(l, coordinates, spec, markers_path)?;
+    let hand_poses: Vec<IsometryMatrix3<f64>> = welds
+        .box_in_hand
+        .iter()
+        .map(|r| {
+            let h = at.pose * r.inverse();
+            IsometryMatrix3::from_parts(h.translation, h.rotation.to_rotation_matrix())
+        })
+        .collect();
+    build_welded(l, &at, spec, hands, &hand_poses, constraint, model_path)
 }
 
 /// The handling phase `[T0, T1]` of a phases file's `handling T0 T1`

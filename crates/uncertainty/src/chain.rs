@@ -123,9 +123,11 @@ pub struct Chain {
     sources: Vec<Source>,
     /// The IK coordinates of the unperturbed markers (when markers are not sampled).
     nominal_ik: Option<Table>,
+    /// Approaches 3 and 4's welds, from the nominal run (when either can run).
+    welds: Option<msk_ehfm::trial::Welds>,
     body_weight: f64,
-    /// Time spent in each stage over all runs (ns): IK, plates, hand loads, SO, JRA, curves.
-    stage_ns: [AtomicU64; 6],
+    /// Time spent in each stage over all runs (ns): [`STAGES`].
+    stage_ns: [AtomicU64; STAGES.len()],
 }
 
 /// The nominal (unsampled) value of everything [`Chain::run_with`] varies.
@@ -149,6 +151,87 @@ pub struct Inputs {
     pub approach: u8,
     /// BWPCN exponent.
     pub bwpcn_b: f64,
+    /// SCSO in place of SO: its q and stability level (`None`: SO).
+    pub scso: Option<(f64, f64)>,
+}
+
+/// The stages timed by [`Chain::stage_seconds`].
+pub const STAGES: [&str; 7] = [
+    "IK",
+    "plates",
+    "cycle and hand loads",
+    "welded IK (approaches 3, 4)",
+    "SO or SCSO",
+    "JRA",
+    "curves",
+];
+
+/// The joints SCSO stabilizes, about their x and z axes, as
+/// `tools/pipeline` runs `SO=msk-scso` (`SCSO_JOINTS`).
+pub const SCSO_JOINTS: [&str; 5] = ["L5_S1", "L4_L5", "L3_L4", "L2_L3", "L1_L2"];
+
+/// The box of the fixtures as `msk-ehfm` describes it by default (size,
+/// handle height and inset), with its mass.
+pub fn box_spec(mass: f64) -> BoxSpec {
+    BoxSpec::new(mass, Vector3::new(0.30, 0.25, 0.40), 0.08, 0.17)
+}
+
+/// Approach 3's or 4's model and the coordinates from IK on it.
+struct Welded {
+    /// SO's and JRA's model (approach 3: with the WeldConstraint).
+    model: Model,
+    /// IK with the box markers on the welded model (8 decimals, as msk-ik writes).
+    coordinates: Table,
+    /// The frames around the handling phase, where the box is held.
+    window: [f64; 2],
+}
+
+/// SCSO's muscle forces (msk-scso's force file) at `q` and `level` on
+/// every row of [`SCSO_JOINTS`]. A frame whose stability (or equilibrium)
+/// cannot be met fails the run, as msk-scso exits 1 without
+/// `--allow-infeasible` and as an infeasible SO frame fails it: the
+/// least-violating solution solves another problem (at q = 1 on
+/// stoop_natural, 260 of 697 frames, the L5/S1 peak 11.2 kN).
+fn scso_forces(
+    model: &Model,
+    loads: msk_mechanics::loads::LoadSet,
+    frames: &msk_so::Frames,
+    q: f64,
+    level: f64,
+) -> Result<Table, UncertaintyError> {
+    use msk_scso::{Axis, ScsoStatus, StabilitySpec};
+    let joints: Vec<String> = SCSO_JOINTS.iter().map(|s| s.to_string()).collect();
+    let options = msk_so::SoOptions::default();
+    let system = msk_scso::ScsoSystem::new(
+        model,
+        loads,
+        options,
+        |paths, n| {
+            StabilitySpec::new(
+                model,
+                paths,
+                Some(&joints),
+                &[Axis::X, Axis::Z],
+                level,
+                q,
+                n,
+            )
+        },
+        msk_scso::system::DEFAULT_PENALTY,
+    )?;
+    let mut ws = msk_scso::Workspace::new(&system, options.solver, options.penalty)?;
+    let r = msk_scso::run::run_trial(&system, &mut ws, frames)?;
+    let failed = r
+        .infeasible
+        .iter()
+        .filter(|f| f.1 != ScsoStatus::Solved)
+        .count();
+    if failed > 0 {
+        return Err(UncertaintyError::Computation(format!(
+            "SCSO (q = {q:.3}, level {level:.3} N m): {failed} frame(s) whose stability or equilibrium cannot be met"
+        )));
+    }
+    Ok(r.scso.force)
 }
 
 /// Approach 5 as `tools/ehfm` runs it (`A5_FLAGS`): the box coordinates
@@ -214,6 +297,7 @@ impl Chain {
             spreads,
             sources,
             nominal_ik: None,
+            welds: None,
             body_weight,
             stage_ns: Default::default(),
         };
@@ -221,7 +305,48 @@ impl Chain {
             let markers = chain.markers.clone();
             chain.nominal_ik = Some(chain.ik(&markers)?);
         }
+        let welded = |a: &u8| matches!(a, 3 | 4);
+        if welded(&chain.files.approach)
+            || chain.sources.contains(&Source::Approach)
+                && chain.spreads.approaches.iter().any(welded)
+        {
+            chain.welds = Some(chain.nominal_welds()?);
+        }
         Ok(chain)
+    }
+
+    /// Approaches 3 and 4's welds on the nominal run, as `msk-ehfm
+    /// approach3 --weld-average` finds them: the weld search (five to six
+    /// IK runs of the welded model over handling, `msk_ehfm::weld_frame`)
+    /// is made once; every run welds at the same grip.
+    fn nominal_welds(&self) -> Result<msk_ehfm::trial::Welds, UncertaintyError> {
+        let ik = match &self.nominal_ik {
+            Some(t) => t.clone(),
+            None => self.ik(&self.markers)?,
+        };
+        let scratch = tempfile::tempdir()
+            .map_err(|e| UncertaintyError::Computation(format!("scratch folder: {e}")))?;
+        let ik_path = scratch.path().join("ik.mot");
+        write_storage(&ik_path, &ik, &WriteOptions::default())?;
+        let cycle = detect_cycle(
+            &self.model,
+            &self.markers,
+            &CycleSettings::default(),
+            &self.files.markers,
+        )?;
+        let loaded = msk_ehfm::trial::Loaded {
+            model: self.model.clone(),
+            markers: self.markers.clone(),
+            cycle,
+        };
+        Ok(msk_ehfm::trial::welds(
+            &loaded,
+            &ik_path,
+            &box_spec(self.files.box_mass),
+            &Hands::default(),
+            true,
+            [&self.files.model, &self.files.markers],
+        )?)
     }
 
     /// The sources sampled, in stream order.
@@ -248,6 +373,7 @@ impl Chain {
             cutoff: self.files.lowpass,
             approach: self.files.approach,
             bwpcn_b: self.spreads.bwpcn_b.0,
+            scso: None,
         }
     }
 
@@ -288,6 +414,16 @@ impl Chain {
                 Source::BodyWeight => {
                     x.bwpcn_b = s.between(sp.bwpcn_b.1[0], sp.bwpcn_b.1[1]);
                 }
+                Source::Scso => {
+                    let [lo, hi] = sp.scso_q;
+                    let q = if lo > 0.0 && hi > lo {
+                        (s.between(lo.ln(), hi.ln())).exp()
+                    } else {
+                        s.between(lo, hi)
+                    };
+                    let level = s.between(sp.scso_level[0], sp.scso_level[1]);
+                    x.scso = Some((q, level));
+                }
             }
         }
         x
@@ -311,6 +447,83 @@ impl Chain {
             Precision::Fixed(8),
             &self.files.markers,
         )
+    }
+
+    /// Approaches 3 and 4 as `tools/ehfm` runs them (`WELD_FLAGS` =
+    /// `--weld-average`): the half boxes welded to the hands of `model` at
+    /// the trial's welds (found once, on the nominal run, [`Chain::new`]),
+    /// the box at the run's pose at load-on, then IK with every marker, the
+    /// box's included, on the welded model over the frames around the
+    /// handling phase. The welded model's default pose is the run's own IK
+    /// at load-on, so that IK starts warm.
+    #[allow(clippy::too_many_arguments)]
+    fn welded(
+        &self,
+        model: &Model,
+        markers: &MarkerTable,
+        cycle: msk_ehfm::cycle::Cycle,
+        ik_path: &Path,
+        hands: &Hands,
+        constraint: bool,
+        handling: [f64; 2],
+    ) -> Result<Welded, UncertaintyError> {
+        let loaded = msk_ehfm::trial::Loaded {
+            model: model.clone(),
+            markers: markers.clone(),
+            cycle,
+        };
+        let welds = self.welds.as_ref().ok_or_else(|| {
+            UncertaintyError::Computation("approach 3 or 4 drawn without the trial's welds".into())
+        })?;
+        let w = msk_ehfm::trial::welded_models_with_welds(
+            &loaded,
+            ik_path,
+            &box_spec(self.files.box_mass),
+            hands,
+            constraint,
+            welds,
+            [&self.files.model, &self.files.markers],
+        )?;
+        let t = &markers.time;
+        let (Some(&first), Some(&last)) = (t.first(), t.last()) else {
+            return Err(UncertaintyError::Input(format!(
+                "{}: no frames",
+                self.files.markers.display()
+            )));
+        };
+        let lo = t.iter().rev().find(|&&v| v <= handling[0]).copied();
+        let hi = t.iter().find(|&&v| v >= handling[1]).copied();
+        let window = [
+            lo.unwrap_or(first).max(self.files.time[0]),
+            hi.unwrap_or(last).min(self.files.time[1]),
+        ];
+        let source = self.files.markers.display().to_string();
+        let tasks = msk_ik::Tasks::resolve(
+            &w.ik,
+            &markers.marker_names,
+            &[],
+            None,
+            &source,
+            "(no task set)",
+        )?;
+        let mut options = msk_ik::RunOptions::default();
+        options.settings.accuracy = 1e-5;
+        options.time_range = Some(window);
+        let run = msk_ik::run(&w.ik, markers, tasks, &options, &source)?;
+        let coordinates = roundtrip(
+            &run.motion_table(&w.ik),
+            Precision::Fixed(8),
+            &self.files.markers,
+        )?;
+        let model = match w.so {
+            Some(m) => m,
+            None => w.ik,
+        };
+        Ok(Welded {
+            model,
+            coordinates,
+            window,
+        })
     }
 
     /// The SO/JRA model with the sampled masses, mass centres and forces.
@@ -439,6 +652,11 @@ impl Chain {
         let loads_xml = dir.join("external_loads.xml");
         let loads_mot = dir.join("external_loads.mot");
         let mut model = self.perturbed_model(&x);
+        // What SO and JRA read: coordinates (and their file), loads, window.
+        let mut coords = ik;
+        let mut coords_path = ik_path;
+        let mut loads_path = loads_xml.clone();
+        let mut time = self.files.time;
         match x.approach {
             1 => {
                 let h = msk_ehfm::approach1::hand_loads(
@@ -465,15 +683,28 @@ impl Chain {
                 };
                 msk_ehfm::loads::write_merged(&empty, Some(&grf_xml), &loads_xml, &loads_mot)?;
             }
+            3 | 4 => {
+                self.lap(2, &mut clock);
+                let welded = self.welded(
+                    &model,
+                    &markers,
+                    cycle,
+                    &coords_path,
+                    &hands,
+                    x.approach == 3,
+                    handling,
+                )?;
+                model = welded.model;
+                coords = welded.coordinates;
+                coords_path = dir.join("ik_welded.mot");
+                write_storage(&coords_path, &coords, &WriteOptions::default())?;
+                loads_path = grf_xml.clone();
+                time = welded.window;
+                self.lap(3, &mut clock);
+            }
             5 => {
-                let spec = BoxSpec::new(
-                    self.files.box_mass,
-                    Vector3::new(0.30, 0.25, 0.40),
-                    0.08,
-                    0.17,
-                );
                 let r = msk_ehfm::approach5::run_approach5(
-                    &spec,
+                    &box_spec(self.files.box_mass),
                     self.model.gravity,
                     &markers,
                     cycle.handling(),
@@ -485,37 +716,42 @@ impl Chain {
             }
             a => {
                 return Err(UncertaintyError::Input(format!(
-                    "EHF&M approach {a} does not run in process (1, 2 or 5)"
+                    "EHF&M approach {a}: expected 1 to 5"
                 )))
             }
         }
         self.lap(2, &mut clock);
-        // 4. SO.
+        // 4. SO, or SCSO with the sampled q and stability level.
         let states = CoordinateOptions {
             lowpass: Some(x.cutoff),
-            time_range: Some(self.files.time),
+            time_range: Some(time),
             step_interval: self.files.step,
             ..CoordinateOptions::default()
         };
-        let frames = frames(&model, &ik, &ik_path, &states)?;
+        let frames = frames(&model, &coords, &coords_path, &states)?;
         let window = frames
             .time
             .first()
             .zip(frames.time.last())
             .map(|(&a, &b)| [a, b]);
-        let loads = msk_so::read_loads(&model, Some(&loads_xml), window)?;
-        let so = msk_so::ModelSo::new(&model, loads, msk_so::SoOptions::default())?;
-        let result = so.run(&frames)?;
-        let infeasible = result.infeasible().count();
-        if infeasible > 0 {
-            return Err(UncertaintyError::Computation(format!(
-                "SO: {infeasible} infeasible frame(s)"
-            )));
-        }
-        let tables = so.tables(&result)?;
+        let loads = msk_so::read_loads(&model, Some(&loads_path), window)?;
+        let force = match x.scso {
+            None => {
+                let so = msk_so::ModelSo::new(&model, loads, msk_so::SoOptions::default())?;
+                let result = so.run(&frames)?;
+                let infeasible = result.infeasible().count();
+                if infeasible > 0 {
+                    return Err(UncertaintyError::Computation(format!(
+                        "SO: {infeasible} infeasible frame(s)"
+                    )));
+                }
+                so.tables(&result)?.force
+            }
+            Some((q, level)) => scso_forces(&model, loads, &frames, q, level)?,
+        };
         let forces_path = dir.join("so_StaticOptimization_force.sto");
-        write_storage(&forces_path, &tables.force, &WriteOptions::default())?;
-        self.lap(3, &mut clock);
+        write_storage(&forces_path, &force, &WriteOptions::default())?;
+        self.lap(4, &mut clock);
         // 5. JRA.
         let mut decompose = Vec::new();
         for j in JOINTS {
@@ -524,14 +760,14 @@ impl Chain {
         let jra = msk_jra::tool::run(
             &model,
             &JraInputs {
-                kinematics: KinematicInput::Coordinates(ik_path.clone()),
+                kinematics: KinematicInput::Coordinates(coords_path),
                 forces: Some(forces_path),
-                external_loads: Some(loads_xml),
+                external_loads: Some(loads_path),
                 joints: JOINTS.iter().map(|s| s.to_string()).collect(),
                 on: vec!["child".into()],
                 frames: vec!["child".into()],
                 accelerations: Accelerations::Kinematics,
-                time_range: Some(self.files.time),
+                time_range: Some(time),
                 lowpass: Some(x.cutoff),
                 step_interval: self.files.step,
                 output: OutputOptions {
@@ -541,7 +777,7 @@ impl Chain {
             },
         )?;
         let table = roundtrip(&jra.table, Precision::Fixed(8), &self.files.markers)?;
-        self.lap(4, &mut clock);
+        self.lap(5, &mut clock);
         // 6. Time normalization, peaks, BWPCN.
         for (c, label) in CURVES.iter().enumerate() {
             let j = table
@@ -567,7 +803,7 @@ impl Chain {
         scalars[..6].copy_from_slice(&peaks);
         scalars[6] =
             msk_normalize::bodyweight::bwpcn(&[scalars[0]], &[self.body_weight], x.bwpcn_b)?[0];
-        self.lap(5, &mut clock);
+        self.lap(6, &mut clock);
         Ok(())
     }
 
@@ -578,20 +814,12 @@ impl Chain {
         *clock = now;
     }
 
-    /// Seconds spent in each stage so far, summed over runs and threads:
-    /// IK, plates, hand loads, SO, JRA, curves.
-    pub fn stage_seconds(&self) -> [(&'static str, f64); 6] {
-        let names = [
-            "IK",
-            "plates",
-            "cycle and hand loads",
-            "SO",
-            "JRA",
-            "curves",
-        ];
+    /// Seconds spent in each stage so far, summed over runs and threads
+    /// ([`STAGES`]).
+    pub fn stage_seconds(&self) -> [(&'static str, f64); STAGES.len()] {
         std::array::from_fn(|i| {
             (
-                names[i],
+                STAGES[i],
                 self.stage_ns[i].load(Ordering::Relaxed) as f64 * 1e-9,
             )
         })

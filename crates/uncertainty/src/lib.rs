@@ -45,6 +45,9 @@ pub enum UncertaintyError {
     /// Static optimization failed.
     #[error("SO: {0}")]
     So(#[from] msk_so::SoError),
+    /// Stability-constrained SO failed.
+    #[error("SCSO: {0}")]
+    Scso(#[from] msk_scso::ScsoError),
     /// The joint reaction analysis failed.
     #[error("JRA: {0}")]
     Jra(#[from] msk_jra::JraError),

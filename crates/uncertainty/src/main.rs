@@ -50,7 +50,7 @@ struct Args {
     /// Nominal low-pass cutoff (Hz).
     #[arg(long, default_value_t = 6.0)]
     lowpass: f64,
-    /// Nominal EHF&M approach (1, 2 or 5).
+    /// Nominal EHF&M approach (1 to 5; the pipeline's is 1).
     #[arg(long, default_value_t = 1)]
     approach: u8,
     /// SO and JRA time window (default: the markers' span).
@@ -67,15 +67,17 @@ struct Args {
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// Sources sampled: `all`, `none` or names separated by commas
-    /// (markers, segments, max_force, plates, cutoff, approach, bodyweight).
+    /// (markers, segments, max_force, plates, cutoff, approach, bodyweight,
+    /// scso).
     #[arg(long, default_value = "all")]
     sources: String,
     /// Skip the Sobol indices (every run then samples A).
     #[arg(long)]
     no_sensitivity: bool,
     /// Override a spread: marker_sta_mm, marker_noise_mm, mass_pct, com_mm,
-    /// max_force_pct, plate_pct, cutoff_hz=LO:HI, approaches=1:2:5,
-    /// bwpcn_b=LO:HI (repeatable).
+    /// max_force_pct, plate_pct, cutoff_hz=LO:HI, approaches=1:2:3:4:5,
+    /// bwpcn_b=LO:HI, scso_q=LO:HI (log-uniform), scso_level=LO:HI (N m)
+    /// (repeatable).
     #[arg(long, value_name = "KEY=VALUE")]
     spread: Vec<String>,
     /// The pipeline's `<trial>_curves.sto`: the nominal run must reproduce it
@@ -149,12 +151,20 @@ fn parse_spreads(items: &[String]) -> Result<Spreads, UncertaintyError> {
             "approaches" => {
                 let a: Vec<u8> = v
                     .split(':')
-                    .map(|x| x.parse::<u8>().ok().filter(|a| [1, 2, 5].contains(a)))
+                    .map(|x| x.parse::<u8>().ok().filter(|a| (1..=5).contains(a)))
                     .collect::<Option<_>>()
-                    .ok_or_else(|| usage(format!("--spread {item:?}: approaches among 1, 2, 5")))?;
+                    .ok_or_else(|| usage(format!("--spread {item:?}: approaches among 1 to 5")))?;
                 s.approaches = a;
             }
             "bwpcn_b" => s.bwpcn_b.1 = range(v)?,
+            "scso_q" => {
+                let r = range(v)?;
+                if r[0] <= 0.0 {
+                    return Err(usage(format!("--spread {item:?}: q must be > 0")));
+                }
+                s.scso_q = r;
+            }
+            "scso_level" => s.scso_level = range(v)?,
             _ => return Err(usage(format!("--spread {item:?}: unknown key {k:?}"))),
         }
     }
@@ -183,14 +193,24 @@ fn anchor_difference(curves: &[f64], path: &Path) -> Result<f64, UncertaintyErro
     Ok(worst)
 }
 
+/// The stages' times so far, `name seconds, ...`.
+fn stage_times(chain: &Chain) -> String {
+    chain
+        .stage_seconds()
+        .iter()
+        .map(|(n, t)| format!("{n} {t:.2} s"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 fn run(a: Args) -> Result<(), UncertaintyError> {
     let sources = parse_sources(&a.sources)?;
     let spreads = parse_spreads(&a.spread)?;
     if a.step == 0 {
         return Err(usage("--step must be at least 1"));
     }
-    if ![1, 2, 5].contains(&a.approach) {
-        return Err(usage("--approach: 1, 2 or 5 run in process"));
+    if !(1..=5).contains(&a.approach) {
+        return Err(usage("--approach: expected 1 to 5"));
     }
     let name = a.name.clone().unwrap_or_else(|| {
         a.markers
@@ -271,6 +291,10 @@ fn run(a: Args) -> Result<(), UncertaintyError> {
             }
         }
         if a.nominal_only {
+            eprintln!(
+                "msk-uncertainty: time in the stages of the nominal run: {}",
+                stage_times(&chain)
+            );
             return Ok(());
         }
         let k = chain.sampled().len();
@@ -323,14 +347,9 @@ fn run(a: Args) -> Result<(), UncertaintyError> {
                 .collect::<Vec<_>>()
                 .join(", ")
         );
-        let stages: Vec<String> = chain
-            .stage_seconds()
-            .iter()
-            .map(|(n, t)| format!("{n} {t:.1} s"))
-            .collect();
         eprintln!(
             "msk-uncertainty: time in the stages, summed over runs and threads: {}",
-            stages.join(", ")
+            stage_times(&chain)
         );
         if let Some(h) = headline(&summary, &name) {
             msk_cli::print(&format!("{h}\n"))

@@ -67,10 +67,19 @@ fn a_missing_model_is_bad_input() {
 }
 
 #[test]
-fn an_approach_that_does_not_run_in_process_is_bad_input() {
+fn an_approach_that_does_not_exist_is_bad_input() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("out");
     let mut c = base(&out);
-    c.args(["--approach", "3"]);
+    c.args(["--approach", "6"]);
     assert_bad_input(c, &out, "--approach");
+}
+
+#[test]
+fn a_q_range_reaching_zero_is_bad_input() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let mut c = base(&out);
+    c.args(["--spread", "scso_q=0:5"]);
+    assert_bad_input(c, &out, "q must be > 0");
 }
