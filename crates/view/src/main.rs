@@ -4,7 +4,7 @@
 //!   [--external-loads xml] [--activations sto] [--forces sto] [--id sto]
 //!   [--residuals sto] [--jra sto] [--lowpass HZ] --out trial.mcap`
 //! - `msk-view report --dir PIPELINE --trial T [--model M] [--markers trc]
-//!   [--ehfm DIR] --out report.html`, or `msk-view report --comparison DIR
+//!   [--ehfm DIR] [--uncertainty DIR] --out report.html`, or `msk-view report --comparison DIR
 //!   --out ehfm.html` for the EHF&M comparison.
 //!
 //! Exit codes: 0 success, 2 bad input or usage, 1 computation or write
@@ -20,7 +20,7 @@ use msk_view::carried_box::carried_box;
 use msk_view::export::{export, Extras};
 use msk_view::inputs::{outline, read_markers, read_model, read_series};
 use msk_view::pose::{marker_errors, Poser};
-use msk_view::report::{ComparisonReport, TrialReport};
+use msk_view::report::{ComparisonReport, TrialReport, Uncertainty};
 use msk_view::ViewError;
 
 #[derive(Parser)]
@@ -97,6 +97,11 @@ struct ReportArgs {
     /// EHF&M output folder with <trial>_compare_curves.csv.
     #[arg(long)]
     ehfm: Option<PathBuf>,
+    /// Folder of the trial's Monte Carlo study (msk-uncertainty's
+    /// <trial>_uncertainty_* or <trial>_bands.sto, _peaks.csv, _sobol.csv);
+    /// the pipeline folder's own is read without it.
+    #[arg(long, requires = "dir")]
+    uncertainty: Option<PathBuf>,
     /// Report the EHF&M comparison of this folder instead of a trial.
     #[arg(long, conflicts_with_all = ["dir", "trial"])]
     comparison: Option<PathBuf>,
@@ -203,6 +208,7 @@ fn report(a: &ReportArgs) -> Result<(), ViewError> {
     ];
     let dir_files = files_in(a.dir.as_deref());
     let ehfm_files = files_in(a.ehfm.as_deref());
+    let uncertainty_files = files_in(a.uncertainty.as_deref());
     let comparison_files = files_in(a.comparison.as_deref());
     inputs.extend(
         dir_files
@@ -213,6 +219,11 @@ fn report(a: &ReportArgs) -> Result<(), ViewError> {
         ehfm_files
             .iter()
             .map(|p| ("a file of --ehfm", Some(p.as_path()))),
+    );
+    inputs.extend(
+        uncertainty_files
+            .iter()
+            .map(|p| ("a file of --uncertainty", Some(p.as_path()))),
     );
     inputs.extend(
         comparison_files
@@ -229,6 +240,14 @@ fn report(a: &ReportArgs) -> Result<(), ViewError> {
             ));
         };
         let mut r = TrialReport::gather(dir, trial, a.ehfm.as_deref())?;
+        if let Some(u) = &a.uncertainty {
+            r.uncertainty = Some(Uncertainty::find(u, trial)?.ok_or_else(|| {
+                ViewError::Input(format!(
+                    "--uncertainty {}: no {trial}_uncertainty_bands.sto or {trial}_bands.sto",
+                    u.display()
+                ))
+            })?);
+        }
         if let Some(m) = &a.model {
             let (model, _) = read_model(m)?;
             let o = outline(&model);

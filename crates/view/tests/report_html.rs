@@ -148,6 +148,37 @@ fn sections_follow_the_inputs() {
         "percent_handling,approach1_L5_S1_compression,approach2_L5_S1_compression\n0,1000,1100\n50,2000,2100\n100,900,950\n",
     )
     .unwrap();
+    // The pipeline's uncertainty study of the trial (UNCERTAINTY=1).
+    let mut labels = Vec::new();
+    for l in ["L5_S1", "L4_L5", "L1_L2"] {
+        for q in ["p2.5", "p25", "p50", "p75", "p97.5"] {
+            labels.push(format!("{l}_compression_{q}"));
+        }
+    }
+    let label_refs: Vec<&str> = labels.iter().map(String::as_str).collect();
+    sto(
+        &d.join(format!("{t}_uncertainty_bands.sto")),
+        &label_refs,
+        101,
+        |i, j| 2000.0 + 10.0 * i as f64 + 100.0 * (j % 5) as f64,
+    );
+    std::fs::write(
+        d.join(format!("{t}_uncertainty_peaks.csv")),
+        "scalar,runs,mean,sd,p2.5,p25,p50,p75,p97.5,p_above_3400N
+         L5_S1_compression_peak,100,3500.0,150.0,3210.4,3400.0,3501.0,3600.0,3790.4,0.5100
+         L5_S1_shear_x_peak,100,500.0,50.0,400.0,460.0,500.0,540.0,600.0,
+",
+    )
+    .unwrap();
+    std::fs::write(
+        d.join(format!("{t}_uncertainty_sobol.csv")),
+        "scalar,source,rank,first_order,first_order_se,total,total_se
+         L5_S1_compression_peak,approach,1,0.6000,0.1000,0.7000,0.0500
+         L5_S1_compression_peak,markers,2,0.0100,0.0200,0.0500,0.0100
+         L5_S1_shear_x_peak,markers,1,0.5000,0.1000,0.6000,0.0500
+",
+    )
+    .unwrap();
     let mut r = TrialReport::gather(d, t, Some(&e)).unwrap();
     r.model = Some(("m".into(), 75.0));
     r.muscles = vec!["m1".into(), "m2".into(), "m3".into()];
@@ -163,11 +194,29 @@ fn sections_follow_the_inputs() {
             "so",
             "jra",
             "approaches",
+            "uncertainty",
             "warnings"
         ]
     );
-    // IK 1, coordinates 2, residuals 2, SO reserves 1 + heat map 1, JRA 2, approaches 1.
-    assert_eq!(check_figures(&html), 10);
+    // IK 1, coordinates 2, residuals 2, SO reserves 1 + heat map 1, JRA 2,
+    // approaches 1, uncertainty 3 (a level each).
+    assert_eq!(check_figures(&html), 13);
+    let u = html.split("<section id=\"uncertainty\">").nth(1).unwrap();
+    let u = u.split("</section>").next().unwrap();
+    assert!(u.contains("median 3501 N, 95 % interval 3210 to 3790 N over 100 runs; P(peak &gt; 3400 N) = 0.510")
+        || u.contains("median 3501 N, 95 % interval 3210 to 3790 N over 100 runs; P(peak > 3400 N) = 0.510"),
+        "headline");
+    assert!(
+        u.contains("L5/S1 2.5-97.5 %") && u.contains("L1/L2 median") && u.contains("NIOSH 3400 N")
+    );
+    // The indices of the L5/S1 peak, ranked: approach before markers, the shear's left out.
+    let (a, m) = (
+        u.find("<td>approach</td>").unwrap(),
+        u.find("<td>markers</td>").unwrap(),
+    );
+    assert!(a < m);
+    assert_eq!(u.matches("<td>markers</td>").count(), 1);
+    assert!(u.contains("0.700 ± 0.050"));
     assert!(html.contains("1 of 50 frames unsolved"));
     assert!(html.contains("±5 % body weight"));
     assert!(html.contains("NIOSH 3400 N"));

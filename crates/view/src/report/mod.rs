@@ -6,8 +6,9 @@
 //!   markers; coordinates; pelvis residuals against 5 % body weight; SO
 //!   unsolved frames, reserve use and an activation heat map; L5/S1,
 //!   L4/L5 and L1/L2 compression and shear against the 3400 N NIOSH line;
-//!   the five hand-load approaches on the normalized cycle; the stages'
-//!   warnings.
+//!   the five hand-load approaches on the normalized cycle; the Monte
+//!   Carlo uncertainty of the loads ([`Uncertainty`]: bands, peak
+//!   intervals, P(> 3400 N), ranked Sobol indices); the stages' warnings.
 //! - [`ComparisonReport`]: the EHF&M comparison folder (tools/ehfm):
 //!   thesis tables 4.1 (L5/S1 compression by approach) and 4.2 (pelvis
 //!   residuals), figure 4.5 (the L5/S1 resultant of every approach over the
@@ -19,6 +20,7 @@
 mod comparison;
 mod page;
 mod trial;
+mod uncertainty;
 
 use std::path::{Path, PathBuf};
 
@@ -28,6 +30,7 @@ use crate::ViewError;
 
 pub use comparison::ComparisonReport;
 pub use trial::TrialReport;
+pub use uncertainty::Uncertainty;
 
 /// The NIOSH compression limit (N).
 pub const NIOSH_N: f64 = 3400.0;

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use msk_plot::{Figure, HeatMap};
 
 use super::page::Page;
+use super::Uncertainty;
 use super::{find, num, optional_series, CsvTable, Curve, MarkerError, LEVELS, NIOSH_N};
 use crate::inputs::read_series;
 use crate::types::Series;
@@ -42,6 +43,8 @@ pub struct TrialReport {
     pub jra: Option<Series>,
     /// Hand-load approaches on the normalized cycle: (label, percent, compression N).
     pub approaches: Vec<Curve>,
+    /// The Monte Carlo study of the trial's loads (msk-uncertainty).
+    pub uncertainty: Option<Uncertainty>,
     /// Warnings the stages printed: (log file, line).
     pub warnings: Vec<(String, String)>,
 }
@@ -49,7 +52,9 @@ pub struct TrialReport {
 impl TrialReport {
     /// Gather trial `trial` from pipeline folder `dir` (files named as
     /// tools/pipeline names them); `ehfm` is the EHF&M folder holding
-    /// `<trial>_compare_curves.csv`.
+    /// `<trial>_compare_curves.csv`. The pipeline's own uncertainty study
+    /// (`<trial>_uncertainty_*`, `UNCERTAINTY=1`) is read when it is in
+    /// `dir`; [`Uncertainty::find`] reads one from elsewhere.
     pub fn gather(dir: &Path, trial: &str, ehfm: Option<&Path>) -> Result<Self, ViewError> {
         if !dir.is_dir() {
             return Err(ViewError::Input(format!(
@@ -101,6 +106,7 @@ impl TrialReport {
                 }
             }
         }
+        r.uncertainty = Uncertainty::named(dir, &format!("{trial}_uncertainty"))?;
         // Warnings from the stages' logs.
         let mut logs: Vec<PathBuf> = std::fs::read_dir(dir)
             .map_err(|e| ViewError::Input(format!("{}: {e}", dir.display())))?
@@ -154,6 +160,9 @@ impl TrialReport {
             f.hline("NIOSH 3400 N", NIOSH_N);
             page.figure(&f)?;
         }
+        if let Some(u) = &self.uncertainty {
+            u.render(&mut page, &self.trial)?;
+        }
         if !self.warnings.is_empty() {
             page.section("warnings", "Warnings the stages printed");
             page.warnings(&self.warnings);
@@ -183,6 +192,7 @@ impl TrialReport {
             ("SO", self.activations.is_some()),
             ("JRA", self.jra.is_some()),
             ("EHF&M", !self.approaches.is_empty()),
+            ("uncertainty", self.uncertainty.is_some()),
         ]
         .iter()
         .filter(|s| s.1)
