@@ -17,7 +17,10 @@ TRIAL ?= stoop_natural
 DEMO_TRIALS ?= $(TRIAL)
 # The binaries the demo runs: building only these skips msk-scso, msk-scale
 # and msk-fixtures (the generator), about a tenth of a fresh release build.
-DEMO_BINS := msk-model msk-ik msk-id msk-ehfm msk-so msk-jra msk-normalize msk-filter-loads msk-view
+DEMO_BINS := msk-model msk-ik msk-id msk-ehfm msk-so msk-jra msk-normalize msk-filter-loads msk-view \
+  $(if $(filter 1,$(UNCERTAINTY)),msk-uncertainty)
+# `make demo UNCERTAINTY=1`: the pipeline's Monte Carlo study of the trial
+# too (tools/pipeline UNCERTAINTY=1, docs/uncertainty.md), drawn in the report.
 
 build:
 	$(CARGO) build --release --workspace --bins
@@ -129,10 +132,10 @@ WORKFLOW_OUT ?= $(OUT)/workflow
 WORKFLOW_CORES ?= 2
 WORKFLOW_FLAGS ?=
 WORKFLOW_CONFIG ?=
-WORKFLOW_BINS := msk-ik msk-id msk-ehfm msk-so msk-scso msk-jra msk-normalize msk-scale
+WORKFLOW_BINS := msk-ik msk-id msk-ehfm msk-so msk-scso msk-jra msk-normalize msk-scale msk-uncertainty
 WORKFLOW_BUILD := $(if $(filter target/release,$(BIN)),workflow-bins)
 WORKFLOW_GROUP ?=
-WORKFLOW_GROUP_RULES := ik cycle approach1 approach2 approach_weld ik_box approach5 id so jra normalize compare
+WORKFLOW_GROUP_RULES := ik cycle approach1 approach2 approach_weld ik_box approach5 id so jra normalize compare uncertainty
 WORKFLOW_GROUP_FLAGS = $(if $(WORKFLOW_GROUP),--groups $(patsubst %,%=$(WORKFLOW_GROUP),$(WORKFLOW_GROUP_RULES)) \
   --cores $(WORKFLOW_CORES))
 SNAKEMAKE = $(WORKFLOW_VENV)/bin/snakemake --snakefile $(abspath tools/workflow/Snakefile) \

@@ -33,6 +33,12 @@ R := $(OUT)/$(TRIAL)
 PIPELINE ?= $(OUT)/pipeline
 # An EHF&M folder (tools/ehfm) for the report's approaches section; empty: none.
 EHFM_DIR ?=
+# The report's uncertainty section: with UNCERTAINTY=1 (`make demo
+# UNCERTAINTY=1`) the pipeline's own study, <trial>_uncertainty_* in
+# PIPELINE, which the report reads by itself; UNCERTAINTY_DIR names another
+# folder holding the trial's study (`make uncertainty`'s out/uncertainty).
+UNCERTAINTY ?=
+UNCERTAINTY_DIR ?=
 
 .PHONY: all
 all: $(OUT)/model_summary.txt $(OUT)/model_summary.json \
@@ -91,6 +97,9 @@ $(OUT)/trial.mcap: $(MODEL) $(MARKERS) $(P)_ik.mot $(P)_id.sto $(P_SO)_force.sto
 	  --activations $(P_SO)_activation.sto --forces $(P_SO)_force.sto \
 	  --id $(P)_id.sto --residuals $(P)_residuals.sto --jra $(P)_jra_so.sto --out $@ > /dev/null
 
-$(OUT)/report.html: $(MODEL) $(MARKERS) $(P)_ik.mot $(P)_id.sto $(P_SO)_force.sto $(P)_jra_so.sto
+$(OUT)/report.html: $(MODEL) $(MARKERS) $(P)_ik.mot $(P)_id.sto $(P_SO)_force.sto $(P)_jra_so.sto \
+  $(if $(filter 1,$(UNCERTAINTY)),$(P)_uncertainty_summary.md) \
+  $(if $(UNCERTAINTY_DIR),$(UNCERTAINTY_DIR)/$(TRIAL)_summary.md)
 	$(VIEW) report --dir $(PIPELINE) --trial $(TRIAL) --model $(MODEL) --markers $(MARKERS) \
-	  $(if $(EHFM_DIR),--ehfm $(EHFM_DIR)) --out $@ > /dev/null
+	  $(if $(EHFM_DIR),--ehfm $(EHFM_DIR)) $(if $(UNCERTAINTY_DIR),--uncertainty $(UNCERTAINTY_DIR)) \
+	  --out $@ > /dev/null

@@ -34,3 +34,13 @@ limit: 3400
 normalize_approaches: [1, 2, 3, 4, 5]
 points: 101
 curve_columns: [L5_S1_compression, L5_S1_shear_x, L5_S1_shear_z, L4_L5_compression, L4_L5_shear_x, L1_L2_compression, L1_L2_shear_x]
+# The Monte Carlo uncertainty of each trial's loads (msk-uncertainty,
+# docs/uncertainty.md): off by default; `--config uncertainty=true` (or
+# WORKFLOW_CONFIG="uncertainty=true uncertainty_samples=60") adds one job per
+# trial into uncertainty/. Samples: runs of the chain in all (500: under
+# 5 minutes on 2 cores per trial); sources: all, or names separated by commas.
+uncertainty: false
+uncertainty_samples: 500
+uncertainty_seed: 1
+uncertainty_sources: all
+uncertainty_threads: 2
