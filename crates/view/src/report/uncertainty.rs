@@ -33,6 +33,18 @@ pub struct Uncertainty {
     pub sobol: Option<CsvTable>,
 }
 
+/// A value rounded for reading: newtons to the newton, the normalized
+/// (BWPCN) peak, of order one, to three significant digits.
+fn rounded(v: f64) -> String {
+    if v.abs() >= 100.0 {
+        format!("{v:.0}")
+    } else if v.abs() >= 1.0 {
+        format!("{v:.2}")
+    } else {
+        format!("{v:.3}")
+    }
+}
+
 /// The quantile columns of a curve in `<name>_bands.sto`, lowest first.
 const QUANTILES: [&str; 5] = ["p2.5", "p25", "p50", "p75", "p97.5"];
 
@@ -147,11 +159,11 @@ impl Uncertainty {
                 let p = self.peak_value(r, "p_above_3400N");
                 vec![
                     r.first().cloned().unwrap_or_default(),
-                    format!("{:.0}", self.peak_value(r, "p50")),
+                    rounded(self.peak_value(r, "p50")),
                     format!(
-                        "{:.0} to {:.0}",
-                        self.peak_value(r, "p2.5"),
-                        self.peak_value(r, "p97.5")
+                        "{} to {}",
+                        rounded(self.peak_value(r, "p2.5")),
+                        rounded(self.peak_value(r, "p97.5"))
                     ),
                     if p.is_finite() {
                         format!("{p:.3}")
