@@ -163,14 +163,7 @@ pub fn weld_box_at(
             name: (*name).to_owned(),
             mass: m,
             mass_center: com,
-            inertia: [
-                i_half[(0, 0)],
-                i_half[(1, 1)],
-                i_half[(2, 2)],
-                i_half[(0, 1)],
-                i_half[(0, 2)],
-                i_half[(1, 2)],
-            ],
+            inertia: Body::inertia_components(&i_half),
             joint: Some(out.joints.len()),
             visual: Vec::new(),
         });

@@ -112,14 +112,20 @@ impl Body {
     /// Set the inertia from a tensor about the centre of mass in body axes
     /// (its upper triangle: the tensor is taken as symmetric).
     pub fn set_inertia_matrix(&mut self, i: &Matrix3<f64>) {
-        self.inertia = [
+        self.inertia = Self::inertia_components(i);
+    }
+
+    /// `[Ixx, Iyy, Izz, Ixy, Ixz, Iyz]` of a symmetric inertia tensor (its
+    /// upper triangle), the layout of [`Body::inertia`].
+    pub fn inertia_components(i: &Matrix3<f64>) -> [f64; 6] {
+        [
             i[(0, 0)],
             i[(1, 1)],
             i[(2, 2)],
             i[(0, 1)],
             i[(0, 2)],
             i[(1, 2)],
-        ];
+        ]
     }
 }
 
