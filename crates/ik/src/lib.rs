@@ -14,8 +14,6 @@
 //!   Assembler differs, in its docs).
 //! - [`basis`]: orthonormal row bases and small symmetric eigenproblems
 //!   for the constraint rows.
-//! - [`cholesky`]: the step's factorization within the matrix's envelope
-//!   (the dense one's results, without its products with exact zeros).
 //! - [`tool`]: the frame loop and the output tables.
 //! - [`cli`]: the `msk-ik` command line (setup files, flags, outputs).
 //!
@@ -38,7 +36,6 @@
 //! ```
 
 pub mod basis;
-pub mod cholesky;
 pub mod cli;
 pub mod constraints;
 pub mod error;

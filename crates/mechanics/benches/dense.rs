@@ -33,22 +33,7 @@ fn cholesky_rows(a: &mut [f64], n: usize) -> bool {
 
 /// A symmetric positive definite `n x n` matrix, `M M^T + 0.1 I`.
 fn spd(n: usize) -> Vec<f64> {
-    let mut seed = 12345u64;
-    let mut next = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    };
-    let m: Vec<f64> = (0..n * n).map(|_| next()).collect();
-    let mut a = vec![0.0; n * n];
-    for i in 0..n {
-        for j in 0..n {
-            a[i * n + j] = (0..n).map(|k| m[i * n + k] * m[j * n + k]).sum::<f64>()
-                + if i == j { 0.1 } else { 0.0 };
-        }
-    }
-    a
+    msk_test_support::matrices::random_spd(n, 12345)
 }
 
 fn bench(c: &mut Criterion) {

@@ -43,10 +43,10 @@ use msk_mechanics::kinematics::{self, Data};
 use msk_model::model::Model;
 
 use crate::basis::{gram_eigen, symmetric_eigen, RowBasis};
-use crate::cholesky::{cholesky, cholesky_solve, envelope};
 use crate::constraints::{max_abs, CoordinateMap, LoopConstraints, LoopCurvature, Role};
 use crate::error::IkError;
 use crate::tasks::{Target, Tasks};
+use msk_mechanics::dense::envelope::{cholesky, cholesky_solve, envelope};
 
 /// Relative singular value of the loop-constraint Jacobian below which a
 /// constraint direction is degenerate (see [`Solver::linearize`]).

@@ -4,6 +4,10 @@
 //! the normal-equation and Schur matrices of IK and the mass matrices JRA
 //! inverts are a few dozen to a few hundred rows, where an unblocked
 //! Cholesky factorisation costs little next to forming the matrix.
+//! [`envelope`] is the same factorization skipping the zeros left of each
+//! row's first nonzero (IK's step on a full-body model).
+
+pub mod envelope;
 
 /// Factor the symmetric positive definite `a` in place into `L` (lower
 /// triangle; the upper triangle is left as it was). Returns `false` if a
@@ -133,21 +137,8 @@ mod tests {
     fn interleaved_rows_factor_to_the_bit() {
         // Sizes around the four-row blocks, and one of IK's size.
         for n in [1, 2, 3, 4, 5, 7, 8, 9, 31, 117] {
-            let mut seed = 0x9E37_79B9_7F4A_7C15u64 ^ n as u64;
-            let mut next = || {
-                seed = seed
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-            };
-            let m: Vec<f64> = (0..n * n).map(|_| next()).collect();
-            let mut a = vec![0.0; n * n];
-            for i in 0..n {
-                for j in 0..n {
-                    a[i * n + j] = (0..n).map(|k| m[i * n + k] * m[j * n + k]).sum::<f64>()
-                        + if i == j { 0.1 } else { 0.0 };
-                }
-            }
+            let mut a =
+                msk_test_support::matrices::random_spd(n, 0x9E37_79B9_7F4A_7C15u64 ^ n as u64);
             let mut b = a.clone();
             assert!(cholesky(&mut a, n));
             assert!(cholesky_rows(&mut b, n));

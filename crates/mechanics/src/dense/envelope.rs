@@ -1,11 +1,11 @@
-//! Cholesky factorization of the IK step's `m x m` matrix within its
-//! envelope, with the dense factorization's results bit for bit.
+//! Cholesky factorization within a matrix's envelope, with the dense
+//! factorization's results bit for bit (IK's step matrix).
 //!
 //! Row `r` of `L` is zero left of the first nonzero of row `r` of `A` (no
 //! fill there), so the products with those entries add exact zeros. On a
 //! full-body model many rows start at their diagonal: coordinates no
 //! marker moves (the cyclist's 24 rib coordinates) have only the damping
-//! on theirs. This is [`msk_mechanics::dense::cholesky`] (column after
+//! on theirs. This is [`super::cholesky`] (column after
 //! column, four rows at a time, each entry summed in increasing column
 //! order) with every sum started at the first column where both rows can
 //! be nonzero: the terms left out are products with an exact zero, the
@@ -109,7 +109,7 @@ pub fn cholesky_solve(l: &[f64], n: usize, first: &[usize], b: &mut [f64]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use msk_mechanics::dense;
+    use crate::dense;
 
     /// A tree-like SPD matrix with exact zeros (a root coupled with
     /// every row, two branches, rows with only their diagonal, a block of
