@@ -6,30 +6,9 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use msk_mechanics::dense::cholesky;
+// The row-by-row factorisation (baseline).
+use msk_test_support::matrices::cholesky_rows;
 use std::hint::black_box;
-
-/// The row-by-row factorisation (baseline).
-fn cholesky_rows(a: &mut [f64], n: usize) -> bool {
-    for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            d -= a[j * n + k] * a[j * n + k];
-        }
-        if d <= 0.0 || !d.is_finite() {
-            return false;
-        }
-        let d = d.sqrt();
-        a[j * n + j] = d;
-        for i in j + 1..n {
-            let mut s = a[i * n + j];
-            for k in 0..j {
-                s -= a[i * n + k] * a[j * n + k];
-            }
-            a[i * n + j] = s / d;
-        }
-    }
-    true
-}
 
 /// A symmetric positive definite `n x n` matrix, `M M^T + 0.1 I`.
 fn spd(n: usize) -> Vec<f64> {

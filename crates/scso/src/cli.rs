@@ -328,18 +328,13 @@ pub fn always_short_hint(
             )
         })
         .collect();
-    let keep: Vec<&str> = p
-        .spec
-        .rows
-        .iter()
-        .filter(|r| !joints.contains(&r.joint))
-        .map(|r| p.model.joints[r.joint].name.as_str())
-        .fold(Vec::new(), |mut v, n| {
-            if !v.contains(&n) {
-                v.push(n);
-            }
-            v
-        });
+    let mut keep: Vec<&str> = Vec::new();
+    for r in p.spec.rows.iter().filter(|r| !joints.contains(&r.joint)) {
+        let name = p.model.joints[r.joint].name.as_str();
+        if !keep.contains(&name) {
+            keep.push(name);
+        }
+    }
     let suggestion = if keep.is_empty() {
         "lower --stability-level or raise --q".to_string()
     } else {

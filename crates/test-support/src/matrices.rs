@@ -22,3 +22,30 @@ pub fn random_spd(n: usize, seed: u64) -> Vec<f64> {
     }
     a
 }
+
+/// The plain row-by-row Cholesky factorisation of the symmetric positive
+/// definite `a` (row-major `n x n`) in place into its lower triangle: the
+/// reference the optimized dense factorisations equal bit for bit, and
+/// the baseline of their bench. Returns false at a pivot that is not
+/// positive and finite.
+pub fn cholesky_rows(a: &mut [f64], n: usize) -> bool {
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[j * n + k] * a[j * n + k];
+        }
+        if d <= 0.0 || !d.is_finite() {
+            return false;
+        }
+        let d = d.sqrt();
+        a[j * n + j] = d;
+        for i in j + 1..n {
+            let mut s = a[i * n + j];
+            for k in 0..j {
+                s -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = s / d;
+        }
+    }
+    true
+}

@@ -430,9 +430,21 @@ impl Chain {
     }
 
     fn ik(&self, markers: &MarkerTable) -> Result<Table, UncertaintyError> {
+        self.solve_ik(&self.model, markers, None)
+    }
+
+    /// IK of `markers` on `model` as msk-ik runs it (the model's marker
+    /// weights, accuracy 1e-5) over `window`, the coordinates as msk-ik
+    /// writes them (8 decimals).
+    fn solve_ik(
+        &self,
+        model: &Model,
+        markers: &MarkerTable,
+        window: Option<[f64; 2]>,
+    ) -> Result<Table, UncertaintyError> {
         let source = self.files.markers.display().to_string();
         let tasks = msk_ik::Tasks::resolve(
-            &self.model,
+            model,
             &markers.marker_names,
             &[],
             None,
@@ -441,9 +453,10 @@ impl Chain {
         )?;
         let mut options = msk_ik::RunOptions::default();
         options.settings.accuracy = 1e-5;
-        let run = msk_ik::run(&self.model, markers, tasks, &options, &source)?;
+        options.time_range = window;
+        let run = msk_ik::run(model, markers, tasks, &options, &source)?;
         roundtrip(
-            &run.motion_table(&self.model),
+            &run.motion_table(model),
             Precision::Fixed(8),
             &self.files.markers,
         )
@@ -497,24 +510,7 @@ impl Chain {
             lo.unwrap_or(first).max(self.files.time[0]),
             hi.unwrap_or(last).min(self.files.time[1]),
         ];
-        let source = self.files.markers.display().to_string();
-        let tasks = msk_ik::Tasks::resolve(
-            &w.ik,
-            &markers.marker_names,
-            &[],
-            None,
-            &source,
-            "(no task set)",
-        )?;
-        let mut options = msk_ik::RunOptions::default();
-        options.settings.accuracy = 1e-5;
-        options.time_range = Some(window);
-        let run = msk_ik::run(&w.ik, markers, tasks, &options, &source)?;
-        let coordinates = roundtrip(
-            &run.motion_table(&w.ik),
-            Precision::Fixed(8),
-            &self.files.markers,
-        )?;
+        let coordinates = self.solve_ik(&w.ik, markers, Some(window))?;
         let model = match w.so {
             Some(m) => m,
             None => w.ik,

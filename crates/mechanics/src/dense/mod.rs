@@ -110,28 +110,8 @@ mod tests {
         }
     }
 
-    /// The plain row-by-row factorisation [`cholesky`] must equal bit for bit.
-    fn cholesky_rows(a: &mut [f64], n: usize) -> bool {
-        for j in 0..n {
-            let mut d = a[j * n + j];
-            for k in 0..j {
-                d -= a[j * n + k] * a[j * n + k];
-            }
-            if d <= 0.0 || !d.is_finite() {
-                return false;
-            }
-            let d = d.sqrt();
-            a[j * n + j] = d;
-            for i in j + 1..n {
-                let mut s = a[i * n + j];
-                for k in 0..j {
-                    s -= a[i * n + k] * a[j * n + k];
-                }
-                a[i * n + j] = s / d;
-            }
-        }
-        true
-    }
+    // The plain row-by-row factorisation `cholesky` must equal bit for bit.
+    use msk_test_support::matrices::cholesky_rows;
 
     #[test]
     fn interleaved_rows_factor_to_the_bit() {

@@ -482,10 +482,7 @@ impl StatesMotion {
         options: &MotionOptions,
         lowpass: Option<f64>,
     ) -> Result<Self, MotionError> {
-        let table = read_storage(path)?;
-        let mut options = options.clone();
-        options.file.get_or_insert_with(|| path.to_path_buf());
-        Self::build(model, &table, &options, lowpass, true)
+        Self::read_with(model, path, options, lowpass, true)
     }
 
     /// [`StatesMotion::read`] without speeds and accelerations (see
@@ -496,10 +493,20 @@ impl StatesMotion {
         options: &MotionOptions,
         lowpass: Option<f64>,
     ) -> Result<Self, MotionError> {
+        Self::read_with(model, path, options, lowpass, false)
+    }
+
+    fn read_with(
+        model: &Model,
+        path: &Path,
+        options: &MotionOptions,
+        lowpass: Option<f64>,
+        derivatives: bool,
+    ) -> Result<Self, MotionError> {
         let table = read_storage(path)?;
         let mut options = options.clone();
         options.file.get_or_insert_with(|| path.to_path_buf());
-        Self::build(model, &table, &options, lowpass, false)
+        Self::build(model, &table, &options, lowpass, derivatives)
     }
 
     /// Build from a table. `options.time_range`, when given, keeps the

@@ -205,6 +205,36 @@ fn check_min_control(
 /// The smallest `minimum_activation` OpenSim 4.6's Thelen2003Muscle accepts.
 const THELEN_MINIMUM_ACTIVATION: f64 = 0.01;
 
+/// The typed properties of a Function- or ExpressionBasedBushingForce
+/// whose six curves are `curves`.
+const fn nonlinear_bushing_typed(curves: [&'static str; 6]) -> [&'static str; 12] {
+    let mut out = [
+        "appliesForce",
+        "socket_frame1",
+        "socket_frame2",
+        "frames",
+        "",
+        "",
+        "",
+        "",
+        "",
+        "",
+        "rotational_damping",
+        "translational_damping",
+    ];
+    let mut k = 0;
+    while k < 6 {
+        out[4 + k] = curves[k];
+        k += 1;
+    }
+    out
+}
+
+const FUNCTION_BUSHING_TYPED: [&str; 12] =
+    nonlinear_bushing_typed(BushingCurve::FUNCTION_PROPERTIES);
+const EXPRESSION_BUSHING_TYPED: [&str; 12] =
+    nonlinear_bushing_typed(BushingCurve::EXPRESSION_PROPERTIES);
+
 /// Children of `f` other than `typed`, kept verbatim.
 fn untyped(f: &Element, typed: &[&str]) -> Vec<Element> {
     f.children
@@ -418,35 +448,9 @@ pub fn read_force(
                 const EXPRESSIONS: [&str; 6] = BushingCurve::EXPRESSION_PROPERTIES;
                 let expression = f.tag == "ExpressionBasedBushingForce";
                 typed = if expression {
-                    &[
-                        "appliesForce",
-                        "socket_frame1",
-                        "socket_frame2",
-                        "frames",
-                        "Mx_expression",
-                        "My_expression",
-                        "Mz_expression",
-                        "Fx_expression",
-                        "Fy_expression",
-                        "Fz_expression",
-                        "rotational_damping",
-                        "translational_damping",
-                    ]
+                    &EXPRESSION_BUSHING_TYPED
                 } else {
-                    &[
-                        "appliesForce",
-                        "socket_frame1",
-                        "socket_frame2",
-                        "frames",
-                        "m_x_theta_x_function",
-                        "m_y_theta_y_function",
-                        "m_z_theta_z_function",
-                        "f_x_delta_x_function",
-                        "f_y_delta_y_function",
-                        "f_z_delta_z_function",
-                        "rotational_damping",
-                        "translational_damping",
-                    ]
+                    &FUNCTION_BUSHING_TYPED
                 };
                 let (frame1, frame2) = ctx.two_frames(f, &format!("/forceset/{name}"))?;
                 // Absent curves are zero, as OpenSim constructs them.

@@ -114,16 +114,20 @@ pub(crate) fn num(s: &str) -> f64 {
 /// A number cell rounded for reading (text cells as they are).
 pub(crate) fn fmt_cell(c: &str) -> String {
     match c.parse::<f64>() {
-        Ok(v) if c.contains('.') || c.contains('e') => {
-            if v.abs() >= 100.0 {
-                format!("{v:.0}")
-            } else if v.abs() >= 1.0 {
-                format!("{v:.2}")
-            } else {
-                format!("{v:.3}")
-            }
-        }
+        Ok(v) if c.contains('.') || c.contains('e') => rounded(v),
         _ => c.to_string(),
+    }
+}
+
+/// A value rounded for reading: from 100 up to the unit, from 1 to two
+/// decimals, below to three.
+pub(crate) fn rounded(v: f64) -> String {
+    if v.abs() >= 100.0 {
+        format!("{v:.0}")
+    } else if v.abs() >= 1.0 {
+        format!("{v:.2}")
+    } else {
+        format!("{v:.3}")
     }
 }
 

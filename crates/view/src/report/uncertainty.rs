@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use msk_plot::Figure;
 
 use super::page::Page;
-use super::{num, CsvTable, LEVELS, NIOSH_N};
+use super::{num, rounded, CsvTable, LEVELS, NIOSH_N};
 use crate::inputs::read_series;
 use crate::types::Series;
 use crate::ViewError;
@@ -31,18 +31,6 @@ pub struct Uncertainty {
     pub peaks: CsvTable,
     /// The indices (absent: the study ran without them).
     pub sobol: Option<CsvTable>,
-}
-
-/// A value rounded for reading: newtons to the newton, the normalized
-/// (BWPCN) peak, of order one, to three significant digits.
-fn rounded(v: f64) -> String {
-    if v.abs() >= 100.0 {
-        format!("{v:.0}")
-    } else if v.abs() >= 1.0 {
-        format!("{v:.2}")
-    } else {
-        format!("{v:.3}")
-    }
 }
 
 /// The quantile columns of a curve in `<name>_bands.sto`, lowest first.
